@@ -1,0 +1,43 @@
+# granular-entropy toolkit: one core library (libcore/<room>), small tools (tools/<name>), tests.
+cmake_minimum_required(VERSION 3.18)
+project(granular_toolkit VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+# Bookworm trap: CTest before CGAL (CGAL's config switches BUILD_TESTING off).
+include(CTest)
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(HDF5 REQUIRED COMPONENTS C)          # CMake's FindHDF5: Debian ships no HDF5 config
+find_package(CLI11 REQUIRED)
+find_package(nlohmann_json 3.9 REQUIRED)
+find_package(CGAL REQUIRED)
+find_package(Catch2 2 REQUIRED)
+find_package(Threads REQUIRED)
+
+# Warnings on for our own code only (a helper function, so third-party headers stay quiet).
+function(gran_warnings target)
+  target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic -Wshadow=local)
+endfunction()
+
+# Version string baked in at configure time: git describe, or the project version outside git.
+execute_process(COMMAND git describe --tags --always --dirty
+                WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
+                OUTPUT_VARIABLE GRAN_GIT_DESCRIBE OUTPUT_STRIP_TRAILING_WHITESPACE
+                ERROR_QUIET RESULT_VARIABLE _git_rc)
+if(NOT _git_rc EQUAL 0 OR GRAN_GIT_DESCRIBE STREQUAL "")
+  set(GRAN_GIT_DESCRIBE "${PROJECT_VERSION}")
+endif()
+
+add_subdirectory(libcore)
+add_subdirectory(tools)
+if(BUILD_TESTING)
+  add_subdirectory(tests)
+endif()

@@ -1,0 +1,32 @@
+#!/usr/bin/env bash
+# Install the Debian (bookworm) packages the toolkit needs, only those missing.
+# Usage: scripts/deps.sh [build|study|bench]   (default: build)
+#   build: compiler, CMake and the libraries;  study: + plotting;  bench: + peers (LAMMPS, scipy, R ks).
+set -euo pipefail
+level=${1:-build}
+build=(g++ cmake make pkg-config git libeigen3-dev libcgal-dev libhdf5-dev hdf5-tools libcli11-dev
+       nlohmann-json3-dev catch2 libnanoflann-dev)
+study=(gnuplot-nox)
+bench=(lammps python3-scipy python3-h5py r-cran-ks r-cran-fnn valgrind)
+want=("${build[@]}")
+case "$level" in
+  build) ;;
+  study) want+=("${study[@]}") ;;
+  bench) want+=("${study[@]}" "${bench[@]}") ;;
+  *) echo "deps.sh: unknown level '$level' (build, study or bench)" >&2; exit 2 ;;
+esac
+missing=()
+for p in "${want[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+[ ${#missing[@]} -eq 0 ] && exit 0
+if [ ! -r /etc/debian_version ] || ! command -v apt-get >/dev/null; then
+  echo "deps.sh: this is not a Debian system; install by hand: ${missing[*]}" >&2; exit 1
+fi
+if [ "$(id -u)" -ne 0 ]; then
+  echo "deps.sh: missing packages and not root; run as root or: sudo apt-get install ${missing[*]}" >&2; exit 1
+fi
+echo "deps.sh: installing ${missing[*]}" >&2
+export DEBIAN_FRONTEND=noninteractive
+apt-get update -qq >&2
+apt-get install -y -qq --no-install-recommends "${missing[@]}" >&2
