@@ -13,6 +13,7 @@
 //    sigma = (1/A) sum_c l (x) f is compression-positive (study.md section 4).
 #pragma once
 #include <Eigen/Core>
+#include <Eigen/LU>  // Cell::area / to_reduced use determinant() and inverse()
 #include <array>
 #include <cmath>
 #include <vector>
