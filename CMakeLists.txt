@@ -1,6 +1,6 @@
 # granular-entropy toolkit: one core library (libcore/<room>), small tools (tools/<name>), tests.
 cmake_minimum_required(VERSION 3.18)
-project(granular_toolkit VERSION 0.1.0 LANGUAGES CXX)
+project(granular_toolkit VERSION 0.1.0 LANGUAGES C CXX)
 
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
