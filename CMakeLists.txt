@@ -36,6 +36,17 @@ if(NOT _git_rc EQUAL 0 OR GRAN_GIT_DESCRIBE STREQUAL "")
   set(GRAN_GIT_DESCRIBE "${PROJECT_VERSION}")
 endif()
 
+# Developer aid while rooms are under construction: skip directories whose name matches a regex
+# (e.g. -DGRAN_SKIP="entropy|dem"). Empty by default: everything builds.
+set(GRAN_SKIP "" CACHE STRING "regex of libcore/tools/tests directories to skip (development only)")
+function(gran_skipped name out)
+  if(NOT GRAN_SKIP STREQUAL "" AND name MATCHES "${GRAN_SKIP}")
+    set(${out} TRUE PARENT_SCOPE)
+  else()
+    set(${out} FALSE PARENT_SCOPE)
+  endif()
+endfunction()
+
 add_subdirectory(libcore)
 add_subdirectory(tools)
 if(BUILD_TESTING)

@@ -2,7 +2,8 @@
 #   model <- geometry <- dem, topology <- micro ;  entropy, stats (arrays only) ;  io <- cli
 # Each room's own CMakeLists.txt defines target gran_<room> and alias gran::<room>.
 foreach(room model geometry io cli dem topology micro entropy stats)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${room}/CMakeLists.txt)
+  gran_skipped(${room} _skip)
+  if(NOT _skip AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${room}/CMakeLists.txt)
     add_subdirectory(${room})
   endif()
 endforeach()
