@@ -1,5 +1,4 @@
 add_library(gran_cli STATIC runner.cpp)
 add_library(gran::cli ALIAS gran_cli)
 target_link_libraries(gran_cli PUBLIC gran_io CLI11::CLI11 nlohmann_json::nlohmann_json)
-target_compile_definitions(gran_cli PRIVATE GRAN_VERSION="${GRAN_GIT_DESCRIBE}")
 gran_warnings(gran_cli)

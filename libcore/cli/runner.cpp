@@ -12,10 +12,6 @@
 #include "io/provenance.hpp"
 #include "io/sha256.hpp"
 
-#ifndef GRAN_VERSION
-#define GRAN_VERSION "unknown"
-#endif
-
 namespace gran::cli {
 namespace {
 
@@ -57,7 +53,6 @@ nlohmann::json scalar_json(const std::string& s) {
 
 bool interrupt_requested() { return g_signal != 0; }
 int interrupt_signal() { return static_cast<int>(g_signal); }
-const char* toolkit_version() { return GRAN_VERSION; }
 
 Context::Context(std::string tool, std::vector<std::string> argv, const CLI::App* app, int verbosity)
     : tool_(std::move(tool)), argv_(std::move(argv)), app_(app), verbosity_(verbosity), start_time_(io::utc_now()) {}

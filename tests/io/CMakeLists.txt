@@ -1,0 +1,11 @@
+add_executable(io_tests test_io.cpp)
+target_link_libraries(io_tests PRIVATE gran_cli Catch2::Catch2WithMain)
+target_compile_definitions(io_tests PRIVATE TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
+gran_warnings(io_tests)
+catch_discover_tests(io_tests TEST_PREFIX "io: " WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+
+# A minimal tool over the shared runner, to test exit codes, --help/--version and error format.
+add_executable(runner_probe runner_probe.cpp)
+target_link_libraries(runner_probe PRIVATE gran_cli)
+add_test(NAME cli_runner_exit_codes
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_runner.sh $<TARGET_FILE:runner_probe>)

@@ -1,0 +1,30 @@
+// Test double for the shared runner: --mode ok|data|usage|crash|write selects what the body does.
+#include "cli/runner.hpp"
+#include "io/h5.hpp"
+#include "io/h5md.hpp"
+
+int main(int argc, char** argv) {
+  std::string mode = "ok", out;
+  double x = 1.5;
+  return gran::cli::run(argc, argv, "runner-probe", "Exercise the shared tool runner",
+      [&](CLI::App& app) {
+        app.add_option("--mode", mode, "ok, data, usage, crash or write");
+        app.add_option("-x", x, "a number")->check(CLI::PositiveNumber);
+        app.add_option("-o,--output", out, "output file (write mode)");
+      },
+      [&](gran::cli::Context& ctx) {
+        if (mode == "data") throw gran::cli::DataError("in.h5", "bad things");
+        if (mode == "usage") throw gran::cli::UsageError("--mode usage: contradictory options");
+        if (mode == "crash") throw std::runtime_error("boom");
+        if (mode == "write") {
+          gran::io::H5Writer w(out);
+          gran::io::write_h5md_header(w, "runner-probe");
+          w.write_string("/provenance", ctx.provenance().dump());
+          w.write("/data", std::vector<double>(10, x));
+          if (x > 2) throw gran::cli::DataError(out, "failed after partial write");
+          w.commit();
+        }
+        std::cout << ctx.options().dump() << "\n";
+        return 0;
+      });
+}

@@ -1,0 +1,25 @@
+#!/usr/bin/env bash
+# Exit codes and messages of the shared runner (style.md: 0 ok, 1 data error, 2 usage error).
+set -u
+P=$1; T=$(mktemp -d); trap 'rm -rf "$T"' EXIT
+fail() { echo "FAIL: $*"; exit 1; }
+expect() { local want=$1; shift; "$@" >"$T/out" 2>"$T/err"; local rc=$?; [ $rc -eq $want ] || fail "'$*' exited $rc, expected $want: $(cat $T/err)"; }
+expect 0 "$P" --help;        grep -q "Exercise the shared tool runner" "$T/out" || fail "--help not on stdout"
+expect 0 "$P" --version;     grep -q "runner-probe (granular toolkit)" "$T/out" || fail "--version text"
+expect 0 "$P";               grep -q '"x":1.5' "$T/out" || fail "resolved options missing default: $(cat $T/out)"
+expect 1 "$P" --mode data;   grep -qx "runner-probe: in.h5: bad things" "$T/err" || fail "data error format: $(cat $T/err)"
+expect 2 "$P" --mode usage;  grep -q "^runner-probe: --mode usage" "$T/err" || fail "usage error format"
+expect 1 "$P" --mode crash;  grep -q "^runner-probe: error: boom" "$T/err" || fail "std::exception format"
+expect 2 "$P" --bogus;       grep -q "^runner-probe: " "$T/err" || fail "unknown option message"
+expect 2 "$P" -x -3
+printf 'x = 4.5\n' > "$T/cfg.toml"
+expect 0 "$P" --config "$T/cfg.toml"; grep -q '"x":4.5' "$T/out" || fail "--config not applied"
+expect 0 "$P" --config "$T/cfg.toml" -x 2; grep -q '"x":2' "$T/out" || fail "command line must win over --config"
+# a failure after a partial write leaves no file, and an existing file is untouched
+echo keep > "$T/o.h5"
+expect 1 "$P" --mode write -x 3 -o "$T/o.h5"
+[ "$(cat $T/o.h5)" = keep ] || fail "existing output was clobbered by a failed run"
+ls "$T" | grep -q tmp && fail "temporary left behind"
+expect 0 "$P" --mode write -x 1 -o "$T/o.h5"
+h5ls "$T/o.h5" | grep -q data || fail "output not written"
+echo "runner: all checks passed"
