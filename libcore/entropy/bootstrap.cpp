@@ -1,0 +1,105 @@
+#include "entropy/bootstrap.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+#include <sstream>
+
+namespace gran::entropy {
+namespace {
+
+Samples resample(const Samples& X, Rng& rng, Resampling method) {
+  const std::size_t n = std::size_t(X.rows());
+  if (method == Resampling::bootstrap) {
+    Samples R(X.rows(), X.cols());
+    for (std::size_t i = 0; i < n; ++i) R.row(Eigen::Index(i)) = X.row(Eigen::Index(rng.below(n)));
+    return R;
+  }
+  const std::size_t b = n / 2;
+  std::vector<std::size_t> idx(n);
+  std::iota(idx.begin(), idx.end(), 0);
+  for (std::size_t i = 0; i < b; ++i) std::swap(idx[i], idx[i + rng.below(n - i)]);  // partial Fisher-Yates
+  std::sort(idx.begin(), idx.begin() + Eigen::Index(b));
+  Samples R(Eigen::Index(b), X.cols());
+  for (std::size_t i = 0; i < b; ++i) R.row(Eigen::Index(i)) = X.row(Eigen::Index(idx[i]));
+  return R;
+}
+
+double quantile(std::vector<double> v, double p) {
+  std::sort(v.begin(), v.end());
+  const double h = (double(v.size()) - 1) * p;
+  const std::size_t lo = std::size_t(std::floor(h)), hi = std::min(lo + 1, v.size() - 1);
+  return v[lo] + (h - double(lo)) * (v[hi] - v[lo]);
+}
+
+Interval finish(std::vector<double>& reps, int failed, double estimate, std::size_t n, int B,
+                Resampling method, double level) {
+  Interval ci;
+  ci.replicates = int(reps.size());
+  ci.failed = failed;
+  ci.level = level;
+  ci.method = method;
+  if (failed > B / 10 || reps.size() < 2) {
+    std::ostringstream m;
+    m << "confidence interval: " << failed << " of " << B << " replicates failed";
+    throw EntropyError(m.str());
+  }
+  const double a = (1 - level) / 2;
+  double mean = std::accumulate(reps.begin(), reps.end(), 0.0) / double(reps.size()), ss = 0;
+  for (double r : reps) ss += (r - mean) * (r - mean);
+  double sd = std::sqrt(ss / double(reps.size() - 1));
+  if (method == Resampling::bootstrap) {
+    ci.lo = quantile(reps, a);
+    ci.hi = quantile(reps, 1 - a);
+    ci.se = sd;
+  } else {
+    // finite-population correction: Var(theta_b - theta_N) = sigma^2 (1/b - 1/N) for a mean
+    const double b = double(n / 2), rn = std::sqrt(double(n));
+    const double tau_b = std::sqrt(b / (1 - b / double(n)));
+    for (double& r : reps) r = tau_b * (r - estimate);
+    ci.lo = estimate - quantile(reps, 1 - a) / rn;
+    ci.hi = estimate - quantile(reps, a) / rn;
+    ci.se = sd * tau_b / rn;
+  }
+  return ci;
+}
+
+}  // namespace
+
+Interval confidence_interval(const Samples& X, const Estimator1& f, double estimate, int B,
+                             std::uint64_t seed, Resampling method, double level) {
+  if (B < 2) throw EntropyError("confidence interval: need >= 2 replicates");
+  std::vector<double> reps;
+  int failed = 0;
+  for (int r = 0; r < B; ++r) {
+    Rng rng(seed + std::uint64_t(r));
+    try {
+      const double v = f(resample(X, rng, method));
+      if (std::isfinite(v)) reps.push_back(v); else ++failed;
+    } catch (const EntropyError&) {
+      ++failed;
+    }
+  }
+  return finish(reps, failed, estimate, std::size_t(X.rows()), B, method, level);
+}
+
+Interval confidence_interval(const Samples& X, const Samples& Y, const Estimator2& f, double estimate,
+                             int B, std::uint64_t seed, Resampling method, double level) {
+  if (B < 2) throw EntropyError("confidence interval: need >= 2 replicates");
+  std::vector<double> reps;
+  int failed = 0;
+  for (int r = 0; r < B; ++r) {
+    Rng rng(seed + std::uint64_t(r));
+    try {
+      const Samples Xr = resample(X, rng, method);
+      const Samples Yr = resample(Y, rng, method);
+      const double v = f(Xr, Yr);
+      if (std::isfinite(v)) reps.push_back(v); else ++failed;
+    } catch (const EntropyError&) {
+      ++failed;
+    }
+  }
+  return finish(reps, failed, estimate, std::size_t(X.rows()), B, method, level);
+}
+
+}  // namespace gran::entropy

@@ -1,0 +1,39 @@
+// Seeded, deterministic confidence intervals for any estimator.
+//
+// percentile bootstrap (Efron & Tibshirani 1993, ch. 13): resample N rows with replacement,
+//   CI = [q_{a/2}, q_{1-a/2}] of the replicates.  Right for plug-in / binned / KDE estimators.
+// subsampling (Politis, Romano & Wolf 1999, ch. 2): resample b = floor(N/2) rows WITHOUT
+//   replacement, c = quantiles of tau_b (theta_b - theta_N), tau_b = sqrt(b / (1 - b/N)) (the
+//   finite-population correction, exact for a mean),
+//   CI = [theta_N - c_{1-a/2}/sqrt(N), theta_N - c_{a/2}/sqrt(N)].
+//   Needed for spacing / kNN / Voronoi estimators: a with-replacement resample contains ties,
+//   whose zero distances make ln(volume) = -inf.  Assumes root-N convergence.
+// Seeds: replicate r uses Rng(seed + r) so results do not depend on thread order; the same
+// seed gives the same bytes.  Replicates that throw are counted; > 10 % failed -> EntropyError.
+#pragma once
+#include "entropy/common.hpp"
+
+#include <functional>
+
+namespace gran::entropy {
+
+enum class Resampling { bootstrap, subsampling };
+
+struct Interval {
+  double lo = 0, hi = 0;   // CI bounds
+  double se = 0;           // replicate standard deviation (rescaled to N for subsampling)
+  int replicates = 0, failed = 0;
+  double level = 0.95;
+  Resampling method = Resampling::bootstrap;
+};
+
+using Estimator1 = std::function<double(const Samples&)>;
+using Estimator2 = std::function<double(const Samples&, const Samples&)>;
+
+Interval confidence_interval(const Samples& X, const Estimator1& f, double estimate, int B,
+                             std::uint64_t seed, Resampling method, double level = 0.95);
+// Two-sample (KL): p and q resampled independently.
+Interval confidence_interval(const Samples& X, const Samples& Y, const Estimator2& f, double estimate,
+                             int B, std::uint64_t seed, Resampling method, double level = 0.95);
+
+}  // namespace gran::entropy

@@ -1,0 +1,208 @@
+#include "entropy/common.hpp"
+
+#include <Eigen/Cholesky>
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+#include <sstream>
+
+namespace gran::entropy {
+
+bool Box::finite() const {
+  for (const auto& a : axes)
+    if (!std::isfinite(a.lo) || !std::isfinite(a.hi)) return false;
+  return true;
+}
+
+double Box::log_volume() const {
+  double s = 0;
+  for (std::size_t j = 0; j < axes.size(); ++j) {
+    const auto& a = axes[j];
+    if (!std::isfinite(a.lo) || !std::isfinite(a.hi) || !(a.hi > a.lo)) {
+      std::ostringstream m;
+      m << "phase-space box axis " << j << " is [" << a.lo << ", " << a.hi
+        << "]: ln vol(Omega) needs finite lo < hi (give --box)";
+      throw EntropyError(m.str());
+    }
+    s += std::log(a.hi - a.lo);
+  }
+  return s;
+}
+
+bool Box::any_periodic() const {
+  return std::any_of(axes.begin(), axes.end(), [](const Axis& a) { return a.kind == Axis::Kind::periodic; });
+}
+bool Box::any_constrained() const {
+  return std::any_of(axes.begin(), axes.end(), [](const Axis& a) { return a.kind != Axis::Kind::open; });
+}
+Box Box::open(std::size_t d) { Box b; b.axes.resize(d); return b; }
+
+std::size_t count_outside(const Samples& X, const Box& box) {
+  std::size_t n = 0;
+  for (Eigen::Index i = 0; i < X.rows(); ++i)
+    for (Eigen::Index j = 0; j < X.cols() && j < Eigen::Index(box.dim()); ++j)
+      if (X(i, j) < box.axes[j].lo || X(i, j) > box.axes[j].hi) { ++n; break; }
+  return n;
+}
+
+void check_finite(const Samples& X, const char* who, std::size_t min_n) {
+  if (X.cols() < 1) throw EntropyError(std::string(who) + ": sample has no columns");
+  if (std::size_t(X.rows()) < min_n) {
+    std::ostringstream m;
+    m << who << ": N = " << X.rows() << " observations, this estimator needs at least " << min_n;
+    throw EntropyError(m.str());
+  }
+  for (Eigen::Index i = 0; i < X.rows(); ++i)
+    for (Eigen::Index j = 0; j < X.cols(); ++j)
+      if (!std::isfinite(X(i, j))) {
+        std::ostringstream m;
+        m << who << ": non-finite value (" << X(i, j) << ") at row " << i << ", column " << j
+          << "; remove or impute it explicitly";
+        throw EntropyError(m.str());
+      }
+}
+
+TieReport find_ties(const Samples& X) {
+  const Eigen::Index n = X.rows(), d = X.cols();
+  std::vector<Eigen::Index> idx(n);
+  std::iota(idx.begin(), idx.end(), 0);
+  auto less = [&](Eigen::Index a, Eigen::Index b) {
+    for (Eigen::Index j = 0; j < d; ++j)
+      if (X(a, j) != X(b, j)) return X(a, j) < X(b, j);
+    return false;
+  };
+  auto eq = [&](Eigen::Index a, Eigen::Index b) { return !less(a, b) && !less(b, a); };
+  std::sort(idx.begin(), idx.end(), less);
+  TieReport r;
+  for (Eigen::Index i = 0; i < n;) {
+    Eigen::Index k = i + 1;
+    while (k < n && eq(idx[i], idx[k])) ++k;
+    const std::size_t g = std::size_t(k - i);
+    if (g > 1) {
+      r.n_tied_rows += g;
+      if (g > r.largest_group) { r.largest_group = g; r.most_common_value = X(idx[i], 0); }
+    }
+    i = k;
+  }
+  return r;
+}
+
+void refuse_ties(const Samples& X, const char* who) {
+  const TieReport t = find_ties(X);
+  if (t.n_tied_rows == 0) return;
+  std::ostringstream m;
+  m << who << ": " << t.n_tied_rows << " of " << X.rows()
+    << " observations are tied (largest group: " << t.largest_group << " copies, first coordinate "
+    << t.most_common_value << "). A tie is an atom of probability where the differential entropy "
+    << "is -infinity; treat the atom as a discrete part (--discrete) or dequantise explicitly";
+  throw EntropyError(m.str());
+}
+
+bool integer_valued(const Samples& X) {
+  for (Eigen::Index i = 0; i < X.size(); ++i)
+    if (X.data()[i] != std::round(X.data()[i])) return false;
+  return X.size() > 0;
+}
+
+void refuse_integer(const Samples& X, const char* who) {
+  if (!integer_valued(X)) return;
+  throw EntropyError(std::string(who) +
+                     ": all values are integers; a continuous estimator on lattice data measures "
+                     "the lattice, not a density. Use --discrete, or --dequantise to add U(-w/2,w/2) "
+                     "noise (then h = H_discrete + ln w)");
+}
+
+Samples dequantise(const Samples& X, const std::vector<double>& spacing, std::uint64_t seed) {
+  if (spacing.size() != std::size_t(X.cols()))
+    throw EntropyError("dequantise: need one lattice spacing per column");
+  Rng rng(seed);
+  Samples Y = X;
+  for (Eigen::Index i = 0; i < X.rows(); ++i)
+    for (Eigen::Index j = 0; j < X.cols(); ++j) Y(i, j) += spacing[j] * (rng.uniform() - 0.5);
+  return Y;
+}
+
+Samples Whitening::apply(const Samples& X) const {
+  Samples Z = X.rowwise() - mean.transpose();
+  // Z = (X - mean) L^{-T}  (rows are observations)
+  Eigen::MatrixXd Zt = L.triangularView<Eigen::Lower>().solve(Z.transpose());
+  return Zt.transpose();
+}
+
+Whitening whitening(const Samples& X, bool full, const char* who) {
+  const Eigen::Index n = X.rows(), d = X.cols();
+  Whitening w;
+  w.full = full;
+  w.mean = X.colwise().mean().transpose();
+  Samples C = X.rowwise() - w.mean.transpose();
+  Eigen::MatrixXd S = (C.transpose() * C) / double(n - 1);
+  for (Eigen::Index j = 0; j < d; ++j)
+    if (!(S(j, j) > 0)) {
+      std::ostringstream m;
+      m << who << ": column " << j << " is constant; a degenerate joint has no density "
+        << "(differential entropy -infinity); drop the column or treat it as discrete";
+      throw EntropyError(m.str());
+    }
+  if (!full) {
+    w.L = S.diagonal().cwiseSqrt().asDiagonal();
+  } else {
+    // Check conditioning on the correlation matrix so that axes scaled 1e4 apart are fine.
+    Eigen::VectorXd s = S.diagonal().cwiseSqrt();
+    Eigen::MatrixXd R = s.cwiseInverse().asDiagonal() * S * s.cwiseInverse().asDiagonal();
+    Eigen::LLT<Eigen::MatrixXd> llt(R);
+    Eigen::MatrixXd Lr = llt.matrixL();
+    double minpiv = 1;
+    for (Eigen::Index j = 0; j < d; ++j) minpiv = std::min(minpiv, Lr(j, j));
+    if (llt.info() != Eigen::Success || !(minpiv > 1e-6)) {
+      std::ostringstream m;
+      m << who << ": the " << d << "-D joint sample is (numerically) collinear: the correlation "
+        << "matrix is singular (smallest Cholesky pivot " << minpiv << "); the joint density does "
+        << "not exist (differential entropy -infinity). Drop the dependent column";
+      throw EntropyError(m.str());
+    }
+    w.L = s.asDiagonal() * Lr;
+  }
+  w.log_det = 0;
+  for (Eigen::Index j = 0; j < d; ++j) w.log_det += std::log(w.L(j, j));
+  return w;
+}
+
+// Digamma by recurrence to x >= 6 and the asymptotic series (Abramowitz & Stegun 6.3.18).
+double digamma(double x) {
+  if (!(x > 0)) throw EntropyError("digamma: argument must be positive");
+  double r = 0;
+  while (x < 6) { r -= 1 / x; x += 1; }
+  const double f = 1 / (x * x);
+  return r + std::log(x) - 0.5 / x -
+         f * (1.0 / 12 - f * (1.0 / 120 - f * (1.0 / 252 - f * (1.0 / 240 - f / 132))));
+}
+
+double log_unit_ball_volume(int d) { return 0.5 * d * std::log(M_PI) - std::lgamma(0.5 * d + 1); }
+
+static std::uint64_t splitmix64(std::uint64_t& x) {
+  std::uint64_t z = (x += 0x9e3779b97f4a7c15ULL);
+  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
+  z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
+  return z ^ (z >> 31);
+}
+Rng::Rng(std::uint64_t seed) {
+  for (auto& s : s_) s = splitmix64(seed);
+}
+std::uint64_t Rng::next() {
+  auto rotl = [](std::uint64_t x, int k) { return (x << k) | (x >> (64 - k)); };
+  const std::uint64_t result = rotl(s_[1] * 5, 7) * 9, t = s_[1] << 17;
+  s_[2] ^= s_[0]; s_[3] ^= s_[1]; s_[1] ^= s_[2]; s_[0] ^= s_[3]; s_[2] ^= t; s_[3] = rotl(s_[3], 45);
+  return result;
+}
+double Rng::uniform() { return double(next() >> 11) * 0x1.0p-53; }
+std::size_t Rng::below(std::size_t n) { return std::size_t(uniform() * double(n)) % n; }
+double Rng::normal() {
+  if (has_spare_) { has_spare_ = false; return spare_; }
+  double u = 0;
+  while (u == 0) u = uniform();
+  const double v = uniform(), r = std::sqrt(-2 * std::log(u));
+  spare_ = r * std::sin(2 * M_PI * v); has_spare_ = true;
+  return r * std::cos(2 * M_PI * v);
+}
+
+}  // namespace gran::entropy

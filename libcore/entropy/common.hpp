@@ -1,0 +1,107 @@
+// Shared vocabulary of the entropy room: samples, the phase-space box Omega, input checks,
+// whitening, special functions.  Values in, values out; no DEM types, no files.
+//
+// Conventions: a sample is an N x d Eigen matrix, one row per observation, one column per
+// dimension.  All entropies are in nats.  H^u = -KL(p || q^u) with q^u uniform on Omega,
+// i.e. H^u = h - ln vol(Omega) (continuous) or H - ln |Omega| (discrete), study.md section 5.
+#pragma once
+#include <Eigen/Core>
+#include <cstdint>
+#include <limits>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace gran::entropy {
+
+using Samples = Eigen::MatrixXd;  // N x d, one row per observation
+
+// Every refusal of the room (bad input, ties, degenerate joints) is one of these, with a message
+// that says what was found and what to do.
+class EntropyError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+// One axis of the phase-space box.  open: unbounded support (lo/hi only bound the box used by
+// q^u and by the Voronoi clipping); bounded: support is [lo, hi] (density reflected at finite
+// ends by the KDE); periodic: the axis is a circle of length hi - lo (e.g. orientation mod pi).
+struct Axis {
+  enum class Kind { open, bounded, periodic };
+  double lo = -std::numeric_limits<double>::infinity();
+  double hi = std::numeric_limits<double>::infinity();
+  Kind kind = Kind::open;
+  double length() const { return hi - lo; }
+};
+
+struct Box {
+  std::vector<Axis> axes;
+  std::size_t dim() const { return axes.size(); }
+  bool finite() const;            // all lo, hi finite
+  double log_volume() const;      // sum ln(hi - lo); throws if not finite
+  bool any_periodic() const;
+  bool any_constrained() const;   // any bounded or periodic axis
+  static Box open(std::size_t d);
+};
+
+// Rows outside the box (any coordinate outside [lo, hi]); reported by callers, never dropped.
+std::size_t count_outside(const Samples& X, const Box& box);
+
+// Throw EntropyError unless X has >= min_n rows, d >= 1 columns and only finite values.
+void check_finite(const Samples& X, const char* who, std::size_t min_n = 2);
+
+// Tied rows (exact duplicates).  Continuous estimators refuse tied data: a tie is an atom of
+// probability, where the differential entropy is -infinity (e.g. zero velocities of stuck
+// particles).
+struct TieReport {
+  std::size_t n_tied_rows = 0;    // rows equal to some other row
+  double most_common_value = 0;   // first coordinate of the largest tie group
+  std::size_t largest_group = 0;
+};
+TieReport find_ties(const Samples& X);
+// Throws EntropyError naming the tie if any (used by kNN, spacings, Voronoi, KDE-LOO).
+void refuse_ties(const Samples& X, const char* who);
+
+// True if every value of column j is an integer (integer-valued data given to a continuous
+// estimator are refused unless dequantised explicitly).
+bool integer_valued(const Samples& X);
+void refuse_integer(const Samples& X, const char* who);
+
+// Explicit dequantisation: x + U(-w/2, w/2) per axis with lattice spacing w (seeded).  The
+// differential entropy of the result equals H_discrete + sum ln w_j exactly (a piecewise-uniform
+// density), so estimators on it are checkable.
+Samples dequantise(const Samples& X, const std::vector<double>& spacing, std::uint64_t seed);
+
+// Affine whitening z = L^{-1}(x - mean), S = L L^T the sample covariance (full) or diag(S)
+// (diagonal, used when an axis is bounded or periodic so that axes are not mixed).
+// h(X) = h(Z) + log_det_L.  Throws EntropyError if the joint is degenerate (collinear columns,
+// a constant column): then the density does not exist and h = -infinity.
+struct Whitening {
+  Eigen::VectorXd mean;
+  Eigen::MatrixXd L;      // lower-triangular factor (or diagonal)
+  double log_det = 0;     // ln |det L| = 0.5 ln det S
+  bool full = true;
+  Samples apply(const Samples& X) const;
+};
+Whitening whitening(const Samples& X, bool full, const char* who);
+
+// Special functions.
+double digamma(double x);
+double log_unit_ball_volume(int d);  // ln( pi^{d/2} / Gamma(d/2 + 1) )
+
+// Small deterministic generator (xoshiro256**, seeded by splitmix64; Blackman & Vigna 2018) with
+// our own uniform/normal maps, so the same seed gives the same bytes on every platform.
+class Rng {
+ public:
+  explicit Rng(std::uint64_t seed);
+  std::uint64_t next();
+  double uniform();                       // [0, 1) with 53 random bits
+  std::size_t below(std::size_t n);       // uniform integer in [0, n)
+  double normal();                        // Box-Muller
+ private:
+  std::uint64_t s_[4];
+  bool has_spare_ = false;
+  double spare_ = 0;
+};
+
+}  // namespace gran::entropy

@@ -1,0 +1,144 @@
+#include "entropy/knn.hpp"
+
+#include "entropy/kdtree.hpp"
+
+#include <cmath>
+#include <sstream>
+
+namespace gran::entropy {
+namespace {
+
+void check_box(const Samples& X, const Box& box, const char* who) {
+  if (box.dim() != std::size_t(X.cols())) {
+    std::ostringstream m;
+    m << who << ": box has " << box.dim() << " axes, sample has " << X.cols() << " columns";
+    throw EntropyError(m.str());
+  }
+  for (std::size_t j = 0; j < box.dim(); ++j)
+    if (box.axes[j].kind == Axis::Kind::periodic && !(box.axes[j].length() > 0 && std::isfinite(box.axes[j].length())))
+      throw EntropyError(std::string(who) + ": periodic axis needs a finite period (lo, hi)");
+}
+
+// Sample wrapped into [lo, hi) on periodic axes, plus images at +-period (3^p copies).
+Samples with_images(const Samples& Z, const Box& zbox, std::size_t& n_orig) {
+  n_orig = std::size_t(Z.rows());
+  Samples A = Z;
+  for (std::size_t j = 0; j < zbox.dim(); ++j) {
+    const auto& a = zbox.axes[j];
+    if (a.kind != Axis::Kind::periodic) continue;
+    const double L = a.length();
+    for (Eigen::Index i = 0; i < A.rows(); ++i) A(i, j) = a.lo + std::fmod(std::fmod(A(i, j) - a.lo, L) + L, L);
+    Samples B(A.rows() * 3, A.cols());
+    B << A, A, A;
+    B.block(A.rows(), j, A.rows(), 1).array() += L;
+    B.block(2 * A.rows(), j, A.rows(), 1).array() -= L;
+    A = B;
+  }
+  return A;
+}
+
+Box scaled_box(const Box& box, const Whitening& w) {
+  Box z = box;
+  for (std::size_t j = 0; j < box.dim(); ++j) {
+    const double s = w.L(Eigen::Index(j), Eigen::Index(j));
+    z.axes[j].lo = (box.axes[j].lo - w.mean(Eigen::Index(j))) / s;
+    z.axes[j].hi = (box.axes[j].hi - w.mean(Eigen::Index(j))) / s;
+  }
+  return z;
+}
+
+}  // namespace
+
+KnnResult knn_entropy(const Samples& X, const Box& box, const KnnOptions& opt) {
+  const char* who = "kNN entropy";
+  check_box(X, box, who);
+  check_finite(X, who, std::size_t(std::max(opt.k, 1)) + 2);
+  refuse_integer(X, who);
+  refuse_ties(X, who);
+  const int d = int(X.cols());
+  const std::size_t n = std::size_t(X.rows());
+  Whitening w = whitening(X, !box.any_constrained() && opt.whiten, who);
+  if (!opt.whiten) { w.L.setIdentity(d, d); w.mean.setZero(d); w.log_det = 0; }
+  const Samples Z = w.apply(X);
+  const Box zbox = scaled_box(box, w);
+  std::size_t n0 = 0;
+  const Samples A = with_images(Z, zbox, n0);
+  detail::KdTree tree(A);
+  const std::size_t k = std::size_t(opt.k);
+  std::vector<std::uint32_t> idx(k + 1);
+  std::vector<double> d2(k + 1);
+  double sum_log = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    tree.knn(tree.point(i), k + 1, idx.data(), d2.data());
+    // skip self (index i; distance 0)
+    std::size_t found = 0;
+    double dk2 = 0;
+    for (std::size_t q = 0; q < k + 1 && found < k; ++q) {
+      if (idx[q] == i) continue;
+      dk2 = d2[q];
+      ++found;
+    }
+    if (!(dk2 > 0)) throw EntropyError("kNN entropy: zero k-NN distance after whitening (near-tied data)");
+    sum_log += 0.5 * std::log(dk2);
+  }
+  KnnResult r;
+  r.n = n; r.k = opt.k;
+  r.value = digamma(double(n)) - digamma(double(k)) + log_unit_ball_volume(d) + d * sum_log / double(n) + w.log_det;
+  return r;
+}
+
+KnnResult wkv_kl(const Samples& X, const Samples& Y, const Box& box, const KnnOptions& opt) {
+  const char* who = "kNN KL (Wang-Kulkarni-Verdu)";
+  check_box(X, box, who);
+  if (X.cols() != Y.cols()) throw EntropyError(std::string(who) + ": p and q have different dimensions");
+  check_finite(X, who, std::size_t(opt.k) + 2);
+  check_finite(Y, "kNN KL reference q", std::size_t(opt.k) + 2);
+  refuse_integer(X, who);
+  refuse_ties(X, who);
+  const int d = int(X.cols());
+  const std::size_t n = std::size_t(X.rows()), m = std::size_t(Y.rows());
+  Whitening w = whitening(X, !box.any_constrained() && opt.whiten, who);
+  if (!opt.whiten) { w.L.setIdentity(d, d); w.mean.setZero(d); }
+  const Samples ZX = w.apply(X), ZY = w.apply(Y);
+  const Box zbox = scaled_box(box, w);
+  std::size_t n0 = 0, m0 = 0;
+  const Samples AX = with_images(ZX, zbox, n0), AY = with_images(ZY, zbox, m0);
+  detail::KdTree tx(AX), ty(AY);
+  const std::size_t k = std::size_t(opt.k);
+  // q neighbours: ask for extra in case of exact coincidences with p points.
+  std::size_t kq = std::min<std::size_t>(AY.rows(), k + 8);
+  std::vector<std::uint32_t> idx(std::max(kq, k + 1));
+  std::vector<double> d2(idx.size());
+  double s = 0, s_logm = 0;
+  KnnResult r;
+  r.n = n; r.m = m; r.k = opt.k;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double* xi = tx.point(i);
+    tx.knn(xi, k + 1, idx.data(), d2.data());
+    std::size_t found = 0;
+    double rho2 = 0;
+    for (std::size_t q = 0; q < k + 1 && found < k; ++q) {
+      if (idx[q] == i) continue;
+      rho2 = d2[q]; ++found;
+    }
+    std::size_t got = ty.knn(xi, kq, idx.data(), d2.data());
+    std::size_t coinc = 0;
+    while (coinc < got && d2[coinc] == 0) ++coinc;
+    while (coinc + k > got && got < std::size_t(AY.rows())) {  // many coincidences: widen search
+      kq = std::min<std::size_t>(AY.rows(), 2 * kq + k);
+      idx.resize(kq); d2.resize(kq);
+      got = ty.knn(xi, kq, idx.data(), d2.data());
+      coinc = 0;
+      while (coinc < got && d2[coinc] == 0) ++coinc;
+    }
+    if (coinc + k > got) throw EntropyError(std::string(who) + ": q has fewer than k points distinct from p's");
+    const double nu2 = d2[coinc + k - 1];
+    r.coincident += coinc;
+    s += 0.5 * (std::log(nu2) - std::log(rho2));
+    s_logm += std::log(double(m - coinc));
+  }
+  r.value = d * s / double(n) + s_logm / double(n) - std::log(double(n - 1));
+  return r;
+}
+
+}  // namespace gran::entropy

@@ -1,0 +1,38 @@
+// k-nearest-neighbour estimators on whitened data (kd-tree: nanoflann).
+//
+// Kozachenko-Leonenko entropy (Kozachenko & Leonenko 1987; Kraskov, Stoegbauer & Grassberger
+// 2004, eq. 20):
+//     h = psi(N) - psi(k) + ln c_d + (d/N) sum_i ln eps_i,
+//   eps_i = Euclidean distance from x_i to its k-th nearest neighbour, c_d = pi^{d/2}/Gamma(d/2+1).
+// Wang-Kulkarni-Verdu two-sample KL divergence (IEEE Trans. IT 55, 2009, eq. 5):
+//     D(p||q) = (d/n) sum_i ln(nu_k(i)/rho_k(i)) + ln(m/(n-1)),
+//   rho_k(i) = k-th NN distance of x_i among the other x, nu_k(i) = k-th NN distance among y.
+// Whitening: z = L^{-1}(x - mean) with S = L L^T (full) when all axes are open, or per-axis
+// scaling when any axis is bounded/periodic; h(x) = h(z) + ln|det L|, KL is invariant (the same
+// transform, from the p sample, is applied to both).  Periodic axes use the minimum-image
+// distance (images of the points at +-period are added to the tree).
+// Refusals: NaN, N <= k, tied rows (eps = 0, an atom), integer-valued data, collinear joints.
+// Points of p that coincide exactly with points of q (e.g. p is one of the snapshots pooled into
+// q^cs) are treated as the same observation: excluded from q's search for that point with
+// m_i = m - (#coincident) in the ln(m/(n-1)) term; their number is returned.
+#pragma once
+#include "entropy/common.hpp"
+
+namespace gran::entropy {
+
+struct KnnOptions {
+  int k = 4;
+  bool whiten = true;
+};
+
+struct KnnResult {
+  double value = 0;        // h (entropy) or D (KL), nats
+  std::size_t n = 0, m = 0;
+  int k = 0;
+  std::size_t coincident = 0;  // KL only: p points found exactly in q
+};
+
+KnnResult knn_entropy(const Samples& X, const Box& box, const KnnOptions& opt = {});
+KnnResult wkv_kl(const Samples& X, const Samples& Y, const Box& box, const KnnOptions& opt = {});
+
+}  // namespace gran::entropy

@@ -1,0 +1,51 @@
+#include "entropy/spacing.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+namespace gran::entropy {
+
+SpacingResult m_spacing_entropy(const Samples& x, const Axis& axis, int m) {
+  const char* who = "m-spacing entropy";
+  if (x.cols() != 1) throw EntropyError("m-spacing entropy is 1-D: give one column (use Voronoi/kNN for joints)");
+  check_finite(x, who, 4);
+  refuse_integer(x, who);
+  refuse_ties(x, who);
+  const std::size_t n = std::size_t(x.rows());
+  if (m <= 0) m = std::max(2, int(std::floor(0.5 * std::cbrt(double(n)) + 0.5)));
+  if (2 * std::size_t(m) >= n) {
+    std::ostringstream s;
+    s << who << ": window 2m = " << 2 * m << " must be < N = " << n;
+    throw EntropyError(s.str());
+  }
+  std::vector<double> v(x.data(), x.data() + n);
+  SpacingResult r;
+  r.n = n; r.m = m;
+  const std::size_t mm = std::size_t(m);
+  if (axis.kind == Axis::Kind::periodic) {
+    const double L = axis.length();
+    if (!(L > 0) || !std::isfinite(L)) throw EntropyError(std::string(who) + ": periodic axis needs a finite period");
+    for (auto& t : v) t = std::fmod(std::fmod(t - axis.lo, L) + L, L);
+    std::sort(v.begin(), v.end());
+    double s = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+      const std::size_t u = i + mm, l = i + n - mm;  // indices mod n
+      const double gap = (u < n ? v[u] : v[u - n] + L) - (l < n ? v[l] - L : v[l - n]);
+      if (!(gap > 0)) throw EntropyError(std::string(who) + ": zero spacing after wrapping (values tied mod period)");
+      s += std::log(gap);
+    }
+    r.value = s / double(n) - digamma(2.0 * m) + digamma(double(n));
+    return r;
+  }
+  std::sort(v.begin(), v.end());
+  double s = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::size_t l = i >= mm ? i - mm : 0, u = std::min(i + mm, n - 1);
+    s += std::log(v[u] - v[l]) - digamma(double(u - l));
+  }
+  r.value = s / double(n) + digamma(double(n) + 1);
+  return r;
+}
+
+}  // namespace gran::entropy

@@ -1,0 +1,59 @@
+#include <catch2/catch.hpp>
+
+#include "entropy/knn.hpp"
+#include "samplers.hpp"
+
+using namespace gran::entropy;
+using namespace gran::entropy::test;
+
+TEST_CASE("Kozachenko-Leonenko on analytic cases", "[knn]") {
+  SECTION("standard normal 1D") {
+    const auto r = knn_entropy(normal(20000, 1, 1), Box::open(1));
+    CHECK(r.value == Approx(0.5 * std::log(2 * M_PI * M_E)).margin(0.02));
+  }
+  SECTION("uniform(0, 3) 1D") {
+    CHECK(knn_entropy(uniform(20000, 1, 2, 0, 3), Box::open(1)).value == Approx(std::log(3.0)).margin(0.02));
+  }
+  SECTION("exponential rate 2: h = 1 - ln 2") {
+    CHECK(knn_entropy(exponential(20000, 3, 2), Box::open(1)).value == Approx(1 - std::log(2.0)).margin(0.02));
+  }
+  for (int d = 2; d <= 4; ++d) {
+    DYNAMIC_SECTION("correlated Gaussian d = " << d) {
+      const Eigen::MatrixXd S = equicorrelated(d, 0.6) * 2.0;
+      CHECK(knn_entropy(correlated(20000, S, 10 + d), Box::open(d)).value == Approx(h_normal(S)).margin(0.03 * d));
+    }
+  }
+}
+
+TEST_CASE("Wang-Kulkarni-Verdu KL between known Gaussians", "[knn]") {
+  const int d = 2;
+  Eigen::MatrixXd S0 = equicorrelated(d, 0.5), S1 = Eigen::MatrixXd::Identity(d, d) * 2;
+  Eigen::VectorXd m0 = Eigen::VectorXd::Zero(d), m1 = Eigen::VectorXd::Constant(d, 0.5);
+  const Samples X = correlated(10000, S0, 21, &m0), Y = correlated(10000, S1, 22, &m1);
+  const double kl = kl_normal(m0, S0, m1, S1);
+  CHECK(wkv_kl(X, Y, Box::open(d)).value == Approx(kl).margin(0.03));
+  // same distribution: ~0
+  CHECK(std::fabs(wkv_kl(X, correlated(10000, S0, 23, &m0), Box::open(d)).value) < 0.03);
+}
+
+TEST_CASE("WKV: p contained in q (snapshot pooled into q^cs) is handled, not -inf", "[knn][hard]") {
+  const Samples X = normal(3000, 1, 5), Y0 = normal(6000, 1, 6);
+  Samples Y(9000, 1);
+  Y << X, Y0;
+  const auto r = wkv_kl(X, Y, Box::open(1));
+  CHECK(r.coincident == 3000);
+  CHECK(std::isfinite(r.value));
+  CHECK(std::fabs(r.value) < 0.05);
+}
+
+TEST_CASE("kNN on a periodic axis uses the minimum image", "[knn]") {
+  // uniform on [0, pi) periodic: h = ln pi; near the wrap the plain metric would overestimate.
+  Box b = Box::open(1);
+  b.axes[0] = {0, M_PI, Axis::Kind::periodic};
+  CHECK(knn_entropy(uniform(5000, 1, 8, 0, M_PI), b).value == Approx(std::log(M_PI)).margin(0.03));
+  // a von-Mises-like bump centred on the wrap point: same h as centred in the middle
+  Samples X = normal(5000, 1, 9, 0.3);
+  Samples Xw = X;
+  for (Eigen::Index i = 0; i < X.rows(); ++i) Xw(i, 0) = std::fmod(X(i, 0) + 2 * M_PI, M_PI);
+  CHECK(knn_entropy(Xw, b).value == Approx(knn_entropy(X, Box::open(1)).value).margin(0.02));
+}
