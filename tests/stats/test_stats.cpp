@@ -72,3 +72,67 @@ TEST_CASE("effective sample size: white noise ~ n, AR(1) ~ n (1-phi)/(1+phi)") {
   CHECK(effective_sample_size(w) / 20000 == Approx(1.0).epsilon(0.15));
   CHECK(effective_sample_size(ar) / 20000 == Approx(0.2 / 1.8).epsilon(0.25));
 }
+
+#include "stats/stationarity.hpp"
+
+namespace {
+// Synthetic specimen: forward 0 -> 30 %, q/p = level + slope*(eps - 0.25) + AR(1) noise.
+SpecimenSeries synthetic(std::uint64_t seed, double level, double slope, double noise) {
+  SpecimenSeries s;
+  s.name = "s" + std::to_string(seed);
+  std::uint64_t st = seed * 7919 + 1;
+  auto u = [&]() { st = st * 6364136223846793005ULL + 1442695040888963407ULL; return ((st >> 11) * 0x1.0p-53) - 0.5; };
+  double ar = 0;
+  for (int k = 0; k <= 3000; ++k) {
+    double e = 0.3 * k / 3000.0;
+    ar = 0.9 * ar + noise * u();
+    s.strain.push_back(e);
+    s.phase.push_back(1);
+    s.stress_ratio.push_back(level + slope * (e - 0.25) + ar);
+    s.void_ratio.push_back(0.2);
+    s.fabric_anisotropy.push_back(0.1);
+    s.coordination.push_back(3.6);
+  }
+  return s;
+}
+}  // namespace
+
+TEST_CASE("stationarity: a stationary ensemble passes, a trending one is rejected") {
+  StationarityOptions o;
+  o.bootstrap_reps = 200;
+  std::vector<SpecimenSeries> flat, trend;
+  for (std::uint64_t k = 1; k <= 6; ++k) {
+    flat.push_back(synthetic(k, 0.5, 0.0, 0.05));
+    trend.push_back(synthetic(k, 0.5, 3.0, 0.05));
+  }
+  auto a = stationarity_and_ergodicity(flat, o);
+  CHECK(a["stationarity"]["tests"][0]["mean"]["equal"] == true);
+  CHECK(a["stationarity"]["intervals"][0]["mean"].get<double>() == Approx(0.5).margin(0.02));
+  auto b = stationarity_and_ergodicity(trend, o);
+  CHECK(b["stationarity"]["tests"][0]["mean"]["equal"] == false);
+  // ergodic by construction: every specimen is the same process
+  CHECK(a["ergodicity"]["fraction_time_mean_equal"].get<double>() >= 0.5);
+}
+
+TEST_CASE("convergence: equal critical states compare equal, shifted ones do not") {
+  StationarityOptions o;
+  o.bootstrap_reps = 200;
+  std::vector<SpecimenSeries> d, l, l2;
+  for (std::uint64_t k = 1; k <= 5; ++k) {
+    d.push_back(synthetic(k, 0.5, 0, 0.05));
+    l.push_back(synthetic(k + 10, 0.5, 0, 0.05));
+    l2.push_back(synthetic(k + 10, 0.8, 0, 0.05));
+  }
+  CHECK(convergence(d, l, o)["forward"]["stress_ratio"]["equal_means"]["equal"] == true);
+  CHECK(convergence(d, l2, o)["forward"]["stress_ratio"]["equal_means"]["equal"] == false);
+  CHECK(convergence(d, l, o)["reverse"].is_null());  // no reversal in the data
+}
+
+TEST_CASE("strain at which H^cs reaches zero within its CI") {
+  std::vector<double> e{0.01, 0.05, 0.1, 0.2, 0.3}, lo{-2, -1, -0.1, -0.05, -0.02}, hi{-1.5, -0.5, 0.02, 0.01, 0.03};
+  CHECK(strain_reaching_zero(e, lo, hi).get<double>() == 0.1);
+  std::vector<double> hi2{-1.5, -0.5, 0.02, -0.01, 0.03};  // leaves zero again at 0.2
+  CHECK(strain_reaching_zero(e, lo, hi2).get<double>() == 0.3);
+  std::vector<double> hi3{-1, -1, -1, -1, -1};
+  CHECK(strain_reaching_zero(e, lo, hi3).is_null());
+}

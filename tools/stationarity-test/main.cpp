@@ -1,0 +1,156 @@
+// stationarity-test: bulk stationarity, ergodicity and dense-vs-loose convergence of the critical
+// state (study.md section 6) from the bulk series of biaxial-load trajectories, plus the strain
+// at which each micro quantity's H^cs reaches zero (from entropy-estimate JSON). Verdicts are
+// data (exit 0); --fail-on-reject turns a rejected equality into exit 3.
+#include <cmath>
+#include <iomanip>
+#include <map>
+#include <tuple>
+#include <sstream>
+
+#include "cli/runner.hpp"
+#include "io/atomic_file.hpp"
+#include "io/h5md.hpp"
+#include "stats/stationarity.hpp"
+
+using gran::cli::DataError;
+using gran::cli::UsageError;
+using json = nlohmann::json;
+
+namespace {
+
+std::pair<double, double> parse_window(const std::string& s, const std::string& opt) {
+  auto k = s.find(':');
+  try {
+    if (k == std::string::npos) throw std::invalid_argument("");
+    double a = std::stod(s.substr(0, k)), b = std::stod(s.substr(k + 1));
+    if (!(b > a)) throw std::invalid_argument("");
+    return {a / 100, b / 100};
+  } catch (const std::exception&) {
+    throw UsageError(opt + ": expected LO:HI in percent with LO < HI, got '" + s + "'");
+  }
+}
+
+gran::stats::SpecimenSeries load_series(const std::string& path) {
+  auto t = gran::io::read_trajectory(path);
+  if (t.series.empty()) throw DataError(path, "no bulk series (/observables): not a biaxial-load trajectory?");
+  gran::stats::SpecimenSeries s;
+  s.name = path;
+  for (auto& b : t.series) {
+    double p = 0.5 * (b.stress(0, 0) + b.stress(1, 1));
+    if (!(p > 0)) continue;  // a sample with no contact stress carries no stress ratio
+    s.strain.push_back(b.strain.x());
+    s.phase.push_back(b.phase);
+    s.stress_ratio.push_back((b.stress(0, 0) - b.stress(1, 1)) / p);
+    s.void_ratio.push_back(b.void_ratio);
+    s.fabric_anisotropy.push_back(b.fabric(0, 0) - b.fabric(1, 1));
+    s.coordination.push_back(b.coordination);
+  }
+  return s;
+}
+
+// Entropy tables: rows with quantity, estimator, phase, strain, H_cs and its CI -> strain of zero.
+json entropy_zero_strains(const std::vector<std::string>& files) {
+  json out = json::array();
+  for (auto& f : files) {
+    json j = json::parse(gran::io::read_text(f), nullptr, false);
+    if (j.is_discarded() || !j.is_object() || !j.contains("results"))
+      throw DataError(f, "not an entropy-estimate JSON file (no results)");
+    std::map<std::tuple<std::string, std::string, int>, std::vector<std::array<double, 3>>> curves;
+    for (auto& r : j["results"]) {
+      if (!r.is_object() || !r.contains("H_cs") || r["H_cs"].is_null()) continue;
+      std::string q = r.value("quantity", "?"), est = r.value("estimator", "?");
+      int ph = r.value("phase", 1);
+      double e = r.value("strain", NAN);
+      double lo = NAN, hi = NAN;
+      if (r.contains("H_cs_ci") && r["H_cs_ci"].is_array() && r["H_cs_ci"].size() == 2 &&
+          r["H_cs_ci"][0].is_number() && r["H_cs_ci"][1].is_number()) {
+        lo = r["H_cs_ci"][0]; hi = r["H_cs_ci"][1];
+      }
+      if (std::isfinite(e) && std::isfinite(lo)) curves[{q, est, ph}].push_back({e, lo, hi});
+    }
+    for (auto& [key, rows] : curves) {
+      auto [q, est, ph] = key;
+      // order along the loading path: forward by increasing eps11, reverse by decreasing eps11
+      std::sort(rows.begin(), rows.end(), [ph = ph](auto& a, auto& b) { return ph == 2 ? a[0] > b[0] : a[0] < b[0]; });
+      std::vector<double> e, lo, hi;
+      for (auto& r : rows) { e.push_back(r[0]); lo.push_back(r[1]); hi.push_back(r[2]); }
+      out.push_back({{"file", f}, {"quantity", q}, {"estimator", est}, {"phase", ph},
+                     {"strain_H_cs_zero", gran::stats::strain_reaching_zero(e, lo, hi)}});
+    }
+  }
+  return out;
+}
+
+void collect_rejections(const json& j, std::vector<std::string>& out, const std::string& where) {
+  if (j.is_object()) {
+    if (j.contains("equal") && j["equal"].is_boolean() && !j["equal"].get<bool>()) out.push_back(where);
+    for (auto& [k, v] : j.items()) collect_rejections(v, out, where + "/" + k);
+  } else if (j.is_array()) {
+    for (std::size_t i = 0; i < j.size(); ++i) collect_rejections(j[i], out, where + "/" + std::to_string(i));
+  }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::vector<std::string> dense, loose, entropy, intervals{"20:25", "25:30"};
+  std::string out = "-", time_window = "20:30", fwd = "25:30", rev = "1:5";
+  gran::stats::StationarityOptions o;
+  double ens_pct = 25;
+  bool fail_on_reject = false;
+  return gran::cli::run(argc, argv, "stationarity-test",
+      "Bulk stationarity, ergodicity and dense/loose convergence of the critical state (study.md 6).\n"
+      "Strains on the command line are in percent of eps11 (compression positive).",
+      [&](CLI::App& app) {
+        app.add_option("--dense", dense, "biaxial-load trajectories of the dense specimens");
+        app.add_option("--loose", loose, "biaxial-load trajectories of the loose specimens");
+        app.add_option("--entropy", entropy, "entropy-estimate JSON files: strain where H^cs reaches 0 within its CI");
+        app.add_option("-o,--output", out, "output JSON ('-' = stdout)");
+        app.add_option("--intervals", intervals, "forward strain intervals LO:HI (%) compared for stationarity");
+        app.add_option("--ensemble-strain", ens_pct, "eps11 (%) of the ensemble statistics (ergodicity)");
+        app.add_option("--time-window", time_window, "eps11 window LO:HI (%) of the time statistics (ergodicity)");
+        app.add_option("--forward-window", fwd, "forward critical-state window LO:HI (%) for dense vs loose");
+        app.add_option("--reverse-window", rev, "critical-state window LO:HI (%) at the end of the reversal");
+        app.add_option("--alpha", o.alpha, "significance level of the equality tests")->check(CLI::Range(1e-6, 0.5));
+        app.add_option("--level", o.level, "confidence level of intervals")->check(CLI::Range(0.5, 0.9999));
+        app.add_option("--bootstrap", o.bootstrap_reps, "bootstrap resamples")->check(CLI::Range(100, 1000000));
+        app.add_option("--seed", o.seed, "bootstrap seed");
+        app.add_flag("--fail-on-reject", fail_on_reject, "exit 3 when any equality test rejects at alpha");
+      },
+      [&](gran::cli::Context& ctx) {
+        if (dense.empty() && loose.empty()) throw UsageError("give trajectories with --dense and/or --loose");
+        o.intervals.clear();
+        for (auto& s : intervals) o.intervals.push_back(parse_window(s, "--intervals"));
+        o.time_window = parse_window(time_window, "--time-window");
+        o.forward_cs_window = parse_window(fwd, "--forward-window");
+        o.reverse_cs_window = parse_window(rev, "--reverse-window");
+        o.ensemble_strain = ens_pct / 100;
+        ctx.set_seed(o.seed);
+        json results;
+        std::vector<gran::stats::SpecimenSeries> D, L;
+        for (auto& f : dense) { ctx.add_input(f); D.push_back(load_series(f)); }
+        for (auto& f : loose) { ctx.add_input(f); L.push_back(load_series(f)); }
+        for (auto& f : entropy) ctx.add_input(f);
+        try {
+          if (!D.empty()) results["dense"] = gran::stats::stationarity_and_ergodicity(D, o);
+          if (!L.empty()) results["loose"] = gran::stats::stationarity_and_ergodicity(L, o);
+          results["convergence"] = gran::stats::convergence(D, L, o);
+        } catch (const std::invalid_argument& e) {
+          throw DataError(e.what());
+        }
+        if (!entropy.empty()) results["entropy_zero"] = entropy_zero_strains(entropy);
+        std::vector<std::string> rejected;
+        collect_rejections(results, rejected, "");
+        results["rejected"] = rejected;
+        json doc = {{"schema", "stationarity-test/1"},
+                    {"provenance", ctx.provenance()},
+                    {"parameters", ctx.options()},
+                    {"units", "strains are fractions of eps11 (compression positive); q/p dimensionless; "
+                              "q = s11 - s22, p = (s11 + s22)/2; null = not computable (see README)"},
+                    {"results", results}};
+        gran::io::write_text_atomic(out, doc.dump(1) + "\n");
+        ctx.progress(std::to_string(rejected.size()) + " equality test(s) rejected at alpha = " + std::to_string(o.alpha));
+        return (fail_on_reject && !rejected.empty()) ? 3 : 0;
+      });
+}
