@@ -63,7 +63,6 @@ struct Options {
 struct Invariants {
   int n_particles = 0;       // N (all)
   int n_nodes = 0;           // N' (non-rattlers)
-  int n_contacts = 0;        // M (all contacts)
   int n_links = 0;           // M' (contacts between non-rattlers)
   int n_faces = 0;           // F (all traced faces)
   int n_voids = 0;           // faces with flag 0

@@ -1,4 +1,9 @@
-add_executable(test_micro test_micro.cpp)
+add_executable(test_micro test_micro.cpp test_jammed.cpp)
 target_link_libraries(test_micro PRIVATE gran::micro gran::topology gran::geometry Catch2::Catch2WithMain)
 gran_warnings(test_micro)
 catch_discover_tests(test_micro TEST_PREFIX "micro.")
+
+# Test helper writing hand-made trajectories for the shell tests of the tools.
+add_executable(micro_make_trajectory make_trajectory.cpp)
+target_link_libraries(micro_make_trajectory PRIVATE gran::io gran::geometry)
+gran_warnings(micro_make_trajectory)
