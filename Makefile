@@ -1,28 +1,158 @@
-# The study, composed from the tools (study.md). `make help` lists targets and knobs.
+# The study (study.md), composed from the tools. `make help` lists targets and knobs.
+# Pattern rules over seeds; tool binaries are prerequisites, so a rebuilt tool redoes what it
+# made; an interrupted specimen resumes from its biaxial-load checkpoint; heavy recipes carry a
+# $(RUN) prefix so one Slurm allocation runs `make -j $SLURM_NTASKS RUN="srun -n1 -c1 --exact"`.
 SHELL := bash
 .SHELLFLAGS := -euo pipefail -c
 .DELETE_ON_ERROR:
 .SECONDARY:
+.SUFFIXES:
 MAKEFLAGS += --no-builtin-rules
 
-BUILD   ?= build
-JOBS    ?= $(shell nproc)
-BIN     := $(BUILD)/bin
+# ---------------------------------------------------------------- knobs
+SCALE     ?= small
+BUILD     ?= build
+JOBS      ?= $(shell nproc)
+OUT       ?= results
+RUN       ?=
+# scale presets (any knob can still be set on the command line)
+ifeq ($(SCALE),tiny)
+  SPECIMENS ?= 2
+  N         ?= 200
+  EMAX      ?= 6
+  EREV      ?= 4
+  INERTIAL  ?= 1e-2
+  KAPPA     ?= 1e3
+  FORWARD_STRAINS ?= 0,0.5,1,2,3,4,5,6
+  REVERSE_STRAINS ?= 5.9,5.5,5,4.5,4
+  CS_FORWARD ?= 5:6
+  CS_REVERSE ?= 4:5
+  INTERVALS  ?= 4:5 5:6
+  ENSEMBLE_STRAIN ?= 5
+  TIME_WINDOW ?= 4:6
+else ifeq ($(SCALE),small)
+  SPECIMENS ?= 2
+  N         ?= 676
+  INERTIAL  ?= 1e-3
+else ifeq ($(SCALE),full)
+  SPECIMENS ?= 50
+  N         ?= 676
+  INERTIAL  ?= 1e-3
+else
+  $(error SCALE must be tiny, small or full)
+endif
+EMAX      ?= 30
+EREV      ?= 1
+KAPPA     ?= 1e4
+CS_FORWARD ?= 25:30
+CS_REVERSE ?= 1:5
+INTERVALS  ?= 20:25 25:30
+ENSEMBLE_STRAIN ?= 25
+TIME_WINDOW ?= 20:30
+SEED_BASE ?= 1000
+# empty = the tools' defaults (study.md snapshot strains)
+FORWARD_STRAINS ?=
+REVERSE_STRAINS ?=
+ESTIMATORS ?= plugin,binning,kde,spacing,knn
 
-.PHONY: help build test deps
+BIN      := $(BUILD)/bin
+TOOLS    := gen-assembly biaxial-load topo-voids extract-micro entropy-estimate stationarity-test draw-assembly study-report
+DENSITIES := dense loose
+IDS      := $(shell seq -f '%03g' 1 $(SPECIMENS))
+# every specimen has its own seed: dense 1000+k, loose 2000+k (SEED_BASE 1000)
+seed_of   = $(shell echo $$(( $(SEED_BASE) * ($(if $(filter dense,$(1)),1,2)) + 10\#$(2) )))
+strain_opts = $(if $(FORWARD_STRAINS),--forward-snapshots $(FORWARD_STRAINS)) $(if $(REVERSE_STRAINS),--reverse-snapshots $(REVERSE_STRAINS))
+
+.PHONY: help study build test deps bench tools clean-study figures
+.DEFAULT_GOAL := help
+
 help:
+	@echo "The critical-state entropy study (study.md); outputs in OUT=$(OUT)/"
+	@echo
 	@echo "targets:"
-	@echo "  make study      run the study at the default (small) scale into $(OUT)/"
-	@echo "  make test       build and run the test suite (ctest)"
-	@echo "  make build      configure and build into $(BUILD)/ (installs missing Debian packages)"
-	@echo "  make bench      run the benchmarks in tests/bench (installs the peers)"
+	@echo "  make study        run the whole study: specimens, loading, voids, micro, entropy, tests, figures, report"
+	@echo "  make test         build and run the test suite (ctest)"
+	@echo "  make build        configure and build into BUILD=$(BUILD)/ (installs missing Debian packages)"
+	@echo "  make bench        benchmarks in tests/bench (installs the peers: LAMMPS, scipy, R ks)"
+	@echo "  make clean-study  remove OUT=$(OUT)/"
+	@echo
+	@echo "knobs (current value):"
+	@echo "  SCALE=$(SCALE)   tiny (CI smoke test) | small (default, < 10 min on 2 cores) | full (50 + 50 specimens)"
+	@echo "  SPECIMENS=$(SPECIMENS) per density   N=$(N) disks   INERTIAL=$(INERTIAL)   KAPPA=$(KAPPA)"
+	@echo "  EMAX=$(EMAX) % forward   EREV=$(EREV) % end of reversal   SEED_BASE=$(SEED_BASE)"
+	@echo "  JOBS=$(JOBS)   RUN='$(RUN)' (prefix of heavy recipes, e.g. RUN=\"srun -n1 -c1 --exact\")"
+	@echo "  ESTIMATORS=$(ESTIMATORS)"
 
+# ---------------------------------------------------------------- build and tests
 deps:
-	@scripts/deps.sh build
+	@scripts/deps.sh study
 
 build: deps
 	@cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=Release >/dev/null
 	@cmake --build $(BUILD) -j $(JOBS)
 
 test: build
-	@cd $(BUILD) && ctest --output-on-failure -j $(JOBS)
+	@cd $(BUILD) && ctest --output-on-failure -j $(JOBS) --timeout 900
+
+bench: build
+	@scripts/deps.sh bench
+	@for b in tests/bench/*.sh; do echo "== $$b"; bash "$$b" "$(BIN)"; done
+
+# Binaries are remade by `build`; the empty recipe lets make re-read their timestamps, so results
+# are redone only when a tool really changed.
+$(addprefix $(BIN)/,$(TOOLS)): build ;
+
+# ---------------------------------------------------------------- the study
+SPECIMEN_FILES = $(foreach d,$(DENSITIES),$(foreach k,$(IDS),$(OUT)/$(d)/micro-$(k).h5))
+
+study: $(OUT)/report.md
+	@echo "study: report in $(OUT)/report.md, figures in $(OUT)/figures/"
+
+define density_rules
+# specimen preparation (study.md 1)
+$(OUT)/$(1)/assembly-%.h5: $(BIN)/gen-assembly
+	@mkdir -p $$(@D)
+	$(RUN) $(BIN)/gen-assembly -q --preset $(1) --seed $$(call seed_of,$(1),$$*) -n $(N) --kappa $(KAPPA) -o $$@
+
+# biaxial loading and reversal (study.md 2); --resume continues from a checkpoint if present
+$(OUT)/$(1)/traj-%.h5: $(OUT)/$(1)/assembly-%.h5 $(BIN)/biaxial-load
+	$(RUN) $(BIN)/biaxial-load -q $$< -o $$@ --resume --inertial-number $(INERTIAL) --kappa $(KAPPA) \
+	  --emax $(EMAX) --erev $(EREV) $(strain_opts)
+
+# topology and voids (study.md 3)
+$(OUT)/$(1)/voids-%.h5: $(OUT)/$(1)/traj-%.h5 $(BIN)/topo-voids
+	$(RUN) $(BIN)/topo-voids -q $$< -o $$@
+
+# the twenty micro quantities (study.md 4)
+$(OUT)/$(1)/micro-%.h5: $(OUT)/$(1)/traj-%.h5 $(OUT)/$(1)/voids-%.h5 $(BIN)/extract-micro
+	$(RUN) $(BIN)/extract-micro -q $$< --voids $$(word 2,$$^) -o $$@
+
+# entropies pooled over all specimens of the density (study.md 5)
+$(OUT)/$(1)/entropy.json: $(foreach k,$(IDS),$(OUT)/$(1)/micro-$(k).h5) $(BIN)/entropy-estimate
+	$(RUN) $(BIN)/entropy-estimate -q --study $(filter %.h5,$$^) --estimators $(ESTIMATORS) \
+	  --cs-forward $(CS_FORWARD) --cs-reverse $(CS_REVERSE) -o $$@ --csv $(OUT)/$(1)/entropy.csv
+endef
+$(foreach d,$(DENSITIES),$(eval $(call density_rules,$(d))))
+
+TRAJ = $(foreach k,$(IDS),$(OUT)/$(1)/traj-$(k).h5)
+
+# stationarity, ergodicity, convergence (study.md 6)
+$(OUT)/stationarity.json: $(call TRAJ,dense) $(call TRAJ,loose) $(OUT)/dense/entropy.json $(OUT)/loose/entropy.json $(BIN)/stationarity-test
+	$(BIN)/stationarity-test -q --dense $(call TRAJ,dense) --loose $(call TRAJ,loose) \
+	  --entropy $(OUT)/dense/entropy.json $(OUT)/loose/entropy.json \
+	  --intervals $(INTERVALS) --ensemble-strain $(ENSEMBLE_STRAIN) --time-window $(TIME_WINDOW) \
+	  --forward-window $(CS_FORWARD) --reverse-window $(CS_REVERSE) -o $@
+
+# figures and report (study.md 7)
+$(OUT)/report.md: $(OUT)/stationarity.json $(SPECIMEN_FILES) $(BIN)/study-report $(BIN)/draw-assembly scripts/figures.sh
+	@mkdir -p $(OUT)/figures
+	$(BIN)/draw-assembly -q $(OUT)/dense/traj-$(firstword $(IDS)).h5 --frame -1 \
+	  --voids $(OUT)/dense/voids-$(firstword $(IDS)).h5 -o $(OUT)/figures/assembly_dense.svg
+	$(BIN)/study-report -q --dense $(call TRAJ,dense) --loose $(call TRAJ,loose) \
+	  --dense-micro $(foreach k,$(IDS),$(OUT)/dense/micro-$(k).h5) --loose-micro $(foreach k,$(IDS),$(OUT)/loose/micro-$(k).h5) \
+	  --entropy $(OUT)/dense/entropy.json $(OUT)/loose/entropy.json --stationarity $(OUT)/stationarity.json \
+	  --out-dir $(OUT)
+	bash scripts/figures.sh $(OUT)
+
+clean-study:
+	rm -rf $(OUT)

@@ -1,0 +1,148 @@
+// study-report: plot-ready tables (CSV) and the Markdown report of a study run (study.md 7).
+// Figures are drawn from the tables by scripts/figures.sh (gnuplot); the report embeds them with
+// the stationarity tables and the provenance of the run.
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <sstream>
+
+#include "cli/runner.hpp"
+#include "io/atomic_file.hpp"
+#include "io/h5.hpp"
+#include "io/h5md.hpp"
+#include "report.hpp"
+
+using json = nlohmann::json;
+using gran::cli::DataError;
+
+namespace {
+
+std::string fmt(const json& v, int prec = 4) {
+  if (v.is_null()) return "n/a";
+  if (v.is_boolean()) return v.get<bool>() ? "yes" : "no";
+  if (v.is_number()) {
+    std::ostringstream o;
+    o << std::setprecision(prec) << v.get<double>();
+    return o.str();
+  }
+  if (v.is_array() && v.size() == 2) return "[" + fmt(v[0], prec) + ", " + fmt(v[1], prec) + "]";
+  return v.dump();
+}
+
+json read_json(const std::string& f) {
+  json j = json::parse(gran::io::read_text(f), nullptr, false);
+  if (j.is_discarded() || !j.is_object()) throw DataError(f, "not a JSON object");
+  return j;
+}
+
+std::string stationarity_section(const json& st) {
+  std::ostringstream o;
+  const json& r = st["results"];
+  for (const char* d : {"dense", "loose"}) {
+    if (!r.contains(d)) continue;
+    const json& s = r[d]["stationarity"];
+    o << "\n### " << d << ": stationarity of q/p (forward phase)\n\n"
+      << "| eps11 interval (%) | samples | n_eff | mean | 95% CI | variance | 95% CI |\n|---|---|---|---|---|---|---|\n";
+    for (auto& i : s["intervals"])
+      o << "| " << 100 * i["interval"][0].get<double>() << "-" << 100 * i["interval"][1].get<double>() << " | " << i["n"] << " | "
+        << fmt(i["n_eff"], 3) << " | " << fmt(i["mean"]) << " | " << fmt(i["mean_ci"]) << " | " << fmt(i["variance"]) << " | "
+        << fmt(i["variance_ci"]) << " |\n";
+    for (auto& t : s["tests"])
+      o << "\nEqual means (Welch t on effective sizes): p = " << fmt(t["mean"]["p_value"]) << " -> " << fmt(t["mean"]["equal"])
+        << "; equal variances (Brown-Forsythe): p = " << fmt(t["variance"]["p_value"]) << " -> " << fmt(t["variance"]["equal"]) << ".\n";
+    const json& e = r[d]["ergodicity"];
+    o << "\n**Ergodicity** (ensemble at eps11 = " << 100 * e["ensemble_strain"].get<double>() << " % vs each specimen over "
+      << 100 * e["time_window"][0].get<double>() << "-" << 100 * e["time_window"][1].get<double>() << " %): ensemble mean "
+      << fmt(e["ensemble"]["mean"]) << "; fraction of specimens whose time mean equals it: " << fmt(e.value("fraction_time_mean_equal", json()))
+      << "; variance ratio ensemble/time: " << fmt(e.value("variance_ratio_ensemble_over_time", json())) << ".\n";
+  }
+  if (r.contains("convergence")) {
+    o << "\n### Dense vs loose critical state\n\n| phase | quantity | dense mean [CI] | loose mean [CI] | Welch p | equal |\n|---|---|---|---|---|---|\n";
+    for (const char* ph : {"forward", "reverse"}) {
+      const json& c = r["convergence"][ph];
+      if (c.is_null()) continue;
+      for (const char* q : {"stress_ratio", "void_ratio", "fabric_anisotropy", "coordination"}) {
+        const json& x = c[q];
+        auto side = [&](const json& s) { return s.is_null() ? std::string("n/a") : fmt(s["mean"]) + " " + (s.contains("mean_ci") ? fmt(s["mean_ci"]) : ""); };
+        o << "| " << ph << " " << 100 * c["window"][0].get<double>() << "-" << 100 * c["window"][1].get<double>() << " % | " << q << " | "
+          << side(x["dense"]) << " | " << side(x["loose"]) << " | "
+          << (x.contains("equal_means") ? fmt(x["equal_means"]["p_value"]) : "n/a") << " | "
+          << (x.contains("equal_means") ? fmt(x["equal_means"]["equal"]) : "n/a") << " |\n";
+      }
+    }
+  }
+  if (r.contains("entropy_zero") && !r["entropy_zero"].empty()) {
+    o << "\n### Strain at which H^cs reaches 0 within its CI\n\n| density file | quantity | estimator | phase | eps11 (%) |\n|---|---|---|---|---|\n";
+    for (auto& z : r["entropy_zero"])
+      o << "| " << z["file"].get<std::string>() << " | " << z["quantity"].get<std::string>() << " | " << z["estimator"].get<std::string>()
+        << " | " << z["phase"] << " | " << (z["strain_H_cs_zero"].is_null() ? std::string("not reached") : fmt(100 * z["strain_H_cs_zero"].get<double>())) << " |\n";
+  }
+  return o.str();
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::vector<std::string> dense, loose, dense_micro, loose_micro, entropy;
+  std::string stationarity, out_dir;
+  double bin = 0.25;
+  return gran::cli::run(argc, argv, "study-report",
+      "Tables (CSV) and the Markdown report of a study run; figures come from scripts/figures.sh",
+      [&](CLI::App& app) {
+        app.add_option("--dense", dense, "dense trajectories (biaxial-load)");
+        app.add_option("--loose", loose, "loose trajectories (biaxial-load)");
+        app.add_option("--dense-micro", dense_micro, "dense micro files (extract-micro), for density plots");
+        app.add_option("--loose-micro", loose_micro, "loose micro files (extract-micro), for density plots");
+        app.add_option("--entropy", entropy, "entropy-estimate JSON files");
+        app.add_option("--stationarity", stationarity, "stationarity-test JSON");
+        app.add_option("--bin", bin, "eps11 bin width (%) of the mean curves")->check(CLI::Range(0.01, 10.0));
+        app.add_option("--out-dir", out_dir, "study output folder (writes tables/ and report.md)")->required();
+      },
+      [&](gran::cli::Context& ctx) {
+        namespace fs = std::filesystem;
+        fs::create_directories(out_dir + "/tables");
+        std::vector<gran::report::SeriesRow> rows;
+        auto load = [&](const std::vector<std::string>& files, const std::string& d) {
+          int k = 0;
+          for (auto& f : files) {
+            ctx.add_input(f);
+            auto t = gran::io::read_trajectory(f);
+            if (t.series.empty()) throw DataError(f, "no bulk series (not a biaxial-load trajectory?)");
+            auto r = gran::report::series_rows(t, d, ++k);
+            rows.insert(rows.end(), r.begin(), r.end());
+          }
+        };
+        load(dense, "dense");
+        load(loose, "loose");
+        gran::io::write_text_atomic(out_dir + "/tables/qp_all.csv", gran::report::all_specimens_csv(rows));
+        gran::io::write_text_atomic(out_dir + "/tables/series_mean.csv", gran::report::mean_series_csv(rows, bin / 100));
+        json st;
+        if (!stationarity.empty()) { ctx.add_input(stationarity); st = read_json(stationarity); }
+        for (auto& f : entropy) ctx.add_input(f);
+        for (auto& f : dense_micro) ctx.add_input(f);
+        for (auto& f : loose_micro) ctx.add_input(f);
+
+        std::ostringstream md;
+        md << "# Critical state of a 2D granular assembly: convergence, stationarity and disorder\n\n"
+           << "Reproduction of Kuhn (2016, Geotechnique 66(11)) with this toolkit. " << dense.size() << " dense and "
+           << loose.size() << " loose specimens. Reduced units (d_s = 1, rho = 1, p0 = 1); stress and strain compression positive; "
+           << "eps11 in percent.\n\n"
+           << "## Bulk response\n\n"
+           << "![stress ratio](figures/bulk_means.png)\n\n*Mean over specimens of q/p, void ratio e, fabric anisotropy F11-F22 and "
+              "coordination 2M/N against eps11, forward (solid) and reversal (dashed).*\n\n"
+           << "![q/p of every specimen](figures/qp_all.png)\n\n*q/p of every specimen against eps11.*\n\n"
+           << "## Entropies\n\n"
+           << "![H^cs grid](figures/hcs_grid.png)\n\n*H^cs = -KL(p || q^cs) of every micro quantity against eps11 (0 = the critical-state distribution).*\n\n"
+           << "![H^cs particle deviator stress](figures/hcs_particle_deviator.png)\n\n"
+           << "![H^u of the joint particle velocity](figures/hu_particle_velocity.png)\n\n"
+           << "![densities](figures/density_particle_pressure.png) ![densities](figures/density_void_rotation.png)\n\n"
+           << "## Stationarity, ergodicity, convergence\n"
+           << (st.is_null() ? std::string("\n(no stationarity-test output given)\n") : stationarity_section(st))
+           << "\n## Assembly\n\n![assembly](figures/assembly_dense.svg)\n\n*Final dense specimen: disks by species, force chains (width ~ normal force), voids.*\n\n"
+           << "## Provenance\n\n```json\n" << ctx.provenance().dump(1) << "\n```\n";
+        gran::io::write_text_atomic(out_dir + "/report.md", md.str());
+        ctx.progress("wrote " + out_dir + "/report.md and tables/");
+        return 0;
+      });
+}
