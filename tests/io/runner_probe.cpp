@@ -1,4 +1,8 @@
 // Test double for the shared runner: --mode ok|data|usage|crash|write selects what the body does.
+#include <unistd.h>
+
+#include <iostream>
+
 #include "cli/runner.hpp"
 #include "io/h5.hpp"
 #include "io/h5md.hpp"
@@ -16,6 +20,13 @@ int main(int argc, char** argv) {
         if (mode == "data") throw gran::cli::DataError("in.h5", "bad things");
         if (mode == "usage") throw gran::cli::UsageError("--mode usage: contradictory options");
         if (mode == "crash") throw std::runtime_error("boom");
+        if (mode == "hang") {  // a writer is open when the signal arrives
+          gran::io::H5Writer w(out);
+          w.write("/data", std::vector<double>(10, x));
+          std::cerr << "runner-probe: writing\n";
+          for (int i = 0; i < 300; ++i) usleep(100000);
+          w.commit();
+        }
         if (mode == "write") {
           gran::io::H5Writer w(out);
           gran::io::write_h5md_header(w, "runner-probe");

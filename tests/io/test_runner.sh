@@ -22,4 +22,14 @@ expect 1 "$P" --mode write -x 3 -o "$T/o.h5"
 ls "$T" | grep -q tmp && fail "temporary left behind"
 expect 0 "$P" --mode write -x 1 -o "$T/o.h5"
 h5ls "$T/o.h5" | grep -q data || fail "output not written"
+# SIGTERM and SIGINT while a writer is open: non-zero exit, no temporary, old file kept
+for sig in TERM INT; do
+  echo keep > "$T/s.h5"
+  "$P" --mode hang -o "$T/s.h5" 2>"$T/err" & pid=$!
+  for i in $(seq 50); do grep -q writing "$T/err" 2>/dev/null && break; sleep 0.1; done
+  kill -$sig $pid; wait $pid; rc=$?
+  [ $rc -ne 0 ] || fail "SIG$sig: exit 0"
+  [ "$(cat $T/s.h5)" = keep ] || fail "SIG$sig: existing output clobbered"
+  ls "$T" | grep -q tmp && fail "SIG$sig: temporary left behind"
+done
 echo "runner: all checks passed"
