@@ -274,6 +274,7 @@ Micro extract_micro(const Snapshot& s, const topology::Topology& topo, const std
     C.normal_force.push_back(c.fn / (p * dm));
     C.tangential_force.push_back(c.ft / (p * dm));
     C.journal.push_back(topo.journal[k]);
+    C.sliding.push_back(c.sliding ? 1 : 0);
     if (!out.has_movements) {
       for (auto* v : {&C.slip_rate, &C.rolling_rate, &C.rigid_rotation_rate, &C.normal_rate})
         v->push_back(kNaN);

@@ -82,6 +82,7 @@ struct ContactMicro {
   std::vector<double> rigid_rotation_rate;  // w_rig, rad per unit strain
   std::vector<double> normal_rate;     // u_n / d_mean
   std::vector<std::array<int, 2>> journal;  // (m_a <= m_b), 0 on a wrapping side
+  std::vector<int> sliding;            // 1 = sliding
 };
 
 struct Bulk {

@@ -7,3 +7,7 @@ catch_discover_tests(test_micro TEST_PREFIX "micro.")
 add_executable(micro_make_trajectory make_trajectory.cpp)
 target_link_libraries(micro_make_trajectory PRIVATE gran::io gran::geometry)
 gran_warnings(micro_make_trajectory)
+
+add_test(NAME micro.tools_shell
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tools.sh $<TARGET_FILE:micro_make_trajectory>
+                 $<TARGET_FILE:topo-voids> $<TARGET_FILE:extract-micro>)
