@@ -23,12 +23,16 @@ inline int half_plane(const Vec2& v) { return (v.y() < 0 || (v.y() == 0 && v.x()
 // Strict weak ordering of directions by angle in [0, 2 pi): the half-plane test is exact and,
 // within a half plane, a precedes b iff (0, a, b) is a left turn. CGAL's filtered predicate
 // evaluates that sign exactly for double inputs, so nearly collinear links sort correctly.
-inline bool angle_less(const Vec2& a, const Vec2& b) {
+}  // namespace
+
+bool angle_less(const Vec2& a, const Vec2& b) {
   const int ha = half_plane(a), hb = half_plane(b);
   if (ha != hb) return ha < hb;
   return CGAL::orientation(K::Point_2(0, 0), K::Point_2(a.x(), a.y()), K::Point_2(b.x(), b.y())) ==
          CGAL::LEFT_TURN;
 }
+
+namespace {
 
 inline double cross(const Vec2& a, const Vec2& b) { return a.x() * b.y() - a.y() * b.x(); }
 

@@ -114,6 +114,11 @@ struct Topology {
   }
 };
 
+// Counter-clockwise order of directions by angle in [0, 2 pi), exact for double inputs: the
+// half-plane is decided on exact signs, the order within a half-plane by CGAL's filtered
+// orientation predicate (exact sign of a.x b.y - a.y b.x). Used to sort the rotation system.
+bool angle_less(const Vec2& a, const Vec2& b);
+
 // Iterative rattler removal: returns 1 for rattlers. Contacts must name existing particles.
 std::vector<char> find_rattlers(std::size_t n_particles, const std::vector<Contact>& contacts,
                                 int min_contacts = 2);

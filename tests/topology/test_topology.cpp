@@ -253,3 +253,16 @@ TEST_CASE("bad input and invariant violations name the snapshot", "[topology]") 
     CHECK(t.inv.n_faces == 0);
   }
 }
+
+TEST_CASE("rotation order is exact for nearly collinear links", "[topology]") {
+  // b is counter-clockwise of a by ~4e-17 rad: atan2 rounds both to the same angle.
+  const Vec2 a(1.0, 3.0), b(1.0, std::nextafter(3.0, 10.0));
+  CHECK(std::atan2(a.y(), a.x()) == std::atan2(b.y(), b.x()));
+  CHECK(topology::angle_less(a, b));
+  CHECK_FALSE(topology::angle_less(b, a));
+  // Half-planes: (1,0) < (0,1) < (-1,0) < (-1,-tiny) < (0,-1) < (1,-tiny).
+  const std::vector<Vec2> order = {{1, 0}, {0, 1}, {-1, 0}, {-1, -1e-300}, {0, -1}, {1, -1e-300}};
+  for (std::size_t i = 0; i < order.size(); ++i)
+    for (std::size_t j = 0; j < order.size(); ++j)
+      CHECK(topology::angle_less(order[i], order[j]) == (i < j));
+}
