@@ -1,0 +1,514 @@
+#include "dem/system.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <numeric>
+#include <stdexcept>
+
+#include "geometry/periodic.hpp"
+
+namespace gran::dem {
+
+double critical_time_step(double kn, double kt, double m_min) {
+  const double w2 = std::max(2.0 * kn / m_min, 6.0 * kt / m_min);
+  return 2.0 / std::sqrt(w2);
+}
+
+DemSystem::DemSystem(const Assembly& a, const DemParams& p, const Mat2& L,
+                     const std::vector<Contact>& history)
+    : p_(p), H_(a.cell.H), L_(L) {
+  const std::size_t n = a.size();
+  if (n < 2) throw std::invalid_argument("DEM needs at least 2 particles");
+  if (a.position.size() != n || a.mass.size() != n || a.inertia.size() != n)
+    throw std::invalid_argument("assembly arrays of unequal length");
+  if (!(std::abs(H_.determinant()) > 0)) throw std::invalid_argument("degenerate cell matrix");
+  r_ = a.radius;
+  m_ = a.mass;
+  inv_m_.resize(n);
+  inv_I_.resize(n);
+  double m_min = INFINITY;
+  for (std::size_t k = 0; k < n; ++k) {
+    if (!(r_[k] > 0) || !(m_[k] > 0) || !(a.inertia[k] > 0))
+      throw std::invalid_argument("particle " + std::to_string(k) + ": radius, mass and inertia must be > 0");
+    inv_m_[k] = 1.0 / m_[k];
+    inv_I_[k] = 1.0 / a.inertia[k];
+    m_min = std::min(m_min, m_[k]);
+    rmax_ = std::max(rmax_, r_[k]);
+  }
+  if (p_.dt <= 0) p_.dt = p_.dt_fraction * critical_time_step(p_.law.kn, p_.law.kt, m_min);
+  if (p_.normal_damping_ratio > 0)
+    p_.law.cn = 2.0 * p_.normal_damping_ratio * std::sqrt(p_.law.kn * 0.5 * m_min);
+  const Mat2 Hinv = H_.inverse();
+  sx_.resize(n); sy_.resize(n); ux_.resize(n); uy_.resize(n); w_.resize(n); theta_.resize(n);
+  imx_.resize(n); imy_.resize(n);
+  for (std::size_t k = 0; k < n; ++k) {
+    const Vec2 s = Hinv * a.position[k];
+    sx_[k] = s[0];
+    sy_[k] = s[1];
+    const Vec2 v = a.velocity.empty() ? Vec2::Zero() : Vec2(a.velocity[k] - L_ * a.position[k]);
+    ux_[k] = v[0];
+    uy_[k] = v[1];
+    w_[k] = a.angular_velocity.empty() ? 0.0 : a.angular_velocity[k];
+    theta_[k] = a.rotation.empty() ? 0.0 : a.rotation[k];
+    imx_[k] = a.image.empty() ? 0 : a.image[k][0];
+    imy_[k] = a.image.empty() ? 0 : a.image[k][1];
+  }
+  fx_.assign(n, 0); fy_.assign(n, 0); tq_.assign(n, 0);
+  rebuild();
+  // seed the tangential history from the given contacts (key i < j, shift of j seen from i,
+  // relative to the wrapped positions of the assembly = our positions after rebuild's wrap)
+  if (!history.empty()) {
+    for (const Contact& c : history) {
+      int i = c.i, j = c.j, kx = c.shift[0], ky = c.shift[1];
+      if (i > j) { std::swap(i, j); kx = -kx; ky = -ky; }
+      if (i < 0 || j >= static_cast<int>(n)) throw std::invalid_argument("contact particle id out of range");
+      // positions given were wrapped, rebuild() may have re-wrapped by wrapx_/wrapy_
+      kx += wrapx_[j] - wrapx_[i];
+      ky += wrapy_[j] - wrapy_[i];
+      for (int q = old_start_[i]; q < old_start_[i + 1]; ++q)
+        if (pj_[q] == j && pkx_[q] == kx && pky_[q] == ky) { put_[q] = c.ut; break; }
+    }
+  }
+  // forces at t = 0 without a tangential increment (pure evaluation of the stored state)
+  const double dt = p_.dt;
+  p_.dt = 0;
+  compute_forces();
+  p_.dt = dt;
+}
+
+// ---------------------------------------------------------------- neighbour list
+void DemSystem::rebuild() {
+  const std::size_t n = r_.size();
+  ++rebuilds_;
+  const Cell cell = [&] { Cell c; c.H = H_; return c; }();
+  const double cut = 2.0 * rmax_ + p_.skin;
+  if (geometry::half_width(cell) <= cut)
+    throw std::runtime_error("cell too small for the contact cutoff (half width " +
+                             std::to_string(geometry::half_width(cell)) + " <= " + std::to_string(cut) + ")");
+  // wrap reduced coordinates into [0,1), remembering the wraps to re-key the old history
+  wrapx_.resize(n);
+  wrapy_.resize(n);
+  for (std::size_t k = 0; k < n; ++k) {
+    const double fxk = std::floor(sx_[k]), fyk = std::floor(sy_[k]);
+    int wx = static_cast<int>(fxk), wy = static_cast<int>(fyk);
+    sx_[k] -= fxk;
+    sy_[k] -= fyk;
+    if (sx_[k] >= 1.0) { sx_[k] -= 1.0; ++wx; }
+    if (sy_[k] >= 1.0) { sy_[k] -= 1.0; ++wy; }
+    wrapx_[k] = wx;
+    wrapy_[k] = wy;
+    imx_[k] += wx;
+    imy_[k] += wy;
+  }
+  // candidate pairs
+  npi_.clear(); npj_.clear(); npkx_.clear(); npky_.clear();
+  const double h00 = H_(0, 0), h01 = H_(0, 1), h10 = H_(1, 0), h11 = H_(1, 1);
+  const double sk = p_.skin;
+  auto consider = [&](int i, int j, int kx, int ky) {
+    const double dx = sx_[j] + kx - sx_[i], dy = sy_[j] + ky - sy_[i];
+    const double lx = h00 * dx + h01 * dy, ly = h10 * dx + h11 * dy;
+    const double rc = r_[i] + r_[j] + sk;
+    if (lx * lx + ly * ly < rc * rc) {
+      if (i < j) { npi_.push_back(i); npj_.push_back(j); npkx_.push_back(kx); npky_.push_back(ky); }
+      else { npi_.push_back(j); npj_.push_back(i); npkx_.push_back(-kx); npky_.push_back(-ky); }
+    }
+  };
+  const Vec2 wdt = geometry::face_widths(cell);
+  const int nbx = static_cast<int>(wdt[0] / cut), nby = static_cast<int>(wdt[1] / cut);
+  if (nbx >= 3 && nby >= 3) {
+    // cell list in reduced coordinates: bins of reduced size >= cut / face width
+    bin_head_.assign(static_cast<std::size_t>(nbx) * nby, -1);
+    bin_next_.resize(n);
+    for (int k = static_cast<int>(n) - 1; k >= 0; --k) {
+      const int bx = std::min(nbx - 1, static_cast<int>(sx_[k] * nbx));
+      const int by = std::min(nby - 1, static_cast<int>(sy_[k] * nby));
+      const int b = by * nbx + bx;
+      bin_next_[k] = bin_head_[b];
+      bin_head_[b] = k;
+    }
+    static const int stencil[4][2] = {{1, 0}, {-1, 1}, {0, 1}, {1, 1}};  // half stencil
+    for (int by = 0; by < nby; ++by)
+      for (int bx = 0; bx < nbx; ++bx) {
+        const int b = by * nbx + bx;
+        for (int i = bin_head_[b]; i >= 0; i = bin_next_[i])
+          for (int j = bin_next_[i]; j >= 0; j = bin_next_[j]) consider(i, j, 0, 0);
+        for (const auto& st : stencil) {
+          int cx = bx + st[0], cy = by + st[1], kx = 0, ky = 0;
+          if (cx < 0) { cx += nbx; kx = -1; } else if (cx >= nbx) { cx -= nbx; kx = 1; }
+          if (cy >= nby) { cy -= nby; ky = 1; }
+          const int c = cy * nbx + cx;
+          for (int i = bin_head_[b]; i >= 0; i = bin_next_[i])
+            for (int j = bin_head_[c]; j >= 0; j = bin_next_[j]) consider(i, j, kx, ky);
+        }
+      }
+  } else {
+    // small cell: all pairs, nearest image in reduced coordinates (unique: half width > cut)
+    for (int i = 0; i < static_cast<int>(n); ++i)
+      for (int j = i + 1; j < static_cast<int>(n); ++j) {
+        const int kx = -static_cast<int>(std::nearbyint(sx_[j] - sx_[i]));
+        const int ky = -static_cast<int>(std::nearbyint(sy_[j] - sy_[i]));
+        consider(i, j, kx, ky);
+      }
+  }
+  // sort candidates by (i, j, kx, ky): counting sort on i, insertion sort within each i
+  const std::size_t np = npi_.size();
+  std::vector<int>& start = bin_next_;  // reuse as scratch? no: keep separate below
+  (void)start;
+  std::vector<int> cnt(n + 1, 0);
+  for (std::size_t q = 0; q < np; ++q) ++cnt[npi_[q] + 1];
+  for (std::size_t k = 0; k < n; ++k) cnt[k + 1] += cnt[k];
+  std::vector<int> order(np);
+  {
+    std::vector<int> pos(cnt.begin(), cnt.end() - 1);
+    for (std::size_t q = 0; q < np; ++q) order[pos[npi_[q]]++] = static_cast<int>(q);
+  }
+  auto less = [&](int a, int b) {
+    if (npj_[a] != npj_[b]) return npj_[a] < npj_[b];
+    if (npkx_[a] != npkx_[b]) return npkx_[a] < npkx_[b];
+    return npky_[a] < npky_[b];
+  };
+  for (std::size_t k = 0; k < n; ++k)
+    std::sort(order.begin() + cnt[k], order.begin() + cnt[k + 1], less);
+  // new list with history carried over from the old one (old shifts re-keyed by the wraps)
+  std::vector<int> ni(np), nj(np), nkx(np), nky(np);
+  nput_.assign(np, 0.0);
+  nslide_.assign(np, 0);
+  for (std::size_t q = 0; q < np; ++q) {
+    const int o = order[q];
+    ni[q] = npi_[o]; nj[q] = npj_[o]; nkx[q] = npkx_[o]; nky[q] = npky_[o];
+  }
+  if (!pi_.empty()) {
+    for (std::size_t q = 0; q < np; ++q) {
+      const int i = ni[q];
+      for (int o = old_start_[i]; o < old_start_[i + 1]; ++o) {
+        const int j = pj_[o];
+        if (j != nj[q]) continue;
+        if (pkx_[o] + wrapx_[j] - wrapx_[i] == nkx[q] && pky_[o] + wrapy_[j] - wrapy_[i] == nky[q]) {
+          nput_[q] = put_[o];
+          nslide_[q] = pslide_[o];
+          break;
+        }
+      }
+    }
+  }
+  pi_.swap(ni); pj_.swap(nj); pkx_.swap(nkx); pky_.swap(nky);
+  put_.swap(nput_); pslide_.swap(nslide_);
+  pfn_.assign(np, 0.0);
+  pft_.assign(np, 0.0);
+  old_start_.assign(cnt.begin(), cnt.end());
+  sx0_ = sx_;
+  sy0_ = sy_;
+  H0_ = H_;
+}
+
+// Safe while no pair outside the list can touch: with F = H H0^-1 and sigma its smallest singular
+// value, |l| >= sigma |l0| - 2 dmax, |l0| >= R + skin, so the list is valid while
+// sigma (R + skin) - 2 dmax >= R for the largest R = 2 rmax (and R = 0 when sigma >= 1).
+bool DemSystem::need_rebuild() const {
+  const Mat2 F = H_ * H0_.inverse();
+  const Mat2 C = F.transpose() * F;
+  const double tr = C.trace(), det = C.determinant();
+  const double lmin = 0.5 * (tr - std::sqrt(std::max(0.0, tr * tr - 4 * det)));
+  const double sigma = std::sqrt(std::max(0.0, lmin));
+  const double budget = sigma * p_.skin - std::max(0.0, 1.0 - sigma) * 2.0 * rmax_;
+  if (budget <= 0) return true;
+  const double lim2 = 0.25 * budget * budget;
+  const double h00 = H_(0, 0), h01 = H_(0, 1), h10 = H_(1, 0), h11 = H_(1, 1);
+  const std::size_t n = r_.size();
+  for (std::size_t k = 0; k < n; ++k) {
+    const double dx = sx_[k] - sx0_[k], dy = sy_[k] - sy0_[k];
+    const double ex = h00 * dx + h01 * dy, ey = h10 * dx + h11 * dy;
+    if (ex * ex + ey * ey >= lim2) return true;
+  }
+  return false;
+}
+
+// ---------------------------------------------------------------- forces
+void DemSystem::compute_forces() {
+  const std::size_t n = r_.size();
+  std::fill(fx_.begin(), fx_.end(), 0.0);
+  std::fill(fy_.begin(), fy_.end(), 0.0);
+  std::fill(tq_.begin(), tq_.end(), 0.0);
+  const double h00 = H_(0, 0), h01 = H_(0, 1), h10 = H_(1, 0), h11 = H_(1, 1);
+  const double L00 = L_(0, 0), L01 = L_(0, 1), L10 = L_(1, 0), L11 = L_(1, 1);
+  const ContactLaw law = p_.law;
+  const double dt = p_.dt;
+  double a11 = 0, a12 = 0, a21 = 0, a22 = 0;
+  const std::size_t np = pi_.size();
+  const int* PI = pi_.data();
+  const int* PJ = pj_.data();
+  const int* KX = pkx_.data();
+  const int* KY = pky_.data();
+  const double* R = r_.data();
+  const double* SX = sx_.data();
+  const double* SY = sy_.data();
+  for (std::size_t q = 0; q < np; ++q) {
+    const int i = PI[q], j = PJ[q];
+    const double dx = SX[j] + KX[q] - SX[i], dy = SY[j] + KY[q] - SY[i];
+    const double lx = h00 * dx + h01 * dy, ly = h10 * dx + h11 * dy;
+    const double rs = R[i] + R[j];
+    const double d2 = lx * lx + ly * ly;
+    if (d2 >= rs * rs) {  // out of contact: history dropped
+      put_[q] = 0;
+      pfn_[q] = 0;
+      pft_[q] = 0;
+      pslide_[q] = 0;
+      continue;
+    }
+    const double d = std::sqrt(d2);
+    const double inv = 1.0 / d;
+    const double nx = lx * inv, ny = ly * inv;
+    const double delta = rs - d;
+    // contact points at mid-overlap: a_i + a_j = |l| makes vt objective
+    const double ai = R[i] - 0.5 * delta, aj = R[j] - 0.5 * delta;
+    const double dvx = ux_[j] - ux_[i] + L00 * lx + L01 * ly;
+    const double dvy = uy_[j] - uy_[i] + L10 * lx + L11 * ly;
+    const double vn = dvx * nx + dvy * ny;
+    const double vt = -dvx * ny + dvy * nx - (ai * w_[i] + aj * w_[j]);
+    const ContactLaw::Result f = law.update(delta, vn, vt, dt, put_[q]);
+    pfn_[q] = f.fn;
+    pft_[q] = f.ft;
+    pslide_[q] = f.sliding;
+    const double fxq = f.fn * nx - f.ft * ny, fyq = f.fn * ny + f.ft * nx;
+    fx_[j] += fxq; fy_[j] += fyq;
+    fx_[i] -= fxq; fy_[i] -= fyq;
+    tq_[i] -= ai * f.ft;  // (a_i n) x (-f) = -a_i ft
+    tq_[j] -= aj * f.ft;  // (-a_j n) x f = -a_j ft
+    a11 += lx * fxq; a12 += lx * fyq; a21 += ly * fxq; a22 += ly * fyq;
+  }
+  (void)n;
+  s11_ = a11; s12_ = a12; s21_ = a21; s22_ = a22;
+}
+
+// half kick: du = h (F/m - L u - c u), dw = h (T/I - c w)
+void DemSystem::kick(double h) {
+  const std::size_t n = r_.size();
+  const double c = p_.damping;
+  const double L00 = L_(0, 0), L01 = L_(0, 1), L10 = L_(1, 0), L11 = L_(1, 1);
+  for (std::size_t k = 0; k < n; ++k) {
+    const double ux = ux_[k], uy = uy_[k];
+    ux_[k] = ux + h * (fx_[k] * inv_m_[k] - L00 * ux - L01 * uy - c * ux);
+    uy_[k] = uy + h * (fy_[k] * inv_m_[k] - L10 * ux - L11 * uy - c * uy);
+    w_[k] += h * (tq_[k] * inv_I_[k] - c * w_[k]);
+  }
+}
+
+void DemSystem::step() {
+  const double dt = p_.dt;
+  kick(0.5 * dt);
+  // cell update H(t+dt) = (I + L dt) H(t); drift of fluctuations in the new cell
+  H_ = (Mat2::Identity() + dt * L_) * H_;
+  const Mat2 Hi = H_.inverse();
+  const double i00 = Hi(0, 0), i01 = Hi(0, 1), i10 = Hi(1, 0), i11 = Hi(1, 1);
+  const std::size_t n = r_.size();
+  for (std::size_t k = 0; k < n; ++k) {
+    sx_[k] += dt * (i00 * ux_[k] + i01 * uy_[k]);
+    sy_[k] += dt * (i10 * ux_[k] + i11 * uy_[k]);
+    theta_[k] += dt * w_[k];
+  }
+  ++step_;
+  time_ += dt;
+  if (need_rebuild()) rebuild();
+  compute_forces();
+  kick(0.5 * dt);
+}
+
+// ---------------------------------------------------------------- observation
+Mat2 DemSystem::stress() const {
+  Mat2 s;
+  s << s11_, s12_, s21_, s22_;
+  return s / std::abs(H_.determinant());
+}
+
+double DemSystem::void_ratio() const {
+  double as = 0;
+  for (double r : r_) as += M_PI * r * r;
+  return (std::abs(H_.determinant()) - as) / as;
+}
+
+double DemSystem::kinetic_energy() const {
+  double e = 0;
+  for (std::size_t k = 0; k < r_.size(); ++k)
+    e += 0.5 * m_[k] * (ux_[k] * ux_[k] + uy_[k] * uy_[k]) + 0.5 * w_[k] * w_[k] / inv_I_[k];
+  return e;
+}
+
+double DemSystem::elastic_energy() const {
+  double e = 0;
+  for (std::size_t q = 0; q < pi_.size(); ++q) {
+    if (pfn_[q] <= 0 && put_[q] == 0) continue;
+    const double delta = pfn_[q] / p_.law.kn;  // exact without dashpot
+    e += 0.5 * p_.law.kn * delta * delta + 0.5 * p_.law.kt * put_[q] * put_[q];
+  }
+  return e;
+}
+
+std::size_t DemSystem::contact_count() const {
+  std::size_t m = 0;
+  const double h00 = H_(0, 0), h01 = H_(0, 1), h10 = H_(1, 0), h11 = H_(1, 1);
+  for (std::size_t q = 0; q < pi_.size(); ++q) {
+    const int i = pi_[q], j = pj_[q];
+    const double dx = sx_[j] + pkx_[q] - sx_[i], dy = sy_[j] + pky_[q] - sy_[i];
+    const double lx = h00 * dx + h01 * dy, ly = h10 * dx + h11 * dy;
+    const double rs = r_[i] + r_[j];
+    if (lx * lx + ly * ly < rs * rs) ++m;
+  }
+  return m;
+}
+
+double DemSystem::unbalanced_force() const {
+  double fc = 0;
+  std::size_t m = 0;
+  for (std::size_t q = 0; q < pi_.size(); ++q)
+    if (pfn_[q] > 0) { fc += std::hypot(pfn_[q], pft_[q]); ++m; }
+  if (m == 0 || fc == 0) return 0.0;
+  double fnet = 0;
+  for (std::size_t k = 0; k < r_.size(); ++k) fnet += std::hypot(fx_[k], fy_[k]);
+  return (fnet / static_cast<double>(r_.size())) / (fc / static_cast<double>(m));
+}
+
+double DemSystem::max_overlap_ratio() const {
+  double worst = 0;
+  for (std::size_t q = 0; q < pi_.size(); ++q) {
+    if (pfn_[q] <= 0) continue;
+    // overlap from the spring force is exact without dashpot; recompute geometrically instead
+    const int i = pi_[q], j = pj_[q];
+    const double dx = sx_[j] + pkx_[q] - sx_[i], dy = sy_[j] + pky_[q] - sy_[i];
+    const Vec2 l = H_ * Vec2(dx, dy);
+    const double delta = r_[i] + r_[j] - l.norm();
+    worst = std::max(worst, delta / std::min(r_[i], r_[j]));
+  }
+  return worst;
+}
+
+bool DemSystem::finite() const {
+  for (std::size_t k = 0; k < r_.size(); ++k)
+    if (!std::isfinite(sx_[k]) || !std::isfinite(sy_[k]) || !std::isfinite(ux_[k]) ||
+        !std::isfinite(uy_[k]) || !std::isfinite(w_[k]) || !std::isfinite(fx_[k]) ||
+        !std::isfinite(fy_[k]))
+      return false;
+  return H_.allFinite();
+}
+
+Vec2 DemSystem::unwrapped_position(std::size_t k) const {
+  return H_ * Vec2(sx_[k] + imx_[k], sy_[k] + imy_[k]);
+}
+
+Assembly DemSystem::assembly() const {
+  const std::size_t n = r_.size();
+  Assembly a;
+  a.cell.H = H_;
+  a.radius = r_;
+  a.mass = m_;
+  a.inertia.resize(n);
+  a.species.resize(n);
+  a.position.resize(n);
+  a.image.resize(n);
+  a.velocity.resize(n);
+  a.angular_velocity = w_;
+  a.rotation = theta_;
+  double rmin = *std::min_element(r_.begin(), r_.end());
+  for (std::size_t k = 0; k < n; ++k) {
+    a.inertia[k] = 1.0 / inv_I_[k];
+    a.species[k] = r_[k] > rmin * (1 + 1e-9) ? kLarge : kSmall;
+    Vec2 s(sx_[k], sy_[k]);
+    Image im{imx_[k], imy_[k]};
+    geometry::wrap_reduced(s, im);
+    a.position[k] = H_ * s;
+    a.image[k] = im;
+    a.velocity[k] = L_ * a.position[k] + Vec2(ux_[k], uy_[k]);
+  }
+  return a;
+}
+
+std::vector<Contact> DemSystem::contacts() const {
+  std::vector<Contact> out;
+  const double h00 = H_(0, 0), h01 = H_(0, 1), h10 = H_(1, 0), h11 = H_(1, 1);
+  for (std::size_t q = 0; q < pi_.size(); ++q) {
+    const int i = pi_[q], j = pj_[q];
+    const double dx = sx_[j] + pkx_[q] - sx_[i], dy = sy_[j] + pky_[q] - sy_[i];
+    const double lx = h00 * dx + h01 * dy, ly = h10 * dx + h11 * dy;
+    const double rs = r_[i] + r_[j];
+    if (lx * lx + ly * ly >= rs * rs) continue;
+    Contact c;
+    c.i = i;
+    c.j = j;
+    // shift relative to the wrapped positions written by assembly()
+    c.shift = {pkx_[q] + static_cast<int>(std::floor(sx_[j])) - static_cast<int>(std::floor(sx_[i])),
+               pky_[q] + static_cast<int>(std::floor(sy_[j])) - static_cast<int>(std::floor(sy_[i]))};
+    c.fn = pfn_[q];
+    c.ft = pft_[q];
+    c.overlap = rs - std::sqrt(lx * lx + ly * ly);
+    c.ut = put_[q];
+    c.sliding = pslide_[q] != 0;
+    out.push_back(c);
+  }
+  return out;
+}
+
+// ---------------------------------------------------------------- exact restart
+namespace {
+template <class T>
+void put(std::vector<char>& o, const T& v) {
+  const char* p = reinterpret_cast<const char*>(&v);
+  o.insert(o.end(), p, p + sizeof(T));
+}
+template <class T>
+void put_vec(std::vector<char>& o, const std::vector<T>& v) {
+  put<std::uint64_t>(o, v.size());
+  const char* p = reinterpret_cast<const char*>(v.data());
+  o.insert(o.end(), p, p + sizeof(T) * v.size());
+}
+template <class T>
+void get(const std::vector<char>& b, std::size_t& off, T& v) {
+  if (off + sizeof(T) > b.size()) throw std::runtime_error("checkpoint truncated");
+  std::memcpy(static_cast<void*>(&v), b.data() + off, sizeof(T));
+  off += sizeof(T);
+}
+template <class T>
+void get_vec(const std::vector<char>& b, std::size_t& off, std::vector<T>& v) {
+  std::uint64_t n = 0;
+  get(b, off, n);
+  if (n > (b.size() - off) / sizeof(T)) throw std::runtime_error("checkpoint truncated");
+  v.resize(n);
+  std::memcpy(static_cast<void*>(v.data()), b.data() + off, sizeof(T) * n);
+  off += sizeof(T) * n;
+}
+}  // namespace
+
+void DemSystem::serialize(std::vector<char>& o) const {
+  put<std::uint32_t>(o, 0x44454d31u);  // "DEM1"
+  put(o, p_);
+  put(o, H_); put(o, L_); put(o, H0_);
+  put(o, step_); put(o, time_); put(o, rebuilds_); put(o, rmax_);
+  put(o, s11_); put(o, s12_); put(o, s21_); put(o, s22_);
+  put_vec(o, r_); put_vec(o, m_); put_vec(o, inv_m_); put_vec(o, inv_I_);
+  put_vec(o, sx_); put_vec(o, sy_); put_vec(o, ux_); put_vec(o, uy_); put_vec(o, w_); put_vec(o, theta_);
+  put_vec(o, imx_); put_vec(o, imy_); put_vec(o, fx_); put_vec(o, fy_); put_vec(o, tq_);
+  put_vec(o, pi_); put_vec(o, pj_); put_vec(o, pkx_); put_vec(o, pky_);
+  put_vec(o, put_); put_vec(o, pfn_); put_vec(o, pft_); put_vec(o, pslide_);
+  put_vec(o, sx0_); put_vec(o, sy0_); put_vec(o, old_start_);
+}
+
+void DemSystem::deserialize(const std::vector<char>& b, std::size_t& off) {
+  std::uint32_t magic = 0;
+  get(b, off, magic);
+  if (magic != 0x44454d31u) throw std::runtime_error("not a DEM state block");
+  get(b, off, p_);
+  get(b, off, H_); get(b, off, L_); get(b, off, H0_);
+  get(b, off, step_); get(b, off, time_); get(b, off, rebuilds_); get(b, off, rmax_);
+  get(b, off, s11_); get(b, off, s12_); get(b, off, s21_); get(b, off, s22_);
+  get_vec(b, off, r_); get_vec(b, off, m_); get_vec(b, off, inv_m_); get_vec(b, off, inv_I_);
+  get_vec(b, off, sx_); get_vec(b, off, sy_); get_vec(b, off, ux_); get_vec(b, off, uy_);
+  get_vec(b, off, w_); get_vec(b, off, theta_);
+  get_vec(b, off, imx_); get_vec(b, off, imy_); get_vec(b, off, fx_); get_vec(b, off, fy_); get_vec(b, off, tq_);
+  get_vec(b, off, pi_); get_vec(b, off, pj_); get_vec(b, off, pkx_); get_vec(b, off, pky_);
+  get_vec(b, off, put_); get_vec(b, off, pfn_); get_vec(b, off, pft_); get_vec(b, off, pslide_);
+  get_vec(b, off, sx0_); get_vec(b, off, sy0_); get_vec(b, off, old_start_);
+  const std::size_t n = r_.size();
+  if (sx_.size() != n || pj_.size() != pi_.size() || old_start_.size() != n + 1)
+    throw std::runtime_error("checkpoint DEM state inconsistent");
+}
+
+}  // namespace gran::dem
