@@ -1,0 +1,60 @@
+// Kernel density entropy and KL (Gaussian kernel, plug-in bandwidth, leave-one-out
+// resubstitution), with a wrapped kernel on periodic axes and reflection at bounded ends.
+//
+// Entropy (Ahmad & Lin 1976 resubstitution, leave-one-out form as in ks-based practice):
+//   h = -(1/N) sum_i ln fhat_{-i}(x_i),  fhat_{-i} the KDE of the other N-1 points.
+// KL(p||q) = (1/N) sum_i [ln phat_{-i}(x_i) - ln qhat(x_i)], qhat from q with its own bandwidth.
+// Bandwidth matrix H = h^2 S (S: sample covariance; diag(S) if any axis is bounded/periodic):
+//   d = 1: h = KernSmooth::dpik (= ks::hpi): two-stage direct plug-in of Sheather & Jones (1991)
+//          / Wand & Jones (1995, s.3.6): psi8 normal reference -> psi6(g1) -> psi4(g2) -> h,
+//          scale min(sd, IQR/1.349), binned functionals on a 401-point grid, truncation 4+r.
+//   d > 1: the same two-stage plug-in for the scalar h of the sphered data (Wand & Jones 1994,
+//          Comput. Stat. 9, s.3; ks' Hpi restricted to H = h^2 S, i.e. a "full" matrix in the
+//          original coordinates whose shape is the covariance), with
+//            psi_{2k} = int f Delta^k f,  estimated by n^-2 sum_ij Delta^k phi_g(z_i - z_j),
+//            g for psi_{2k}: g^{d+2k+2} = -2 Delta^k phi_1(0) / (n psi_{2k+2}),
+//            h^{d+4} = d (4 pi)^{-d/2} / (n psi_4)   (AMISE of the Gaussian kernel),
+//            Delta^k phi_1(0) = (-1)^k (2pi)^{-d/2} prod_{j<k}(d+2j); normal reference for psi_8;
+//          for d = 1 these are exactly dpik's constants.  Pair sums on at most 2500 rows
+//          (seeded subsample) beyond that.
+//   Bounded ends: the bandwidth is selected on the sample with its mirror images (the reflection
+//   estimator's target is the reflected density) ; periodic axes use minimum-image differences.
+// Evaluation: linear binning on a grid of spacing h/8 (h/5, h/3 if the cells would exceed 2^22) (per whitened axis), separable
+// Gaussian convolution (truncated at 7h, relative error < 1e-10), multilinear interpolation at
+// the points (Wand 1994, J. Comput. Graph. Stat. 3); periodic axes convolve circularly, bounded
+// ends add the reflected kernel K(x + x_i - 2a) (Schuster 1985).  Falls back to exact kd-tree
+// sums (nanoflann, same 7h cutoff) when the grid would exceed 2^22 cells, and point by point for
+// isolated points.  Heavy-tail guard: where the Gaussian LOO density of a point is below its
+// 1-NN (Kozachenko-Leonenko) density by more than e^10 (an isolated outlier, e.g. Cauchy tails,
+// where the LOO kernel sum underflows), the 1-NN term ln f = psi(1) - psi(N) - ln c_d - d ln eps
+// is used for that point (counted in isolated_points); never ln 0.
+// Refuses NaN, N < 3, ties, integer data, collinear joints, values outside a bounded axis.
+#pragma once
+#include "entropy/common.hpp"
+
+namespace gran::entropy {
+
+// KernSmooth::dpik(x, scalest="minim", level=2, gridsize=401): the 1-D plug-in bandwidth.
+double dpik(const Eigen::VectorXd& x);
+
+struct KdeOptions {
+  enum class Eval { automatic, binned, exact };
+  Eval eval = Eval::automatic;
+  double bandwidth_scale = 1;  // multiplies the plug-in h (sensitivity checks)
+  double h_whitened = 0;       // > 0: use this h (in whitened units) instead of the plug-in
+};
+
+struct KdeResult {
+  double value = 0;            // h (entropy) or KL, nats
+  double h = 0;                // scalar bandwidth in whitened units (p's for KL)
+  Eigen::MatrixXd H;           // bandwidth matrix in data units, H = h^2 S
+  bool binned = false;
+  std::size_t n = 0, fallback_points = 0;
+  std::size_t isolated_points = 0;  // points whose density came from the 1-NN guard
+  std::string selector;
+};
+
+KdeResult kde_entropy(const Samples& X, const Box& box, const KdeOptions& opt = {});
+KdeResult kde_kl(const Samples& X, const Samples& Y, const Box& box, const KdeOptions& opt = {});
+
+}  // namespace gran::entropy
