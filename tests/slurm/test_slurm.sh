@@ -1,0 +1,262 @@
+#!/usr/bin/env bash
+# slurm_cluster_path: the study under a real single-node Slurm, submitted with the repository's
+# own examples/slurm/study.sbatch (issue #6).
+#   1. runs the study without Slurm (the reference), counting its heavy stages;
+#   2. starts munged + slurmctld + slurmd (scripts/slurm/slurm-up.sh) in a temporary folder;
+#   A. submits the study unchanged: the job must end COMPLETED, every heavy stage must have run as
+#      its own job step, and the outputs must equal the reference (HDF5 by h5diff without
+#      /provenance, JSON without its "provenance" key);
+#   B. submits it into a fresh folder with one specimen's stage made to fail: the job must end
+#      FAILED and its log must name that specimen on make's error line;
+#   C. re-submits B: COMPLETED, nothing finished by B is rewritten (inode, mtime, size), each stage
+#      runs exactly once over B + C, the outputs equal the reference;
+#   D. re-submits again: COMPLETED with no stage run and no file touched;
+#   and stops every daemon by PID (trap, plus a watchdog should this shell be killed).
+# Exit 0 pass, 1 fail, 77 skip (not root, not Debian, apt unavailable): the reason is printed.
+#
+# Usage: test_slurm.sh [--study fake|real] [--src DIR] [--build DIR] [--specimens N]
+#                      [--fail-match STRING] [--keep]
+#   fake (default; env SLURM_TEST_STUDY): tests/slurm/fake-study.mk, a stand-in with the study
+#     Makefile's interface; real: `make study SCALE=tiny` of the repository (BUILD=--build).
+#   --fail-match: a string naming one specimen in the command line of its stages (default
+#     loose-002 for fake; SLURM_TEST_FAIL_MATCH or loose-002 for real).
+#   Budget: SLURM_TEST_BUDGET seconds (default 780) for the whole test; ends in a clean failure.
+set -euo pipefail
+here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
+src=$(cd "$here/../.." && pwd)
+study=${SLURM_TEST_STUDY:-fake}
+build=
+specimens=2
+fail_match=${SLURM_TEST_FAIL_MATCH:-}
+keep=0
+while [ $# -gt 0 ]; do
+  case "$1" in
+    --study) study=$2; shift 2 ;;
+    --src) src=$(cd "$2" && pwd); shift 2 ;;
+    --build) build=$(cd "$2" && pwd); shift 2 ;;
+    --specimens) specimens=$2; shift 2 ;;
+    --fail-match) fail_match=$2; shift 2 ;;
+    --keep) keep=1; shift ;;
+    -h|--help) sed -n '2,25p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    *) echo "test_slurm: unknown argument $1" >&2; exit 2 ;;
+  esac
+done
+case "$study" in fake|real) ;; *) echo "test_slurm: --study fake|real" >&2; exit 2 ;; esac
+[ -n "$fail_match" ] || fail_match=loose-002
+export PATH=$PATH:/usr/sbin:/sbin
+
+skip() { echo "SKIP slurm_cluster_path: $*"; exit 77; }
+[ "$(id -u)" -eq 0 ] || skip "not root (a real slurmd must run as root)"
+have_pkgs=1
+for p in munge slurmctld slurmd slurm-client; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || have_pkgs=0
+done
+if [ $have_pkgs -eq 0 ]; then
+  [ -r /etc/debian_version ] || skip "not Debian (the test installs Debian's munge and Slurm)"
+  command -v apt-get >/dev/null || skip "apt-get unavailable to install munge and Slurm"
+fi
+for c in make h5diff python3; do command -v $c >/dev/null || skip "$c not found"; done
+
+# Nothing from an enclosing job or the caller's settings may leak into ours.
+for v in $(compgen -e | grep -E '^(SLURM_|SBATCH_|SRUN_|SALLOC_|STUDY_|STAGE_)' || true); do unset "$v"; done
+
+t0=$(date +%s)
+deadline=$(( t0 + ${SLURM_TEST_BUDGET:-780} ))
+tmp=$(mktemp -d /tmp/gran-slurm-test.XXXXXX)
+chmod 0755 "$tmp"   # munge's socket lives below: every folder above it world-executable
+slurm=$tmp/slurm
+ntasks=$(nproc); [ "$ntasks" -gt 4 ] && ntasks=4
+fails=0 passes=0 daemon_pids=
+ok()  { passes=$((passes + 1)); echo "ok - $*" >&2; }
+bad() { fails=$((fails + 1)); echo "not ok - $*" >&2; }
+die() { bad "$*"; exit 1; }
+
+cleanup() {
+  rc=$?
+  trap - EXIT INT TERM
+  if [ -d "$slurm" ]; then
+    "$src/scripts/slurm/slurm-down.sh" "$slurm" || true
+    left=
+    for pid in $daemon_pids; do
+      st=$(awk '{print $3}' "/proc/$pid/stat" 2>/dev/null || echo gone)
+      case "$st" in gone|Z|X) ;; *) left="$left $pid"; kill -KILL "$pid" 2>/dev/null || true ;; esac
+    done
+    if [ -n "$left" ]; then echo "not ok - daemons still running after slurm-down:$left (killed)"; rc=1
+    elif [ -n "$daemon_pids" ]; then echo "ok - every daemon stopped (pids $daemon_pids)"; fi
+  fi
+  [ $rc -eq 0 ] && [ $fails -gt 0 ] && rc=1
+  if [ $rc -eq 0 ] && [ $keep -eq 0 ]; then rm -rf "$tmp"; else echo "test_slurm: files kept in $tmp"; fi
+  echo "test_slurm: $study study, $(( $(date +%s) - t0 )) s"
+  [ $rc -eq 77 ] || echo "$passes passed, $fails failed"
+  exit $rc
+}
+trap cleanup EXIT
+trap 'echo "test_slurm: interrupted"; exit 1' INT TERM
+
+# ---- the study, with Slurm or without -------------------------------------------------------
+# A transparent wrapper for heavy recipes: records every stage it runs (one file each: job, step,
+# times, command line, exit code) and can make the stage of one specimen fail (STAGE_FAIL).
+wrap=$tmp/stage-wrap.sh
+cat >"$wrap" <<'EOF'
+#!/usr/bin/env bash
+rec=$(mktemp "$STAGE_DIR/rec.XXXXXXXX")
+printf 'job=%s\nstep=%s\nstart=%s\nargs=%s\n' "${SLURM_JOB_ID:-none}" "${SLURM_STEP_ID:-none}" \
+  "$(date +%s.%N)" "$*" >"$rec"
+if [ -n "${STAGE_FAIL:-}" ]; then
+  case " $* " in *"$STAGE_FAIL"*)
+    echo "stage-wrap: this stage fails on purpose (test of the failure path)" >&2
+    printf 'end=%s\nrc=3\n' "$(date +%s.%N)" >>"$rec"; exit 3 ;;
+  esac
+fi
+"$@"; rc=$?
+printf 'end=%s\nrc=%s\n' "$(date +%s.%N)" "$rc" >>"$rec"
+exit $rc
+EOF
+chmod 0755 "$wrap"
+
+if [ "$study" = fake ]; then
+  makefile=tests/slurm/fake-study.mk
+  knobs=(SPECIMENS="$specimens")
+  env_knobs=(STUDY_MAKEFILE="$makefile" STUDY_SPECIMENS="$specimens")
+  job_minutes=5
+else
+  makefile=
+  knobs=(SCALE=tiny SPECIMENS="$specimens" ${build:+BUILD="$build"})
+  env_knobs=(STUDY_SCALE=tiny STUDY_SPECIMENS="$specimens" ${build:+STUDY_ARGS="BUILD=$build"})
+  job_minutes=$(( (deadline - $(date +%s)) / 60 ))
+fi
+
+# Records of a run: count of stages that exited 0, their command lines.
+completed() { grep -l '^rc=0$' "$tmp/stages/$1"/rec.* 2>/dev/null | wc -l; }
+completed_args() { for f in $(grep -l '^rc=0$' "$tmp/stages/$1"/rec.* 2>/dev/null); do sed -n 's/^args=//p' "$f"; done | sort; }
+snapshot() { (cd "$1" && find . -type f -printf '%P %i %T@ %s\n' | sort); }
+
+echo "test_slurm: reference run without Slurm ($study study, make -j $ntasks)"
+mkdir -p "$tmp/stages/ref" "$tmp/logs"
+if ! STAGE_DIR=$tmp/stages/ref timeout $(( deadline - $(date +%s) )) \
+     make -C "$src" ${makefile:+-f "$makefile"} -j "$ntasks" RUN="$wrap" study OUT="$tmp/ref" "${knobs[@]}" \
+     </dev/null >"$tmp/logs/ref.log" 2>&1; then
+  tail -n 40 "$tmp/logs/ref.log"
+  die "the study fails without Slurm (log above): nothing to compare against"
+fi
+n_ref=$(completed ref)
+[ "$n_ref" -gt 0 ] || die "the reference run ran no heavy stage through RUN"
+echo "test_slurm: reference done, $n_ref heavy stages, $(( $(date +%s) - t0 )) s"
+
+# ---- Slurm ------------------------------------------------------------------------------------
+# A watchdog outside this process group stops the daemons should this shell be killed (ctest's
+# timeout kills without a trap). It exits as soon as this shell is gone.
+down=$src/scripts/slurm/slurm-down.sh
+setsid bash -c 'while kill -0 "$1" 2>/dev/null; do sleep 1; done; [ -d "$3" ] && "$2" "$3"' \
+  watchdog $$ "$down" "$slurm" </dev/null >/dev/null 2>&1 &
+up_rc=0
+up_out=$("$src/scripts/slurm/slurm-up.sh" "$slurm") || up_rc=$?
+daemon_pids=$(cat "$slurm"/run/*.pid 2>/dev/null | tr '\n' ' ' || true)
+[ $up_rc -eq 77 ] && skip "slurm-up.sh could not prepare Slurm (reason above)"
+[ $up_rc -eq 0 ] || die "slurm-up.sh failed (exit $up_rc)"
+eval "$up_out"
+export SLURM_CONF
+ok "Slurm up: node idle (daemons $daemon_pids)"
+
+submit() {  # name VAR=value... ; prints the job id
+  local name=$1 out; shift
+  out=$(env "$@" sbatch --parsable --job-name="gran-test-$name" -n "$ntasks" -c 1 \
+        --time="$job_minutes" --output="$tmp/logs/$name-%j.log" --chdir="$src" \
+        "$src/examples/slurm/study.sbatch" </dev/null) || die "sbatch refused job $name"
+  echo "${out%%;*}"
+}
+job_state() { scontrol show job "$1" 2>/dev/null | sed -n 's/.*JobState=\([A-Z_]*\).*/\1/p' | head -n1; }
+wait_job() {  # id name ; prints the final state
+  local st
+  while :; do
+    st=$(squeue -h -j "$1" -o %T 2>/dev/null || true)
+    case "$st" in ''|COMPLETED|FAILED|CANCELLED|TIMEOUT|NODE_FAIL|OUT_OF_MEMORY|BOOT_FAIL|DEADLINE|PREEMPTED) break ;; esac
+    if [ "$(date +%s)" -ge "$deadline" ]; then
+      scancel "$1" 2>/dev/null || true
+      tail -n 30 "$tmp/logs/$2-$1.log" >&2 || true
+      die "job $2 ($1) still $st when the test budget ran out"
+    fi
+    sleep 0.5
+  done
+  st=$(job_state "$1")
+  [ -n "$st" ] || die "scontrol show job $1 ($2) knows no such job"
+  echo "$st"
+}
+run_job() {  # name expected-state VAR=value... ; sets job, log
+  local name=$1 want=$2 st s; shift 2
+  s=$(date +%s)
+  job=$(submit "$name" "$@")
+  st=$(wait_job "$job" "$name")
+  log=$tmp/logs/$name-$job.log
+  if [ "$st" = "$want" ]; then
+    ok "job $name ($job) ended $st in $(( $(date +%s) - s )) s"
+  else
+    echo "---- $log (tail)"; tail -n 40 "$log" || true
+    scontrol show job "$job" | grep -E 'JobState|ExitCode|Reason' || true
+    die "job $name ($job) ended $st, expected $want"
+  fi
+}
+compare() {  # dir label
+  if python3 "$here/compare_outputs.py" "$tmp/ref" "$1" >"$tmp/logs/compare-$2.txt" 2>&1; then
+    ok "$2: outputs equal the run without Slurm ($(tail -n1 "$tmp/logs/compare-$2.txt" | sed 's/^compare_outputs: //'))"
+  else
+    cat "$tmp/logs/compare-$2.txt"; bad "$2: outputs differ from the run without Slurm"
+  fi
+}
+
+# A. the script as users submit it.
+run_job A COMPLETED "${env_knobs[@]}" STUDY_OUT="$tmp/A"
+compare "$tmp/A" A
+steps=$(grep -c "launch task StepId=$job\.[0-9]" "$slurm/log/slurmd.log" || true)
+if [ "$steps" -eq "$n_ref" ]; then ok "A: each of the $n_ref heavy stages ran as its own job step"
+else bad "A: $steps job steps for $n_ref heavy stages"; fi
+grep -q "make .*-j $ntasks RUN=\"srun -n1 -c1 --exact\" study" "$log" \
+  && ok "A: the log shows make -j $ntasks RUN=\"srun -n1 -c1 --exact\"" || bad "A: log lacks the make command line"
+
+# B. one specimen's stage fails inside the allocation.
+mkdir -p "$tmp/stages/B" "$tmp/stages/C" "$tmp/stages/D"
+wrapped="srun -n1 -c1 --exact $wrap"
+run_job B FAILED "${env_knobs[@]}" STUDY_OUT="$tmp/B" STUDY_RUN="$wrapped" STAGE_DIR="$tmp/stages/B" STAGE_FAIL="$fail_match"
+if grep -E "^make(\[[0-9]+\])?: \*\*\* \[.*${fail_match}.*\] Error" "$log" >"$tmp/logs/B-named.txt"; then
+  ok "B: the log names the failing specimen: $(head -n1 "$tmp/logs/B-named.txt")"
+else
+  tail -n 20 "$log"; bad "B: no make error line naming $fail_match in $log"
+fi
+grep -q '^rc=3$' "$tmp"/stages/B/rec.* || bad "B: no stage matched '$fail_match' (nothing was made to fail)"
+n_b=$(completed B)
+[ "$n_b" -lt "$n_ref" ] || bad "B: all $n_b stages completed despite the failure"
+if grep -h '^step=' "$tmp"/stages/B/rec.* | grep -q 'step=none'; then bad "B: a stage ran outside a job step"
+else ok "B: every stage ran inside a job step ($n_b completed before the failure ended the job)"; fi
+# Concurrency: at least two stages of B overlapped in time (make -j with srun --exact steps).
+if python3 - "$tmp/stages/B" <<'EOF'
+import glob, sys
+iv = []
+for f in glob.glob(sys.argv[1] + "/rec.*"):
+    d = dict(l.rstrip("\n").split("=", 1) for l in open(f) if "=" in l)
+    if "end" in d:
+        iv.append((float(d["start"]), float(d["end"])))
+iv.sort()
+sys.exit(0 if any(b[0] < a[1] for a, b in zip(iv, iv[1:])) else 1)
+EOF
+then ok "B: stages ran concurrently in the allocation"; else bad "B: no two stages overlapped (no parallelism)"; fi
+snap_b=$(snapshot "$tmp/B")
+
+# C. re-submitting resumes: what B finished is not redone.
+run_job C COMPLETED "${env_knobs[@]}" STUDY_OUT="$tmp/B" STUDY_RUN="$wrapped" STAGE_DIR="$tmp/stages/C"
+snap_c=$(snapshot "$tmp/B")
+changed=$(comm -23 <(echo "$snap_b") <(echo "$snap_c") | wc -l)
+n_c=$(completed C)
+if [ "$changed" -eq 0 ]; then ok "C: none of the $(echo "$snap_b" | grep -c .) files B finished was rewritten"
+else comm -23 <(echo "$snap_b") <(echo "$snap_c") | head; bad "C: $changed files of B were rewritten"; fi
+redone=$(comm -12 <(completed_args B) <(completed_args C) | wc -l)
+if [ "$n_c" -ge 1 ] && [ $((n_b + n_c)) -eq "$n_ref" ] && [ "$redone" -eq 0 ]; then
+  ok "C: resumed with the $n_c missing stages ($n_b + $n_c = $n_ref, none run twice)"
+else bad "C: B ran $n_b, C ran $n_c (reference $n_ref), $redone run twice"; fi
+compare "$tmp/B" C
+
+# D. a finished study is not redone.
+run_job D COMPLETED "${env_knobs[@]}" STUDY_OUT="$tmp/B" STUDY_RUN="$wrapped" STAGE_DIR="$tmp/stages/D"
+n_d=$(ls "$tmp/stages/D" | wc -l)
+snap_d=$(snapshot "$tmp/B")
+if [ "$n_d" -eq 0 ] && [ "$snap_d" = "$snap_c" ]; then ok "D: re-submitting a finished study runs nothing and touches no file"
+else bad "D: $n_d stages ran, files changed: $(comm -3 <(echo "$snap_c") <(echo "$snap_d") | wc -l)"; fi
