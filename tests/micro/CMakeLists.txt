@@ -10,4 +10,9 @@ gran_warnings(micro_make_trajectory)
 
 add_test(NAME micro.tools_shell
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tools.sh $<TARGET_FILE:micro_make_trajectory>
-                 $<TARGET_FILE:topo-voids> $<TARGET_FILE:extract-micro>)
+                 $<TARGET_FILE:topo-voids> $<TARGET_FILE:extract-micro> $<TARGET_FILE:draw-assembly>)
+
+add_executable(test_picture test_picture.cpp)
+target_link_libraries(test_picture PRIVATE gran::picture gran::topology gran::geometry Catch2::Catch2WithMain)
+gran_warnings(test_picture)
+catch_discover_tests(test_picture TEST_PREFIX "micro.")

@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # Shell tests of topo-voids and extract-micro on hand-made trajectories.
-# Usage: tools.sh MAKE_TRAJECTORY TOPO_VOIDS EXTRACT_MICRO
+# Usage: tools.sh MAKE_TRAJECTORY TOPO_VOIDS EXTRACT_MICRO DRAW_ASSEMBLY
 set -u
-MK=$(realpath "$1") TV=$(realpath "$2") EM=$(realpath "$3")
+MK=$(realpath "$1") TV=$(realpath "$2") EM=$(realpath "$3") DA=$(realpath "$4")
 W=$(mktemp -d)
 trap 'rm -rf "$W"' EXIT
 export SOURCE_DATE_EPOCH=1700000000
@@ -88,6 +88,21 @@ values nm.h5 /micro/voids/dilation | head -1 | grep -qi nan && ok "skipped movem
 expect_rc 1 "voids file of another trajectory" "$EM" -q tri.h5 loose.voids.h5 -o x.h5
 expect_rc 1 "voids file that is not a voids file" "$EM" -q tri.h5 tri.h5 -o x.h5
 expect_rc 2 "bad --movements value" "$EM" --movements maybe tri.h5 tri.voids.h5 -o x.h5
+
+# draw-assembly: SVG with voids of the matching frame; PNG when a converter is installed.
+expect_rc 0 "draw-assembly --help" "$DA" --help
+expect_rc 0 "draw-assembly tri frame 1 with voids" "$DA" -q tri.h5 --frame 1 --voids tri.voids.h5 -o tri.svg
+grep -q "</svg>" tri.svg && ok "complete SVG" || bad "SVG incomplete"
+grep -q 'id="voids"' tri.svg && ok "void layer" || bad "void layer missing"
+grep -q 'id="force_chains"' tri.svg && ok "force chain layer" || bad "force chain layer missing"
+expect_rc 1 "draw-assembly with the voids file of another trajectory" "$DA" -q tri.h5 --voids loose.voids.h5 -o x.svg
+[ ! -e x.svg ] && ok "no half file" || bad "output left behind"
+if command -v rsvg-convert >/dev/null || command -v convert >/dev/null; then
+  expect_rc 0 "draw-assembly --png" "$DA" -q tri.h5 -o tri2.svg --png tri2.png
+  [ -s tri2.png ] && head -c 8 tri2.png | grep -q PNG && ok "PNG written" || bad "PNG missing"
+else
+  echo "skip PNG (no rsvg-convert or convert)"
+fi
 
 echo "$fails failure(s)"
 [ "$fails" -eq 0 ]

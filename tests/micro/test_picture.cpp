@@ -1,0 +1,47 @@
+// SVG picture of an assembly (libcore/picture).
+#include <catch2/catch.hpp>
+
+#include <string>
+
+#include "../topology/fixtures.hpp"
+#include "picture/picture.hpp"
+#include "topology/topology.hpp"
+
+using namespace gran;
+
+namespace {
+int count(const std::string& s, const std::string& what) {
+  int n = 0;
+  for (auto p = s.find(what); p != std::string::npos; p = s.find(what, p + 1)) ++n;
+  return n;
+}
+}  // namespace
+
+TEST_CASE("assembly SVG: disks with periodic images, voids, force chains", "[picture]") {
+  // Square lattice 4 x 4 at integer positions: every disk at x = 0 or y = 0 sticks out of the
+  // cell and gets images: 16 + 4 + 4 + 1 + 3 + 3 (row/column at 0 reappear at 4; corner thrice).
+  const Assembly a = fixtures::square(4, 4);
+  auto cs = fixtures::find_contacts(a);
+  for (auto& c : cs) c.fn = 1.0;
+  cs[0].fn = 3.0;  // one strong contact
+  const auto t = topology::build_topology(a, cs, "sq");
+  picture::Style st;
+  st.title = "a <b> & c";
+  st.chain_threshold = 2.0;
+  const std::string svg = picture::assembly_svg(a, cs, &t, st);
+  CHECK(svg.rfind("<?xml", 0) == 0);
+  CHECK(svg.find("</svg>") != std::string::npos);
+  CHECK(count(svg, "<circle") == 16 + 4 + 4 + 1);  // 9 inner, 3+3 edge pairs, corner x4
+  CHECK(count(svg, "<polygon fill=\"" + picture::valence_colour(4) + "\"") >= 16);
+  CHECK(svg.find("a &lt;b&gt; &amp; c") != std::string::npos);
+  // Force chains: only the strong contact passes the threshold (drawn once or with images).
+  const auto chains = svg.substr(svg.find("id=\"force_chains\""));
+  CHECK(count(chains.substr(0, chains.find("</g>")), "<line") >= 1);
+  CHECK(count(chains.substr(0, chains.find("</g>")), "<line") <= 4);  // + images at the corner
+  // Width 0.1 d_mean * f_n / mean f_n = 0.1 * 3 / (34/32).
+  CHECK(svg.find("stroke-width=\"0.2824\"") != std::string::npos);
+  // Deterministic bytes.
+  CHECK(svg == picture::assembly_svg(a, cs, &t, st));
+  // Without topology: no void layer.
+  CHECK(picture::assembly_svg(a, cs, nullptr, st).find("id=\"voids\"") == std::string::npos);
+}
