@@ -6,7 +6,7 @@
 set -euo pipefail
 stage=$1 specimen=$2 out=$3; shift 3
 sleep "${FAKE_SLEEP:-0.3}"
-if [ -n "${FAKE_FAIL:-}" ] && [ "$specimen" = "$FAKE_FAIL" ]; then
+if [ -n "${FAKE_FAIL:-}" ] && [[ "$out" == *"$FAKE_FAIL"* ]]; then
   echo "fake-$stage: $out: simulated divergence of specimen $specimen (FAIL=$FAKE_FAIL)" >&2
   exit 1
 fi

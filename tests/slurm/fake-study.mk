@@ -1,53 +1,61 @@
-# Stand-in for the study Makefile with the same interface (knobs OUT, SCALE, SPECIMENS, JOBS, RUN),
-# used by tests/slurm/test_slurm.sh until the real `make study SCALE=tiny` runs end to end.
-#   make -f tests/slurm/fake-study.mk study OUT=dir [SPECIMENS=n] [RUN=prefix] [FAIL=loose-002]
-# Per specimen (dense-001.., loose-001..): generate -> load -> micro, each heavy recipe prefixed
-# with $(RUN); fan-in stages (entropy, stationarity) over all specimens; a light figure recipe.
-# Outputs are deterministic except their provenance (HDF5 /provenance, JSON "provenance").
-# FAIL=<specimen> makes that specimen's load stage fail (as a diverging simulation would).
+# Stand-in for the study Makefile: the same interface (knobs OUT, SCALE, SPECIMENS, JOBS, RUN; target
+# study) and the same file layout, written in seconds by tests/slurm/fake-stage.sh instead of the
+# tools. tests/slurm/test_slurm.sh uses it (--study fake) where the real tools are not wanted.
+#   make -f tests/slurm/fake-study.mk study OUT=dir [SPECIMENS=n] [RUN=prefix] [FAIL=loose/traj-002]
+# Per specimen K of each density D: D/assembly-K.h5 -> D/traj-K.h5 -> D/voids-K.h5 -> D/micro-K.h5,
+# pooled D/entropy.json (all heavy, prefixed with $(RUN)); stationarity.json and report.md with
+# figures/ (light, no prefix), as in the study Makefile. Outputs are deterministic except their
+# provenance (HDF5 /provenance, JSON "provenance"), which differs on every run.
+# FAIL=<string>: the heavy stage whose output path contains it fails (as a diverging simulation).
 SHELL := bash
 .SHELLFLAGS := -euo pipefail -c
 .DELETE_ON_ERROR:
 .SECONDARY:
+.SUFFIXES:
 MAKEFLAGS += --no-builtin-rules
 
-OUT       ?= results
 SCALE     ?= tiny
+OUT       ?= results
 SPECIMENS ?= 2
 JOBS      ?= 2
 RUN       ?=
 FAIL      ?=
-SLEEP     ?= 0.3
+SLEEP     ?= 0.2
 STAGE     := $(dir $(lastword $(MAKEFILE_LIST)))fake-stage.sh
 export FAKE_FAIL := $(FAIL)
 export FAKE_SLEEP := $(SLEEP)
 
-ids       := $(shell seq -f '%03g' 1 $(SPECIMENS))
-specimens := $(foreach d,dense loose,$(addprefix $(d)-,$(ids)))
-micro     := $(foreach s,$(specimens),$(OUT)/specimens/$(s)/micro.json)
+DENSITIES := dense loose
+IDS       := $(shell seq -f '%03g' 1 $(SPECIMENS))
+TRAJ       = $(foreach k,$(IDS),$(OUT)/$(1)/traj-$(k).h5)
+MICRO      = $(foreach k,$(IDS),$(OUT)/$(1)/micro-$(k).h5)
 
 .PHONY: study help
-study: $(OUT)/stationarity.json $(OUT)/figures/ratio.svg
+study: $(OUT)/report.md
+	@echo "study: report in $(OUT)/report.md (stand-in study)"
 help:
-	@echo "make -f $(lastword $(MAKEFILE_LIST)) study OUT=dir SPECIMENS=n RUN=prefix FAIL=specimen"
+	@echo "make -f $(lastword $(MAKEFILE_LIST)) study OUT=dir SPECIMENS=n RUN=prefix FAIL=substring"
 
-$(OUT)/specimens/%/assembly.h5: $(STAGE)
-	@mkdir -p $(@D)
-	$(RUN) bash $(STAGE) generate $* $@
+define density_rules
+$(OUT)/$(1)/assembly-%.h5: $(STAGE)
+	@mkdir -p $$(@D)
+	$(RUN) bash $(STAGE) gen-assembly $(1)-$$* $$@
+$(OUT)/$(1)/traj-%.h5: $(OUT)/$(1)/assembly-%.h5
+	$(RUN) bash $(STAGE) biaxial-load $(1)-$$* $$@ $$<
+$(OUT)/$(1)/voids-%.h5: $(OUT)/$(1)/traj-%.h5
+	$(RUN) bash $(STAGE) topo-voids $(1)-$$* $$@ $$<
+$(OUT)/$(1)/micro-%.h5: $(OUT)/$(1)/traj-%.h5 $(OUT)/$(1)/voids-%.h5
+	$(RUN) bash $(STAGE) extract-micro $(1)-$$* $$@ $$^
+$(OUT)/$(1)/entropy.json: $(call MICRO,$(1))
+	$(RUN) bash $(STAGE) entropy-estimate $(1) $$@ $$^
+endef
+$(foreach d,$(DENSITIES),$(eval $(call density_rules,$(d))))
 
-$(OUT)/specimens/%/biaxial.h5: $(OUT)/specimens/%/assembly.h5
-	$(RUN) bash $(STAGE) load $* $@ $<
+$(OUT)/stationarity.json: $(call TRAJ,dense) $(call TRAJ,loose) $(OUT)/dense/entropy.json $(OUT)/loose/entropy.json
+	bash $(STAGE) stationarity-test - $@ $^
 
-$(OUT)/specimens/%/micro.json: $(OUT)/specimens/%/biaxial.h5
-	$(RUN) bash $(STAGE) micro $* $@ $<
-
-$(OUT)/entropy.h5: $(micro)
-	$(RUN) bash $(STAGE) entropy - $@ $^
-
-$(OUT)/stationarity.json: $(OUT)/entropy.h5 $(micro)
-	$(RUN) bash $(STAGE) stationarity - $@ $^
-
-$(OUT)/figures/ratio.svg: $(OUT)/stationarity.json
-	@mkdir -p $(@D)
+$(OUT)/report.md: $(OUT)/stationarity.json $(call MICRO,dense) $(call MICRO,loose)
+	@mkdir -p $(OUT)/figures
 	printf '<svg xmlns="http://www.w3.org/2000/svg"><text>%s</text></svg>\n' \
-	  "$$(grep -o '"values": \[[^]]*\]' $<)" >$@.tmp && mv $@.tmp $@
+	  "$$(grep -o '"values": \[[^]]*\]' $<)" >$(OUT)/figures/ratio.svg
+	printf '# Stand-in report\n\nmade %s\n\n![ratio](figures/ratio.svg)\n' "$$(date)" >$@.tmp && mv $@.tmp $@

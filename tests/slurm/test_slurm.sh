@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # slurm_cluster_path: the study under a real single-node Slurm, submitted with the repository's
 # own examples/slurm/study.sbatch (issue #6).
-#   1. runs the study without Slurm (the reference), counting its heavy stages;
-#   2. starts munged + slurmctld + slurmd (scripts/slurm/slurm-up.sh) in a temporary folder;
+#   1. starts munged + slurmctld + slurmd (scripts/slurm/slurm-up.sh) in a temporary folder,
+#      installing Debian's packages when missing;
+#   2. runs the study without Slurm (the reference), counting its heavy stages;
 #   A. submits the study unchanged: the job must end COMPLETED, every heavy stage must have run as
 #      its own job step, and the outputs must equal the reference (HDF5 by h5diff without
 #      /provenance, JSON without its "provenance" key);
@@ -18,8 +19,8 @@
 #                      [--fail-match STRING] [--keep]
 #   fake (default; env SLURM_TEST_STUDY): tests/slurm/fake-study.mk, a stand-in with the study
 #     Makefile's interface; real: `make study SCALE=tiny` of the repository (BUILD=--build).
-#   --fail-match: a string naming one specimen in the command line of its stages (default
-#     loose-002 for fake; SLURM_TEST_FAIL_MATCH or loose-002 for real).
+#   --fail-match: a string in the command line of one specimen's stage, which is made to fail
+#     (default SLURM_TEST_FAIL_MATCH or loose/traj-002: biaxial loading of loose specimen 002).
 #   Budget: SLURM_TEST_BUDGET seconds (default 780) for the whole test; ends in a clean failure.
 set -euo pipefail
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
@@ -42,7 +43,7 @@ while [ $# -gt 0 ]; do
   esac
 done
 case "$study" in fake|real) ;; *) echo "test_slurm: --study fake|real" >&2; exit 2 ;; esac
-[ -n "$fail_match" ] || fail_match=loose-002
+[ -n "$fail_match" ] || fail_match=loose/traj-002
 export PATH=$PATH:/usr/sbin:/sbin
 
 skip() { echo "SKIP slurm_cluster_path: $*"; exit 77; }
@@ -120,9 +121,16 @@ if [ "$study" = fake ]; then
   env_knobs=(STUDY_MAKEFILE="$makefile" STUDY_SPECIMENS="$specimens")
   job_minutes=5
 else
+  # The tools of this build, as they are: -o build -o deps keeps make from reconfiguring and
+  # rebuilding the tree ctest is running from (the study Makefile's tools depend on `build`).
+  [ -n "$build" ] || build=$src/build
+  for t in gen-assembly biaxial-load topo-voids extract-micro entropy-estimate stationarity-test \
+           draw-assembly study-report; do
+    [ -x "$build/bin/$t" ] || { echo "not ok - tool $build/bin/$t not built" >&2; exit 1; }
+  done
   makefile=
-  knobs=(SCALE=tiny SPECIMENS="$specimens" ${build:+BUILD="$build"})
-  env_knobs=(STUDY_SCALE=tiny STUDY_SPECIMENS="$specimens" ${build:+STUDY_ARGS="BUILD=$build"})
+  knobs=(SCALE=tiny SPECIMENS="$specimens" BUILD="$build" -o build -o deps)
+  env_knobs=(STUDY_SCALE=tiny STUDY_SPECIMENS="$specimens" STUDY_ARGS="BUILD=$build -o build -o deps")
   job_minutes=$(( (deadline - $(date +%s)) / 60 ))
 fi
 
@@ -130,18 +138,6 @@ fi
 completed() { grep -l '^rc=0$' "$tmp/stages/$1"/rec.* 2>/dev/null | wc -l; }
 completed_args() { for f in $(grep -l '^rc=0$' "$tmp/stages/$1"/rec.* 2>/dev/null); do sed -n 's/^args=//p' "$f"; done | sort; }
 snapshot() { (cd "$1" && find . -type f -printf '%P %i %T@ %s\n' | sort); }
-
-echo "test_slurm: reference run without Slurm ($study study, make -j $ntasks)"
-mkdir -p "$tmp/stages/ref" "$tmp/logs"
-if ! STAGE_DIR=$tmp/stages/ref timeout $(( deadline - $(date +%s) )) \
-     make -C "$src" ${makefile:+-f "$makefile"} -j "$ntasks" RUN="$wrap" study OUT="$tmp/ref" "${knobs[@]}" \
-     </dev/null >"$tmp/logs/ref.log" 2>&1; then
-  tail -n 40 "$tmp/logs/ref.log"
-  die "the study fails without Slurm (log above): nothing to compare against"
-fi
-n_ref=$(completed ref)
-[ "$n_ref" -gt 0 ] || die "the reference run ran no heavy stage through RUN"
-echo "test_slurm: reference done, $n_ref heavy stages, $(( $(date +%s) - t0 )) s"
 
 # ---- Slurm ------------------------------------------------------------------------------------
 # A watchdog outside this process group stops the daemons should this shell be killed (ctest's
@@ -157,6 +153,18 @@ daemon_pids=$(cat "$slurm"/run/*.pid 2>/dev/null | tr '\n' ' ' || true)
 eval "$up_out"
 export SLURM_CONF
 ok "Slurm up: node idle (daemons $daemon_pids)"
+
+echo "test_slurm: reference run without Slurm ($study study, make -j $ntasks)"
+mkdir -p "$tmp/stages/ref" "$tmp/logs"
+if ! STAGE_DIR=$tmp/stages/ref timeout $(( deadline - $(date +%s) )) \
+     make -C "$src" ${makefile:+-f "$makefile"} -j "$ntasks" RUN="$wrap" study OUT="$tmp/ref" "${knobs[@]}" \
+     </dev/null >"$tmp/logs/ref.log" 2>&1; then
+  tail -n 40 "$tmp/logs/ref.log"
+  die "the study fails without Slurm (log above): nothing to compare against"
+fi
+n_ref=$(completed ref)
+[ "$n_ref" -gt 0 ] || die "the reference run ran no heavy stage through RUN"
+echo "test_slurm: reference done, $n_ref heavy stages, $(( $(date +%s) - t0 )) s"
 
 submit() {  # name VAR=value... ; prints the job id
   local name=$1 out; shift
