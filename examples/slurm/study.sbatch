@@ -4,26 +4,28 @@
 # runs as its own job step on one allocated CPU (RUN="srun -n1 -c1 --exact").
 #
 # Submit from the repository root, after `make build` (the tools must be built, on a filesystem
-# the compute nodes see):
+# the compute nodes see; the job's make checks the build again, a no-op when it is up to date, or
+# skips that check with STUDY_ARGS="-o build -o deps" on nodes without a compiler):
 #   sbatch examples/slurm/study.sbatch                                  # the #SBATCH defaults below
 #   sbatch -n 32 --time=08:00:00 examples/slurm/study.sbatch            # command line wins
 #   STUDY_SPECIMENS=50 STUDY_OUT=results/full sbatch -n 50 --time=12:00:00 examples/slurm/study.sbatch
 #
 # Sizing. Every heavy stage is one single-threaded process, hence -c 1 and -j = the number of
 # tasks. The widest stage has 2 x SPECIMENS independent recipes (every specimen, dense and loose),
-# so more tasks than that buy nothing; the fan-in stages at the end (entropy, stationarity,
+# so more tasks than that buy nothing (the defaults below, 4 tasks, fit the default scale:
+# 2 + 2 specimens); the fan-in stages at the end (entropy, stationarity,
 # figures) are few and short. Wall time is about (core-seconds of the study) / N plus the longest
 # chain of one specimen (generate -> load -> micro); `make bench` prints the core-seconds of the
 # default scale and a projection for the full study: divide by N, add 30 % and round up for
-# --time. Memory: each task needs a few hundred MB at most; set --mem-per-cpu if your site's
-# default is smaller. Several nodes work too (steps go wherever the allocation has a free CPU)
+# --time. Memory: one task holds one tool process on one 2D specimen; set --mem-per-cpu only if
+# your site's default per CPU is too small for that. Several nodes work too (steps go wherever the allocation has a free CPU)
 # as long as the repository and OUT are on a shared filesystem.
 #
 # Logs. Slurm writes this script's output (make's command lines, every tool's progress and errors,
 # the final verdict) to the --output file below, relative to the folder you submitted from (or
 # sbatch --chdir): gran-study-<jobid>.log; override with sbatch --output=logs/%x-%j.log (the
 # folder must exist: Slurm does not create it). A failed stage appears there as
-#   make: *** [Makefile:NN: <OUT>/.../<specimen>/...] Error 1
+#   make: *** [Makefile:NN: <OUT>/loose/traj-002.h5] Error 1       (loose specimen 002, loading)
 # with the tool's own error message just above it; the job then ends FAILED (scontrol show job
 # <jobid>, or sacct -j <jobid> where your site keeps accounting).
 #
@@ -45,9 +47,9 @@
 #   STUDY_KEEP_GOING 1 (default): make -k; 0: stop at the first failure
 #
 #SBATCH --job-name=gran-study
-#SBATCH --ntasks=8
+#SBATCH --ntasks=4
 #SBATCH --cpus-per-task=1
-#SBATCH --time=02:00:00
+#SBATCH --time=01:00:00
 #SBATCH --output=gran-study-%j.log
 set -uo pipefail
 
