@@ -16,3 +16,8 @@ add_executable(test_picture test_picture.cpp)
 target_link_libraries(test_picture PRIVATE gran::picture gran::topology gran::geometry Catch2::Catch2WithMain)
 gran_warnings(test_picture)
 catch_discover_tests(test_picture TEST_PREFIX "micro.")
+
+# Benchmark helper (not a test; run by tests/bench/micro_bench.sh).
+add_executable(micro_bench ${PROJECT_SOURCE_DIR}/tests/bench/micro_bench.cpp)
+target_link_libraries(micro_bench PRIVATE gran::micro gran::topology gran::geometry gran::io)
+gran_warnings(micro_bench)
