@@ -125,7 +125,7 @@ $(OUT)/$(1)/voids-%.h5: $(OUT)/$(1)/traj-%.h5 $(BIN)/topo-voids
 
 # the twenty micro quantities (study.md 4)
 $(OUT)/$(1)/micro-%.h5: $(OUT)/$(1)/traj-%.h5 $(OUT)/$(1)/voids-%.h5 $(BIN)/extract-micro
-	$(RUN) $(BIN)/extract-micro -q $$< --voids $$(word 2,$$^) -o $$@
+	$(RUN) $(BIN)/extract-micro -q $$< $$(word 2,$$^) -o $$@
 
 # entropies pooled over all specimens of the density (study.md 5)
 $(OUT)/$(1)/entropy.json: $(foreach k,$(IDS),$(OUT)/$(1)/micro-$(k).h5) $(BIN)/entropy-estimate

@@ -1,6 +1,7 @@
 // study-report: plot-ready tables (CSV) and the Markdown report of a study run (study.md 7).
 // Figures are drawn from the tables by scripts/figures.sh (gnuplot); the report embeds them with
 // the stationarity tables and the provenance of the run.
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -87,6 +88,7 @@ int main(int argc, char** argv) {
   std::vector<std::string> dense, loose, dense_micro, loose_micro, entropy;
   std::string stationarity, out_dir;
   double bin = 0.25;
+  std::vector<double> density_strains{0, 2, 10, 30};  // percent
   return gran::cli::run(argc, argv, "study-report",
       "Tables (CSV) and the Markdown report of a study run; figures come from scripts/figures.sh",
       [&](CLI::App& app) {
@@ -97,6 +99,7 @@ int main(int argc, char** argv) {
         app.add_option("--entropy", entropy, "entropy-estimate JSON files");
         app.add_option("--stationarity", stationarity, "stationarity-test JSON");
         app.add_option("--bin", bin, "eps11 bin width (%) of the mean curves")->check(CLI::Range(0.01, 10.0));
+        app.add_option("--density-strains", density_strains, "forward eps11 (%) of the density plots");
         app.add_option("--out-dir", out_dir, "study output folder (writes tables/ and report.md)")->required();
       },
       [&](gran::cli::Context& ctx) {
@@ -122,6 +125,21 @@ int main(int argc, char** argv) {
         for (auto& f : entropy) ctx.add_input(f);
         for (auto& f : dense_micro) ctx.add_input(f);
         for (auto& f : loose_micro) ctx.add_input(f);
+        // densities of two quantities at several forward strains (study.md 7)
+        for (const char* q : {"particles/stress_pressure", "voids/rotation"}) {
+          std::string csv;
+          for (auto [d, files] : {std::pair{"dense", &dense_micro}, std::pair{"loose", &loose_micro}}) {
+            if (files->empty()) continue;
+            std::vector<gran::report::MicroFrames> m;
+            for (auto& f : *files) m.push_back(gran::report::read_micro_quantity(f, q));
+            std::vector<double> fr;
+            for (double e : density_strains) fr.push_back(e / 100);
+            csv += gran::report::density_csv(d, q, m, fr, 60);
+          }
+          std::string name = std::string(q);
+          std::replace(name.begin(), name.end(), '/', '_');
+          if (!csv.empty()) gran::io::write_text_atomic(out_dir + "/tables/density_" + name + ".csv", csv);
+        }
 
         std::ostringstream md;
         md << "# Critical state of a 2D granular assembly: convergence, stationarity and disorder\n\n"

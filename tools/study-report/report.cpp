@@ -4,6 +4,10 @@
 #include <map>
 #include <sstream>
 #include <tuple>
+#include <algorithm>
+
+#include "cli/errors.hpp"
+#include "io/h5.hpp"
 
 namespace gran::report {
 
@@ -64,6 +68,65 @@ std::string mean_series_csv(const std::vector<SeriesRow>& rows, double bin) {
       o << "," << m << "," << std::sqrt(var);
     }
     o << "\n";
+  }
+  return o.str();
+}
+
+MicroFrames read_micro_quantity(const std::string& path, const std::string& quantity) {
+  io::H5Reader r(path);
+  auto obj = quantity.substr(0, quantity.find('/'));
+  r.require("/micro/" + quantity);
+  auto off = r.read_int64("/micro/" + obj + "/offset");
+  auto v = r.read_double("/micro/" + quantity);
+  auto strain = r.read_double("/micro/strain");
+  auto phase = r.read_int64("/micro/phase");
+  const std::size_t T = phase.size();
+  if (off.size() != T + 1 || strain.size() != 2 * T || static_cast<std::size_t>(off[T]) != v.size())
+    throw cli::DataError(path, "/micro/" + quantity + ": offsets do not match the rows");
+  MicroFrames m;
+  for (std::size_t k = 0; k < T; ++k) {
+    m.strain.push_back(strain[2 * k]);
+    m.phase.push_back(static_cast<int>(phase[k]));
+    m.values.emplace_back(v.begin() + off[k], v.begin() + off[k + 1]);
+  }
+  return m;
+}
+
+std::string density_csv(const std::string& density, const std::string& quantity,
+                        const std::vector<MicroFrames>& files, const std::vector<double>& strains, int bins) {
+  // pooled values per requested strain: the forward frame nearest to it in each file
+  std::vector<std::vector<double>> pooled(strains.size());
+  std::vector<double> all;
+  for (std::size_t s = 0; s < strains.size(); ++s)
+    for (auto& f : files) {
+      long best = -1;
+      for (std::size_t k = 0; k < f.strain.size(); ++k)
+        if (f.phase[k] == kForward && (best < 0 || std::abs(f.strain[k] - strains[s]) < std::abs(f.strain[best] - strains[s])))
+          best = static_cast<long>(k);
+      if (best < 0 || std::abs(f.strain[best] - strains[s]) > 1e-3) continue;
+      for (double x : f.values[best]) if (std::isfinite(x)) { pooled[s].push_back(x); all.push_back(x); }
+    }
+  std::ostringstream o;
+  o.precision(8);
+  if (all.size() < 2) return "# no data\ndensity,quantity,eps11_percent,x,pdf\n";
+  std::sort(all.begin(), all.end());
+  double lo = all[static_cast<std::size_t>(0.005 * (all.size() - 1))], hi = all[static_cast<std::size_t>(0.995 * (all.size() - 1))];
+  if (!(hi > lo)) { lo -= 0.5; hi += 0.5; }
+  const double w = (hi - lo) / bins;
+  o << "# histogram density of " << quantity << " (" << density << "), " << bins << " bins on [" << lo << ", " << hi
+    << "] (0.5-99.5 percentiles of all pooled values); pdf = count / (n_total w), so each curve integrates to its share inside the range\n"
+    << "density,quantity,eps11_percent,x,pdf\n";
+  for (std::size_t s = 0; s < strains.size(); ++s) {
+    if (pooled[s].empty()) continue;
+    std::vector<double> c(static_cast<std::size_t>(bins), 0.0);
+    for (double x : pooled[s]) {
+      long b = static_cast<long>(std::floor((x - lo) / w));
+      if (b >= 0 && b < bins) c[static_cast<std::size_t>(b)] += 1;
+    }
+    for (int b = 0; b < bins; ++b)
+      o << density << "," << quantity << "," << 100 * strains[s] << "," << lo + (b + 0.5) * w << ","
+        << c[static_cast<std::size_t>(b)] / (static_cast<double>(pooled[s].size()) * w) << "\n";
+    o << "\n\n";
   }
   return o.str();
 }
