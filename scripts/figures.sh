@@ -62,6 +62,27 @@ if [ -s "$tab/qp_all.csv" ]; then
   [ -n "$s" ] && plot qp_all "set xlabel 'eps11 (%)'; set ylabel 'q/p'; set title 'q/p of every specimen'; plot $s"
 fi
 
+# ---- densities of a quantity at several strains (one panel per density)
+for q in particles_stress_pressure voids_rotation; do
+  f=$tab/density_$q.csv; [ -s "$f" ] || continue
+  split_csv "$f" dens_$q 1 3
+  body="set multiplot layout 1,2 title 'density of $q at several eps11 (forward)'
+set xlabel '$q'; set ylabel 'probability density'"
+  for d in dense loose; do
+    s=""
+    for g in "$tmp"/dens_${q}_${d}_*.dat; do
+      [ -s "$g" ] || continue
+      e=${g##*_${d}_}; e=${e%.dat}
+      s="$s${s:+, }'$g' using 4:5 with lines lw 2 title 'eps11 = $e %'"
+    done
+    [ -n "$s" ] && body="$body
+set title '$d'; plot $s"
+  done
+  name=$([ $q = particles_stress_pressure ] && echo density_particle_pressure || echo density_void_rotation)
+  plot "$name" "$body
+unset multiplot"
+done
+
 # ---- entropy figures (from entropy-estimate's tidy CSV), if present
 if [ -x "$(dirname "$0")/figures-entropy.sh" ]; then
   bash "$(dirname "$0")/figures-entropy.sh" "$out" "$tmp"
