@@ -1,0 +1,34 @@
+// Probe of the compaction protocol: e against mu_c and protocol parameters (bench helper).
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <string>
+
+#include "dem/compaction.hpp"
+
+int main(int argc, char** argv) {
+  gran::dem::CompactionParams p;
+  for (int k = 1; k + 1 < argc; k += 2) {
+    const std::string o = argv[k];
+    const double v = std::atof(argv[k + 1]);
+    if (o == "mu") p.mu_compaction = v;
+    else if (o == "rate") p.shrink_rate = v;
+    else if (o == "damp") p.damping = v;
+    else if (o == "sdamp") p.seize_damping = v;
+    else if (o == "speed") p.gas_speed = v;
+    else if (o == "seed") p.seed = static_cast<std::uint64_t>(v);
+    else if (o == "kappa") p.kappa = v;
+    else if (o == "frac") p.gas_fraction = v;
+    else if (o == "n") { p.n_small = static_cast<int>(v * 468 / 676); p.n_large = static_cast<int>(v) - p.n_small; }
+    else { std::fprintf(stderr, "unknown %s\n", o.c_str()); return 2; }
+  }
+  const auto t0 = std::chrono::steady_clock::now();
+  const auto r = gran::dem::compact(p);
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  std::printf("mu_c=%.2f rate=%.1e damp=%.3g/%.3g speed=%.2g seed=%llu kappa=%.0e  e_seized=%.4f e=%.4f Z=%.3f p/p0=%.4f ub=%.1e steps=%ld+%ld wall=%.1fs (%.0f steps/s)\n",
+              p.mu_compaction, p.shrink_rate, p.damping, p.seize_damping, p.gas_speed, (unsigned long long)p.seed, p.kappa,
+              r.void_ratio_seized, r.void_ratio, r.coordination, r.p_over_p0, r.unbalanced,
+              r.steps_compaction, r.steps_relaxation, wall,
+              (r.steps_compaction + r.steps_relaxation) / wall);
+  return 0;
+}

@@ -1,0 +1,157 @@
+// gen-assembly: a periodic bi-disperse disk assembly, compacted from a granular gas to p0
+// (study.md section 1). parse -> gran::dem::compact -> write one H5MD frame.
+#include <cmath>
+#include <sstream>
+
+#include "cli/runner.hpp"
+#include "dem/compaction.hpp"
+#include "geometry/bulk.hpp"
+#include "io/h5md.hpp"
+
+int main(int argc, char** argv) {
+  std::string preset = "dense", out;
+  gran::dem::CompactionParams p;
+  double mu_c = -1;
+  int n_total = -1, n_small = -1, n_large = -1;
+  unsigned long long seed = 1;
+  CLI::Option* opt_damp = nullptr;
+  CLI::Option* opt_rate = nullptr;
+  CLI::Option* opt_speed = nullptr;
+  return gran::cli::run(
+      argc, argv, "gen-assembly",
+      "Periodic bi-disperse disk assembly: a sparse granular gas compacted isotropically by a "
+      "barostat on the contact mean stress until it seizes at p0 with compaction friction mu_c, "
+      "then friction mu = 0.5 and relaxation to equilibrium at p0. Presets: dense = mu_c 0.0 "
+      "(mu_c 0.2 gives e ~ 0.22-0.23, above the study's 0.175: see the README table), hot gas "
+      "(rms speed 2) damped 0.003/time, 0.03/time once p reaches p0; loose = mu_c 0.5, gas damping 0.1/time. Units: d_small = 1, rho = 1, p0 = 1.",
+      [&](CLI::App& app) {
+        app.add_option("--preset", preset, "dense or loose")->check(CLI::IsMember({"dense", "loose"}));
+        app.add_option("--mu-compaction", mu_c, "compaction friction mu_c (overrides the preset)")
+            ->check(CLI::NonNegativeNumber);
+        app.add_option("--mu", p.mu_load, "friction for loading and the final relaxation")
+            ->check(CLI::NonNegativeNumber)->default_val(0.5);
+        app.add_option("-n,--count", n_total, "total disks, split 468:208 (default 676)")->check(CLI::Range(2, 100000000));
+        app.add_option("--count-small", n_small, "number of small disks (default 468)")->check(CLI::NonNegativeNumber);
+        app.add_option("--count-large", n_large, "number of large disks (default 208)")->check(CLI::NonNegativeNumber);
+        app.add_option("--d-small", p.d_small, "small diameter")->default_val(1.0);
+        app.add_option("--d-large", p.d_large, "large diameter")->default_val(1.5);
+        app.add_option("--seed", seed, "random seed (gas positions and velocities)")->default_val(1);
+        app.add_option("--kappa", p.kappa, "normal stiffness kn / p0 (2D)")->check(CLI::PositiveNumber)->default_val(1e4);
+        app.add_option("--kt-ratio", p.kt_ratio, "kt / kn")->check(CLI::NonNegativeNumber)->default_val(1.0);
+        app.add_option("--p0", p.p0, "target mean stress")->check(CLI::PositiveNumber)->default_val(1.0);
+        opt_rate = app.add_option("--shrink-rate", p.shrink_rate, "max isotropic strain rate of the barostat, 1/time")
+                       ->check(CLI::PositiveNumber);
+        opt_damp = app.add_option("--damping", p.damping, "viscous damping of fluctuations during compaction, 1/time (preset: dense 0.003, loose 0.1)")
+                       ->check(CLI::NonNegativeNumber);
+        app.add_option("--gas-fraction", p.gas_fraction, "solid fraction of the initial gas")->default_val(0.4);
+        opt_speed = app.add_option("--gas-speed", p.gas_speed, "rms velocity per component of the gas (preset: dense 2, loose 1)")
+                        ->check(CLI::NonNegativeNumber);
+        app.add_option("--dt-fraction", p.dt_fraction, "time step / critical step")->check(CLI::Range(1e-4, 0.5))->default_val(0.1);
+        app.add_option("--relax-unbalanced", p.relax_unbalanced, "unbalanced-force ratio ending the relaxation")
+            ->check(CLI::PositiveNumber)->default_val(1e-3);
+        app.add_option("--max-steps", p.max_steps, "give up after this many steps")->default_val(20000000);
+        app.add_option("-o,--output", out, "assembly file (H5MD) to write")->required();
+      },
+      [&](gran::cli::Context& ctx) {
+        // preset first, explicit options over it
+        const gran::dem::CompactionParams base = gran::dem::compaction_preset(preset);
+        const double kappa = p.kappa, kt = p.kt_ratio, p0 = p.p0, mu = p.mu_load, ds = p.d_small,
+                     dl = p.d_large, frac = p.gas_fraction, speed = p.gas_speed, dtf = p.dt_fraction,
+                     ru = p.relax_unbalanced;
+        const long maxs = p.max_steps;
+        const double rate = p.shrink_rate, damp = p.damping;
+        gran::dem::CompactionParams q = base;
+        q.kappa = kappa; q.kt_ratio = kt; q.p0 = p0; q.mu_load = mu; q.d_small = ds; q.d_large = dl;
+        q.gas_fraction = frac;
+        if (*opt_speed) q.gas_speed = speed; q.dt_fraction = dtf; q.relax_unbalanced = ru;
+        q.max_steps = maxs;
+        if (*opt_rate) q.shrink_rate = rate;
+        if (*opt_damp) q.damping = damp;
+        if (mu_c >= 0) q.mu_compaction = mu_c;
+        if (n_total >= 0 && (n_small >= 0 || n_large >= 0))
+          throw gran::cli::UsageError("give either -n/--count or --count-small/--count-large, not both");
+        if (n_total >= 0) {
+          q.n_small = static_cast<int>(std::lround(n_total * 468.0 / 676.0));
+          q.n_large = n_total - q.n_small;
+        }
+        if (n_small >= 0) q.n_small = n_small;
+        if (n_large >= 0) q.n_large = n_large;
+        if (q.n_small + q.n_large < 2) throw gran::cli::UsageError("need at least 2 disks (N < 2)");
+        if (!(q.d_small > 0) || !(q.d_large > 0)) throw gran::cli::UsageError("diameters must be > 0");
+        if (!(q.gas_fraction > 0 && q.gas_fraction < 0.5))
+          throw gran::cli::UsageError("--gas-fraction must be in (0, 0.5)");
+        q.seed = seed;
+        ctx.set_seed(seed);
+        auto prog = [&](const gran::dem::CompactionProgress& g) {
+          std::ostringstream os;
+          os.precision(4);
+          os << (g.stage == 1 ? "compaction" : "relaxation") << " step " << g.step << " e=" << g.void_ratio
+             << " p/p0=" << g.p_over_p0 << " unbalanced=" << g.unbalanced << " KE=" << g.kinetic_energy;
+          ctx.status(os.str());
+        };
+        gran::dem::CompactionResult r;
+        try {
+          r = gran::dem::compact(q, prog);
+        } catch (const std::invalid_argument& e) {
+          throw gran::cli::UsageError(e.what());
+        } catch (const std::runtime_error& e) {
+          throw gran::cli::DataError(out, std::string("compaction failed: ") + e.what());
+        }
+        ctx.end_status();
+
+        gran::io::Trajectory t;
+        gran::Snapshot s;
+        s.step = r.steps_compaction + r.steps_relaxation;
+        s.time = static_cast<double>(s.step) * r.dt;
+        s.phase = gran::kPreparation;
+        s.assembly = r.assembly;
+        s.contacts = r.contacts;
+        s.stress = r.stress;
+        t.frames.push_back(s);
+        gran::BulkSample b;
+        b.step = s.step;
+        b.time = s.time;
+        b.stress = r.stress;
+        b.edges = gran::Vec2(r.assembly.cell.H(0, 0), r.assembly.cell.H(1, 1));
+        b.void_ratio = r.void_ratio;
+        b.coordination = r.coordination;
+        b.fabric = gran::geometry::satake_fabric(r.assembly, r.contacts);
+        b.unbalanced_force = r.unbalanced;
+        b.servo_error = r.p_over_p0 - 1;
+        t.series.push_back(b);
+        auto& x = ctx.extra_parameters();
+        x["preset"] = preset;
+        x["mu_compaction"] = q.mu_compaction;
+        x["shrink_rate"] = q.shrink_rate;
+        x["damping_compaction"] = q.damping;
+        x["damping_seize"] = q.seize_damping;
+        x["damping_relax"] = q.relax_damping;
+        x["seize_tolerance"] = q.seize_tolerance;
+        x["seize_unbalanced"] = q.seize_unbalanced;
+        x["relax_tolerance"] = q.relax_tolerance;
+        x["count_small"] = q.n_small;
+        x["count_large"] = q.n_large;
+        x["kn"] = r.dem.law.kn;
+        x["kt"] = r.dem.law.kt;
+        x["dt"] = r.dt;
+        x["skin"] = r.dem.skin;
+        x["barostat"] = "l = clamp(shrink_rate*(p/p0-1), -shrink_rate, shrink_rate), L = l I, contact stress only";
+        x["void_ratio_seized"] = r.void_ratio_seized;
+        x["void_ratio"] = r.void_ratio;
+        x["steps_compaction"] = r.steps_compaction;
+        x["steps_relaxation"] = r.steps_relaxation;
+        x["unbalanced_force"] = r.unbalanced;
+        x["coordination"] = r.coordination;
+        t.parameters["gen-assembly"] = ctx.options();
+        for (auto it = x.begin(); it != x.end(); ++it) t.parameters["gen-assembly"][it.key()] = it.value();
+        t.provenance = ctx.provenance();
+        gran::io::write_trajectory(out, t, "gen-assembly");
+        std::ostringstream os;
+        os.precision(5);
+        os << "wrote " << out << ": N=" << r.assembly.size() << " e=" << r.void_ratio
+           << " (seized " << r.void_ratio_seized << ") Z=" << r.coordination << " p/p0=" << r.p_over_p0
+           << " unbalanced=" << r.unbalanced << " steps=" << s.step;
+        ctx.progress(os.str());
+        return 0;
+      });
+}
