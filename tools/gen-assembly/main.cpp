@@ -63,7 +63,9 @@ int main(int argc, char** argv) {
         gran::dem::CompactionParams q = base;
         q.kappa = kappa; q.kt_ratio = kt; q.p0 = p0; q.mu_load = mu; q.d_small = ds; q.d_large = dl;
         q.gas_fraction = frac;
-        if (*opt_speed) q.gas_speed = speed; q.dt_fraction = dtf; q.relax_unbalanced = ru;
+        q.dt_fraction = dtf;
+        q.relax_unbalanced = ru;
+        if (*opt_speed) q.gas_speed = speed;
         q.max_steps = maxs;
         if (*opt_rate) q.shrink_rate = rate;
         if (*opt_damp) q.damping = damp;
