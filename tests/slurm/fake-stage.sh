@@ -22,6 +22,7 @@ vals=$(printf '%s' "$seed" | cksum | awk '{n=$1; for(i=0;i<8;i++){n=(n*110351524
 prov="$(date +%s%N) ${SLURM_JOB_ID:-nojob} ${SLURM_STEP_ID:-nostep} $$"
 tmp=$(mktemp -d "${out%/*}/.tmp.XXXXXX")
 trap 'rm -rf "$tmp"' EXIT
+trap 'exit 143' TERM INT   # so the EXIT trap also runs when Slurm cancels the step
 case "$out" in
   *.h5)
     echo "$vals" >"$tmp/v.txt"

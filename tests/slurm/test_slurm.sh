@@ -93,6 +93,8 @@ cleanup() {
 }
 trap cleanup EXIT
 trap 'echo "test_slurm: interrupted"; exit 1' INT TERM
+set -E
+trap 'rc_=$?; [ "$BASH_SUBSHELL" -eq 0 ] && fails=$((fails + 1)) && echo "not ok - unexpected failure (exit $rc_) at line $LINENO: $BASH_COMMAND" >&2' ERR
 
 # ---- the study, with Slurm or without -------------------------------------------------------
 # A transparent wrapper for heavy recipes: records every stage it runs (one file each: job, step,
@@ -268,3 +270,34 @@ n_d=$(ls "$tmp/stages/D" | wc -l)
 snap_d=$(snapshot "$tmp/B")
 if [ "$n_d" -eq 0 ] && [ "$snap_d" = "$snap_c" ]; then ok "D: re-submitting a finished study runs nothing and touches no file"
 else bad "D: $n_d stages ran, files changed: $(comm -3 <(echo "$snap_c") <(echo "$snap_d") | wc -l)"; fi
+
+# E. a job cancelled midway (as at its time limit) resumes on re-submission and ends with the
+# same outputs: make deletes what it was making, finished files stay, nothing half-written remains.
+mkdir -p "$tmp/stages/E2"
+(cd "$tmp/ref" && find . -type f -printf '%P\n' | sort) >"$tmp/ref.list"
+n_files=$(wc -l <"$tmp/ref.list")
+known() { snapshot "$1" | awk 'NR==FNR{k[$1]; next} ($1 in k)' "$tmp/ref.list" -; }
+e_knobs=()
+[ "$study" = fake ] && e_knobs=(STUDY_ARGS="SLEEP=1")   # slow enough to be caught midway
+s=$(date +%s)
+job=$(submit E "${env_knobs[@]}" "${e_knobs[@]}" STUDY_OUT="$tmp/E")
+while :; do
+  st=$(squeue -h -j "$job" -o %T 2>/dev/null || true)
+  have=$( (known "$tmp/E" 2>/dev/null || true) | wc -l)
+  [ "$st" = RUNNING ] && [ $((have * 3)) -ge "$n_files" ] && break
+  case "$st" in PENDING|RUNNING|CONFIGURING) ;; *) die "E: job $job ended ($st) before it could be cancelled" ;; esac
+  [ "$(date +%s)" -lt "$deadline" ] || { scancel "$job"; die "E: budget ran out before job $job made a third of its files"; }
+  sleep 0.2
+done
+scancel "$job"
+st=$(wait_job "$job" E)
+[ "$st" = CANCELLED ] && ok "E: job $job cancelled after $(( $(date +%s) - s )) s with $have of $n_files outputs made" \
+  || bad "E: job $job ended $st after scancel"
+snap_e=$(known "$tmp/E")
+run_job E2 COMPLETED "${env_knobs[@]}" STUDY_OUT="$tmp/E" STUDY_RUN="$wrapped" STAGE_DIR="$tmp/stages/E2"
+n_e2=$(completed E2)
+changed=$(comm -23 <(echo "$snap_e") <(known "$tmp/E") | wc -l)
+if [ "$changed" -eq 0 ] && [ "$n_e2" -ge 1 ] && [ "$n_e2" -lt "$n_ref" ]; then
+  ok "E2: resumed after the cancel with $n_e2 of $n_ref stages; the $(echo "$snap_e" | grep -c .) files made before it were kept"
+else bad "E2: $n_e2 of $n_ref stages run, $changed files made before the cancel rewritten"; fi
+compare "$tmp/E" E2
