@@ -5,3 +5,7 @@ add_executable(test_entropy
 target_link_libraries(test_entropy PRIVATE gran::entropy Catch2::Catch2WithMain)
 gran_warnings(test_entropy)
 catch_discover_tests(test_entropy TEST_PREFIX "entropy.")
+
+# Benchmark drivers (not tests; run by tests/bench/entropy_bench.sh).
+add_executable(entropy_voronoi_constants ${PROJECT_SOURCE_DIR}/tests/bench/entropy_voronoi_constants.cpp)
+target_link_libraries(entropy_voronoi_constants PRIVATE gran::entropy)

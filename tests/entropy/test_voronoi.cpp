@@ -1,1 +1,90 @@
 #include <catch2/catch.hpp>
+
+#include "entropy/voronoi.hpp"
+#include "samplers.hpp"
+
+#include <numeric>
+
+using namespace gran::entropy;
+using namespace gran::entropy::test;
+
+static Box unit_box(int d, Axis::Kind k = Axis::Kind::bounded, double hi = 1) {
+  Box b = Box::open(std::size_t(d));
+  for (auto& a : b.axes) a = {0, hi, k};
+  return b;
+}
+
+TEST_CASE("Voronoi cells are clipped, not dropped: volumes tile the box exactly", "[voronoi]") {
+  for (int d = 1; d <= 4; ++d) {
+    DYNAMIC_SECTION("d = " << d) {
+      const int n = d == 4 ? 300 : 1000;
+      const Samples X = uniform(std::size_t(n), std::size_t(d), 70 + d, 0.0, 2.0);
+      const auto v = voronoi_volumes(X, unit_box(d, Axis::Kind::bounded, 2.0));
+      REQUIRE(v.size() == std::size_t(n));
+      CHECK(std::accumulate(v.begin(), v.end(), 0.0) == Approx(std::pow(2.0, d)).epsilon(1e-9));
+      CHECK(*std::min_element(v.begin(), v.end()) > 0);
+    }
+  }
+  SECTION("periodic axis (orientation mod pi) x bounded axis") {
+    Box b = Box::open(2);
+    b.axes[0] = {0, M_PI, Axis::Kind::periodic};
+    b.axes[1] = {0, 1, Axis::Kind::bounded};
+    Samples X = uniform(1000, 2, 80);
+    X.col(0) *= M_PI;
+    const auto v = voronoi_volumes(X, b);
+    CHECK(std::accumulate(v.begin(), v.end(), 0.0) == Approx(M_PI).epsilon(1e-9));
+  }
+}
+
+TEST_CASE("Voronoi constants: d = 1 exact, d >= 2 from the Monte Carlo", "[voronoi]") {
+  CHECK(voronoi_constants(1).C == Approx(0.270363).margin(1e-6));
+  CHECK(voronoi_constants(1).B == Approx(0.229637).margin(1e-6));
+  // Gamma approximation of the 2D cell area (shape 3.575, Tanemura 2003): C ~ 0.146
+  CHECK(voronoi_constants(2).C == Approx(0.146).margin(0.005));
+  for (int d = 2; d <= 4; ++d) {
+    CHECK(voronoi_constants(d).C > 0);
+    CHECK(voronoi_constants(d).B > 0);
+    CHECK(voronoi_constants(d).C < voronoi_constants(d - 1).C);  // cells more regular in higher d
+  }
+  CHECK_THROWS_AS(voronoi_constants(5), EntropyError);
+}
+
+TEST_CASE("Voronoi entropy on analytic cases", "[voronoi]") {
+  SECTION("uniform on its box, d = 1..3: bias corrected to ~0") {
+    for (int d = 1; d <= 3; ++d) {
+      const int n = d == 3 ? 3000 : 10000;
+      const double h = voronoi_entropy(uniform(std::size_t(n), std::size_t(d), 90 + d, 0, 3), unit_box(d, Axis::Kind::bounded, 3)).value;
+      CHECK(h == Approx(d * std::log(3.0)).margin(0.03));
+    }
+  }
+  SECTION("Gaussian 1D, correlated 2D") {
+    CHECK(voronoi_entropy(normal(20000, 1, 1), Box::open(1)).value == Approx(0.5 * std::log(2 * M_PI * M_E)).margin(0.03));
+    const Eigen::MatrixXd S = equicorrelated(2, 0.5) * 2.0;
+    CHECK(voronoi_entropy(correlated(20000, S, 2), Box::open(2)).value == Approx(h_normal(S)).margin(0.06));
+  }
+  SECTION("exponential 1D on [0, inf)") {
+    Box b = Box::open(1);
+    b.axes[0] = {0, INFINITY, Axis::Kind::bounded};
+    CHECK(voronoi_entropy(exponential(20000, 3), b).value == Approx(1.0).margin(0.03));
+  }
+}
+
+TEST_CASE("Voronoi KL between known distributions", "[voronoi]") {
+  // uniform(0,1)^2 vs density 2x on x (q = 2 x): KL(p||q) = -E ln(2x) = 1 - ln 2
+  Samples X = uniform(20000, 2, 95), Y = uniform(20000, 2, 96);
+  for (Eigen::Index i = 0; i < Y.rows(); ++i) Y(i, 0) = std::sqrt(Y(i, 0));
+  CHECK(voronoi_kl(X, Y, unit_box(2)).value == Approx(1 - std::log(2.0)).margin(0.04));
+  CHECK(std::fabs(voronoi_kl(X, uniform(20000, 2, 97), unit_box(2)).value) < 0.03);
+  Eigen::MatrixXd S0 = Eigen::MatrixXd::Identity(1, 1), S1 = S0 * 4;
+  Eigen::VectorXd m0 = Eigen::VectorXd::Zero(1), m1 = Eigen::VectorXd::Constant(1, 1.0);
+  CHECK(voronoi_kl(correlated(20000, S0, 98, &m0), correlated(20000, S1, 99, &m1), Box::open(1)).value ==
+        Approx(kl_normal(m0, S0, m1, S1)).margin(0.04));
+}
+
+TEST_CASE("Voronoi refuses points outside or on the box", "[voronoi][hard]") {
+  Samples X = uniform(100, 2, 5);
+  X(3, 1) = 1.5;
+  CHECK_THROWS_WITH(voronoi_entropy(X, unit_box(2)), Catch::Contains("outside the box"));
+  X(3, 1) = 1.0;
+  CHECK_THROWS_WITH(voronoi_entropy(X, unit_box(2)), Catch::Contains("on the face"));
+}
