@@ -12,6 +12,9 @@
 #   C. re-submits B: COMPLETED, nothing finished by B is rewritten (inode, mtime, size), each stage
 #      runs exactly once over B + C, the outputs equal the reference;
 #   D. re-submits again: COMPLETED with no stage run and no file touched;
+#   E. submits into a fresh folder and cancels the job once a third of the stages are done (as a
+#      time limit would): CANCELLED; re-submitted (E2) it completes, keeps every file made before
+#      the cancel, runs only what was missing, and its outputs equal the reference;
 #   and stops every daemon by PID (trap, plus a watchdog should this shell be killed).
 # Exit 0 pass, 1 fail, 77 skip (not root, not Debian, apt unavailable): the reason is printed.
 #
@@ -137,8 +140,9 @@ else
 fi
 
 # Records of a run: count of stages that exited 0, their command lines.
-completed() { grep -l '^rc=0$' "$tmp/stages/$1"/rec.* 2>/dev/null | wc -l; }
-completed_args() { for f in $(grep -l '^rc=0$' "$tmp/stages/$1"/rec.* 2>/dev/null); do sed -n 's/^args=//p' "$f"; done | sort; }
+done_recs() { grep -l '^rc=0$' "$tmp/stages/$1"/rec.* 2>/dev/null || true; }
+completed() { done_recs "$1" | wc -l; }
+completed_args() { for f in $(done_recs "$1"); do sed -n 's/^args=//p' "$f"; done | sort; }
 snapshot() { (cd "$1" && find . -type f -printf '%P %i %T@ %s\n' | sort); }
 
 # ---- Slurm ------------------------------------------------------------------------------------
@@ -273,31 +277,33 @@ else bad "D: $n_d stages ran, files changed: $(comm -3 <(echo "$snap_c") <(echo 
 
 # E. a job cancelled midway (as at its time limit) resumes on re-submission and ends with the
 # same outputs: make deletes what it was making, finished files stay, nothing half-written remains.
-mkdir -p "$tmp/stages/E2"
+mkdir -p "$tmp/stages/E" "$tmp/stages/E2"
 (cd "$tmp/ref" && find . -type f -printf '%P\n' | sort) >"$tmp/ref.list"
-n_files=$(wc -l <"$tmp/ref.list")
 known() { snapshot "$1" | awk 'NR==FNR{k[$1]; next} ($1 in k)' "$tmp/ref.list" -; }
 e_knobs=()
 [ "$study" = fake ] && e_knobs=(STUDY_ARGS="SLEEP=1")   # slow enough to be caught midway
 s=$(date +%s)
-job=$(submit E "${env_knobs[@]}" "${e_knobs[@]}" STUDY_OUT="$tmp/E")
-while :; do
+job=$(submit E "${env_knobs[@]}" "${e_knobs[@]}" STUDY_OUT="$tmp/E" STUDY_RUN="$wrapped" STAGE_DIR="$tmp/stages/E")
+while :; do   # cancel once a third of the heavy stages are done
   st=$(squeue -h -j "$job" -o %T 2>/dev/null || true)
-  have=$( (known "$tmp/E" 2>/dev/null || true) | wc -l)
-  [ "$st" = RUNNING ] && [ $((have * 3)) -ge "$n_files" ] && break
+  n_e=$(completed E)
+  [ "$st" = RUNNING ] && [ $((n_e * 3)) -ge "$n_ref" ] && break
   case "$st" in PENDING|RUNNING|CONFIGURING) ;; *) die "E: job $job ended ($st) before it could be cancelled" ;; esac
-  [ "$(date +%s)" -lt "$deadline" ] || { scancel "$job"; die "E: budget ran out before job $job made a third of its files"; }
+  [ "$(date +%s)" -lt "$deadline" ] || { scancel "$job"; die "E: budget ran out before job $job did a third of its stages"; }
   sleep 0.2
 done
 scancel "$job"
 st=$(wait_job "$job" E)
-[ "$st" = CANCELLED ] && ok "E: job $job cancelled after $(( $(date +%s) - s )) s with $have of $n_files outputs made" \
+n_e=$(completed E)
+[ "$st" = CANCELLED ] && ok "E: job $job cancelled after $(( $(date +%s) - s )) s, $n_e of $n_ref stages done" \
   || bad "E: job $job ended $st after scancel"
 snap_e=$(known "$tmp/E")
 run_job E2 COMPLETED "${env_knobs[@]}" STUDY_OUT="$tmp/E" STUDY_RUN="$wrapped" STAGE_DIR="$tmp/stages/E2"
 n_e2=$(completed E2)
 changed=$(comm -23 <(echo "$snap_e") <(known "$tmp/E") | wc -l)
-if [ "$changed" -eq 0 ] && [ "$n_e2" -ge 1 ] && [ "$n_e2" -lt "$n_ref" ]; then
+# Every stage not finished by E runs in E2; a stage that finished just as the cancel came may
+# have been deleted by make and run again (at most one per task).
+if [ "$changed" -eq 0 ] && [ "$n_e2" -ge $((n_ref - n_e)) ] && [ "$n_e2" -le $((n_ref - n_e + ntasks)) ]; then
   ok "E2: resumed after the cancel with $n_e2 of $n_ref stages; the $(echo "$snap_e" | grep -c .) files made before it were kept"
-else bad "E2: $n_e2 of $n_ref stages run, $changed files made before the cancel rewritten"; fi
+else bad "E2: $n_e2 stages run after $n_e of $n_ref (at most $ntasks in flight), $changed files made before the cancel rewritten"; fi
 compare "$tmp/E" E2
