@@ -210,13 +210,19 @@ Micro extract_micro(const Snapshot& s, const topology::Topology& topo, const std
   Mat2 sumAL = Mat2::Zero();
   std::vector<Vec2> X, U;
   for (int f = 0; f < topo.n_faces(); ++f) {
-    if (topo.flag[f] != topology::kVoid) continue;
-    V.face.push_back(f);
-    V.valence.push_back(topo.valence[f]);
-    V.void_ratio.push_back(topo.void_ratio[f]);
-    V.area.push_back(topo.area[f] / (dm * dm));
+    if (topo.flag[f] & topology::kWinding) continue;  // open walk: no polygon
+    // Outer faces of finite clusters (negative area) are not voids, but enter the identity:
+    // the enclosing void covers the cluster's hull, the outer face subtracts it again.
+    const bool is_void = topo.flag[f] == topology::kVoid;
+    if (is_void) {
+      V.face.push_back(f);
+      V.valence.push_back(topo.valence[f]);
+      V.void_ratio.push_back(topo.void_ratio[f]);
+      V.area.push_back(topo.area[f] / (dm * dm));
+    }
     if (!out.has_movements) {
-      for (auto* v : {&V.dilation, &V.compression, &V.shear, &V.rotation}) v->push_back(kNaN);
+      if (is_void)
+        for (auto* v : {&V.dilation, &V.compression, &V.shear, &V.rotation}) v->push_back(kNaN);
       continue;
     }
     // Unwrapped polygon of centres; image velocities include the cell motion C * image.
@@ -237,6 +243,7 @@ Micro extract_micro(const Snapshot& s, const topology::Topology& topo, const std
     double area = 0;
     const Mat2 L = polygon_velocity_gradient(X, U, &area);
     sumAL += area * L;
+    if (!is_void) continue;
     V.dilation.push_back(L(0, 0) + L(1, 1));
     V.compression.push_back(L(0, 0) - L(1, 1));
     V.shear.push_back(L(0, 1) + L(1, 0));

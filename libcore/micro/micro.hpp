@@ -102,8 +102,9 @@ struct Bulk {
 struct Identities {
   // ||sum_p A_p sigma_p - A sigma_bulk|| / (A ||sigma_bulk||), over all particles (rattlers too).
   double particle_stress = 0;
-  // ||sum_v A_v L_v - A L_bulk|| / (A ||L_bulk||) (absolute / A if L_bulk = 0); NaN without
-  // movements. Exact only when no face is flagged (flagged faces are excluded).
+  // ||sum_f A_f L_f - A L_bulk|| / (A ||L_bulk||) (absolute / A if L_bulk = 0) over the voids
+  // and the outer faces of finite clusters; NaN without movements. Exact when the faces tile
+  // the cell (Invariants::tiled); winding faces have no polygon and are left out.
   double void_velocity_gradient = 0;
   // max over links of |change| of slip / rolling (normalised by d_mean) under a superimposed
   // rigid spin Options::spin_check; NaN without movements.

@@ -252,15 +252,22 @@ void check_invariants(const Assembly& a, Topology& t, const std::string& label,
       v.void_area_sum += t.area[f];
     } else {
       ++v.n_wrapping;
+      if (t.flag[f] & kWinding) {
+        ++v.n_winding;
+      } else {
+        ++v.n_outer;
+        v.outer_area_sum += t.area[f];
+      }
     }
   }
-  v.wrapping_area = v.cell_area - v.void_area_sum;
+  v.wrapping_area = v.cell_area - v.void_area_sum - v.outer_area_sum;
+  v.tiled = v.n_winding == 0 && v.components - v.n_outer == 1;
   const double tol = opt.area_rel_tol * v.cell_area;
   v.valence_ok = v.valence_sum == 2L * v.n_links;
   v.solid_ok = std::abs(v.solid_area_sum - v.node_solid_area) <= opt.area_rel_tol * std::max(1.0, v.node_solid_area) * 10;
-  if (v.n_wrapping == 0) {
-    v.euler_ok = v.n_nodes == 0 || v.euler == 0;
-    v.area_ok = v.n_nodes == 0 || std::abs(v.wrapping_area) <= tol;
+  if (v.tiled) {
+    v.euler_ok = v.euler == 2 * v.n_outer;
+    v.area_ok = std::abs(v.wrapping_area) <= tol;
   } else {
     v.euler_ok = true;  // not a cellular embedding: reported, not enforced (topology.hpp)
     v.area_ok = v.wrapping_area >= -tol;
@@ -272,10 +279,10 @@ void check_invariants(const Assembly& a, Topology& t, const std::string& label,
     if (!v.valence_ok) os << " sum of valences " << v.valence_sum << " != 2M' = " << 2L * v.n_links << ";";
     if (!v.euler_ok)
       os << " N'-M'+F = " << v.n_nodes << "-" << v.n_links << "+" << v.n_faces << " = " << v.euler
-         << " != 0 (torus Euler);";
+         << " != " << 2 * v.n_outer << " (torus Euler, " << v.n_outer << " finite clusters);";
     if (!v.area_ok)
-      os << " sum of void areas " << v.void_area_sum << " vs cell area " << v.cell_area << " ("
-         << v.n_wrapping << " wrapping faces);";
+      os << " sum of void areas " << v.void_area_sum << " + outer faces " << v.outer_area_sum
+         << " vs cell area " << v.cell_area << " (" << v.n_winding << " winding faces);";
     if (!v.solid_ok)
       os << " sum of void solid areas " << v.solid_area_sum << " != node solid area "
          << v.node_solid_area << ";";

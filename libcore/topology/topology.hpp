@@ -32,13 +32,19 @@
 // Invariants (checked by check_invariants; a violation throws TopologyError naming the
 // snapshot):
 //  - sum over ALL faces of the valence = 2 M' (every half-edge lies on exactly one face);
-//  - if no face is flagged: N' - M' + F = 0 (Euler relation of a cellular graph on the torus)
-//    and sum of void areas = cell area (relative tolerance area_rel_tol);
-//  - if faces are flagged the graph is not cellularly embedded on the torus (its rotation
-//    system describes a surface of lower genus), so N' - M' + F is reported, not enforced;
-//    the area not covered by voids is reported as wrapping_area = cell area - sum A_v and must
-//    be >= 0 (within tolerance). Also sum of solid areas A_s = solid area of the non-rattlers
-//    (the interior angles around a node add up to 2 pi) is always enforced.
+//  - sum of solid areas A_s over all faces = solid area of the non-rattlers (the interior
+//    angles around a node add up to 2 pi);
+//  - the faces TILE the cell when no face winds and exactly one component percolates (every
+//    other component is a finite cluster with exactly one outer face, so
+//    main = components - n_outer = 1). Then N' - M' + F = 2 n_outer (torus Euler relation
+//    N - M + F = 0 of the cellular main component, plus 2 per finite cluster, a sphere), and
+//    sum A_v (voids) + sum A_outer (outer faces, negative: the clusters' hulls, which the
+//    enclosing void also covers) = cell area (relative tolerance area_rel_tol). In a jammed
+//    packing n_outer = 0 and these are N' - M' + F = 0 and sum A_v = cell area.
+//  - otherwise (winding faces, or nothing percolates) the graph is not cellularly embedded on
+//    the torus (its rotation system describes a surface of lower genus): N' - M' + F is
+//    reported, not enforced, and wrapping_area = cell area - sum A_v - sum A_outer, the area
+//    of the winding faces (or of the untraced rest of the torus), must be >= 0.
 #pragma once
 #include <stdexcept>
 #include <string>
@@ -66,13 +72,17 @@ struct Invariants {
   int n_links = 0;           // M' (contacts between non-rattlers)
   int n_faces = 0;           // F (all traced faces)
   int n_voids = 0;           // faces with flag 0
-  int n_wrapping = 0;        // faces with a flag (excluded)
-  int components = 0;        // connected components of the particle graph (isolated nodes excluded)
-  int euler = 0;             // N' - M' + F (0 for a cellular graph on the torus)
+  int n_wrapping = 0;        // faces with a flag (excluded) = n_winding + n_outer
+  int n_winding = 0;         // faces with non-zero winding (wrap the torus)
+  int n_outer = 0;           // outer faces of finite (non-percolating) clusters
+  int components = 0;        // connected components of the particle graph
+  bool tiled = false;        // no winding face and one percolating component: faces tile the cell
+  int euler = 0;             // N' - M' + F (= 2 n_outer when tiled; 0 in a jammed packing)
   long valence_sum = 0;      // sum over all faces (== 2 M')
   double cell_area = 0;
   double void_area_sum = 0;  // sum of A_v over voids (flag 0)
-  double wrapping_area = 0;  // cell_area - void_area_sum (0 when nothing is flagged)
+  double outer_area_sum = 0; // sum of the (negative) areas of outer faces
+  double wrapping_area = 0;  // cell_area - void_area_sum - outer_area_sum (0 when tiled)
   double solid_area_sum = 0;           // sum of A_s over all faces
   double node_solid_area = 0;          // sum pi r^2 over non-rattlers
   bool euler_ok = false, valence_ok = false, area_ok = false, solid_ok = false;

@@ -51,6 +51,24 @@ TEST_CASE("affine motion: every void rate equals the imposed L", "[micro]") {
   CHECK(m.bulk.velocity_gradient.isApprox(L, 1e-12));
 }
 
+TEST_CASE("affine motion with a finite cluster in a void: identity over voids + outer faces", "[micro]") {
+  Assembly a = fixtures::square(4, 4);
+  const double sd = 0.1, h = sd * std::sqrt(3.0) / 2;
+  fixtures::add_particle(a, Vec2(0.5 - sd / 2, 0.5 - h / 3), 0.05);
+  fixtures::add_particle(a, Vec2(0.5 + sd / 2, 0.5 - h / 3), 0.05);
+  fixtures::add_particle(a, Vec2(0.5, 0.5 + 2 * h / 3), 0.05);
+  Snapshot s = fixtures::snapshot(a, fixtures::find_contacts(a));
+  const Mat2 L = mat(-1.0, 0.4, 0.0, 0.7);
+  fixtures::affine_movements(s, L);
+  // add a non-affine wiggle: the identity is topological and must still hold
+  for (std::size_t p = 0; p < a.size(); ++p) s.displacement_rate[p] += 0.05 * Vec2(std::sin(3.0 * p), std::cos(p));
+  const auto topo = topology::build_topology(s, "cluster");
+  REQUIRE(topo.inv.tiled);
+  const micro::Micro m = extract_micro(s, topo, "cluster");
+  CHECK(m.voids.face.size() == 17);
+  CHECK(m.identities.void_velocity_gradient < 1e-12);
+}
+
 TEST_CASE("Green's theorem on a polygon is exact for affine fields", "[micro]") {
   const std::vector<Vec2> X = {{0, 0}, {2, 0}, {2.5, 1}, {1, 2}, {-0.5, 1}};
   const Mat2 L = mat(0.4, -1.2, 0.7, 0.1);

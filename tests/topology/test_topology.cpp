@@ -217,7 +217,35 @@ TEST_CASE("an isolated cluster: inner void kept, outer face flagged", "[topology
   int outer = t.flag[0] ? 0 : 1;
   CHECK(t.flag[outer] == topology::kOuter);
   CHECK(t.area[outer] == Approx(-std::sqrt(3.0) / 4));
-  CHECK(t.inv.wrapping_area == Approx(100 - std::sqrt(3.0) / 4));
+  CHECK(t.inv.n_outer == 1);
+  CHECK_FALSE(t.inv.tiled);  // nothing percolates: the rest of the torus is no traced face
+  CHECK(t.inv.wrapping_area == Approx(100));
+}
+
+TEST_CASE("a finite cluster inside a void of a percolating network", "[topology]") {
+  // Three touching disks r = 0.05 at the centre of the square void (0,0)-(1,1): not rattlers
+  // (2 contacts each) but not connected to the lattice. Euler: 19 - 35 + 18 = 2 = 2 n_outer;
+  // areas: 16 voids of 1 + the cluster's triangle - the triangle (outer face) = 16.
+  Assembly a = fixtures::square(4, 4);
+  const double s = 0.1, h = s * std::sqrt(3.0) / 2;
+  add(a, Vec2(0.5 - s / 2, 0.5 - h / 3), 0.05);
+  add(a, Vec2(0.5 + s / 2, 0.5 - h / 3), 0.05);
+  add(a, Vec2(0.5, 0.5 + 2 * h / 3), 0.05);
+  const Topology t = build_topology(a, fixtures::find_contacts(a), "cluster in void");
+  CHECK(t.inv.n_nodes == 19);
+  CHECK(t.inv.components == 2);
+  CHECK(t.inv.n_outer == 1);
+  CHECK(t.inv.n_winding == 0);
+  CHECK(t.inv.tiled);
+  CHECK(t.inv.euler == 2);
+  CHECK(t.inv.n_voids == 17);
+  CHECK(t.inv.void_area_sum == Approx(16 + s * h / 2).epsilon(1e-12));
+  CHECK(t.inv.outer_area_sum == Approx(-s * h / 2).epsilon(1e-12));
+  CHECK(t.inv.wrapping_area == Approx(0).margin(1e-12));
+  // The enclosing void keeps valence 4; its e_v counts the cluster as void space.
+  int v4 = 0;
+  for (int f = 0; f < t.n_faces(); ++f) v4 += t.flag[f] == topology::kVoid && t.valence[f] == 4;
+  CHECK(v4 == 16);
 }
 
 TEST_CASE("bad input and invariant violations name the snapshot", "[topology]") {

@@ -67,7 +67,7 @@ int main(int argc, char** argv) {
             }
           };
           check(id.particle_stress, "sum A_p sigma_p = A sigma");
-          if (vf.topo[k].inv.n_wrapping == 0) check(id.void_velocity_gradient, "sum A_v L_v = A L");
+          if (vf.topo[k].inv.tiled) check(id.void_velocity_gradient, "sum A_v L_v = A L");
           check(id.spin_slip, "slip objectivity");
           check(id.spin_rolling, "rolling objectivity");
           std::ostringstream os;

@@ -17,16 +17,17 @@ using I32 = std::vector<std::int32_t>;
 using I64 = std::vector<std::int64_t>;
 using F64 = std::vector<double>;
 
-const char* kInvNames[] = {"n_nodes",   "n_links",       "n_faces",       "n_voids",
-                           "n_wrapping", "euler",        "components",    "valence_sum",
-                           "cell_area", "void_area_sum", "wrapping_area", "solid_area_sum",
-                           "node_solid_area", "ok"};
+const char* kInvNames[] = {"n_nodes",   "n_links",        "n_faces",       "n_voids",        "n_wrapping",
+                           "n_winding", "n_outer",        "components",    "tiled",          "euler",
+                           "valence_sum", "cell_area",    "void_area_sum", "outer_area_sum", "wrapping_area",
+                           "solid_area_sum", "node_solid_area", "ok"};
 
 std::vector<double> inv_values(const topology::Invariants& v) {
-  return {double(v.n_nodes),    double(v.n_links),   double(v.n_faces),   double(v.n_voids),
-          double(v.n_wrapping), double(v.euler),     double(v.components), double(v.valence_sum),
-          v.cell_area,          v.void_area_sum,     v.wrapping_area,     v.solid_area_sum,
-          v.node_solid_area,    v.ok() ? 1.0 : 0.0};
+  return {double(v.n_nodes),   double(v.n_links),  double(v.n_faces),   double(v.n_voids),
+          double(v.n_wrapping), double(v.n_winding), double(v.n_outer), double(v.components),
+          v.tiled ? 1.0 : 0.0, double(v.euler),    double(v.valence_sum), v.cell_area,
+          v.void_area_sum,     v.outer_area_sum,   v.wrapping_area,     v.solid_area_sum,
+          v.node_solid_area,   v.ok() ? 1.0 : 0.0};
 }
 
 }  // namespace
@@ -116,9 +117,10 @@ void write(const std::string& path, const Frames& f, const std::string& creator)
     const std::string name = kInvNames[i];
     const bool area_like = name.find("area") != std::string::npos;
     const Attrs at{area_like ? "length^2" : "1", "",
-                   "topology invariant per frame (topology.hpp): euler = N'-M'+F (enforced 0 unless faces are "
-                   "flagged), valence_sum = 2 n_links, void_area_sum = cell_area when nothing is flagged "
-                   "(else wrapping_area = cell_area - void_area_sum >= 0), solid_area_sum = node_solid_area; ok = all hold"};
+                   "topology invariant per frame (topology.hpp): valence_sum = 2 n_links; solid_area_sum = node_solid_area; "
+                   "when tiled (no winding face, one percolating component): euler = N'-M'+F = 2 n_outer and "
+                   "void_area_sum + outer_area_sum = cell_area; otherwise reported, with wrapping_area = cell_area - "
+                   "void_area_sum - outer_area_sum >= 0; ok = all hold"};
     if (area_like) {
       w.write(G + "/invariants/" + name, inv[i], {T}, at);
     } else {
@@ -217,11 +219,15 @@ Frames read(const std::string& path) {
     v.n_faces = int(inv[i++][k]);
     v.n_voids = int(inv[i++][k]);
     v.n_wrapping = int(inv[i++][k]);
-    v.euler = int(inv[i++][k]);
+    v.n_winding = int(inv[i++][k]);
+    v.n_outer = int(inv[i++][k]);
     v.components = int(inv[i++][k]);
+    v.tiled = inv[i++][k] != 0;
+    v.euler = int(inv[i++][k]);
     v.valence_sum = long(inv[i++][k]);
     v.cell_area = inv[i++][k];
     v.void_area_sum = inv[i++][k];
+    v.outer_area_sum = inv[i++][k];
     v.wrapping_area = inv[i++][k];
     v.solid_area_sum = inv[i++][k];
     v.node_solid_area = inv[i++][k];

@@ -11,9 +11,10 @@
 //   /voids/faces/{offset, boundary_start, valence, area, solid_area, void_ratio, flag,
 //                 winding [.][2]}      every traced face; flag 0 = void, 1 = winding, 2 = outer
 //   /voids/boundary/{offset, halfedge} face walks (CSR by faces/boundary_start)
-//   /voids/invariants/<name> [T]       n_nodes, n_links, n_faces, n_voids, n_wrapping, euler,
-//                                      components, valence_sum, cell_area, void_area_sum,
-//                                      wrapping_area, solid_area_sum, node_solid_area, ok
+//   /voids/invariants/<name> [T]       n_nodes, n_links, n_faces, n_voids, n_wrapping, n_winding,
+//                                      n_outer, components, tiled, euler, valence_sum, cell_area,
+//                                      void_area_sum, outer_area_sum, wrapping_area,
+//                                      solid_area_sum, node_solid_area, ok
 //   /parameters/<tool>, /provenance
 #pragma once
 #include <nlohmann/json.hpp>
