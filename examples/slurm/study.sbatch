@@ -55,6 +55,11 @@ set -uo pipefail
 
 # The job starts in the folder it was submitted from (or sbatch --chdir).
 cd "${STUDY_DIR:-.}" || { echo "study.sbatch: cannot enter $STUDY_DIR" >&2; exit 2; }
+if [ -z "${SLURM_JOB_ID:-}" ] && [ -z "${STUDY_RUN:-}" ]; then
+  echo "study.sbatch: not inside a Slurm job; submit it: sbatch examples/slurm/study.sbatch" \
+       "(without Slurm, run make study)" >&2
+  exit 2
+fi
 jobs=${SLURM_NTASKS:-1}
 run=${STUDY_RUN:-srun -n1 -c1 --exact}
 mk=()
