@@ -1,0 +1,112 @@
+// Quasi-static biaxial loading at constant mean stress and its reversal (study.md section 2).
+//
+// Loading path. Width: constant engineering strain rate d(eps11)/dt = +rate in the forward phase
+// (compression), -rate in the reverse phase, eps11 = (L1_0 - L1)/L1_0, so L11 = -/+ rate L1_0/L1.
+// rate = I sqrt(p0/rho) / d_mean from the inertial number I (d_mean = number-mean diameter).
+// Height: servo on the MEAN CONTACT stress p = (s11 + s22)/2 (no kinetic part):
+//     L22 = -L11 + G * rate * (p/p0 - 1)
+// i.e. an isochoric feed-forward plus a proportional correction with dimensionless gain G (the
+// correction rate is G * rate per unit relative stress error). Closed-loop relaxation rate is
+// about G rate K/p0 (K the 2D bulk modulus of the packing, ~0.1-0.3 kn); a constant dilatancy
+// mismatch D (d eps_v / d eps11) leaves a steady error ~ D / G. G = 50 keeps it below ~1 %.
+// The cell update is H(t+dt) = (I + L dt) H (DemSystem), positions live in reduced coordinates.
+//
+// Snapshots at prescribed eps11 (first step reaching the target). Movements: the state is copied
+// and the copy is loaded further (same phase direction, same servo) until |d eps11| >= d_eps;
+// displacement (unwrapped, total), rotation and dH are divided by the achieved d eps11. The main
+// run is not affected by taking a snapshot. Bulk series every `series_every` steps.
+// Guards (checked every `check_every` steps): non-finite state, overlap above max_overlap x the
+// smaller radius, kinetic energy per particle above ke_limit p0 d_mean^2, |p/p0 - 1| above
+// servo_runaway: std::runtime_error naming step, eps11 and cause.
+#pragma once
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "dem/system.hpp"
+#include "model/model.hpp"
+
+namespace gran::dem {
+
+std::vector<double> default_forward_snapshots();   // 22 strains, 0 .. 0.30
+std::vector<double> default_reverse_snapshots();   // 21 strains, 0.299 .. 0.01
+
+struct BiaxialParams {
+  double p0 = 1.0;
+  double kappa = 1e4;            // kn / p0
+  double kt_ratio = 1.0;         // kt / kn
+  double mu = 0.5;
+  double inertial_number = 1e-3;
+  double eps_max = 0.30;         // end of the forward phase
+  double eps_end = 0.01;         // end of the reverse phase
+  bool reverse = true;           // run the reverse phase
+  double servo_gain = 50.0;      // G (dimensionless), see header comment
+  double damping = 0.1;          // viscous damping of fluctuations, 1/time
+  double normal_damping_ratio = 0.0;
+  double dt_fraction = 0.1;
+  double skin = 0.1;
+  std::vector<double> snapshots_forward = default_forward_snapshots();
+  std::vector<double> snapshots_reverse = default_reverse_snapshots();
+  double movement_increment = 1e-4;  // d_eps
+  long series_every = 1000;          // steps between bulk samples
+  int check_every = 100;
+  double max_overlap = 0.25;         // of the smaller radius
+  double ke_limit = 1e-2;            // per particle, in p0 d_mean^2
+  double servo_runaway = 0.5;        // |p/p0 - 1|
+};
+
+struct ServoStats {
+  double sum_abs = 0, max_abs = 0;
+  long count = 0;
+  double mean_abs() const { return count ? sum_abs / static_cast<double>(count) : 0.0; }
+};
+
+// One specimen's loading, resumable: advance() runs a bounded number of steps, serialize()
+// captures everything (engine, servo, recorded frames and series) for an exact restart.
+class BiaxialRun {
+ public:
+  BiaxialRun() = default;
+  BiaxialRun(const Assembly& a, const std::vector<Contact>& history, const BiaxialParams& p);
+
+  // Runs at most max_steps steps; returns early at a phase end. Throws on a guard.
+  void advance(long max_steps);
+  bool finished() const { return phase_ == kDone; }
+  int phase() const { return phase_; }  // kForward, kReverse, or kDone (3)
+  static constexpr int kDone = 3;
+
+  double eps11() const;
+  double eps22() const;
+  double rate() const { return rate_; }
+  double dt() const { return sys_.dt(); }
+  long step() const { return sys_.step_count(); }
+  double p_over_p0() const { return sys_.mean_stress() / p_.p0; }
+  double q_over_p() const;
+  long total_steps_estimate() const;  // forward + reverse steps of the whole run
+  const DemSystem& system() const { return sys_; }
+  const BiaxialParams& params() const { return p_; }
+  const std::vector<Snapshot>& frames() const { return frames_; }
+  const std::vector<BulkSample>& series() const { return series_; }
+  const ServoStats& servo_stats(int phase) const { return phase == kForward ? fwd_ : rev_; }
+  Vec2 initial_edges() const { return Vec2(L10_, L20_); }
+
+  void serialize(std::vector<char>& out) const;
+  void deserialize(const std::vector<char>& buf, std::size_t& off);
+
+ private:
+  void apply_servo(DemSystem& s, int phase) const;
+  void take_snapshot(int phase);
+  void sample();
+  void check_guards() const;
+  Snapshot state_of(const DemSystem& s, int phase) const;
+
+  BiaxialParams p_;
+  DemSystem sys_;
+  int phase_ = kForward;
+  double L10_ = 0, L20_ = 0, rate_ = 0, d_mean_ = 0;
+  std::size_t next_fwd_ = 0, next_rev_ = 0;
+  ServoStats fwd_, rev_;
+  std::vector<Snapshot> frames_;
+  std::vector<BulkSample> series_;
+};
+
+}  // namespace gran::dem

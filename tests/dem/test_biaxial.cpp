@@ -1,0 +1,169 @@
+#include <catch2/catch.hpp>
+
+#include <algorithm>
+
+#include "dem/biaxial.hpp"
+#include "dem/compaction.hpp"
+
+using namespace gran;
+using dem::BiaxialParams;
+using dem::BiaxialRun;
+
+// Small real specimens (250 disks, kappa 1e3, fast shrink) so each test takes seconds.
+static dem::CompactionResult make_specimen(const std::string& preset) {
+  dem::CompactionParams c = dem::compaction_preset(preset);
+  c.n_small = 173;
+  c.n_large = 77;
+  c.kappa = 1e3;
+  c.shrink_rate = 1e-2;
+  c.seed = 5;
+  return dem::compact(c);
+}
+// made once per test process (deterministic, so sharing changes nothing)
+static const dem::CompactionResult& specimen(const std::string& preset) {
+  static const dem::CompactionResult d = make_specimen("dense"), l = make_specimen("loose");
+  return preset == "dense" ? d : l;
+}
+
+static BiaxialParams fast_params() {
+  BiaxialParams p;
+  p.kappa = 1e3;
+  p.inertial_number = 1e-3;
+  p.series_every = 500;
+  p.movement_increment = 1e-4;
+  return p;
+}
+
+static double mean_qp(const std::vector<BulkSample>& s, int phase, double e_lo, double e_hi) {
+  double sum = 0;
+  int n = 0;
+  for (const auto& b : s)
+    if (b.phase == phase && b.strain[0] >= e_lo && b.strain[0] <= e_hi) {
+      const double p = 0.5 * (b.stress(0, 0) + b.stress(1, 1));
+      sum += (b.stress(0, 0) - b.stress(1, 1)) / p;
+      ++n;
+    }
+  REQUIRE(n > 0);
+  return sum / n;
+}
+static double mean_e(const std::vector<BulkSample>& s, int phase, double e_lo, double e_hi) {
+  double sum = 0;
+  int n = 0;
+  for (const auto& b : s)
+    if (b.phase == phase && b.strain[0] >= e_lo && b.strain[0] <= e_hi) { sum += b.void_ratio; ++n; }
+  REQUIRE(n > 0);
+  return sum / n;
+}
+
+TEST_CASE("compaction presets reach their void ratios on a small specimen") {
+  const auto& d = specimen("dense");
+  const auto& l = specimen("loose");
+  CHECK(d.void_ratio < 0.19);
+  CHECK(l.void_ratio > 0.23);
+  CHECK(d.unbalanced < 1e-3);
+  CHECK(std::abs(d.p_over_p0 - 1) < 2e-3);
+  CHECK(l.assembly.size() == 250);
+  // contacts carry the tangential history and obey Coulomb with the loading friction 0.5
+  for (const auto& c : l.contacts) CHECK(std::abs(c.ft) <= 0.5 * c.fn * (1 + 1e-9));
+}
+
+TEST_CASE("servo holds the mean stress under imposed eps11") {
+  const auto& l = specimen("loose");
+  BiaxialParams p = fast_params();
+  p.eps_max = 0.05;
+  p.reverse = false;
+  p.snapshots_forward = {0, 0.01, 0.05};
+  BiaxialRun run(l.assembly, l.contacts, p);
+  while (!run.finished()) run.advance(100000);
+  const auto& st = run.servo_stats(kForward);
+  CHECK(st.count > 10000);
+  CHECK(st.mean_abs() < 0.01);  // stated tolerance: mean |p/p0 - 1| < 1 %, max < 5 %
+  CHECK(st.max_abs < 0.05);
+  CHECK(run.eps11() == Approx(0.05).margin(1e-4));
+  // width really follows the constant engineering rate
+  REQUIRE(run.frames().size() == 3);
+  const auto& f1 = run.frames()[1];
+  CHECK(f1.strain[0] == Approx(0.01).margin(1e-5));
+  CHECK(f1.time == Approx(0.01 / run.rate()).epsilon(1e-3));
+  // movements: total displacement over d_eps; cell_rate = dH/d_eps = -L1_0 in H11
+  CHECK(f1.has_movements());
+  CHECK(f1.movement_increment == Approx(1e-4).epsilon(0.02));
+  CHECK(f1.cell_rate(0, 0) == Approx(-run.initial_edges()[0]).epsilon(1e-6));
+}
+
+TEST_CASE("dense softens and dilates, loose does not; q/p changes sign after reversal") {
+  const auto& d = specimen("dense");
+  const auto& l = specimen("loose");
+  BiaxialParams p = fast_params();
+  p.eps_end = 0.20;  // short reversal is enough for the sign change
+  p.snapshots_forward = {0, 0.3};
+  p.snapshots_reverse = {0.25, 0.2};
+  BiaxialRun rd(d.assembly, d.contacts, p), rl(l.assembly, l.contacts, p);
+  while (!rd.finished()) rd.advance(1000000);
+  while (!rl.finished()) rl.advance(1000000);
+  const auto& sd = rd.series();
+  const auto& sl = rl.series();
+  // dense: a peak of q/p in the first 5 % well above the critical-state plateau (20-30 %)
+  double peak_d = -1, peak_l = -1;
+  for (const auto& b : sd)
+    if (b.phase == kForward && b.strain[0] < 0.05)
+      peak_d = std::max(peak_d, (b.stress(0, 0) - b.stress(1, 1)) / (0.5 * (b.stress(0, 0) + b.stress(1, 1))));
+  for (const auto& b : sl)
+    if (b.phase == kForward && b.strain[0] < 0.05)
+      peak_l = std::max(peak_l, (b.stress(0, 0) - b.stress(1, 1)) / (0.5 * (b.stress(0, 0) + b.stress(1, 1))));
+  const double cs_d = mean_qp(sd, kForward, 0.2, 0.3), cs_l = mean_qp(sl, kForward, 0.2, 0.3);
+  CHECK(cs_d < 0.75 * peak_d);  // softening
+  CHECK(cs_l > 0.8 * peak_l);   // no marked peak: hardens to its plateau
+  // dilation of dense, contraction of loose (void ratio, rigid-disk solid area)
+  const double e0_d = sd.front().void_ratio, e0_l = sl.front().void_ratio;
+  CHECK(mean_e(sd, kForward, 0.2, 0.3) > e0_d + 0.02);
+  CHECK(mean_e(sl, kForward, 0.2, 0.3) < e0_l);
+  // both critical states end near each other (within the noise of 250 disks)
+  CHECK(std::abs(mean_e(sd, kForward, 0.2, 0.3) - mean_e(sl, kForward, 0.2, 0.3)) < 0.03);
+  // reversal: extension of the width, q/p becomes negative
+  CHECK(mean_qp(sd, kReverse, 0.20, 0.27) < -0.2);
+  CHECK(mean_qp(sl, kReverse, 0.20, 0.27) < -0.2);
+  CHECK(rd.frames().size() == 4);
+}
+
+TEST_CASE("biaxial run resumes from its serialized state to identical bytes") {
+  const auto& l = specimen("loose");
+  BiaxialParams p = fast_params();
+  p.eps_max = 0.02;
+  p.eps_end = 0.01;
+  p.snapshots_forward = {0, 0.01, 0.02};
+  p.snapshots_reverse = {0.015, 0.01};
+  BiaxialRun a(l.assembly, l.contacts, p);
+  a.advance(3000);
+  std::vector<char> mid;
+  a.serialize(mid);
+  while (!a.finished()) a.advance(5000);
+  BiaxialRun b;
+  std::size_t off = 0;
+  b.deserialize(mid, off);
+  CHECK(off == mid.size());
+  while (!b.finished()) b.advance(7000);  // different chunking: same result
+  std::vector<char> ba, bb;
+  a.serialize(ba);
+  b.serialize(bb);
+  CHECK(ba == bb);
+  CHECK(a.frames().size() == 5);
+}
+
+TEST_CASE("guards stop a run with step, strain and cause") {
+  const auto& l = specimen("loose");
+  BiaxialParams p = fast_params();
+  p.kappa = 1e3;
+  p.inertial_number = 0.5;  // far from quasi-static: kinetic energy / servo guard
+  p.ke_limit = 1e-6;
+  BiaxialRun run(l.assembly, l.contacts, p);
+  try {
+    while (!run.finished()) run.advance(100000);
+    FAIL("no guard fired");
+  } catch (const std::runtime_error& e) {
+    const std::string m = e.what();
+    CHECK(m.find("step ") != std::string::npos);
+    CHECK(m.find("eps11") != std::string::npos);
+    CHECK(m.find("kinetic energy") != std::string::npos);
+  }
+}

@@ -1,0 +1,3 @@
+add_executable(biaxial-load main.cpp)
+target_link_libraries(biaxial-load PRIVATE gran::dem gran::io gran::cli)
+gran_warnings(biaxial-load)
