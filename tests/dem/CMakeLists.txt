@@ -6,3 +6,9 @@ catch_discover_tests(test_dem TEST_PREFIX "dem: ")
 # Benchmark helpers (sources in tests/bench/dem_*; built here, not registered with ctest).
 add_executable(dem_compaction_probe ${PROJECT_SOURCE_DIR}/tests/bench/dem_compaction_probe.cpp)
 target_link_libraries(dem_compaction_probe PRIVATE gran::dem)
+
+# Shell tests of the tools
+add_test(NAME "dem: gen-assembly command line" COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/gen_assembly_cli.sh
+         $<TARGET_FILE:gen-assembly> $<TARGET_FILE:biaxial-load>)
+add_test(NAME "dem: biaxial-load kill and resume give identical bytes" COMMAND bash
+         ${CMAKE_CURRENT_SOURCE_DIR}/biaxial_resume.sh $<TARGET_FILE:gen-assembly> $<TARGET_FILE:biaxial-load>)

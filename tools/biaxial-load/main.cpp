@@ -133,6 +133,7 @@ int main(int argc, char** argv) {
         if (resume && exists(ckpt)) {
           nlohmann::json old_opts;
           read_checkpoint(ckpt, old_opts, prov, run);
+          if (!*opt_kappa && old_opts.contains("kappa")) opts["kappa"] = old_opts["kappa"];  // resolved then
           if (old_opts != opts)
             throw gran::cli::UsageError("options differ from those of the checkpoint " + ckpt +
                                         " (remove it to start afresh)");

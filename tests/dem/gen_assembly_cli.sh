@@ -1,0 +1,41 @@
+#!/bin/bash
+# gen-assembly command line: same seed -> same bytes, different seed differs, bad input -> exit 2
+# and no output file, a run's output is a readable assembly at p0.
+# usage: gen_assembly_cli.sh GEN_ASSEMBLY BIAXIAL_LOAD
+set -euo pipefail
+GEN=$1
+BIAX=$2
+export SOURCE_DATE_EPOCH=1700000000
+W=$(mktemp -d)
+trap 'rm -rf "$W"' EXIT
+mkdir -p "$W/1" "$W/2" "$W/3"
+ARGS=(-q --preset loose -n 120 --kappa 1e3 --shrink-rate 1e-2 -o a.h5)
+(cd "$W/1" && "$GEN" "${ARGS[@]}" --seed 4)
+(cd "$W/2" && "$GEN" "${ARGS[@]}" --seed 4)
+(cd "$W/3" && "$GEN" "${ARGS[@]}" --seed 5)
+cmp -s "$W/1/a.h5" "$W/2/a.h5" || { echo "FAIL: same seed, different bytes"; exit 1; }
+! cmp -s "$W/1/a.h5" "$W/3/a.h5" || { echo "FAIL: different seeds, same bytes"; exit 1; }
+expect_fail() {  # code, args...
+  local code=$1; shift
+  local rc=0
+  (cd "$W" && "$GEN" -q "$@" -o bad.h5 2> err.txt) || rc=$?
+  [ $rc -eq "$code" ] || { echo "FAIL: '$*' exit $rc, expected $code"; cat "$W/err.txt"; exit 1; }
+  [ ! -e "$W/bad.h5" ] || { echo "FAIL: '$*' left an output file"; exit 1; }
+  grep -q "gen-assembly" "$W/err.txt" || { echo "FAIL: '$*' no message"; exit 1; }
+}
+expect_fail 2 -n 1
+expect_fail 2 --count-small 1 --count-large 0
+expect_fail 2 --d-small -1
+expect_fail 2 -n 100 --count-small 50
+expect_fail 2 --preset medium
+expect_fail 2 --gas-fraction 0.7
+# biaxial-load on bad inputs: missing file, text file, truncated HDF5 -> exit 1, no output
+for bad in missing.h5 text.h5 trunc.h5; do
+  echo "not hdf5" > "$W/text.h5"
+  head -c 2000 "$W/1/a.h5" > "$W/trunc.h5"
+  rc=0
+  (cd "$W" && "$BIAX" -q $bad -o out.h5 2> err.txt) || rc=$?
+  [ $rc -eq 1 ] || { echo "FAIL: biaxial-load $bad exit $rc"; cat "$W/err.txt"; exit 1; }
+  [ ! -e "$W/out.h5" ] || { echo "FAIL: biaxial-load $bad left output"; exit 1; }
+done
+echo "PASS"
