@@ -8,7 +8,7 @@ add_executable(dem_compaction_probe ${PROJECT_SOURCE_DIR}/tests/bench/dem_compac
 target_link_libraries(dem_compaction_probe PRIVATE gran::dem)
 
 # Shell tests of the tools
-add_test(NAME "dem: gen-assembly command line" COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/gen_assembly_cli.sh
+add_test(NAME dem_gen_assembly_cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/gen_assembly_cli.sh
          $<TARGET_FILE:gen-assembly> $<TARGET_FILE:biaxial-load>)
-add_test(NAME "dem: biaxial-load kill and resume give identical bytes" COMMAND bash
+add_test(NAME dem_biaxial_load_kill_resume COMMAND bash
          ${CMAKE_CURRENT_SOURCE_DIR}/biaxial_resume.sh $<TARGET_FILE:gen-assembly> $<TARGET_FILE:biaxial-load>)

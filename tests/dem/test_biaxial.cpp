@@ -91,7 +91,7 @@ TEST_CASE("servo holds the mean stress under imposed eps11") {
   CHECK(f1.cell_rate(0, 0) == Approx(-run.initial_edges()[0]).epsilon(1e-6));
 }
 
-TEST_CASE("dense softens and dilates, loose does not; q/p changes sign after reversal") {
+TEST_CASE("dense softens and dilates - loose does not - q/p changes sign after reversal") {
   const auto& d = specimen("dense");
   const auto& l = specimen("loose");
   BiaxialParams p = fast_params();
