@@ -49,8 +49,10 @@ Interval finish(std::vector<double>& reps, int failed, double estimate, std::siz
   for (double r : reps) ss += (r - mean) * (r - mean);
   double sd = std::sqrt(ss / double(reps.size() - 1));
   if (method == Resampling::bootstrap) {
-    ci.lo = quantile(reps, a);
-    ci.hi = quantile(reps, 1 - a);
+    // basic (reflected) bootstrap: the replicates' bias relative to the estimate mirrors the
+    // estimate's bias relative to the truth (plug-in entropies are biased down)
+    ci.lo = 2 * estimate - quantile(reps, 1 - a);
+    ci.hi = 2 * estimate - quantile(reps, a);
     ci.se = sd;
   } else {
     // finite-population correction: Var(theta_b - theta_N) = sigma^2 (1/b - 1/N) for a mean

@@ -1,7 +1,9 @@
 // Seeded, deterministic confidence intervals for any estimator.
 //
-// percentile bootstrap (Efron & Tibshirani 1993, ch. 13): resample N rows with replacement,
-//   CI = [q_{a/2}, q_{1-a/2}] of the replicates.  Right for plug-in / binned / KDE estimators.
+// basic bootstrap (Davison & Hinkley 1997, eq. 5.6): resample N rows with replacement,
+//   CI = [2 theta - q_{1-a/2}, 2 theta - q_{a/2}] of the replicates q.  The plain percentile
+//   interval inherits the downward bias of plug-in entropies on resamples (fewer distinct
+//   values) and can miss its own estimate; the basic interval reflects it.  For plug-in/binned.
 // subsampling (Politis, Romano & Wolf 1999, ch. 2): resample b = floor(N/2) rows WITHOUT
 //   replacement, c = quantiles of tau_b (theta_b - theta_N), tau_b = sqrt(b / (1 - b/N)) (the
 //   finite-population correction, exact for a mean),

@@ -47,11 +47,6 @@ std::size_t count_outside(const Samples& X, const Box& box) {
 
 void check_finite(const Samples& X, const char* who, std::size_t min_n) {
   if (X.cols() < 1) throw EntropyError(std::string(who) + ": sample has no columns");
-  if (std::size_t(X.rows()) < min_n) {
-    std::ostringstream m;
-    m << who << ": N = " << X.rows() << " observations, this estimator needs at least " << min_n;
-    throw EntropyError(m.str());
-  }
   for (Eigen::Index i = 0; i < X.rows(); ++i)
     for (Eigen::Index j = 0; j < X.cols(); ++j)
       if (!std::isfinite(X(i, j))) {
@@ -60,6 +55,11 @@ void check_finite(const Samples& X, const char* who, std::size_t min_n) {
           << "; remove or impute it explicitly";
         throw EntropyError(m.str());
       }
+  if (std::size_t(X.rows()) < min_n) {
+    std::ostringstream m;
+    m << who << ": N = " << X.rows() << " observations, this estimator needs at least " << min_n;
+    throw EntropyError(m.str());
+  }
 }
 
 TieReport find_ties(const Samples& X) {

@@ -9,3 +9,5 @@ catch_discover_tests(test_entropy TEST_PREFIX "entropy.")
 # Benchmark drivers (not tests; run by tests/bench/entropy_bench.sh).
 add_executable(entropy_voronoi_constants ${PROJECT_SOURCE_DIR}/tests/bench/entropy_voronoi_constants.cpp)
 target_link_libraries(entropy_voronoi_constants PRIVATE gran::entropy)
+
+add_test(NAME entropy.tool COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_tool.sh $<TARGET_FILE:entropy-estimate>)

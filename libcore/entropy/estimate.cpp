@@ -1,0 +1,196 @@
+#include "entropy/estimate.hpp"
+
+#include "entropy/binning.hpp"
+#include "entropy/bootstrap.hpp"
+#include "entropy/discrete.hpp"
+#include "entropy/kde.hpp"
+#include "entropy/knn.hpp"
+#include "entropy/spacing.hpp"
+#include "entropy/voronoi.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <sstream>
+
+namespace gran::entropy {
+namespace {
+
+std::uint64_t name_hash(const std::string& s) {
+  std::uint64_t h = 1469598103934665603ULL;  // FNV-1a
+  for (unsigned char c : s) { h ^= c; h *= 1099511628211ULL; }
+  return h;
+}
+
+Value ok(double v) {
+  Value x;
+  x.v = v;
+  x.ok = std::isfinite(v);
+  if (!x.ok) x.flag = "non-finite value";
+  return x;
+}
+
+struct Family {
+  Estimator1 h;
+  Estimator2 kl;  // may be empty
+  Resampling resampling;
+};
+
+}  // namespace
+
+std::vector<EstimateRecord> estimate_all(const Samples& X, const Samples* Y, const Box& box,
+                                         const EstimateSpec& spec) {
+  if (box.dim() != std::size_t(X.cols())) throw EntropyError("estimate: box and sample dimensions differ");
+  if (Y && Y->cols() != X.cols()) throw EntropyError("estimate: p and q^cs have different dimensions");
+  const bool integer = integer_valued(X);
+  const int d = int(X.cols());
+  const std::size_t outside = count_outside(X, box);
+  std::vector<EstimateRecord> out;
+  for (const std::string& name : spec.estimators) {
+    EstimateRecord r;
+    r.estimator = name;
+    r.n = std::size_t(X.rows());
+    r.m = Y ? std::size_t(Y->rows()) : 0;
+    r.dim = std::size_t(d);
+    r.outside_omega = outside;
+    const auto t0 = std::chrono::steady_clock::now();
+    try {
+      Family f;
+      double log_omega = 0;
+      bool omega_ok = box.finite();
+      std::string omega_flag = omega_ok ? "" : "Omega not finite: give a box";
+      if (name == "plugin") {
+        if (!integer) throw EntropyError("plugin (discrete) estimator needs integer data; use a continuous family");
+        const auto de = discrete_entropy(count_states(X));
+        std::ostringstream note;
+        note << "plugin " << de.plugin << ", miller-madow " << de.miller_madow << ", chao-shen " << de.chao_shen
+             << ", K " << de.k_observed << ", coverage " << de.coverage;
+        r.note = note.str();
+        r.variant = "chao-shen";
+        if (omega_ok) {
+          try { log_omega = log_lattice_size(box); } catch (const EntropyError& e) { omega_ok = false; omega_flag = e.what(); }
+        }
+        f.h = [](const Samples& S) { return discrete_entropy(count_states(S)).chao_shen; };
+        const double pc = spec.pseudo_count;
+        f.kl = [pc](const Samples& P, const Samples& Q) {
+          const KLResult k = discrete_kl(count_states(P), count_states(Q), pc);
+          return k.finite ? k.kl_bias_corrected : std::numeric_limits<double>::infinity();
+        };
+        f.resampling = Resampling::bootstrap;
+        r.H = ok(de.chao_shen);
+        if (Y) {
+          const KLResult k = discrete_kl(count_states(X), count_states(*Y), spec.pseudo_count);
+          if (k.finite) r.Hcs = ok(-k.kl_bias_corrected);
+          else { r.Hcs.v = -std::numeric_limits<double>::infinity(); r.Hcs.flag = k.note; }
+          if (!k.note.empty() && k.finite) r.note += "; " + k.note;
+        }
+      } else {
+        if (integer) throw EntropyError("integer-valued data: continuous estimator refused (use plugin, or dequantise)");
+        if (omega_ok) log_omega = box.log_volume();
+        if (name == "binning") {
+          BinningOptions o;
+          o.pseudo_count = spec.pseudo_count;
+          const auto b = binned_entropy(X, box, o);
+          std::ostringstream note;
+          note << b.rule << "; widths";
+          for (double w : b.width) note << " " << w;
+          note << "; plug-in " << b.plugin << ", occupied " << b.occupied;
+          r.note = note.str();
+          r.variant = "miller-madow";
+          r.H = ok(b.value);
+          f.h = [box](const Samples& S) { return binned_entropy(S, box).value; };
+          f.kl = [box, o](const Samples& P, const Samples& Q) {
+            const KLResult k = binned_kl(P, Q, box, o);
+            return k.finite ? k.kl_bias_corrected : std::numeric_limits<double>::infinity();
+          };
+          f.resampling = Resampling::bootstrap;
+          if (Y) {
+            const KLResult k = binned_kl(X, *Y, box, o);
+            if (k.finite) r.Hcs = ok(-k.kl_bias_corrected);
+            else { r.Hcs.v = -std::numeric_limits<double>::infinity(); r.Hcs.flag = k.note; }
+          }
+        } else if (name == "kde") {
+          const auto k = kde_entropy(X, box);
+          std::ostringstream note;
+          note << k.selector << "; h(whitened) " << k.h << (k.binned ? "; binned" : "; exact")
+               << "; isolated " << k.isolated_points;
+          r.note = note.str();
+          r.variant = "leave-one-out";
+          r.H = ok(k.value);
+          f.h = [box](const Samples& S) { return kde_entropy(S, box).value; };
+          f.kl = [box](const Samples& P, const Samples& Q) { return kde_kl(P, Q, box).value; };
+          f.resampling = Resampling::subsampling;
+          if (Y) r.Hcs = ok(-kde_kl(X, *Y, box).value);
+        } else if (name == "spacing") {
+          if (d != 1) throw EntropyError("m-spacing estimator is 1-D only (use voronoi or knn for joints)");
+          const auto s = m_spacing_entropy(X, box.axes[0]);
+          r.variant = "m=" + std::to_string(s.m);
+          r.H = ok(s.value);
+          const Axis a = box.axes[0];
+          f.h = [a](const Samples& S) { return m_spacing_entropy(S, a).value; };
+          f.kl = [box](const Samples& P, const Samples& Q) { return voronoi_kl(P, Q, box).value; };
+          f.resampling = Resampling::subsampling;
+          if (Y) { r.Hcs = ok(-voronoi_kl(X, *Y, box).value); r.note = "H^cs by 1-D Voronoi cells (KL)"; }
+        } else if (name == "voronoi") {
+          if (d > 4) throw EntropyError("Voronoi estimator: constants known for d <= 4");
+          if (d >= 3 && X.rows() > Eigen::Index(spec.voronoi_max_n_dd))
+            throw EntropyError("Voronoi in " + std::to_string(d) + "-D skipped: N > " + std::to_string(spec.voronoi_max_n_dd) + " (cost)");
+          const auto v = voronoi_entropy(X, box);
+          r.H = ok(v.value);
+          std::ostringstream note;
+          note << "box";
+          for (const auto& a : v.box.axes) note << " [" << a.lo << "," << a.hi << "]";
+          r.note = note.str();
+          f.h = [box](const Samples& S) { return voronoi_entropy(S, box).value; };
+          f.kl = [box](const Samples& P, const Samples& Q) { return voronoi_kl(P, Q, box).value; };
+          f.resampling = Resampling::subsampling;
+          if (Y) r.Hcs = ok(-voronoi_kl(X, *Y, box).value);
+        } else if (name == "knn") {
+          KnnOptions o;
+          o.k = spec.knn_k;
+          r.variant = "k=" + std::to_string(o.k);
+          r.H = ok(knn_entropy(X, box, o).value);
+          f.h = [box, o](const Samples& S) { return knn_entropy(S, box, o).value; };
+          f.kl = [box, o](const Samples& P, const Samples& Q) { return wkv_kl(P, Q, box, o).value; };
+          f.resampling = Resampling::subsampling;
+          if (Y) {
+            const auto k = wkv_kl(X, *Y, box, o);
+            r.Hcs = ok(-k.value);
+            if (k.coincident) r.note = std::to_string(k.coincident) + " p points found in q^cs (same observations)";
+          }
+        } else {
+          throw EntropyError("unknown estimator '" + name + "' (plugin, binning, kde, spacing, voronoi, knn)");
+        }
+      }
+      // H^u = H - ln |Omega|; +inf KL if p has rows outside Omega
+      if (r.H.ok) {
+        if (!omega_ok) { r.Hu.flag = omega_flag; }
+        else if (outside > 0) {
+          r.Hu.v = -std::numeric_limits<double>::infinity();
+          r.Hu.flag = std::to_string(outside) + " rows outside Omega: KL(p||q^u) = +inf";
+        } else r.Hu = ok(r.H.v - log_omega);
+      }
+      if (spec.bootstrap > 0) try {
+        const std::uint64_t seed = spec.seed ^ name_hash(name);
+        const Interval ci = confidence_interval(X, f.h, r.H.v, spec.bootstrap, seed, f.resampling, spec.level);
+        r.ci_lo = ci.lo; r.ci_hi = ci.hi; r.has_ci = true;
+        r.ci_method = f.resampling == Resampling::bootstrap ? "basic bootstrap" : "subsampling b=N/2";
+        if (Y && f.kl && r.Hcs.ok) {
+          auto neg = [&f](const Samples& P, const Samples& Q) { return -f.kl(P, Q); };
+          const Interval c2 = confidence_interval(X, *Y, neg, r.Hcs.v, spec.bootstrap, seed + 1, f.resampling, spec.level);
+          r.cs_ci_lo = c2.lo; r.cs_ci_hi = c2.hi; r.has_cs_ci = true;
+        }
+      } catch (const EntropyError& e) {
+        r.note += std::string(r.note.empty() ? "" : "; ") + "CI not computed: " + e.what();
+      }
+    } catch (const EntropyError& e) {
+      r.error = e.what();
+      r.H = Value{};
+      r.H.flag = r.error;
+    }
+    r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    out.push_back(r);
+  }
+  return out;
+}
+
+}  // namespace gran::entropy

@@ -1,0 +1,56 @@
+// One call that runs the selected estimator families on a sample (and its q^cs reference) and
+// returns H, H^u = H - ln vol(Omega) (or - ln|Omega|), H^cs = -KL(p || q^cs), CIs and timings.
+// Pure: arrays in, records out (the entropy-estimate tool does the files).
+//
+// Families: "plugin" (discrete; plug-in H with Miller-Madow / Chao-Shen columns, integer data
+// only), "binning", "kde", "spacing" (1-D only), "voronoi" (d <= 4), "knn".  Continuous families
+// on integer data and discrete on non-integer data are skipped with the reason recorded.
+// Reported H: plugin -> Chao-Shen (coverage-corrected); binning -> Miller-Madow corrected.
+// CIs: percentile bootstrap for plugin/binning; subsampling (b = N/2) for kde/spacing/voronoi/knn
+// (resamples with replacement create ties), see bootstrap.hpp.  Seeds: seed + hash of the
+// estimator name, so each record is reproducible on its own.
+// Omega: H^u needs a finite box; rows outside Omega make KL(p||q^u) = +inf: H^u is then flagged
+// (finite = false) and the count reported, never dropped.
+#pragma once
+#include "entropy/common.hpp"
+
+#include <string>
+#include <vector>
+
+namespace gran::entropy {
+
+struct EstimateSpec {
+  std::vector<std::string> estimators{"plugin", "binning", "kde", "spacing", "voronoi", "knn"};
+  int bootstrap = 0;             // replicates (0: no CI)
+  double level = 0.95;
+  std::uint64_t seed = 1;
+  int knn_k = 4;
+  double pseudo_count = 0;       // discrete/binned KL smoothing of q
+  std::size_t voronoi_max_n_dd = 5000;  // d >= 3: above this N the dD Voronoi is skipped (cost)
+};
+
+struct Value {
+  double v = 0;
+  bool ok = false;               // false: not computed or not finite (see flag)
+  std::string flag;              // why not ok (e.g. "p has mass where q^cs has none: KL = +inf")
+};
+
+struct EstimateRecord {
+  std::string estimator;
+  std::string variant;           // e.g. "chao-shen", "miller-madow", "loo, dpik", "k=4"
+  std::size_t n = 0, m = 0, dim = 0;
+  std::size_t outside_omega = 0;  // rows of p outside Omega
+  Value H, Hu, Hcs;
+  double ci_lo = 0, ci_hi = 0, cs_ci_lo = 0, cs_ci_hi = 0;
+  bool has_ci = false, has_cs_ci = false;
+  std::string ci_method;
+  double seconds = 0;
+  std::string note;              // extra info (bandwidth, bin widths, plug-in/MM values)
+  std::string error;             // non-empty: the estimator refused (message), H not ok
+};
+
+// X: p sample; Y: q^cs reference (nullptr: no H^cs); box: Omega and axis kinds.
+std::vector<EstimateRecord> estimate_all(const Samples& X, const Samples* Y, const Box& box,
+                                         const EstimateSpec& spec);
+
+}  // namespace gran::entropy

@@ -1,0 +1,53 @@
+#!/bin/bash
+# Shell tests of entropy-estimate: worked checks, JSON/CSV shape, errors (exit codes, no half file).
+set -u
+TOOL=$1
+T=$(mktemp -d); trap 'rm -rf "$T"' EXIT
+fail=0
+check() { if ! eval "$2"; then echo "FAIL: $1"; fail=1; else echo "ok: $1"; fi; }
+PY=/usr/bin/python3
+
+# worked checks of study.md s.5 on integers 1..10
+for i in $(seq 100); do echo 7; done > "$T/all7.txt"
+( for i in $(seq 50); do echo 6; done; for i in $(seq 50); do echo 8; done ) > "$T/half.txt"
+( for r in $(seq 10); do seq 10; done ) > "$T/uni.txt"
+hu() { "$TOOL" -q --samples "$1" --discrete --box 1:10 --bootstrap 0 | $PY -c "import json,sys; print('%.3f' % json.load(sys.stdin)['results'][0]['H_u'])"; }
+check "all 7s -> H^u = -2.303" '[ "$(hu $T/all7.txt)" = "-2.303" ]'
+check "half 6s half 8s -> -1.609" '[ "$(hu $T/half.txt)" = "-1.609" ]'
+check "uniform -> 0" '[ "$(hu $T/uni.txt)" = "0.000" -o "$(hu $T/uni.txt)" = "-0.000" ]'
+
+# continuous: all families, CSV + JSON, stdin
+$PY -c "
+import numpy as np; r=np.random.default_rng(5)
+np.savetxt('$T/g.csv', r.standard_normal((3000,1)), delimiter=',', header='x', comments='')
+np.savetxt('$T/q.txt', 2*r.standard_normal((3000,1)))"
+"$TOOL" -q --samples - --reference "$T/q.txt" --box=-20:20 --bootstrap 10 -o "$T/o.json" --csv "$T/o.csv" < "$T/g.csv"
+check "exit 0 and JSON schema" '[ $? -eq 0 ] && $PY -c "import json; d=json.load(open(\"$T/o.json\")); assert d[\"schema\"]==\"entropy-estimate/1\" and d[\"provenance\"] and d[\"parameters\"]"'
+check "every continuous family within 0.05 of 0.5 ln(2 pi e)" '$PY -c "
+import json,math; d=json.load(open(\"$T/o.json\")); H0=0.5*math.log(2*math.pi*math.e)
+got={r[\"estimator\"]:r[\"H\"] for r in d[\"results\"] if r[\"H\"] is not None}
+assert set(got)=={\"binning\",\"kde\",\"spacing\",\"voronoi\",\"knn\"}, got
+assert all(abs(v-H0)<0.05 for v in got.values()), got"'
+check "H^cs = -KL(N(0,1)||N(0,4)) = -0.318 within 0.05 (kde, knn, voronoi)" '$PY -c "
+import json,math; d=json.load(open(\"$T/o.json\")); kl=math.log(2)+1/8-0.5
+for r in d[\"results\"]:
+  if r[\"estimator\"] in (\"kde\",\"knn\",\"voronoi\"): assert abs(r[\"H_cs\"]+kl)<0.05, r
+  if r[\"H\"] is not None: assert r[\"H_ci\"][0] < r[\"H_ci\"][1]"'
+check "CSV has a header and 6 rows" '[ $(wc -l < "$T/o.csv") -eq 7 ] && head -1 "$T/o.csv" | grep -q "^quantity,snapshot,phase,strain,N,estimator,H,H_u,H_cs"'
+check "same seed -> same bytes (results)" '"$TOOL" -q --samples "$T/g.csv" --reference "$T/q.txt" --box=-20:20 --bootstrap 10 --csv "$T/o2.csv" -o /dev/null && cut -d, -f1-14 "$T/o2.csv" | tail -n +2 > "$T/a" && cut -d, -f1-14 "$T/o.csv" | tail -n +2 | sed "s|^\"-\"|\"$T/g.csv\"|" > "$T/b" && diff -q "$T/a" "$T/b" >/dev/null'
+
+# errors: NaN -> exit 1, message, no output file
+printf "1.0\nnan\n2.0\n3.5\n" > "$T/nan.txt"
+"$TOOL" -q --samples "$T/nan.txt" --estimators knn -o "$T/bad.json" 2> "$T/err"; rc=$?
+check "NaN input: exit 1 with a clear message, no file" '[ $rc -eq 1 ] && grep -q "non-finite" "$T/err" && [ ! -e "$T/bad.json" ]'
+"$TOOL" -q --samples "$T/all7.txt" --estimators knn,kde -o "$T/bad.json" 2> "$T/err"; rc=$?
+check "integer data to continuous estimators: exit 1, says why" '[ $rc -eq 1 ] && grep -q "integer" "$T/err" && [ ! -e "$T/bad.json" ]'
+"$TOOL" -q --samples "$T/g.csv" --box 1:2:3 > /dev/null 2> "$T/err"; rc=$?
+check "bad --box: usage error exit 2" '[ $rc -eq 2 ]'
+# values outside Omega reported, H^u flagged null with the reason
+"$TOOL" -q --samples "$T/g.csv" --box=-1:1 --estimators knn --bootstrap 0 -o "$T/out.json" 2>/dev/null
+check "values outside Omega reported, H^u null + flag" '$PY -c "
+import json; r=json.load(open(\"$T/out.json\"))[\"results\"][0]
+assert r[\"outside_omega\"]>500 and r[\"H_u\"] is None and \"outside Omega\" in r[\"flags\"][\"H_u\"] and r[\"H\"] is not None"'
+check "--help exits 0" '"$TOOL" --help >/dev/null'
+exit $fail

@@ -1,0 +1,415 @@
+// entropy-estimate: H, H^u = -KL(p||q^u) and H^cs = -KL(p||q^cs) (study.md section 5) by the
+// discrete plug-in, binning, kernel density, m-spacing, Voronoi and kNN families (libcore/entropy,
+// formulas and sources in libcore/entropy/ESTIMATORS.md), with seeded confidence intervals.
+// Two modes: plain samples (--samples, text or HDF5 dataset) or the study (--study micro files of
+// one density, pooled per snapshot, q^cs pooled over the critical-state windows).
+// parse -> read -> gran::entropy::estimate_all -> JSON + CSV (atomic).
+#include <chrono>
+#include <cmath>
+#include <iomanip>
+#include <sstream>
+
+#include "cli/runner.hpp"
+#include "entropy/estimate.hpp"
+#include "io/atomic_file.hpp"
+#include "io/h5.hpp"
+#include "micro/quantities.hpp"
+#include "samples_io.hpp"
+
+using gran::cli::DataError;
+using gran::cli::UsageError;
+using gran::entropy::Axis;
+using gran::entropy::Box;
+using gran::entropy::Samples;
+using json = nlohmann::json;
+
+namespace {
+
+std::vector<std::string> split(const std::string& s, char sep) {
+  std::vector<std::string> out;
+  std::string t;
+  std::istringstream in(s);
+  while (std::getline(in, t, sep))
+    if (!t.empty()) out.push_back(t);
+  return out;
+}
+
+std::pair<double, double> parse_range(const std::string& s, const std::string& what) {
+  const auto k = s.find(':');
+  try {
+    if (k == std::string::npos) throw std::invalid_argument("");
+    const std::string a = s.substr(0, k), b = s.substr(k + 1);
+    auto full = [](const std::string& t) -> double {
+      const double inf = std::numeric_limits<double>::infinity();
+      if (t == "-inf") return -inf;
+      if (t == "inf" || t == "+inf") return inf;
+      if (t == "pi") return M_PI;
+      std::size_t used = 0;
+      const double v = std::stod(t, &used);
+      if (used != t.size()) throw std::invalid_argument(t);
+      return v;
+    };
+    const double lo = full(a), hi = full(b);
+    if (!(hi > lo)) throw std::invalid_argument("");
+    return {lo, hi};
+  } catch (const std::exception&) {
+    throw UsageError(what + ": expected LO:HI with LO < HI, got '" + s + "'");
+  }
+}
+
+// Documented default Omega and axis kind of each micro quantity (override: --box NAME=LO:HI).
+struct Default { double lo, hi; Axis::Kind kind; bool discrete; };
+Default default_omega(const std::string& q) {
+  using K = Axis::Kind;
+  if (q == "particles/coordination") return {2, 12, K::bounded, true};
+  if (q == "voids/valence") return {3, 40, K::bounded, true};
+  if (q == "contacts/journal") return {0, 40, K::bounded, true};
+  if (q == "contacts/orientation") return {0, M_PI, K::periodic, false};
+  if (q == "voids/void_ratio") return {0, 20, K::bounded, false};
+  if (q == "particles/stress_pressure" || q == "contacts/normal_force") return {0, 20, K::bounded, false};
+  if (q == "particles/stress_deviator" || q == "particles/stress_shear" || q == "contacts/tangential_force")
+    return {-20, 20, K::open, false};
+  return {-100, 100, K::open, false};  // movements (per unit strain, / d_mean)
+}
+
+// The file behind a sample spec ("FILE.h5:/dataset" -> FILE.h5).
+std::string file_of(const std::string& spec) {
+  const auto c = spec.rfind(':');
+  if (c != std::string::npos && c > 0 && gran::io::is_hdf5(spec.substr(0, c))) return spec.substr(0, c);
+  return spec;
+}
+
+json num(const gran::entropy::Value& v) { return v.ok ? json(v.v) : json(nullptr); }
+
+struct Row {
+  std::string quantity;
+  json joint = nullptr;
+  long snapshot = -1;
+  int phase = -1;
+  double strain = NAN;
+  std::string reference;
+  gran::entropy::EstimateRecord r;
+};
+
+json to_json(const Row& w) {
+  const auto& r = w.r;
+  json flags = json::object();
+  if (!r.H.ok && !r.H.flag.empty()) flags["H"] = r.H.flag;
+  if (!r.Hu.ok && !r.Hu.flag.empty()) flags["H_u"] = r.Hu.flag;
+  if (!r.Hcs.ok && !r.Hcs.flag.empty()) flags["H_cs"] = r.Hcs.flag;
+  json j = {{"quantity", w.quantity}, {"joint", w.joint},
+            {"snapshot", w.snapshot < 0 ? json(nullptr) : json(w.snapshot)},
+            {"phase", w.phase < 0 ? json(nullptr) : json(w.phase)},
+            {"strain", std::isfinite(w.strain) ? json(w.strain) : json(nullptr)},
+            {"N", r.n}, {"M_cs", r.m}, {"dim", r.dim}, {"estimator", r.estimator}, {"variant", r.variant},
+            {"H", num(r.H)}, {"H_u", num(r.Hu)}, {"H_cs", num(r.Hcs)},
+            {"H_ci", r.has_ci ? json::array({r.ci_lo, r.ci_hi}) : json(nullptr)},
+            {"H_cs_ci", r.has_cs_ci ? json::array({r.cs_ci_lo, r.cs_ci_hi}) : json(nullptr)},
+            {"ci_method", r.has_ci ? json(r.ci_method) : json(nullptr)},
+            {"outside_omega", r.outside_omega}, {"time_s", r.seconds},
+            {"reference", w.reference.empty() ? json(nullptr) : json(w.reference)},
+            {"flags", flags}, {"note", r.note}, {"error", r.error.empty() ? json(nullptr) : json(r.error)}};
+  return j;
+}
+
+std::string csv_num(const gran::entropy::Value& v) {
+  if (!v.ok) return "";
+  std::ostringstream o;
+  o << std::setprecision(10) << v.v;
+  return o.str();
+}
+std::string csv_d(double x, bool has) {
+  if (!has || !std::isfinite(x)) return "";
+  std::ostringstream o;
+  o << std::setprecision(10) << x;
+  return o.str();
+}
+std::string csv_text(std::string s) {
+  for (char& c : s) if (c == '"') c = '\'';
+  return "\"" + s + "\"";
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::string samples, reference, out = "-", csv;
+  std::vector<std::string> study, boxes, quantities;
+  std::string estimators = "plugin,binning,kde,spacing,voronoi,knn", periodic, bounded, snapshots;
+  std::string cs_forward = "25:30", cs_reverse = "1:5", dequantise;
+  bool discrete = false, no_joints = false;
+  gran::entropy::EstimateSpec spec;
+  spec.bootstrap = 20;
+  unsigned long long seed = 1;
+  return gran::cli::run(
+      argc, argv, "entropy-estimate",
+      "Entropies H, H^u = H - ln vol(Omega) and H^cs = -KL(p||q^cs) (nats) of plain samples or of the "
+      "study's micro quantities pooled over specimens per snapshot, by the plugin (discrete, Chao-Shen), "
+      "binning (Freedman-Diaconis, Miller-Madow), kde (plug-in bandwidth, LOO), spacing (m-spacings), "
+      "voronoi (CGAL cells clipped to Omega) and knn (Kozachenko-Leonenko / Wang-Kulkarni-Verdu) "
+      "estimators, with seeded confidence intervals. JSON (schema entropy-estimate/1) and tidy CSV. "
+      "NaN/undefined values are written as null with a reason in 'flags'.",
+      [&](CLI::App& app) {
+        app.add_option("--samples", samples, "plain sample: text (whitespace/CSV, one row per observation, '-' = stdin) or FILE.h5:/dataset");
+        app.add_option("--reference", reference, "plain q^cs reference sample (same formats)");
+        app.add_option("--study", study, "micro files (extract-micro) of all specimens of one density");
+        app.add_option("--quantities", quantities, "study: quantities/joints (group/name); default the twenty and the joints")->delimiter(',');
+        app.add_flag("--no-joints", no_joints, "study: skip the joint quantities");
+        app.add_option("--snapshots", snapshots, "study: frame indices (comma list, A-B ranges); default all");
+        app.add_option("--cs-forward", cs_forward, "study: q^cs of forward frames (phase 1) pooled over eps11 in LO:HI percent");
+        app.add_option("--cs-reverse", cs_reverse, "study: q^cs of reverse frames (phase 2) pooled over eps11 in LO:HI percent");
+        app.add_option("--estimators", estimators, "comma list of plugin, binning, kde, spacing, voronoi, knn");
+        app.add_option("--box", boxes,
+                       "Omega: plain mode LO:HI[,LO:HI...] (one per column); study NAME=LO:HI[,...]. Study defaults: "
+                       "coordination 2:12, valence 3:40, journal 0:40 (discrete); orientation 0:pi periodic; "
+                       "void_ratio, stress_pressure, normal_force 0:20 bounded below; deviator, shear, tangential "
+                       "-20:20; movements -100:100");
+        app.add_option("--periodic", periodic, "plain: comma list of periodic columns (0-based; period = box)");
+        app.add_option("--bounded", bounded, "plain: comma list of bounded columns (support = box, KDE reflects)");
+        app.add_flag("--discrete", discrete, "plain: integer data; only the plugin estimator");
+        app.add_option("--dequantise", dequantise, "plain: add U(-w/2,w/2) noise (w per column, comma list) to integer data, seeded");
+        app.add_option("--bootstrap", spec.bootstrap, "CI replicates (0 = none)")->check(CLI::NonNegativeNumber);
+        app.add_option("--level", spec.level, "CI level")->check(CLI::Range(0.5, 0.999));
+        app.add_option("--seed", seed, "seed of the CIs and of --dequantise");
+        app.add_option("--knn-k", spec.knn_k, "k of the kNN estimators")->check(CLI::PositiveNumber);
+        app.add_option("--pseudo-count", spec.pseudo_count, "stated pseudo-count smoothing q^cs (discrete/binned KL); 0 = flag +inf")
+            ->check(CLI::NonNegativeNumber);
+        app.add_option("-o,--output", out, "JSON output ('-' = stdout)");
+        app.add_option("--csv", csv, "tidy CSV output");
+      },
+      [&](gran::cli::Context& ctx) {
+        spec.seed = seed;
+        ctx.set_seed(seed);
+        spec.estimators = split(estimators, ',');
+        if (spec.estimators.empty()) throw UsageError("--estimators: empty list");
+        if (samples.empty() == study.empty()) throw UsageError("give exactly one of --samples or --study");
+        std::vector<Row> rows;
+        auto run_one = [&](const Samples& X, const Samples* Y, const Box& box, Row base) {
+          for (auto& r : gran::entropy::estimate_all(X, Y, box, spec)) {
+            Row w = base;
+            w.r = r;
+            if (!r.error.empty()) ctx.debug(w.quantity + " " + r.estimator + ": " + r.error);
+            rows.push_back(w);
+          }
+        };
+        if (!samples.empty()) {
+          // ------------------------------------------------------------- plain samples
+          if (samples != "-") ctx.add_input(file_of(samples));
+          Samples X = gran::entropy_tool::read_samples(samples);
+          Samples Y;
+          if (!reference.empty()) {
+            Y = gran::entropy_tool::read_samples(reference);
+            if (Y.cols() != X.cols()) throw DataError(reference, "has " + std::to_string(Y.cols()) + " columns, the sample " + std::to_string(X.cols()));
+          }
+          const std::size_t d = std::size_t(X.cols());
+          Box box = Box::open(d);
+          if (boxes.size() > 1) throw UsageError("plain mode: one --box LO:HI[,LO:HI...]");
+          if (!boxes.empty()) {
+            const auto parts = split(boxes[0], ',');
+            if (parts.size() != d) throw UsageError("--box: " + std::to_string(parts.size()) + " ranges for " + std::to_string(d) + " columns");
+            for (std::size_t j = 0; j < d; ++j) {
+              const auto [lo, hi] = parse_range(parts[j], "--box");
+              box.axes[j].lo = lo; box.axes[j].hi = hi;
+            }
+          }
+          auto mark = [&](const std::string& list, Axis::Kind k, const char* opt) {
+            for (const auto& t : split(list, ',')) {
+              std::size_t j;
+              try { j = std::stoul(t); } catch (...) { throw UsageError(std::string(opt) + ": not a column index: " + t); }
+              if (j >= d) throw UsageError(std::string(opt) + ": column " + t + " out of range");
+              if (!std::isfinite(box.axes[j].lo) || !std::isfinite(box.axes[j].hi)) throw UsageError(std::string(opt) + ": column " + t + " needs a finite --box range");
+              box.axes[j].kind = k;
+            }
+          };
+          mark(periodic, Axis::Kind::periodic, "--periodic");
+          mark(bounded, Axis::Kind::bounded, "--bounded");
+          if (discrete) spec.estimators = {"plugin"};
+          if (!dequantise.empty()) {
+            std::vector<double> w;
+            for (const auto& t : split(dequantise, ',')) w.push_back(std::stod(t));
+            if (w.size() == 1) w.assign(d, w[0]);
+            if (w.size() != d) throw UsageError("--dequantise: one width or one per column");
+            X = gran::entropy::dequantise(X, w, seed);
+            if (Y.size()) Y = gran::entropy::dequantise(Y, w, seed + 1);
+            ctx.progress("dequantised with U(-w/2, w/2): h = H_discrete + sum ln w");
+          }
+          if (!reference.empty() && reference != "-") ctx.add_input(file_of(reference));
+          Row base;
+          base.quantity = samples;
+          base.reference = reference;
+          run_one(X, reference.empty() ? nullptr : &Y, box, base);
+        } else {
+          // ------------------------------------------------------------- study
+          std::vector<gran::entropy_tool::MicroFile> files;
+          for (const auto& f : study) { ctx.add_input(f); files.push_back(gran::entropy_tool::open_micro(f)); }
+          const std::size_t T = files[0].phase.size();
+          for (const auto& f : files) {
+            if (f.phase.size() != T) throw DataError(f.path, "has " + std::to_string(f.phase.size()) + " frames, " + files[0].path + " has " + std::to_string(T));
+            for (std::size_t k = 0; k < T; ++k)
+              if (std::fabs(f.eps11[k] - files[0].eps11[k]) > 1e-6 || f.phase[k] != files[0].phase[k])
+                ctx.progress(f.path + ": frame " + std::to_string(k) + " strain/phase differs from " + files[0].path + " (pooled by frame index)");
+          }
+          // selection
+          std::vector<std::pair<std::string, std::vector<std::string>>> sel;  // name, members (empty = single)
+          if (quantities.empty()) {
+            for (const auto& q : gran::micro::kQuantities)
+              if (q.kind != "auxiliary") sel.push_back({std::string(q.group) + "/" + std::string(q.name), {}});
+            if (!no_joints)
+              for (const auto& [name, mem] : files[0].joints) sel.push_back({name, mem});
+          } else {
+            for (const auto& q : quantities) {
+              auto it = files[0].joints.find(q);
+              if (it != files[0].joints.end()) sel.push_back({q, it->second});
+              else sel.push_back({q, {}});
+            }
+          }
+          std::vector<std::size_t> frames;
+          if (snapshots.empty()) { for (std::size_t k = 0; k < T; ++k) frames.push_back(k); }
+          else for (const auto& t : split(snapshots, ',')) {
+            const auto dash = t.find('-');
+            try {
+              const std::size_t a = std::stoul(t.substr(0, dash)), b = dash == std::string::npos ? a : std::stoul(t.substr(dash + 1));
+              for (std::size_t k = a; k <= b; ++k) {
+                if (k >= T) throw UsageError("--snapshots: frame " + std::to_string(k) + " >= " + std::to_string(T));
+                frames.push_back(k);
+              }
+            } catch (const std::invalid_argument&) { throw UsageError("--snapshots: bad item '" + t + "'"); }
+          }
+          const auto [fwd_lo, fwd_hi] = parse_range(cs_forward, "--cs-forward");
+          const auto [rev_lo, rev_hi] = parse_range(cs_reverse, "--cs-reverse");
+          std::vector<std::size_t> cs_frames[3];
+          for (std::size_t k = 0; k < T; ++k) {
+            const double e = 100 * files[0].eps11[k];
+            if (files[0].phase[k] == 1 && e >= fwd_lo - 1e-9 && e <= fwd_hi + 1e-9) cs_frames[1].push_back(k);
+            if (files[0].phase[k] == 2 && e >= rev_lo - 1e-9 && e <= rev_hi + 1e-9) cs_frames[2].push_back(k);
+          }
+          cs_frames[0] = cs_frames[1];  // preparation frames compare with the forward critical state
+          json cs_json = {{"forward", cs_frames[1]}, {"reverse", cs_frames[2]}};
+          ctx.extra_parameters()["q_cs_frames"] = cs_json;
+          // boxes
+          std::map<std::string, std::vector<std::pair<double, double>>> box_over;
+          for (const auto& b : boxes) {
+            const auto eq = b.find('=');
+            if (eq == std::string::npos) throw UsageError("--box in study mode: NAME=LO:HI[,LO:HI]");
+            auto& v = box_over[b.substr(0, eq)];
+            for (const auto& p : split(b.substr(eq + 1), ',')) v.push_back(parse_range(p, "--box " + b));
+          }
+          auto pooled = [&](const std::vector<std::string>& cols, const std::vector<std::size_t>& ks, bool movement) {
+            std::vector<Samples> parts;
+            Eigen::Index n = 0, d = 0;
+            for (const auto& f : files)
+              for (std::size_t k : ks) {
+                if (movement && !f.has_movements[k]) continue;
+                Samples P;
+                for (std::size_t c = 0; c < cols.size(); ++c) {
+                  Samples S = gran::entropy_tool::micro_frame(f, cols[c], k);
+                  if (c == 0) P = S;
+                  else {
+                    if (S.rows() != P.rows()) throw DataError(f.path, "joint members differ in rows");
+                    Samples Q(P.rows(), P.cols() + S.cols());
+                    Q << P, S;
+                    P = Q;
+                  }
+                }
+                n += P.rows(); d = P.cols();
+                parts.push_back(P);
+              }
+            Samples X(n, d);
+            Eigen::Index r = 0;
+            for (const auto& p : parts) { X.middleRows(r, p.rows()) = p; r += p.rows(); }
+            return X;
+          };
+          const auto t0 = std::chrono::steady_clock::now();
+          std::size_t done = 0;
+          for (const auto& [name, members] : sel) {
+            const std::string group = name.substr(0, name.find('/'));
+            std::vector<std::string> cols;
+            if (members.empty()) cols = {name};
+            else for (const auto& m : members) cols.push_back(group + "/" + m);
+            bool movement = false, disc = true;
+            Box box;
+            for (const auto& c : cols) {
+              const auto* info = gran::micro::find_quantity(group, c.substr(c.find('/') + 1));
+              if (info && info->kind == "movement") movement = true;
+              const Default df = default_omega(c);
+              disc &= df.discrete;
+              const std::size_t ncol = c == "contacts/journal" ? 2 : 1;
+              for (std::size_t j = 0; j < ncol; ++j) { Axis a; a.lo = df.lo; a.hi = df.hi; a.kind = df.kind; box.axes.push_back(a); }
+            }
+            auto ov = box_over.find(name);
+            if (ov != box_over.end()) {
+              if (ov->second.size() != box.dim()) throw UsageError("--box " + name + ": need " + std::to_string(box.dim()) + " ranges");
+              for (std::size_t j = 0; j < box.dim(); ++j) { box.axes[j].lo = ov->second[j].first; box.axes[j].hi = ov->second[j].second; }
+            }
+            gran::entropy::EstimateSpec s2 = spec;
+            s2.estimators.clear();
+            for (const auto& e : spec.estimators)
+              if ((e == "plugin") == disc) s2.estimators.push_back(e);
+            if (s2.estimators.empty()) continue;
+            Samples Q[3];
+            bool have_q[3] = {false, false, false};
+            for (int ph = 1; ph <= 2; ++ph)
+              if (!cs_frames[ph].empty()) { Q[ph] = pooled(cols, cs_frames[ph], movement); have_q[ph] = Q[ph].rows() > 0; }
+            Q[0] = Q[1]; have_q[0] = have_q[1];
+            for (std::size_t k : frames) {
+              Row base;
+              base.quantity = name;
+              base.joint = members.empty() ? json(nullptr) : json(members);
+              base.snapshot = long(k);
+              base.phase = files[0].phase[k];
+              base.strain = files[0].eps11[k];
+              const int ph = std::clamp(base.phase, 0, 2);
+              const Samples X = pooled(cols, {k}, movement);
+              if (X.rows() == 0) continue;
+              std::swap(spec, s2);
+              try {
+                run_one(X, have_q[ph] ? &Q[ph] : nullptr, box, base);
+              } catch (const gran::entropy::EntropyError& e) {
+                std::swap(spec, s2);
+                throw DataError(name + " frame " + std::to_string(k), e.what());
+              }
+              std::swap(spec, s2);
+              ++done;
+              std::ostringstream st;
+              st << name << " frame " << k << " (" << done << " estimates, "
+                 << std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() << " s)";
+              ctx.status(st.str());
+            }
+          }
+          ctx.end_status();
+        }
+        std::size_t okc = 0;
+        for (const auto& w : rows) okc += w.r.H.ok;
+        if (rows.empty() || okc == 0) {
+          std::string why = rows.empty() ? "nothing to estimate" : rows[0].r.error;
+          for (const auto& w : rows) if (!w.r.error.empty()) { why = w.r.estimator + ": " + w.r.error; break; }
+          throw DataError(samples.empty() ? study[0] : samples, "no estimator produced a value (" + why + ")");
+        }
+        json res = json::array();
+        for (const auto& w : rows) res.push_back(to_json(w));
+        json doc = {{"schema", "entropy-estimate/1"}, {"provenance", ctx.provenance()},
+                    {"parameters", ctx.options()}, {"results", res}};
+        doc["parameters"]["resolved"] = ctx.extra_parameters();
+        gran::io::write_text_atomic(out, doc.dump(1) + "\n");
+        if (!csv.empty()) {
+          std::ostringstream c;
+          c << "quantity,snapshot,phase,strain,N,estimator,H,H_u,H_cs,H_ci_lo,H_ci_hi,H_cs_ci_lo,H_cs_ci_hi,outside_omega,time_s,flag\n";
+          for (const auto& w : rows) {
+            const auto& r = w.r;
+            std::string flag = !r.error.empty() ? r.error : !r.Hu.ok ? r.Hu.flag : !r.Hcs.ok ? r.Hcs.flag : "";
+            c << csv_text(w.quantity) << "," << (w.snapshot < 0 ? "" : std::to_string(w.snapshot)) << ","
+              << (w.phase < 0 ? "" : std::to_string(w.phase)) << "," << csv_d(w.strain, true) << "," << r.n << ","
+              << r.estimator << "," << csv_num(r.H) << "," << csv_num(r.Hu) << "," << csv_num(r.Hcs) << ","
+              << csv_d(r.ci_lo, r.has_ci) << "," << csv_d(r.ci_hi, r.has_ci) << "," << csv_d(r.cs_ci_lo, r.has_cs_ci)
+              << "," << csv_d(r.cs_ci_hi, r.has_cs_ci) << "," << r.outside_omega << "," << csv_d(r.seconds, true) << ","
+              << csv_text(flag) << "\n";
+          }
+          gran::io::write_text_atomic(csv, c.str());
+        }
+        for (const auto& w : rows)
+          if (w.r.outside_omega > 0) {
+            ctx.progress(w.quantity + ": " + std::to_string(w.r.outside_omega) + " rows outside Omega (reported, not dropped)");
+            break;
+          }
+        return 0;
+      });
+}
