@@ -49,5 +49,45 @@ check "bad --box: usage error exit 2" '[ $rc -eq 2 ]'
 check "values outside Omega reported, H^u null + flag" '$PY -c "
 import json; r=json.load(open(\"$T/out.json\"))[\"results\"][0]
 assert r[\"outside_omega\"]>500 and r[\"H_u\"] is None and \"outside Omega\" in r[\"flags\"][\"H_u\"] and r[\"H\"] is not None"'
+# study mode on synthetic micro files (h5py): 3 specimens x 4 frames, pooled per frame
+$PY - "$T" <<'PYEOF'
+import sys, json, numpy as np, h5py
+T = sys.argv[1]
+for s in range(3):
+    r = np.random.default_rng(100 + s)
+    with h5py.File(f"{T}/micro-{s}.h5", "w") as f:
+        g = f.create_group("micro")
+        g["phase"] = np.array([1, 1, 1, 1], dtype=np.int32)
+        g["strain"] = np.array([[0.0, 0], [0.1, 0], [0.26, 0], [0.30, 0]])
+        g["has_movements"] = np.ones(4, dtype=np.int32)
+        n = 400
+        g["particles/offset"] = np.arange(5, dtype=np.int64) * n
+        # coordination: frame 0 all 4s (ordered), later frames 3..6 uniformly
+        coord = np.concatenate([np.full(n, 4)] + [r.integers(3, 7, n) for _ in range(3)]).astype(np.int32)
+        g["particles/coordination"] = coord
+        g["particles/velocity_x"] = r.standard_normal(4 * n)
+        g["particles/velocity_y"] = r.standard_normal(4 * n) * 2
+        g["contacts/offset"] = np.arange(5, dtype=np.int64) * n
+        g["contacts/orientation"] = r.uniform(0, np.pi, 4 * n)
+        g.attrs["joints"] = json.dumps({"particles/velocity": ["velocity_x", "velocity_y"]})
+PYEOF
+"$TOOL" -q --study "$T"/micro-0.h5 "$T"/micro-1.h5 "$T"/micro-2.h5 \
+  --quantities particles/coordination,contacts/orientation,particles/velocity \
+  --estimators plugin,kde,knn --bootstrap 5 -o "$T/study.json" --csv "$T/study.csv"
+check "study mode: exit 0" '[ $? -eq 0 ]'
+check "study: pooled N, worked H^u, periodic orientation, joint, H^cs ~ 0 in the window" '$PY -c "
+import json, math; d = json.load(open(\"$T/study.json\"))
+R = {(r[\"quantity\"], r[\"snapshot\"], r[\"estimator\"]): r for r in d[\"results\"]}
+c0 = R[(\"particles/coordination\", 0, \"plugin\")]
+assert c0[\"N\"] == 1200 and abs(c0[\"H\"]) < 1e-12 and abs(c0[\"H_u\"] + math.log(11)) < 1e-9, c0
+assert abs(c0[\"H_cs\"] + math.log(4)) < 0.02, c0
+c2 = R[(\"particles/coordination\", 2, \"plugin\")]
+assert abs(c2[\"H\"] - math.log(4)) < 0.01 and abs(c2[\"H_cs\"]) < 0.01, c2
+o = R[(\"contacts/orientation\", 1, \"kde\")]
+assert abs(o[\"H_u\"]) < 0.03, o
+j = R[(\"particles/velocity\", 3, \"knn\")]
+assert j[\"joint\"] == [\"velocity_x\", \"velocity_y\"] and abs(j[\"H\"] - (math.log(2*math.pi*math.e) + math.log(2))) < 0.1, j
+assert abs(j[\"H_cs\"]) < 0.05 and j[\"strain\"] == 0.30 and j[\"H_cs_ci\"] is not None
+assert d[\"parameters\"][\"resolved\"][\"q_cs_frames\"][\"forward\"] == [2, 3]"'
 check "--help exits 0" '"$TOOL" --help >/dev/null'
 exit $fail
