@@ -80,7 +80,7 @@ import json, math; d = json.load(open(\"$T/study.json\"))
 R = {(r[\"quantity\"], r[\"snapshot\"], r[\"estimator\"]): r for r in d[\"results\"]}
 c0 = R[(\"particles/coordination\", 0, \"plugin\")]
 assert c0[\"N\"] == 1200 and abs(c0[\"H\"]) < 1e-12 and abs(c0[\"H_u\"] + math.log(11)) < 1e-9, c0
-assert abs(c0[\"H_cs\"] + math.log(4)) < 0.02, c0
+assert abs(c0[\"H_cs\"] + math.log(4)) < 0.12, c0  # q(4) = 1/4 +- 0.009 in 2400 draws
 c2 = R[(\"particles/coordination\", 2, \"plugin\")]
 assert abs(c2[\"H\"] - math.log(4)) < 0.01 and abs(c2[\"H_cs\"]) < 0.01, c2
 o = R[(\"contacts/orientation\", 1, \"kde\")]
