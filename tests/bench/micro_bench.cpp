@@ -1,8 +1,10 @@
 // Benchmark helper for tests/bench/micro_bench.sh: time per snapshot of topology + micro.
-// Usage: micro_bench (--data FILE.data | --synthetic) [--tile K] [--reps R] [--out PREFIX]
-//   Builds one snapshot (a LAMMPS data file, e.g. the peer's assembly, or the synthetic jammed
-//   packing of 676 disks), tiled K x K (676 x 16 = 10816 for K = 4), contacts from overlaps with
-//   f_n = kn delta (kn = 1e4, as the peer) and synthetic movements; times build_topology and
+// Usage: micro_bench (--h5 FILE.h5 | --data FILE.data | --synthetic) [--tile K] [--reps R] [--out PREFIX]
+//   Builds one snapshot (last frame of an H5MD assembly/trajectory, e.g. from gen-assembly; a
+//   LAMMPS data file, e.g. the peer's assembly; or the synthetic jammed packing of 676 disks),
+//   tiled K x K (676 x 16 = 10816 for K = 4), contacts from overlaps with f_n = kn delta
+//   (kn = 1e4, as the peer; for --h5 and K = 1 the file's own contacts and forces) and
+//   synthetic movements; times build_topology and
 //   extract_micro (median of R runs, in-process, no I/O) and writes PREFIX.h5 (trajectory) and
 //   PREFIX.data (LAMMPS data) for the tool-level and DEM-peer timings of the script.
 // Prints one line: N topo_ms micro_ms nodes links voids rattler_fraction coordination' e
@@ -51,12 +53,13 @@ double median(std::vector<double> v) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::string data, out = "micro_bench";
+  std::string data, h5, out = "micro_bench";
   bool synthetic = false;
   int k = 1, reps = 5;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--data" && i + 1 < argc) data = argv[++i];
+    else if (a == "--h5" && i + 1 < argc) h5 = argv[++i];
     else if (a == "--synthetic") synthetic = true;
     else if (a == "--tile" && i + 1 < argc) k = std::atoi(argv[++i]);
     else if (a == "--reps" && i + 1 < argc) reps = std::atoi(argv[++i]);
@@ -66,12 +69,16 @@ int main(int argc, char** argv) {
       return 2;
     }
   }
-  if (data.empty() == !synthetic || k < 1 || reps < 1) {
-    std::fprintf(stderr, "micro_bench: give exactly one of --data FILE or --synthetic\n");
+  if (int(!data.empty()) + int(!h5.empty()) + int(synthetic) != 1 || k < 1 || reps < 1) {
+    std::fprintf(stderr, "micro_bench: give exactly one of --h5 FILE, --data FILE or --synthetic\n");
     return 2;
   }
   try {
-    Assembly base = synthetic ? fixtures::jammed(676, 0.86, 1).assembly : io::read_lammps_data(data);
+    Snapshot own;
+    if (!h5.empty()) own = io::read_frame(h5, -1).frames.at(0);
+    const Assembly base = synthetic ? fixtures::jammed(676, 0.86, 1).assembly
+                          : !h5.empty() ? own.assembly
+                                        : io::read_lammps_data(data);
     Snapshot s;
     s.assembly = tile(base, k);
     Assembly& a = s.assembly;
@@ -80,7 +87,8 @@ int main(int argc, char** argv) {
     for (double r : a.radius) dmax = std::max(dmax, 2 * r);
     fixtures::Grid g;
     fixtures::build_grid(a, dmax, g);
-    fixtures::for_each_overlap(a, g, [&](int i, int j, const Vec2& l, const Image& sh) {
+    if (!h5.empty() && k == 1) s.contacts = own.contacts;
+    else fixtures::for_each_overlap(a, g, [&](int i, int j, const Vec2& l, const Image& sh) {
       Contact c;
       c.i = i;
       c.j = j;
