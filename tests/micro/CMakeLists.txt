@@ -26,3 +26,11 @@ add_executable(test_voids_file test_voids_file.cpp)
 target_link_libraries(test_voids_file PRIVATE gran_voids_file gran::geometry Catch2::Catch2WithMain)
 gran_warnings(test_voids_file)
 catch_discover_tests(test_voids_file TEST_PREFIX "micro.")
+
+# End to end on real DEM output (only when the DEM tools are part of the build).
+if(TARGET gen-assembly AND TARGET biaxial-load)
+  add_test(NAME micro.dem_pipeline
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/dem_pipeline.sh $<TARGET_FILE:gen-assembly>
+                   $<TARGET_FILE:biaxial-load> $<TARGET_FILE:topo-voids> $<TARGET_FILE:extract-micro>
+                   $<TARGET_FILE:draw-assembly>)
+endif()
