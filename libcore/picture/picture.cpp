@@ -57,7 +57,8 @@ std::string assembly_svg(const Assembly& a, const std::vector<Contact>& contacts
   for (double r : a.radius) dmean += 2 * r;
   dmean = a.size() ? dmean / a.size() : 1.0;
   const double pad = 0.02 * std::max(W, Hh);
-  const double caption = st.title.empty() ? 0.0 : 0.06 * Hh;
+  const bool legend = st.voids && topo;
+  const double caption = (st.title.empty() ? 0.0 : 0.06 * Hh) + (legend ? 0.05 * Hh : 0.0);
   const double px = st.width_px / (W + 2 * pad);
 
   std::vector<Vec2> offsets;
@@ -156,11 +157,30 @@ std::string assembly_svg(const Assembly& a, const std::vector<Contact>& contacts
     << num(c0.x()) << "," << num(c0.y()) << " " << num(c1.x()) << "," << num(c1.y()) << " " << num(c2.x())
     << "," << num(c2.y()) << " " << num(c3.x()) << "," << num(c3.y()) << "\"/>\n";
   o << "</g>\n";  // flip
-  if (!st.title.empty())
-    o << "<text x=\"" << num(cell.x0) << "\" y=\"" << num(-cell.y0 + pad + 0.7 * caption)
+  double y = -cell.y0 + pad;  // top of the caption strip (screen coordinates, y down)
+  if (!st.title.empty()) {
+    const double h = 0.06 * Hh;
+    o << "<text x=\"" << num(cell.x0) << "\" y=\"" << num(y + 0.7 * h)
       << "\" font-family=\"sans-serif\" font-size=\""
-      << num(std::min(0.6 * caption, W / (0.55 * static_cast<double>(st.title.size())))) << "\">" << escape(st.title)
+      << num(std::min(0.6 * h, W / (0.55 * static_cast<double>(st.title.size())))) << "\">" << escape(st.title)
       << "</text>\n";
+    y += h;
+  }
+  if (legend) {  // void valence key: m = 3 .. 8+
+    const double h = 0.05 * Hh, box = 0.6 * h, fs = 0.55 * h;
+    double x = cell.x0;
+    o << "<g id=\"legend\" font-family=\"sans-serif\" font-size=\"" << num(fs) << "\">\n"
+      << "<text x=\"" << num(x) << "\" y=\"" << num(y + 0.75 * h) << "\">void valence</text>\n";
+    x += 7.5 * fs;
+    for (int m = 3; m <= 8; ++m) {
+      o << "<rect x=\"" << num(x) << "\" y=\"" << num(y + 0.2 * h) << "\" width=\"" << num(box) << "\" height=\""
+        << num(box) << "\" fill=\"" << valence_colour(m) << "\" stroke=\"#333333\" stroke-width=\"" << num(0.02 * dmean)
+        << "\"/>\n<text x=\"" << num(x + box + 0.3 * fs) << "\" y=\"" << num(y + 0.75 * h) << "\">" << m
+        << (m == 8 ? "+" : "") << "</text>\n";
+      x += box + 2.5 * fs;
+    }
+    o << "</g>\n";
+  }
   o << "</svg>\n";
   return o.str();
 }

@@ -42,6 +42,9 @@ TEST_CASE("assembly SVG: disks with periodic images, voids, force chains", "[pic
   CHECK(svg.find("stroke-width=\"0.2824\"") != std::string::npos);
   // Deterministic bytes.
   CHECK(svg == picture::assembly_svg(a, cs, &t, st));
-  // Without topology: no void layer.
-  CHECK(picture::assembly_svg(a, cs, nullptr, st).find("id=\"voids\"") == std::string::npos);
+  CHECK(svg.find("id=\"legend\"") != std::string::npos);
+  // Without topology: no void layer, no legend.
+  const std::string bare = picture::assembly_svg(a, cs, nullptr, st);
+  CHECK(bare.find("id=\"voids\"") == std::string::npos);
+  CHECK(bare.find("id=\"legend\"") == std::string::npos);
 }
