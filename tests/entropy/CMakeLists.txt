@@ -11,3 +11,5 @@ add_executable(entropy_voronoi_constants ${PROJECT_SOURCE_DIR}/tests/bench/entro
 target_link_libraries(entropy_voronoi_constants PRIVATE gran::entropy)
 
 add_test(NAME entropy.tool COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_tool.sh $<TARGET_FILE:entropy-estimate>)
+add_executable(entropy_bench_run ${PROJECT_SOURCE_DIR}/tests/bench/entropy_bench_run.cpp)
+target_link_libraries(entropy_bench_run PRIVATE gran::entropy)

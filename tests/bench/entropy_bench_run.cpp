@@ -1,0 +1,82 @@
+// Benchmark runner for tests/bench/entropy_bench.sh: reads a manifest of sample files written by
+// entropy_bench.py (case, N, rep, p file, q file or "-"), runs each gran::entropy estimator
+// in-process and prints CSV rows  tool,method,case,N,rep,estimate,time_ms  (time of the
+// estimator only, like the peers' in-process timings).
+#include <chrono>
+#include <cstdio>
+#include <fstream>
+#include <functional>
+#include <iostream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "entropy/binning.hpp"
+#include "entropy/kde.hpp"
+#include "entropy/knn.hpp"
+#include "entropy/spacing.hpp"
+#include "entropy/voronoi.hpp"
+
+using namespace gran::entropy;
+
+static Samples load(const std::string& path) {
+  std::ifstream in(path);
+  std::vector<std::vector<double>> rows;
+  std::string line;
+  while (std::getline(in, line)) {
+    std::istringstream s(line);
+    std::vector<double> r;
+    double x;
+    while (s >> x) r.push_back(x);
+    if (!r.empty()) rows.push_back(r);
+  }
+  Samples X(Eigen::Index(rows.size()), Eigen::Index(rows.empty() ? 0 : rows[0].size()));
+  for (std::size_t i = 0; i < rows.size(); ++i)
+    for (std::size_t j = 0; j < rows[i].size(); ++j) X(Eigen::Index(i), Eigen::Index(j)) = rows[i][j];
+  return X;
+}
+
+int main(int argc, char** argv) {
+  if (argc < 2) { std::fprintf(stderr, "usage: entropy_bench_run MANIFEST\n"); return 2; }
+  std::ifstream man(argv[1]);
+  std::string cs, pf, qf;
+  long n, rep;
+  std::cout << "tool,method,case,N,rep,estimate,time_ms\n";
+  while (man >> cs >> n >> rep >> pf >> qf) {
+    const Samples X = load(pf);
+    const int d = int(X.cols());
+    const Box box = Box::open(std::size_t(d));
+    auto run = [&](const std::string& method, const std::function<double()>& f) {
+      const auto t0 = std::chrono::steady_clock::now();
+      double v;
+      try { v = f(); } catch (const std::exception& e) {
+        std::fprintf(stderr, "%s %s N=%ld: %s\n", method.c_str(), cs.c_str(), n, e.what());
+        return;
+      }
+      const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+      std::printf("gran,%s,%s,%ld,%ld,%.10g,%.3f\n", method.c_str(), cs.c_str(), n, rep, v, ms);
+      std::fflush(stdout);
+    };
+    if (qf == "-") {
+      run("binning_fd_mm", [&] { return binned_entropy(X, box).value; });
+      run("kde_loo_plugin", [&] { return kde_entropy(X, box).value; });
+      if (d == 1) run("m_spacing", [&] { return m_spacing_entropy(X).value; });
+      if (d <= 2 || (d == 3 && n <= 2000) || (d == 4 && n <= 500))  // dD Delaunay of 2dN points: cost
+        run("voronoi", [&] { return voronoi_entropy(X, box).value; });
+      for (int k : {1, 4}) {
+        KnnOptions o; o.k = k;
+        run("knn_kl_k" + std::to_string(k), [&] { return knn_entropy(X, box, o).value; });
+      }
+    } else {
+      const Samples Y = load(qf);
+      run("binning_fd_mm", [&] { return binned_kl(X, Y, box).kl_bias_corrected; });
+      run("kde_loo_plugin", [&] { return kde_kl(X, Y, box).value; });
+      if (d <= 2) run("voronoi", [&] { return voronoi_kl(X, Y, box).value; });
+      for (int k : {1, 4}) {
+        KnnOptions o; o.k = k;
+        run("knn_wkv_k" + std::to_string(k), [&] { return wkv_kl(X, Y, box, o).value; });
+      }
+    }
+  }
+  return 0;
+}
