@@ -41,6 +41,7 @@ BiaxialRun::BiaxialRun(const Assembly& a, const std::vector<Contact>& history, c
   dp.normal_damping_ratio = p.normal_damping_ratio;
   dp.damping = p.damping;
   dp.dt_fraction = p.dt_fraction;
+  dp.dt = p.dt;
   dp.skin = p.skin;
   // the assembly's velocities are total; it is at rest or nearly (relaxed), L = 0 initially
   sys_ = DemSystem(a, dp, Mat2::Zero(), history);
@@ -278,7 +279,7 @@ void BiaxialRun::serialize(std::vector<char>& o) const {
   // parameters (scalars, then the snapshot lists)
   put(o, p_.p0); put(o, p_.kappa); put(o, p_.kt_ratio); put(o, p_.mu); put(o, p_.inertial_number);
   put(o, p_.eps_max); put(o, p_.eps_end); put<std::uint8_t>(o, p_.reverse); put(o, p_.servo_gain);
-  put(o, p_.damping); put(o, p_.normal_damping_ratio); put(o, p_.dt_fraction); put(o, p_.skin);
+  put(o, p_.damping); put(o, p_.normal_damping_ratio); put(o, p_.dt_fraction); put(o, p_.dt); put(o, p_.skin);
   put_vec(o, p_.snapshots_forward); put_vec(o, p_.snapshots_reverse);
   put(o, p_.movement_increment); put(o, p_.series_every); put(o, p_.check_every);
   put(o, p_.max_overlap); put(o, p_.ke_limit); put(o, p_.servo_runaway);
@@ -313,7 +314,7 @@ void BiaxialRun::deserialize(const std::vector<char>& b, std::size_t& off) {
   get(b, off, p_.inertial_number); get(b, off, p_.eps_max); get(b, off, p_.eps_end); get(b, off, rev);
   p_.reverse = rev != 0;
   get(b, off, p_.servo_gain); get(b, off, p_.damping); get(b, off, p_.normal_damping_ratio);
-  get(b, off, p_.dt_fraction); get(b, off, p_.skin);
+  get(b, off, p_.dt_fraction); get(b, off, p_.dt); get(b, off, p_.skin);
   get_vec(b, off, p_.snapshots_forward); get_vec(b, off, p_.snapshots_reverse);
   get(b, off, p_.movement_increment); get(b, off, p_.series_every); get(b, off, p_.check_every);
   get(b, off, p_.max_overlap); get(b, off, p_.ke_limit); get(b, off, p_.servo_runaway);

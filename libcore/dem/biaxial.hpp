@@ -44,6 +44,7 @@ struct BiaxialParams {
   double damping = 0.1;          // viscous damping of fluctuations, 1/time
   double normal_damping_ratio = 0.0;
   double dt_fraction = 0.1;
+  double dt = 0.0;               // explicit time step (0 = dt_fraction x critical step)
   double skin = 0.1;
   std::vector<double> snapshots_forward = default_forward_snapshots();
   std::vector<double> snapshots_reverse = default_reverse_snapshots();

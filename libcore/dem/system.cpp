@@ -173,7 +173,6 @@ void DemSystem::rebuild() {
   // new list with history carried over from the old one (old shifts re-keyed by the wraps)
   std::vector<int> ni(np), nj(np), nkx(np), nky(np);
   nput_.assign(np, 0.0);
-  nslide_.assign(np, 0);
   for (std::size_t q = 0; q < np; ++q) {
     const int o = order[q];
     ni[q] = npi_[o]; nj[q] = npj_[o]; nkx[q] = npkx_[o]; nky[q] = npky_[o];
@@ -186,16 +185,23 @@ void DemSystem::rebuild() {
         if (j != nj[q]) continue;
         if (pkx_[o] + wrapx_[j] - wrapx_[i] == nkx[q] && pky_[o] + wrapy_[j] - wrapy_[i] == nky[q]) {
           nput_[q] = put_[o];
-          nslide_[q] = pslide_[o];
           break;
         }
       }
     }
   }
   pi_.swap(ni); pj_.swap(nj); pkx_.swap(nkx); pky_.swap(nky);
-  put_.swap(nput_); pslide_.swap(nslide_);
+  put_.swap(nput_);
   pfn_.assign(np, 0.0);
   pft_.assign(np, 0.0);
+  pslide_.assign(np, 0);
+  pkxd_.resize(np); pkyd_.resize(np); prs_.resize(np);
+  for (std::size_t q = 0; q < np; ++q) {
+    pkxd_[q] = pkx_[q];
+    pkyd_[q] = pky_[q];
+    prs_[q] = r_[pi_[q]] + r_[pj_[q]];
+  }
+  na_ = 0;  // no force pass on this list yet
   old_start_.assign(cnt.begin(), cnt.end());
   sx0_ = sx_;
   sy0_ = sy_;
@@ -234,47 +240,71 @@ void DemSystem::compute_forces() {
   const double L00 = L_(0, 0), L01 = L_(0, 1), L10 = L_(1, 0), L11 = L_(1, 1);
   const ContactLaw law = p_.law;
   const double dt = p_.dt;
-  double a11 = 0, a12 = 0, a21 = 0, a22 = 0;
   const std::size_t np = pi_.size();
-  const int* PI = pi_.data();
-  const int* PJ = pj_.data();
-  const int* KX = pkx_.data();
-  const int* KY = pky_.data();
-  const double* R = r_.data();
-  const double* SX = sx_.data();
-  const double* SY = sy_.data();
+  if (act_.size() < np) act_.resize(np);
+  if (plx_.size() < np) { plx_.resize(np); ply_.resize(np); }
+  const int* __restrict PI = pi_.data();
+  const int* __restrict PJ = pj_.data();
+  const double* __restrict KX = pkxd_.data();
+  const double* __restrict KY = pkyd_.data();
+  const double* __restrict RS = prs_.data();
+  const double* __restrict R = r_.data();
+  const double* __restrict SX = sx_.data();
+  const double* __restrict SY = sy_.data();
+  const double* __restrict UX = ux_.data();
+  const double* __restrict UY = uy_.data();
+  const double* __restrict W = w_.data();
+  double* __restrict FX = fx_.data();
+  double* __restrict FY = fy_.data();
+  double* __restrict TQ = tq_.data();
+  double* __restrict UT = put_.data();
+  double* __restrict FN = pfn_.data();
+  double* __restrict FT = pft_.data();
+  std::uint8_t* __restrict SL = pslide_.data();
+  int* __restrict ACT = act_.data();
+  double* __restrict LX = plx_.data();
+  double* __restrict LY = ply_.data();
+  // pass 1 (branch-free): branch vectors of all listed pairs, compact the touching ones; pairs
+  // out of contact lose their history
+  std::size_t na = 0;
   for (std::size_t q = 0; q < np; ++q) {
     const int i = PI[q], j = PJ[q];
     const double dx = SX[j] + KX[q] - SX[i], dy = SY[j] + KY[q] - SY[i];
     const double lx = h00 * dx + h01 * dy, ly = h10 * dx + h11 * dy;
-    const double rs = R[i] + R[j];
-    const double d2 = lx * lx + ly * ly;
-    if (d2 >= rs * rs) {  // out of contact: history dropped
-      put_[q] = 0;
-      pfn_[q] = 0;
-      pft_[q] = 0;
-      pslide_[q] = 0;
-      continue;
-    }
-    const double d = std::sqrt(d2);
+    const double rs = RS[q];
+    const bool touch = lx * lx + ly * ly < rs * rs;
+    LX[q] = lx;
+    LY[q] = ly;
+    ACT[na] = static_cast<int>(q);
+    na += touch;
+    UT[q] = touch ? UT[q] : 0.0;
+  }
+  na_ = na;
+  // pass 2: contact law on the touching pairs
+  double a11 = 0, a12 = 0, a21 = 0, a22 = 0;
+  for (std::size_t k = 0; k < na; ++k) {
+    const int q = ACT[k];
+    const int i = PI[q], j = PJ[q];
+    const double lx = LX[q], ly = LY[q];
+    const double d = std::sqrt(lx * lx + ly * ly);
     const double inv = 1.0 / d;
     const double nx = lx * inv, ny = ly * inv;
-    const double delta = rs - d;
+    const double delta = RS[q] - d;
     // contact points at mid-overlap: a_i + a_j = |l| makes vt objective
     const double ai = R[i] - 0.5 * delta, aj = R[j] - 0.5 * delta;
-    const double dvx = ux_[j] - ux_[i] + L00 * lx + L01 * ly;
-    const double dvy = uy_[j] - uy_[i] + L10 * lx + L11 * ly;
+    const double dvx = UX[j] - UX[i] + L00 * lx + L01 * ly;
+    const double dvy = UY[j] - UY[i] + L10 * lx + L11 * ly;
     const double vn = dvx * nx + dvy * ny;
-    const double vt = -dvx * ny + dvy * nx - (ai * w_[i] + aj * w_[j]);
-    const ContactLaw::Result f = law.update(delta, vn, vt, dt, put_[q]);
-    pfn_[q] = f.fn;
-    pft_[q] = f.ft;
-    pslide_[q] = f.sliding;
+    const double vt = -dvx * ny + dvy * nx - (ai * W[i] + aj * W[j]);
+    const ContactLaw::Result f = law.update(delta, vn, vt, dt, UT[q]);
+    FN[q] = f.fn;
+    FT[q] = f.ft;
+    SL[q] = f.sliding;
     const double fxq = f.fn * nx - f.ft * ny, fyq = f.fn * ny + f.ft * nx;
-    fx_[j] += fxq; fy_[j] += fyq;
-    fx_[i] -= fxq; fy_[i] -= fyq;
-    tq_[i] -= ai * f.ft;  // (a_i n) x (-f) = -a_i ft
-    tq_[j] -= aj * f.ft;  // (-a_j n) x f = -a_j ft
+    FX[j] += fxq; FY[j] += fyq;
+    FX[i] -= fxq; FY[i] -= fyq;
+    TQ[i] -= ai * f.ft;  // (a_i n) x (-f) = -a_i ft
+    TQ[j] -= aj * f.ft;  // (-a_j n) x f = -a_j ft
     a11 += lx * fxq; a12 += lx * fyq; a21 += ly * fxq; a22 += ly * fyq;
   }
   (void)n;
@@ -286,11 +316,19 @@ void DemSystem::kick(double h) {
   const std::size_t n = r_.size();
   const double c = p_.damping;
   const double L00 = L_(0, 0), L01 = L_(0, 1), L10 = L_(1, 0), L11 = L_(1, 1);
+  double* __restrict UX = ux_.data();
+  double* __restrict UY = uy_.data();
+  double* __restrict W = w_.data();
+  const double* __restrict FX = fx_.data();
+  const double* __restrict FY = fy_.data();
+  const double* __restrict TQ = tq_.data();
+  const double* __restrict IM = inv_m_.data();
+  const double* __restrict II = inv_I_.data();
   for (std::size_t k = 0; k < n; ++k) {
-    const double ux = ux_[k], uy = uy_[k];
-    ux_[k] = ux + h * (fx_[k] * inv_m_[k] - L00 * ux - L01 * uy - c * ux);
-    uy_[k] = uy + h * (fy_[k] * inv_m_[k] - L10 * ux - L11 * uy - c * uy);
-    w_[k] += h * (tq_[k] * inv_I_[k] - c * w_[k]);
+    const double ux = UX[k], uy = UY[k];
+    UX[k] = ux + h * (FX[k] * IM[k] - L00 * ux - L01 * uy - c * ux);
+    UY[k] = uy + h * (FY[k] * IM[k] - L10 * ux - L11 * uy - c * uy);
+    W[k] += h * (TQ[k] * II[k] - c * W[k]);
   }
 }
 
@@ -302,10 +340,16 @@ void DemSystem::step() {
   const Mat2 Hi = H_.inverse();
   const double i00 = Hi(0, 0), i01 = Hi(0, 1), i10 = Hi(1, 0), i11 = Hi(1, 1);
   const std::size_t n = r_.size();
+  double* __restrict SX = sx_.data();
+  double* __restrict SY = sy_.data();
+  double* __restrict TH = theta_.data();
+  const double* __restrict UX = ux_.data();
+  const double* __restrict UY = uy_.data();
+  const double* __restrict W = w_.data();
   for (std::size_t k = 0; k < n; ++k) {
-    sx_[k] += dt * (i00 * ux_[k] + i01 * uy_[k]);
-    sy_[k] += dt * (i10 * ux_[k] + i11 * uy_[k]);
-    theta_[k] += dt * w_[k];
+    SX[k] += dt * (i00 * UX[k] + i01 * UY[k]);
+    SY[k] += dt * (i10 * UX[k] + i11 * UY[k]);
+    TH[k] += dt * W[k];
   }
   ++step_;
   time_ += dt;
@@ -336,8 +380,8 @@ double DemSystem::kinetic_energy() const {
 
 double DemSystem::elastic_energy() const {
   double e = 0;
-  for (std::size_t q = 0; q < pi_.size(); ++q) {
-    if (pfn_[q] <= 0 && put_[q] == 0) continue;
+  for (std::size_t k = 0; k < na_; ++k) {
+    const int q = act_[k];
     const double delta = pfn_[q] / p_.law.kn;  // exact without dashpot
     e += 0.5 * p_.law.kn * delta * delta + 0.5 * p_.law.kt * put_[q] * put_[q];
   }
@@ -360,8 +404,10 @@ std::size_t DemSystem::contact_count() const {
 double DemSystem::unbalanced_force() const {
   double fc = 0;
   std::size_t m = 0;
-  for (std::size_t q = 0; q < pi_.size(); ++q)
+  for (std::size_t k = 0; k < na_; ++k) {
+    const int q = act_[k];
     if (pfn_[q] > 0) { fc += std::hypot(pfn_[q], pft_[q]); ++m; }
+  }
   if (m == 0 || fc == 0) return 0.0;
   double fnet = 0;
   for (std::size_t k = 0; k < r_.size(); ++k) fnet += std::hypot(fx_[k], fy_[k]);
@@ -370,9 +416,8 @@ double DemSystem::unbalanced_force() const {
 
 double DemSystem::max_overlap_ratio() const {
   double worst = 0;
-  for (std::size_t q = 0; q < pi_.size(); ++q) {
-    if (pfn_[q] <= 0) continue;
-    // overlap from the spring force is exact without dashpot; recompute geometrically instead
+  for (std::size_t k = 0; k < na_; ++k) {
+    const int q = act_[k];
     const int i = pi_[q], j = pj_[q];
     const double dx = sx_[j] + pkx_[q] - sx_[i], dy = sy_[j] + pky_[q] - sy_[i];
     const Vec2 l = H_ * Vec2(dx, dy);
@@ -425,12 +470,12 @@ Assembly DemSystem::assembly() const {
 std::vector<Contact> DemSystem::contacts() const {
   std::vector<Contact> out;
   const double h00 = H_(0, 0), h01 = H_(0, 1), h10 = H_(1, 0), h11 = H_(1, 1);
-  for (std::size_t q = 0; q < pi_.size(); ++q) {
+  for (std::size_t k = 0; k < na_; ++k) {  // touching pairs of the last force pass
+    const int q = act_[k];
     const int i = pi_[q], j = pj_[q];
     const double dx = sx_[j] + pkx_[q] - sx_[i], dy = sy_[j] + pky_[q] - sy_[i];
     const double lx = h00 * dx + h01 * dy, ly = h10 * dx + h11 * dy;
     const double rs = r_[i] + r_[j];
-    if (lx * lx + ly * ly >= rs * rs) continue;
     Contact c;
     c.i = i;
     c.j = j;
@@ -489,6 +534,7 @@ void DemSystem::serialize(std::vector<char>& o) const {
   put_vec(o, pi_); put_vec(o, pj_); put_vec(o, pkx_); put_vec(o, pky_);
   put_vec(o, put_); put_vec(o, pfn_); put_vec(o, pft_); put_vec(o, pslide_);
   put_vec(o, sx0_); put_vec(o, sy0_); put_vec(o, old_start_);
+  put_vec(o, pkxd_); put_vec(o, pkyd_); put_vec(o, prs_); put_vec(o, act_); put<std::uint64_t>(o, na_);
 }
 
 void DemSystem::deserialize(const std::vector<char>& b, std::size_t& off) {
@@ -506,8 +552,15 @@ void DemSystem::deserialize(const std::vector<char>& b, std::size_t& off) {
   get_vec(b, off, pi_); get_vec(b, off, pj_); get_vec(b, off, pkx_); get_vec(b, off, pky_);
   get_vec(b, off, put_); get_vec(b, off, pfn_); get_vec(b, off, pft_); get_vec(b, off, pslide_);
   get_vec(b, off, sx0_); get_vec(b, off, sy0_); get_vec(b, off, old_start_);
+  get_vec(b, off, pkxd_); get_vec(b, off, pkyd_); get_vec(b, off, prs_); get_vec(b, off, act_);
+  std::uint64_t na = 0;
+  get(b, off, na);
+  na_ = na;
+  plx_.resize(pi_.size());
+  ply_.resize(pi_.size());
   const std::size_t n = r_.size();
-  if (sx_.size() != n || pj_.size() != pi_.size() || old_start_.size() != n + 1)
+  if (sx_.size() != n || pj_.size() != pi_.size() || old_start_.size() != n + 1 || na_ > act_.size() ||
+      prs_.size() != pi_.size())
     throw std::runtime_error("checkpoint DEM state inconsistent");
 }
 

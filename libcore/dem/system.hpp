@@ -108,8 +108,11 @@ class DemSystem {
   std::vector<double> fx_, fy_, tq_;   // contact forces and torques (no damping)
   // neighbour list (sorted by i, then j, then shift)
   std::vector<int> pi_, pj_, pkx_, pky_;
-  std::vector<double> put_, pfn_, pft_;
+  std::vector<double> put_;               // history: tangential spring (0 when not touching)
+  std::vector<double> pkxd_, pkyd_, prs_;  // shift as doubles, r_i + r_j (hot-loop copies)
+  std::vector<double> pfn_, pft_;          // forces, valid for the touching pairs act_[0..na_)
   std::vector<std::uint8_t> pslide_;
+  std::size_t na_ = 0;
   // reference for the skin criterion
   std::vector<double> sx0_, sy0_;
   Mat2 H0_ = Mat2::Identity();
@@ -120,7 +123,8 @@ class DemSystem {
   std::vector<int> bin_head_, bin_next_, wrapx_, wrapy_, old_start_;
   std::vector<int> npi_, npj_, npkx_, npky_;
   std::vector<double> nput_;
-  std::vector<std::uint8_t> nslide_;
+  std::vector<int> act_;                // touching pairs of the current force pass
+  std::vector<double> plx_, ply_;       // branch vectors of the listed pairs
 };
 
 }  // namespace gran::dem
