@@ -30,6 +30,8 @@ ifeq ($(SCALE),tiny)
   INTERVALS  ?= 4:5 5:6
   ENSEMBLE_STRAIN ?= 5
   TIME_WINDOW ?= 4:6
+  SERIES_EVERY ?= 50
+  DENSITY_STRAINS ?= 0 1 3 6
 else ifeq ($(SCALE),small)
   SPECIMENS ?= 2
   N         ?= 676
@@ -50,6 +52,8 @@ INTERVALS  ?= 20:25 25:30
 ENSEMBLE_STRAIN ?= 25
 TIME_WINDOW ?= 20:30
 SEED_BASE ?= 1000
+SERIES_EVERY ?= 1000
+DENSITY_STRAINS ?= 0 2 10 30
 # empty = the tools' defaults (study.md snapshot strains)
 FORWARD_STRAINS ?=
 REVERSE_STRAINS ?=
@@ -61,7 +65,8 @@ DENSITIES := dense loose
 IDS      := $(shell seq -f '%03g' 1 $(SPECIMENS))
 # every specimen has its own seed: dense 1000+k, loose 2000+k (SEED_BASE 1000)
 seed_of   = $(shell echo $$(( $(SEED_BASE) * ($(if $(filter dense,$(1)),1,2)) + 10\#$(2) )))
-strain_opts = $(if $(FORWARD_STRAINS),--forward-snapshots $(FORWARD_STRAINS)) $(if $(REVERSE_STRAINS),--reverse-snapshots $(REVERSE_STRAINS))
+strain_opts = $(if $(FORWARD_STRAINS),--snapshots-forward $(subst $(comma), ,$(FORWARD_STRAINS))) $(if $(REVERSE_STRAINS),--snapshots-reverse $(subst $(comma), ,$(REVERSE_STRAINS)))
+comma := ,
 
 .PHONY: help study build test deps bench tools clean-study figures
 .DEFAULT_GOAL := help
@@ -117,7 +122,7 @@ $(OUT)/$(1)/assembly-%.h5: $(BIN)/gen-assembly
 # biaxial loading and reversal (study.md 2); --resume continues from a checkpoint if present
 $(OUT)/$(1)/traj-%.h5: $(OUT)/$(1)/assembly-%.h5 $(BIN)/biaxial-load
 	$(RUN) $(BIN)/biaxial-load -q $$< -o $$@ --resume --inertial-number $(INERTIAL) --kappa $(KAPPA) \
-	  --emax $(EMAX) --erev $(EREV) $(strain_opts)
+	  --eps-max $(EMAX) --eps-end $(EREV) --series-every $(SERIES_EVERY) $(strain_opts)
 
 # topology and voids (study.md 3)
 $(OUT)/$(1)/voids-%.h5: $(OUT)/$(1)/traj-%.h5 $(BIN)/topo-voids
@@ -151,7 +156,7 @@ $(OUT)/report.md: $(OUT)/stationarity.json $(SPECIMEN_FILES) $(BIN)/study-report
 	$(BIN)/study-report -q --dense $(call TRAJ,dense) --loose $(call TRAJ,loose) \
 	  --dense-micro $(foreach k,$(IDS),$(OUT)/dense/micro-$(k).h5) --loose-micro $(foreach k,$(IDS),$(OUT)/loose/micro-$(k).h5) \
 	  --entropy $(OUT)/dense/entropy.json $(OUT)/loose/entropy.json --stationarity $(OUT)/stationarity.json \
-	  --out-dir $(OUT)
+	  --density-strains $(DENSITY_STRAINS) --out-dir $(OUT)
 	bash scripts/figures.sh $(OUT)
 
 clean-study:

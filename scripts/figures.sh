@@ -83,8 +83,50 @@ set title '$d'; plot $s"
 unset multiplot"
 done
 
-# ---- entropy figures (from entropy-estimate's tidy CSV), if present
-if [ -x "$(dirname "$0")/figures-entropy.sh" ]; then
-  bash "$(dirname "$0")/figures-entropy.sh" "$out" "$tmp"
+# ---- entropy figures from entropy-estimate's tidy CSV (OUT/<density>/entropy.csv)
+# columns: quantity,snapshot,phase,strain,N,estimator,H,H_u,H_cs,H_ci_lo,H_ci_hi,H_cs_ci_lo,H_cs_ci_hi,...
+for d in dense loose; do
+  f=$out/$d/entropy.csv; [ -s "$f" ] || continue
+  awk -F, -v pre="$tmp/ent_$d" '
+    NR == 1 { next }
+    { q = $1; gsub(/"/, "", q); gsub(/\//, "~", q); e = $6; gsub(/"/, "", e)
+      for (i = 7; i <= 13; i++) if ($i == "") $i = "NaN"
+      print 100 * $4, $7, $8, $9, $12, $13 > (pre "__" q "__" e "__" $3 ".dat") }' OFS=' ' "$f"
+done
+# preferred estimator per quantity for the grid: kNN for continuous data, plug-in for discrete
+pick() { for e in knn kde binning plugin voronoi spacing; do ls "$tmp"/ent_*__"$1"__"$e"__*.dat >/dev/null 2>&1 && { echo $e; return; }; done; }
+quantities=$(ls "$tmp" 2>/dev/null | sed -n 's/^ent_[a-z]*__\(.*\)__[a-z]*__[0-9]\.dat$/\1/p' | sort -u)
+if [ -n "$quantities" ]; then
+  nq=$(echo "$quantities" | wc -l); cols=5; rows=$(( (nq + cols - 1) / cols ))
+  body="set multiplot layout $rows,$cols title 'H^{cs} = -KL(p || q^{cs}) against eps11 (%): dense blue, loose red; forward solid, reversal dashed'
+set tmargin 2; set bmargin 2; unset key; set format y '%.1f'"
+  for q in $quantities; do
+    e=$(pick "$q"); s=""
+    for d in dense loose; do for p in 1 2; do
+      g=$tmp/ent_${d}__${q}__${e}__${p}.dat; [ -s "$g" ] || continue
+      col=$([ $d = dense ] && echo "#1f77b4" || echo "#d62728"); dt=$([ $p = 1 ] && echo 1 || echo 2)
+      s="$s${s:+, }'$g' using 1:4 with linespoints pt 7 ps 0.4 lw 1.5 lc rgb '$col' dt $dt"
+    done; done
+    [ -n "$s" ] && body="$body
+set title '${q//\~//} ($e)' noenhanced; plot $s"
+  done
+  plot hcs_grid "set datafile separator whitespace
+$body
+unset multiplot"
+  # one quantity, every estimator, with CIs
+  one() {  # name quantity column title
+    local name=$1 q=$2 c=$3 ttl=$4 s=""
+    for d in dense loose; do for g in "$tmp"/ent_${d}__${q}__*__1.dat; do
+      [ -s "$g" ] || continue
+      e=${g#*__${q}__}; e=${e%__1.dat}
+      if [ $c = 4 ]; then s="$s${s:+, }'$g' using 1:4:5:6 with yerrorlines lw 1.5 title '$d $e'"
+      else s="$s${s:+, }'$g' using 1:$c with linespoints lw 1.5 title '$d $e'"; fi
+    done; done
+    [ -n "$s" ] && plot "$name" "set datafile separator whitespace
+set xlabel 'eps11 (%)'; set ylabel '$ttl'; set key outside right; set title '$ttl of ${q//\~//}, forward loading' noenhanced
+plot $s"
+  }
+  one hcs_particle_deviator 'particles~stress_deviator' 4 'H^{cs}'
+  one hu_particle_velocity 'particles~velocity' 3 'H^{u}'
 fi
 echo "figures.sh: figures in $fig/" >&2
