@@ -51,6 +51,8 @@ int main(int argc, char** argv) {
         app.add_flag("--no-voids", no_voids, "omit the void shading");
       },
       [&](gran::cli::Context& ctx) {
+        if (!png.empty() && out == "-")
+          throw gran::cli::UsageError("--png needs an SVG file (-o FILE), not stdout");
         st.contacts = !no_contacts;
         st.force_chains = !no_chains;
         st.voids = !no_voids;
@@ -75,7 +77,6 @@ int main(int argc, char** argv) {
         gran::io::write_text_atomic(out, gran::picture::assembly_svg(s.assembly, s.contacts, tp, st));
         if (out != "-") ctx.progress("wrote " + out);
         if (!png.empty()) {
-          if (out == "-") throw gran::cli::UsageError("--png needs an SVG file (-o FILE), not stdout");
           std::string cmd;
           if (have("rsvg-convert"))
             cmd = "rsvg-convert -o " + quote(png + ".tmp") + " " + quote(out);
