@@ -1,5 +1,5 @@
 # Picture room: SVG of an assembly frame (disks, contact network, force chains, voids).
-# Not in libcore's room list; added from tools/draw-assembly/CMakeLists.txt (guarded).
+
 add_library(gran_picture STATIC picture.cpp)
 add_library(gran::picture ALIAS gran_picture)
 target_include_directories(gran_picture PUBLIC ${PROJECT_SOURCE_DIR}/libcore)
