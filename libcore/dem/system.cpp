@@ -243,6 +243,7 @@ void DemSystem::compute_forces() {
   const std::size_t np = pi_.size();
   if (act_.size() < np) act_.resize(np);
   if (plx_.size() < np) { plx_.resize(np); ply_.resize(np); }
+  if (touch_.size() < np) touch_.resize(np);
   const int* __restrict PI = pi_.data();
   const int* __restrict PJ = pj_.data();
   const double* __restrict KX = pkxd_.data();
@@ -266,7 +267,8 @@ void DemSystem::compute_forces() {
   double* __restrict LY = ply_.data();
   // pass 1 (branch-free): branch vectors of all listed pairs, compact the touching ones; pairs
   // out of contact lose their history
-  std::size_t na = 0;
+  // 1a: vectorisable (gathers), no loop-carried dependency
+  std::uint8_t* __restrict TOUCH = touch_.data();
   for (std::size_t q = 0; q < np; ++q) {
     const int i = PI[q], j = PJ[q];
     const double dx = SX[j] + KX[q] - SX[i], dy = SY[j] + KY[q] - SY[i];
@@ -275,16 +277,30 @@ void DemSystem::compute_forces() {
     const bool touch = lx * lx + ly * ly < rs * rs;
     LX[q] = lx;
     LY[q] = ly;
-    ACT[na] = static_cast<int>(q);
-    na += touch;
+    TOUCH[q] = touch;
     UT[q] = touch ? UT[q] : 0.0;
+  }
+  // 1b: compaction of the touching pairs
+  std::size_t na = 0;
+  for (std::size_t q = 0; q < np; ++q) {
+    ACT[na] = static_cast<int>(q);
+    na += TOUCH[q];
   }
   na_ = na;
   // pass 2: contact law on the touching pairs
   double a11 = 0, a12 = 0, a21 = 0, a22 = 0;
+  // pairs are sorted by i (< j): the force and torque on i accumulate in registers until i
+  // changes; j > i never aliases the running particle
+  int cur = -1;
+  double cfx = 0, cfy = 0, ctq = 0;
   for (std::size_t k = 0; k < na; ++k) {
     const int q = ACT[k];
     const int i = PI[q], j = PJ[q];
+    if (i != cur) {
+      if (cur >= 0) { FX[cur] += cfx; FY[cur] += cfy; TQ[cur] += ctq; }
+      cur = i;
+      cfx = cfy = ctq = 0;
+    }
     const double lx = LX[q], ly = LY[q];
     const double d = std::sqrt(lx * lx + ly * ly);
     const double inv = 1.0 / d;
@@ -302,11 +318,12 @@ void DemSystem::compute_forces() {
     SL[q] = f.sliding;
     const double fxq = f.fn * nx - f.ft * ny, fyq = f.fn * ny + f.ft * nx;
     FX[j] += fxq; FY[j] += fyq;
-    FX[i] -= fxq; FY[i] -= fyq;
-    TQ[i] -= ai * f.ft;  // (a_i n) x (-f) = -a_i ft
+    cfx -= fxq; cfy -= fyq;
+    ctq -= ai * f.ft;    // (a_i n) x (-f) = -a_i ft
     TQ[j] -= aj * f.ft;  // (-a_j n) x f = -a_j ft
     a11 += lx * fxq; a12 += lx * fyq; a21 += ly * fxq; a22 += ly * fyq;
   }
+  if (cur >= 0) { FX[cur] += cfx; FY[cur] += cfy; TQ[cur] += ctq; }
   (void)n;
   s11_ = a11; s12_ = a12; s21_ = a21; s22_ = a22;
 }
@@ -333,29 +350,58 @@ void DemSystem::kick(double h) {
 }
 
 void DemSystem::step() {
-  const double dt = p_.dt;
-  kick(0.5 * dt);
+  const double dt = p_.dt, h = 0.5 * dt;
+  const double c = p_.damping;
+  const double L00 = L_(0, 0), L01 = L_(0, 1), L10 = L_(1, 0), L11 = L_(1, 1);
   // cell update H(t+dt) = (I + L dt) H(t); drift of fluctuations in the new cell
   H_ = (Mat2::Identity() + dt * L_) * H_;
   const Mat2 Hi = H_.inverse();
   const double i00 = Hi(0, 0), i01 = Hi(0, 1), i10 = Hi(1, 0), i11 = Hi(1, 1);
+  const double h00 = H_(0, 0), h01 = H_(0, 1), h10 = H_(1, 0), h11 = H_(1, 1);
+  // skin budget of the list (see need_rebuild)
+  const Mat2 F = H_ * H0_.inverse();
+  const Mat2 C = F.transpose() * F;
+  const double tr = C.trace(), det = C.determinant();
+  const double sigma = std::sqrt(std::max(0.0, 0.5 * (tr - std::sqrt(std::max(0.0, tr * tr - 4 * det)))));
+  const double budget = sigma * p_.skin - std::max(0.0, 1.0 - sigma) * 2.0 * rmax_;
   const std::size_t n = r_.size();
+  double* __restrict UX = ux_.data();
+  double* __restrict UY = uy_.data();
+  double* __restrict W = w_.data();
   double* __restrict SX = sx_.data();
   double* __restrict SY = sy_.data();
   double* __restrict TH = theta_.data();
-  const double* __restrict UX = ux_.data();
-  const double* __restrict UY = uy_.data();
-  const double* __restrict W = w_.data();
+  const double* __restrict FX = fx_.data();
+  const double* __restrict FY = fy_.data();
+  const double* __restrict TQ = tq_.data();
+  const double* __restrict IM = inv_m_.data();
+  const double* __restrict II = inv_I_.data();
+  const double* __restrict SX0 = sx0_.data();
+  const double* __restrict SY0 = sy0_.data();
+  // one pass: half kick (as kick()), drift, largest displacement since the last rebuild
+  double dmax2 = 0;
   for (std::size_t k = 0; k < n; ++k) {
-    SX[k] += dt * (i00 * UX[k] + i01 * UY[k]);
-    SY[k] += dt * (i10 * UX[k] + i11 * UY[k]);
-    TH[k] += dt * W[k];
+    const double ux = UX[k], uy = UY[k];
+    const double vx = ux + h * (FX[k] * IM[k] - L00 * ux - L01 * uy - c * ux);
+    const double vy = uy + h * (FY[k] * IM[k] - L10 * ux - L11 * uy - c * uy);
+    const double w = W[k] + h * (TQ[k] * II[k] - c * W[k]);
+    UX[k] = vx;
+    UY[k] = vy;
+    W[k] = w;
+    const double sx = SX[k] + dt * (i00 * vx + i01 * vy);
+    const double sy = SY[k] + dt * (i10 * vx + i11 * vy);
+    SX[k] = sx;
+    SY[k] = sy;
+    TH[k] += dt * w;
+    const double dx = sx - SX0[k], dy = sy - SY0[k];
+    const double ex = h00 * dx + h01 * dy, ey = h10 * dx + h11 * dy;
+    dmax2 = std::max(dmax2, ex * ex + ey * ey);
   }
   ++step_;
   time_ += dt;
-  if (need_rebuild()) rebuild();
+  if (budget <= 0 || dmax2 >= 0.25 * budget * budget) rebuild();
   compute_forces();
-  kick(0.5 * dt);
+  kick(h);
 }
 
 // ---------------------------------------------------------------- observation

@@ -125,6 +125,7 @@ class DemSystem {
   std::vector<double> nput_;
   std::vector<int> act_;                // touching pairs of the current force pass
   std::vector<double> plx_, ply_;       // branch vectors of the listed pairs
+  std::vector<std::uint8_t> touch_;     // touching flag of the listed pairs
 };
 
 }  // namespace gran::dem
