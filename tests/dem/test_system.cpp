@@ -173,8 +173,9 @@ TEST_CASE("contact-free gas under an imposed velocity gradient stays affine") {
     worst_x = std::max(worst_x, (s.unwrapped_position(k) - F * x[k]).norm());
   }
   CHECK(s.contact_count() == 0);
-  CHECK(s.kinetic_energy() == 0.0);  // fluctuations stay exactly zero
-  CHECK(worst_u < 1e-14);             // total velocity = L x (rounding of L x only)
+  // fluctuations stay zero: only the rounding of u = v - L x at start (~1e-17) remains
+  CHECK(s.kinetic_energy() < 1e-28);
+  CHECK(worst_u < 1e-14);
   CHECK(worst_x < 1e-12);          // positions follow the cell exactly
   // H(t) = (I + L dt)^n H0
   Mat2 Fn = Mat2::Identity();
