@@ -1,0 +1,34 @@
+#!/bin/bash
+# Throughput against LAMMPS (issue 3): the SAME specimen (exported to a LAMMPS data file), the
+# same contact law (kn = kt = 1e4, mu = 0.5, no dashpots), dt = 1e-3 and number of steps of
+# forward biaxial loading at constant mean stress, on 676, 2704 and 10816 disks (the 676-disk
+# specimen tiled 1x1, 2x2, 4x4). One core each (LAMMPS serial, our engine single-threaded).
+# The machine is shared, so rates are also given per CPU-second (LAMMPS: its "% CPU use" line).
+#   usage: tests/bench/dem_throughput.sh [BUILD_DIR] [ASSEMBLY.h5] [STEPS_676]
+set -euo pipefail
+B=${1:-build}
+A=${2:-}
+S=${3:-100000}
+IN=$(cd "$(dirname "$0")/../../.." && pwd)/shared/peers/lammps/in.bench
+[ -f "$IN" ] || IN=/work/shared/peers/lammps/in.bench
+W=$(mktemp -d)
+trap 'rm -rf "$W"' EXIT
+if [ -z "$A" ]; then
+  A=$W/a.h5
+  "$B/bin/gen-assembly" -q --preset loose --seed 1 -o "$A"
+fi
+export OMP_NUM_THREADS=1
+echo "| disks | steps | ours steps/s (wall) | LAMMPS steps/s (wall) | ratio (wall) | ours steps/CPU-s | LAMMPS steps/CPU-s | ratio (CPU) | ours ns/particle-step (CPU) |"
+echo "|---|---|---|---|---|---|---|---|---|"
+for tile in 1 2 4; do
+  steps=$((S / (tile * tile)))
+  read -r n _ _ ours_w _ ours_c _ _ < <("$B/bin/dem_throughput" "$A" $tile $steps 1e-3 "$W/t$tile.data")
+  lmp -in "$IN" -var data "$W/t$tile.data" -var kn 1e4 -var dt 1e-3 -var nsteps $steps -log "$W/log$tile" -screen none > /dev/null 2>&1
+  lw=$(grep -o "tau/day, [0-9.]* timesteps/s" "$W/log$tile" | awk '{print $2}')
+  cpu=$(grep -o "[0-9.]*% CPU use" "$W/log$tile" | cut -d% -f1)
+  lc=$(awk -v w="$lw" -v c="$cpu" 'BEGIN{printf "%.1f", w / (c / 100)}')
+  awk -v n=$n -v s=$steps -v ow=$ours_w -v lw=$lw -v oc=$ours_c -v lc=$lc 'BEGIN{
+    printf "| %d | %d | %.0f | %.0f | %.2f | %.0f | %.0f | %.2f | %.1f |\n", n, s, ow, lw, ow/lw, oc, lc, oc/lc, 1e9/(oc*n)}'
+done
+echo
+echo "command: tests/bench/dem_throughput.sh $B ${2:-<loose seed 1>} $S ; LAMMPS: lmp -in in.bench -var data FILE -var kn 1e4 -var dt 1e-3 -var nsteps STEPS"
