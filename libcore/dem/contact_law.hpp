@@ -14,6 +14,7 @@
 // into ut t_new); vt itself must be objective (relative velocity minus the spin of the contact
 // frame, see dem/system.cpp), which makes a superimposed rigid motion leave fn and ft unchanged.
 #pragma once
+#include <algorithm>
 #include <cmath>
 
 namespace gran::dem {
@@ -32,17 +33,14 @@ struct ContactLaw {
   // One incremental update; ut is updated in place. Out of contact (delta <= 0) the caller drops
   // the history (ut = 0) and no force acts.
   Result update(double delta, double vn, double vt, double dt, double& ut) const {
-    double fn = kn * delta - cn * vn;  // dashpot resists approach (vn < 0) and separation
-    if (fn < 0) fn = 0;                // repulsion only
-    ut += vt * dt;                     // incremental tangential displacement
-    double ft = -kt * ut;              // spring force on j opposes j's tangential displacement
+    // written with selects instead of branches (sliding is frequent and unpredictable)
+    const double fn = std::max(0.0, kn * delta - cn * vn);  // dashpot; repulsion only
+    const double u = ut + vt * dt;     // incremental tangential displacement
+    const double trial = -kt * u;      // spring force on j opposes j's tangential displacement
     const double cap = mu * fn;
-    bool sliding = false;
-    if (std::abs(ft) > cap) {          // Coulomb: |ft| <= mu fn, spring reset to the cap
-      ft = std::copysign(cap, ft);
-      ut = -ft / kt;
-      sliding = true;
-    }
+    const bool sliding = std::abs(trial) > cap;  // Coulomb: |ft| <= mu fn, spring reset to the cap
+    const double ft = sliding ? std::copysign(cap, trial) : trial;
+    ut = sliding ? -ft / kt : u;
     return {fn, ft, sliding};
   }
 };
