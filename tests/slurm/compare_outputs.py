@@ -3,7 +3,10 @@
 `h5diff --exclude-path /provenance`; every JSON file equal after dropping its top-level
 "provenance" key. Other files (figures, reports) must exist in both; they are not compared
 (they may embed dates). Exit 0 equal, 1 different (each difference printed), 2 usage.
-Usage: compare_outputs.py REF OTHER [--ignore GLOB ...]"""
+Usage: compare_outputs.py REF OTHER [--ignore GLOB ...] [--drop-key KEY ...]
+  --ignore GLOB   leave out files whose relative path matches GLOB
+  --drop-key KEY  also drop KEY at any depth of the JSON files (e.g. a timing that is not
+                  reproducible); default: nothing but the top-level "provenance" is dropped"""
 import fnmatch, json, os, subprocess, sys
 
 
@@ -17,12 +20,22 @@ def files(root, ignore):
     return out
 
 
+def strip(x, keys):
+    if isinstance(x, dict):
+        return {k: strip(v, keys) for k, v in x.items() if k not in keys}
+    if isinstance(x, list):
+        return [strip(v, keys) for v in x]
+    return x
+
+
 def main(argv):
-    args, ignore = [], []
+    args, ignore, drop = [], [], []
     it = iter(argv)
     for a in it:
         if a == "--ignore":
             ignore.append(next(it))
+        elif a == "--drop-key":
+            drop.append(next(it))
         else:
             args.append(a)
     if len(args) != 2:
@@ -56,6 +69,8 @@ def main(argv):
                 ja.pop("provenance", None)
             if isinstance(jb, dict):
                 jb.pop("provenance", None)
+            if drop:
+                ja, jb = strip(ja, drop), strip(jb, drop)
             if ja != jb:
                 bad.append(f"JSON differs (provenance excluded): {rel}")
         else:

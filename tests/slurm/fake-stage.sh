@@ -15,7 +15,7 @@ seed=$(printf '%s %s' "$stage" "$specimen" | cksum | cut -d' ' -f1)
 for f in "$@"; do
   case "$f" in
     *.h5) seed=$(h5dump -d /results/values "$f" | grep -A1 DATA | cksum | cut -d' ' -f1)-$seed ;;
-    *) seed=$(sed 's/"provenance": \[[^]]*\], //' "$f" | cksum | cut -d' ' -f1)-$seed ;;
+    *) seed=$(sed 's/.*"results"//' "$f" | cksum | cut -d' ' -f1)-$seed ;;
   esac
 done
 vals=$(printf '%s' "$seed" | cksum | awk '{n=$1; for(i=0;i<8;i++){n=(n*1103515245+12345)%2147483648; printf "%d ", n%1000}}')
@@ -32,8 +32,8 @@ case "$out" in
     h5import "$tmp/v.txt" -c "$tmp/v.cfg" "$tmp/p.txt" -c "$tmp/p.cfg" -o "$tmp/out.h5" >/dev/null
     mv "$tmp/out.h5" "$out" ;;
   *.json)
-    printf '{"schema": "fake-%s/1", "provenance": ["%s"], "results": {"specimen": "%s", "values": [%s]}}\n' \
-      "$stage" "$prov" "$specimen" "$(echo $vals | tr ' ' ',')" >"$tmp/out.json"
+    printf '{"schema": "fake-%s/1", "provenance": ["%s"], "parameters": {"output": "%s"}, "results": {"specimen": "%s", "values": [%s]}}\n' \
+      "$stage" "$prov" "$out" "$specimen" "$(echo $vals | tr ' ' ',')" >"$tmp/out.json"
     mv "$tmp/out.json" "$out" ;;
   *) echo "fake-stage: unknown output type $out" >&2; exit 2 ;;
 esac

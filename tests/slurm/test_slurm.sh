@@ -24,6 +24,7 @@
 #     Makefile's interface; real: `make study SCALE=tiny` of the repository (BUILD=--build).
 #   --fail-match: a string in the command line of one specimen's stage, which is made to fail
 #     (default SLURM_TEST_FAIL_MATCH or loose/traj-002: biaxial loading of loose specimen 002).
+#   SLURM_TEST_DROP_KEYS=k1,k2: JSON keys (any depth) left out of the comparison (default none).
 #   Budget: SLURM_TEST_BUDGET seconds (default 780) for the whole test; ends in a clean failure.
 set -euo pipefail
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
@@ -69,6 +70,9 @@ deadline=$(( t0 + ${SLURM_TEST_BUDGET:-780} ))
 tmp=$(mktemp -d /tmp/gran-slurm-test.XXXXXX)
 chmod 0755 "$tmp"   # munge's socket lives below: every folder above it world-executable
 slurm=$tmp/slurm
+# Every run writes to the same OUT, moved aside after it: the tools record their resolved options,
+# output paths included, so "the same study" means the same command line, OUT included.
+out=$tmp/out
 ntasks=$(nproc); [ "$ntasks" -gt 4 ] && ntasks=4
 fails=0 passes=0 daemon_pids=
 ok()  { passes=$((passes + 1)); echo "ok - $*" >&2; }
@@ -163,11 +167,12 @@ ok "Slurm up: node idle (daemons $daemon_pids)"
 echo "test_slurm: reference run without Slurm ($study study, make -j $ntasks)"
 mkdir -p "$tmp/stages/ref" "$tmp/logs"
 if ! STAGE_DIR=$tmp/stages/ref timeout $(( deadline - $(date +%s) )) \
-     make -C "$src" ${makefile:+-f "$makefile"} -j "$ntasks" RUN="$wrap" study OUT="$tmp/ref" "${knobs[@]}" \
+     make -C "$src" ${makefile:+-f "$makefile"} -j "$ntasks" RUN="$wrap" study OUT="$out" "${knobs[@]}" \
      </dev/null >"$tmp/logs/ref.log" 2>&1; then
   tail -n 40 "$tmp/logs/ref.log"
   die "the study fails without Slurm (log above): nothing to compare against"
 fi
+mv "$out" "$tmp/ref"
 n_ref=$(completed ref)
 [ "$n_ref" -gt 0 ] || die "the reference run ran no heavy stage through RUN"
 echo "test_slurm: reference done, $n_ref heavy stages, $(( $(date +%s) - t0 )) s"
@@ -211,7 +216,9 @@ run_job() {  # name expected-state VAR=value... ; sets job, log
   fi
 }
 compare() {  # dir label
-  if python3 "$here/compare_outputs.py" "$tmp/ref" "$1" >"$tmp/logs/compare-$2.txt" 2>&1; then
+  local drop=() k
+  for k in ${SLURM_TEST_DROP_KEYS//,/ }; do drop+=(--drop-key "$k"); done
+  if python3 "$here/compare_outputs.py" "$tmp/ref" "$1" "${drop[@]}" >"$tmp/logs/compare-$2.txt" 2>&1; then
     ok "$2: outputs equal the run without Slurm ($(tail -n1 "$tmp/logs/compare-$2.txt" | sed 's/^compare_outputs: //'))"
   else
     cat "$tmp/logs/compare-$2.txt"; bad "$2: outputs differ from the run without Slurm"
@@ -219,18 +226,20 @@ compare() {  # dir label
 }
 
 # A. the script as users submit it.
-run_job A COMPLETED "${env_knobs[@]}" STUDY_OUT="$tmp/A"
-compare "$tmp/A" A
+run_job A COMPLETED "${env_knobs[@]}" STUDY_OUT="$out"
+compare "$out" A
 steps=$(grep -c "launch task StepId=$job\.[0-9]" "$slurm/log/slurmd.log" || true)
 if [ "$steps" -eq "$n_ref" ]; then ok "A: each of the $n_ref heavy stages ran as its own job step"
 else bad "A: $steps job steps for $n_ref heavy stages"; fi
 grep -q "make .*-j $ntasks RUN=\"srun -n1 -c1 --exact\" study" "$log" \
   && ok "A: the log shows make -j $ntasks RUN=\"srun -n1 -c1 --exact\"" || bad "A: log lacks the make command line"
 
+mv "$out" "$tmp/A"
+
 # B. one specimen's stage fails inside the allocation.
 mkdir -p "$tmp/stages/B" "$tmp/stages/C" "$tmp/stages/D"
 wrapped="srun -n1 -c1 --exact $wrap"
-run_job B FAILED "${env_knobs[@]}" STUDY_OUT="$tmp/B" STUDY_RUN="$wrapped" STAGE_DIR="$tmp/stages/B" STAGE_FAIL="$fail_match"
+run_job B FAILED "${env_knobs[@]}" STUDY_OUT="$out" STUDY_RUN="$wrapped" STAGE_DIR="$tmp/stages/B" STAGE_FAIL="$fail_match"
 if grep -E "^make(\[[0-9]+\])?: \*\*\* \[.*${fail_match}.*\] Error" "$log" >"$tmp/logs/B-named.txt"; then
   ok "B: the log names the failing specimen: $(head -n1 "$tmp/logs/B-named.txt")"
 else
@@ -253,11 +262,11 @@ iv.sort()
 sys.exit(0 if any(b[0] < a[1] for a, b in zip(iv, iv[1:])) else 1)
 EOF
 then ok "B: stages ran concurrently in the allocation"; else bad "B: no two stages overlapped (no parallelism)"; fi
-snap_b=$(snapshot "$tmp/B")
+snap_b=$(snapshot "$out")
 
 # C. re-submitting resumes: what B finished is not redone.
-run_job C COMPLETED "${env_knobs[@]}" STUDY_OUT="$tmp/B" STUDY_RUN="$wrapped" STAGE_DIR="$tmp/stages/C"
-snap_c=$(snapshot "$tmp/B")
+run_job C COMPLETED "${env_knobs[@]}" STUDY_OUT="$out" STUDY_RUN="$wrapped" STAGE_DIR="$tmp/stages/C"
+snap_c=$(snapshot "$out")
 changed=$(comm -23 <(echo "$snap_b") <(echo "$snap_c") | wc -l)
 n_c=$(completed C)
 if [ "$changed" -eq 0 ]; then ok "C: none of the $(echo "$snap_b" | grep -c .) files B finished was rewritten"
@@ -266,14 +275,16 @@ redone=$(comm -12 <(completed_args B) <(completed_args C) | wc -l)
 if [ "$n_c" -ge 1 ] && [ $((n_b + n_c)) -eq "$n_ref" ] && [ "$redone" -eq 0 ]; then
   ok "C: resumed with the $n_c missing stages ($n_b + $n_c = $n_ref, none run twice)"
 else bad "C: B ran $n_b, C ran $n_c (reference $n_ref), $redone run twice"; fi
-compare "$tmp/B" C
+compare "$out" C
 
 # D. a finished study is not redone.
-run_job D COMPLETED "${env_knobs[@]}" STUDY_OUT="$tmp/B" STUDY_RUN="$wrapped" STAGE_DIR="$tmp/stages/D"
+run_job D COMPLETED "${env_knobs[@]}" STUDY_OUT="$out" STUDY_RUN="$wrapped" STAGE_DIR="$tmp/stages/D"
 n_d=$(ls "$tmp/stages/D" | wc -l)
-snap_d=$(snapshot "$tmp/B")
+snap_d=$(snapshot "$out")
 if [ "$n_d" -eq 0 ] && [ "$snap_d" = "$snap_c" ]; then ok "D: re-submitting a finished study runs nothing and touches no file"
 else bad "D: $n_d stages ran, files changed: $(comm -3 <(echo "$snap_c") <(echo "$snap_d") | wc -l)"; fi
+
+mv "$out" "$tmp/B"
 
 # E. a job cancelled midway (as at its time limit) resumes on re-submission and ends with the
 # same outputs: make deletes what it was making, finished files stay, nothing half-written remains.
@@ -283,7 +294,7 @@ known() { snapshot "$1" | awk 'NR==FNR{k[$1]; next} ($1 in k)' "$tmp/ref.list" -
 e_knobs=()
 [ "$study" = fake ] && e_knobs=(STUDY_ARGS="SLEEP=1")   # slow enough to be caught midway
 s=$(date +%s)
-job=$(submit E "${env_knobs[@]}" "${e_knobs[@]}" STUDY_OUT="$tmp/E" STUDY_RUN="$wrapped" STAGE_DIR="$tmp/stages/E")
+job=$(submit E "${env_knobs[@]}" "${e_knobs[@]}" STUDY_OUT="$out" STUDY_RUN="$wrapped" STAGE_DIR="$tmp/stages/E")
 while :; do   # cancel once a third of the heavy stages are done
   st=$(squeue -h -j "$job" -o %T 2>/dev/null || true)
   n_e=$(completed E)
@@ -297,13 +308,13 @@ st=$(wait_job "$job" E)
 n_e=$(completed E)
 [ "$st" = CANCELLED ] && ok "E: job $job cancelled after $(( $(date +%s) - s )) s, $n_e of $n_ref stages done" \
   || bad "E: job $job ended $st after scancel"
-snap_e=$(known "$tmp/E")
-run_job E2 COMPLETED "${env_knobs[@]}" STUDY_OUT="$tmp/E" STUDY_RUN="$wrapped" STAGE_DIR="$tmp/stages/E2"
+snap_e=$(known "$out")
+run_job E2 COMPLETED "${env_knobs[@]}" STUDY_OUT="$out" STUDY_RUN="$wrapped" STAGE_DIR="$tmp/stages/E2"
 n_e2=$(completed E2)
-changed=$(comm -23 <(echo "$snap_e") <(known "$tmp/E") | wc -l)
+changed=$(comm -23 <(echo "$snap_e") <(known "$out") | wc -l)
 # Every stage not finished by E runs in E2; a stage that finished just as the cancel came may
 # have been deleted by make and run again (at most one per task).
 if [ "$changed" -eq 0 ] && [ "$n_e2" -ge $((n_ref - n_e)) ] && [ "$n_e2" -le $((n_ref - n_e + ntasks)) ]; then
   ok "E2: resumed after the cancel with $n_e2 of $n_ref stages; the $(echo "$snap_e" | grep -c .) files made before it were kept"
 else bad "E2: $n_e2 stages run after $n_e of $n_ref (at most $ntasks in flight), $changed files made before the cancel rewritten"; fi
-compare "$tmp/E" E2
+compare "$out" E2
