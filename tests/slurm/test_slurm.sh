@@ -93,6 +93,9 @@ cleanup() {
     elif [ -n "$daemon_pids" ]; then echo "ok - every daemon stopped (pids $daemon_pids)"; fi
   fi
   [ $rc -eq 0 ] && [ $fails -gt 0 ] && rc=1
+  if [ $rc -ne 0 ] && [ $rc -ne 77 ] && [ $fails -eq 0 ]; then
+    fails=1; echo "not ok - the test stopped early (exit $rc; see the messages above)" >&2
+  fi
   if [ $rc -eq 0 ] && [ $keep -eq 0 ]; then rm -rf "$tmp"; else echo "test_slurm: files kept in $tmp"; fi
   echo "test_slurm: $study study, $(( $(date +%s) - t0 )) s"
   [ $rc -eq 77 ] || echo "$passes passed, $fails failed"
@@ -217,7 +220,7 @@ run_job() {  # name expected-state VAR=value... ; sets job, log
 }
 compare() {  # dir label
   local drop=() k
-  for k in ${SLURM_TEST_DROP_KEYS//,/ }; do drop+=(--drop-key "$k"); done
+  for k in ${SLURM_TEST_DROP_KEYS:+${SLURM_TEST_DROP_KEYS//,/ }}; do drop+=(--drop-key "$k"); done
   if python3 "$here/compare_outputs.py" "$tmp/ref" "$1" "${drop[@]}" >"$tmp/logs/compare-$2.txt" 2>&1; then
     ok "$2: outputs equal the run without Slurm ($(tail -n1 "$tmp/logs/compare-$2.txt" | sed 's/^compare_outputs: //'))"
   else
