@@ -14,3 +14,5 @@ add_test(NAME dem_biaxial_load_kill_resume COMMAND bash
          ${CMAKE_CURRENT_SOURCE_DIR}/biaxial_resume.sh $<TARGET_FILE:gen-assembly> $<TARGET_FILE:biaxial-load>)
 add_executable(dem_throughput ${PROJECT_SOURCE_DIR}/tests/bench/dem_throughput.cpp)
 target_link_libraries(dem_throughput PRIVATE gran::dem gran::io)
+add_executable(dem_series_stats ${PROJECT_SOURCE_DIR}/tests/bench/dem_series_stats.cpp)
+target_link_libraries(dem_series_stats PRIVATE gran::io)
