@@ -11,19 +11,23 @@ namespace gran::dem {
 
 CompactionParams compaction_preset(const std::string& name) {
   CompactionParams p;
-  // Measured (676 disks, kappa 1e4, shrink rate 1e-3, seed 1; tests/bench/dem_compaction.sh):
+  // Measured (676 disks, kappa 1e4, seed 1; dem_compaction_probe, see the report/README):
   //  mu_c 0.2 -> e = 0.217 (gas damping 0.01) .. 0.233 (damping 1); mu_c 0.1 -> 0.209-0.213;
   //  mu_c 0 -> 0.177-0.189 depending on how long the packing is agitated near p0. So the dense
-  //  preset uses mu_c = 0 with a weakly damped gas (study.md section 1 allows a lower mu_c);
-  //  loose: mu_c 0.5, damping 0.1 -> 0.249 (0.236 at damping 0.01, 0.253 at 1).
+  //  preset uses mu_c = 0 (study.md section 1 allows a lower mu_c) with a hot (rms speed 2),
+  //  weakly damped (0.003) gas shrunk fast (1e-2) so that it reaches p0 still agitated, then
+  //  settles at p0 under damping 0.02 (0.03 -> e 0.1785, 0.01 -> 0.1767 at twice the steps).
+  //  loose: mu_c 0.5, shrink 1e-3; seed 1: damping 0.01 -> 0.236, 0.1 -> 0.249, 1 -> 0.253;
+  //  10 seeds at damping 0.1 gave 0.2513 +- 0.0071, hence damping 0.04.
   if (name == "dense") {
     p.mu_compaction = 0.0;
-    p.gas_speed = 2.0;        // a hot, weakly damped gas keeps rearranging near p0
+    p.gas_speed = 2.0;
+    p.shrink_rate = 1e-2;
     p.damping = 0.003;
-    p.seize_damping = 0.03;
+    p.seize_damping = 0.02;
   } else if (name == "loose") {
     p.mu_compaction = 0.5;
-    p.damping = 0.1;
+    p.damping = 0.04;
   } else {
     throw std::invalid_argument("unknown preset '" + name + "' (dense or loose)");
   }

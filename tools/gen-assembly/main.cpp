@@ -23,7 +23,7 @@ int main(int argc, char** argv) {
       "barostat on the contact mean stress until it seizes at p0 with compaction friction mu_c, "
       "then friction mu = 0.5 and relaxation to equilibrium at p0. Presets: dense = mu_c 0.0 "
       "(mu_c 0.2 gives e ~ 0.22-0.23, above the study's 0.175: see the README table), hot gas "
-      "(rms speed 2) damped 0.003/time, 0.03/time once p reaches p0; loose = mu_c 0.5, gas damping 0.1/time. Units: d_small = 1, rho = 1, p0 = 1.",
+      "(rms speed 2) shrunk at 1e-2/time, damped 0.003/time, 0.02/time once p reaches p0; loose = mu_c 0.5, shrunk at 1e-3/time, gas damping 0.04/time. Units: d_small = 1, rho = 1, p0 = 1.",
       [&](CLI::App& app) {
         app.add_option("--preset", preset, "dense or loose")->check(CLI::IsMember({"dense", "loose"}));
         app.add_option("--mu-compaction", mu_c, "compaction friction mu_c (overrides the preset)")
@@ -39,9 +39,9 @@ int main(int argc, char** argv) {
         app.add_option("--kappa", p.kappa, "normal stiffness kn / p0 (2D)")->check(CLI::PositiveNumber)->default_val(1e4);
         app.add_option("--kt-ratio", p.kt_ratio, "kt / kn")->check(CLI::NonNegativeNumber)->default_val(1.0);
         app.add_option("--p0", p.p0, "target mean stress")->check(CLI::PositiveNumber)->default_val(1.0);
-        opt_rate = app.add_option("--shrink-rate", p.shrink_rate, "max isotropic strain rate of the barostat, 1/time")
+        opt_rate = app.add_option("--shrink-rate", p.shrink_rate, "max isotropic strain rate of the barostat, 1/time (preset: dense 1e-2, loose 1e-3)")
                        ->check(CLI::PositiveNumber);
-        opt_damp = app.add_option("--damping", p.damping, "viscous damping of fluctuations during compaction, 1/time (preset: dense 0.003, loose 0.1)")
+        opt_damp = app.add_option("--damping", p.damping, "viscous damping of fluctuations during compaction, 1/time (preset: dense 0.003, loose 0.04)")
                        ->check(CLI::NonNegativeNumber);
         app.add_option("--gas-fraction", p.gas_fraction, "solid fraction of the initial gas")->default_val(0.4);
         opt_speed = app.add_option("--gas-speed", p.gas_speed, "rms velocity per component of the gas (preset: dense 2, loose 1)")
