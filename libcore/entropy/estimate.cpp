@@ -137,7 +137,7 @@ std::vector<EstimateRecord> estimate_all(const Samples& X, const Samples* Y, con
           const auto v = voronoi_entropy(X, box);
           r.H = ok(v.value);
           std::ostringstream note;
-          note << "box";
+          note << v.map << " on open axes; box";
           for (const auto& a : v.box.axes) note << " [" << a.lo << "," << a.hi << "]";
           r.note = note.str();
           f.h = [box](const Samples& S) { return voronoi_entropy(S, box).value; };

@@ -232,31 +232,6 @@ void check_inside(const Samples& X, const Box& box, const char* who) {
     }
 }
 
-struct Scaled {
-  Samples Z;
-  Box box;
-  double log_det = 0;
-  Eigen::VectorXd mean, sd;
-};
-
-Scaled standardise(const Samples& X, const Box& box) {
-  Scaled s;
-  s.mean = X.colwise().mean().transpose();
-  s.sd.resize(X.cols());
-  for (Eigen::Index j = 0; j < X.cols(); ++j) {
-    const Eigen::ArrayXd c = X.col(j).array() - s.mean(j);
-    s.sd(j) = std::sqrt((c * c).sum() / double(X.rows() - 1));
-    s.log_det += std::log(s.sd(j));
-  }
-  s.Z = (X.rowwise() - s.mean.transpose()) * s.sd.cwiseInverse().asDiagonal();
-  s.box = box;
-  for (std::size_t j = 0; j < box.dim(); ++j) {
-    s.box.axes[j].lo = (box.axes[j].lo - s.mean(Eigen::Index(j))) / s.sd(Eigen::Index(j));
-    s.box.axes[j].hi = (box.axes[j].hi - s.mean(Eigen::Index(j))) / s.sd(Eigen::Index(j));
-  }
-  return s;
-}
-
 std::vector<double> volumes_scaled(const Samples& Z, const Box& zbox) {
   if (Z.cols() == 1) return volumes_1d(Z, zbox.axes[0]);
   if (Z.cols() == 2) return volumes_2d(Z, zbox);
@@ -286,21 +261,6 @@ VoronoiConstants voronoi_constants(int d) {
   return c;
 }
 
-Box voronoi_box(const Samples& X, const Box& box, const Samples* Y) {
-  Box b = box;
-  const double n = double(X.rows()), d = double(X.cols());
-  for (std::size_t j = 0; j < b.dim(); ++j) {
-    Axis& a = b.axes[j];
-    if (a.kind == Axis::Kind::periodic) continue;
-    double mn = X.col(Eigen::Index(j)).minCoeff(), mx = X.col(Eigen::Index(j)).maxCoeff();
-    if (Y) { mn = std::min(mn, Y->col(Eigen::Index(j)).minCoeff()); mx = std::max(mx, Y->col(Eigen::Index(j)).maxCoeff()); }
-    const double pad = 0.5 * (mx - mn) * std::pow(n, -1.0 / d);
-    if (!std::isfinite(a.lo)) a.lo = mn - pad;
-    if (!std::isfinite(a.hi)) a.hi = mx + pad;
-  }
-  return b;
-}
-
 std::vector<double> voronoi_volumes(const Samples& X, const Box& box) {
   prepare_checks(X, box, "Voronoi volumes");
   if (!box.finite()) throw EntropyError("Voronoi volumes: the box must be finite (use voronoi_box)");
@@ -308,21 +268,113 @@ std::vector<double> voronoi_volumes(const Samples& X, const Box& box) {
   return volumes_scaled(X, box);
 }
 
+namespace {
+
+// Open axes are mapped onto (0, 1) by a CDF of the whitened coordinate, y = F(z): a smooth
+// bijection, so h(X) = h(Y) + ln|det L| - E sum_open ln F'(z_j) (the Jacobian, averaged over the
+// sample exactly) and KL is invariant (p's map applied to both).  Then every axis has a bounded
+// box and the clipped cells do not absorb the empty space around an unbounded sample (with the
+// data's bounding box the 3-D Gaussian bias was +0.2 nats at N = 1000).  F = normal CDF unless a
+// whitened |z| >= 8 (heavy tails), then the Cauchy CDF 1/2 + atan(z)/pi (never rounds to 0 or 1).
+struct Mapped {
+  Samples Z, ZY;
+  Box box;
+  double log_jac_p = 0;  // (1/N) sum_i ln|dy/dx|(x_i)
+  std::string map;
+};
+
+Mapped map_to_box(const Samples& X, const Samples* Y, const Box& box, const char* who) {
+  const Eigen::Index d = X.cols();
+  bool all_open = true;
+  for (const auto& a : box.axes) all_open &= a.kind == Axis::Kind::open;
+  const Whitening w = whitening(X, all_open, who);
+  Mapped m;
+  m.Z = w.apply(X);
+  if (Y) m.ZY = w.apply(*Y);
+  m.box = box;
+  double zmax = 0;
+  for (Eigen::Index j = 0; j < d; ++j) {
+    Axis& a = m.box.axes[std::size_t(j)];
+    if (a.kind == Axis::Kind::open) {
+      zmax = std::max(zmax, m.Z.col(j).cwiseAbs().maxCoeff());
+      if (Y) zmax = std::max(zmax, m.ZY.col(j).cwiseAbs().maxCoeff());
+    } else {
+      const double sj = w.L(j, j);
+      a.lo = (a.lo - w.mean(j)) / sj;
+      a.hi = (a.hi - w.mean(j)) / sj;
+    }
+  }
+  const bool cauchy = zmax >= 8;
+  m.map = cauchy ? "Cauchy CDF" : "normal CDF";
+  auto F = [cauchy](double z) { return cauchy ? 0.5 + std::atan(z) / M_PI : 0.5 * std::erfc(-z / std::sqrt(2.0)); };
+  auto logf = [cauchy](double z) { return cauchy ? -std::log(M_PI) - std::log1p(z * z) : -0.5 * z * z - 0.5 * std::log(2 * M_PI); };
+  double lj = 0;
+  for (Eigen::Index j = 0; j < d; ++j) {
+    Axis& a = m.box.axes[std::size_t(j)];
+    if (a.kind != Axis::Kind::open) continue;
+    for (Eigen::Index i = 0; i < m.Z.rows(); ++i) { lj += logf(m.Z(i, j)); m.Z(i, j) = F(m.Z(i, j)); }
+    if (Y) for (Eigen::Index i = 0; i < m.ZY.rows(); ++i) m.ZY(i, j) = F(m.ZY(i, j));
+    a = {0, 1, Axis::Kind::bounded};
+  }
+  // half-bounded axes ([lo, inf) e.g. void ratio >= 0, or (-inf, hi]): t = distance from the finite
+  // end / its sample mean, y = 1 - e^{-t} (exponential CDF; half-Cauchy 2/pi atan t if some t >= 30),
+  // so the finite end stays a face (y = 0) where the mirror clipping is exact.
+  for (Eigen::Index j = 0; j < d; ++j) {
+    Axis& a = m.box.axes[std::size_t(j)];
+    if (a.kind != Axis::Kind::bounded || (std::isfinite(a.lo) && std::isfinite(a.hi))) continue;
+    if (!std::isfinite(a.lo) && !std::isfinite(a.hi)) { a.kind = Axis::Kind::open; continue; }
+    const bool from_lo = std::isfinite(a.lo);
+    auto dist = [&](double z) { return from_lo ? z - a.lo : a.hi - z; };
+    double sc = 0, tmax = 0;
+    for (Eigen::Index i = 0; i < m.Z.rows(); ++i) sc += dist(m.Z(i, j));
+    sc /= double(m.Z.rows());
+    if (!(sc > 0)) throw EntropyError(std::string(who) + ": all values on the finite bound of a half-bounded axis");
+    for (Eigen::Index i = 0; i < m.Z.rows(); ++i) tmax = std::max(tmax, dist(m.Z(i, j)) / sc);
+    if (Y) for (Eigen::Index i = 0; i < m.ZY.rows(); ++i) tmax = std::max(tmax, dist(m.ZY(i, j)) / sc);
+    const bool hc = tmax >= 30;
+    auto G = [hc](double t) { return hc ? 2 / M_PI * std::atan(t) : -std::expm1(-t); };
+    auto logg = [hc](double t) { return hc ? std::log(2 / M_PI) - std::log1p(t * t) : -t; };
+    for (Eigen::Index i = 0; i < m.Z.rows(); ++i) {
+      const double t = dist(m.Z(i, j)) / sc;
+      lj += logg(t) - std::log(sc);
+      m.Z(i, j) = G(t);
+    }
+    if (Y) for (Eigen::Index i = 0; i < m.ZY.rows(); ++i) m.ZY(i, j) = G(dist(m.ZY(i, j)) / sc);
+    a = {0, 1, Axis::Kind::bounded};
+    m.map += hc ? "; half-Cauchy CDF on half-bounded axes" : "; exponential CDF on half-bounded axes";
+  }
+  m.log_jac_p = lj / double(X.rows()) - w.log_det;
+  return m;
+}
+
+void check_constrained_inside(const Samples& X, const Box& box, const char* who) {
+  Box b = box;
+  for (auto& a : b.axes)
+    if (a.kind == Axis::Kind::open) { a.lo = -INFINITY; a.hi = INFINITY; }
+  for (auto& a : b.axes)
+    if (a.kind == Axis::Kind::periodic && !(std::isfinite(a.lo) && std::isfinite(a.hi)))
+      throw EntropyError(std::string(who) + ": a periodic axis needs finite lo and hi");
+  check_inside(X, b, who);
+}
+
+}  // namespace
+
 VoronoiResult voronoi_entropy(const Samples& X, const Box& box) {
   const char* who = "Voronoi entropy";
   prepare_checks(X, box, who);
   const int d = int(X.cols());
   const VoronoiConstants k = voronoi_constants(d);
+  check_constrained_inside(X, box, who);
   VoronoiResult r;
   r.n = std::size_t(X.rows());
-  r.box = voronoi_box(X, box);
-  check_inside(X, r.box, who);
-  const Scaled s = standardise(X, r.box);
-  const std::vector<double> v = volumes_scaled(s.Z, s.box);
-  double m = 0;
-  for (double x : v) m += std::log(double(r.n) * x);
-  r.raw_mean_log = m / double(r.n);
-  r.value = r.raw_mean_log + k.C + s.log_det;
+  const Mapped m = map_to_box(X, nullptr, box, who);
+  r.box = m.box;
+  r.map = m.map;
+  const std::vector<double> v = volumes_scaled(m.Z, m.box);
+  double s = 0;
+  for (double x : v) s += std::log(double(r.n) * x);
+  r.raw_mean_log = s / double(r.n);
+  r.value = r.raw_mean_log + k.C - m.log_jac_p;
   return r;
 }
 
@@ -333,13 +385,15 @@ VoronoiResult voronoi_kl(const Samples& X, const Samples& Y, const Box& box) {
   prepare_checks(Y, box, "Voronoi KL reference q");
   const int d = int(X.cols());
   const VoronoiConstants k = voronoi_constants(d);
+  check_constrained_inside(X, box, who);
+  check_constrained_inside(Y, box, "Voronoi KL reference q");
   VoronoiResult r;
   r.n = std::size_t(X.rows());
-  r.box = voronoi_box(X, box, &Y);
-  check_inside(X, r.box, who);
-  check_inside(Y, r.box, "Voronoi KL reference q");
-  const Scaled s = standardise(X, r.box);  // p's scaling for both (KL is invariant)
-  const Samples ZY = (Y.rowwise() - s.mean.transpose()) * s.sd.cwiseInverse().asDiagonal();
+  const Mapped mp = map_to_box(X, &Y, box, who);  // p's map for both (KL is invariant)
+  r.box = mp.box;
+  r.map = mp.map;
+  struct { Samples Z; Box box; } s{mp.Z, mp.box};
+  const Samples& ZY = mp.ZY;
   const std::vector<double> vp = volumes_scaled(s.Z, s.box), vq = volumes_scaled(ZY, s.box);
   // the q cell containing x_i: nearest q point (periodic axes: wrapped copies of q)
   std::size_t m0 = std::size_t(ZY.rows());

@@ -20,10 +20,15 @@
 // Epick_d<Dynamic_dimension_tag>, volume as the signed sum over the circumcentric flags
 // (v, {v,v1}, ..., full cell) of each incident full cell (the Delaunay dual volume; Hirani,
 // Kalyanaraman & VanderZee 2013), exact for Delaunay.
-// Axes are standardised by their sd (a diagonal map keeps the box a box); h gets ln|det|.
-// The box for open axes with infinite bounds: data range extended by half the mean spacing
-// (range N^{-1/d} / 2) at each end (stated in the result).  Points outside the box are an error
-// (the caller reports them); a point on a bounded face is an error (its mirror coincides).
+// Open axes (unbounded support, whatever their Omega) are whitened and mapped onto (0, 1) by a
+// CDF, y = F(z) (normal CDF; Cauchy CDF if some |z| >= 8): h(X) = h(Y) + ln|det L|
+// - (1/N) sum_i sum_open ln F'(z_ij), exact per point; KL is invariant under the common map.
+// Half-bounded axes ([lo, inf), e.g. void ratio): y = 1 - exp(-t), t = distance from the finite
+// end over its mean (half-Cauchy CDF if some t >= 30), the finite end staying a face.
+// So every cell is clipped to a bounded box: the cube for open axes, Omega for bounded/periodic
+// ones (standardised by their sd).  Without the map, cells of hull points absorb the empty
+// corners of a bounding box (+0.2 nats in 3-D at N = 1000).  A point outside a bounded axis'
+// range, or on its face (its mirror would coincide), is an error.
 // Refuses NaN, N < d + 2, ties, integer data, collinear joints.  Cost: d >= 3 is O(N 2d) points
 // in a dD triangulation: keep N <= ~20000 (3D) / ~4000 (4D).
 #pragma once
@@ -40,7 +45,8 @@ VoronoiConstants voronoi_constants(int d);
 struct VoronoiResult {
   double value = 0;              // h or KL, nats
   std::size_t n = 0;
-  Box box;                       // the box actually used (defaults filled in)
+  Box box;                       // the box actually used, in the mapped coordinates
+  std::string map;               // CDF used on open axes ("normal CDF" / "Cauchy CDF")
   double raw_mean_log = 0;       // (1/N) sum ln(N V_i) before the constant (in standardised units)
 };
 
@@ -49,8 +55,5 @@ std::vector<double> voronoi_volumes(const Samples& X, const Box& box);
 
 VoronoiResult voronoi_entropy(const Samples& X, const Box& box);
 VoronoiResult voronoi_kl(const Samples& X, const Samples& Y, const Box& box);
-
-// The box used for open axes with infinite bounds (see above), covering X (and Y if given).
-Box voronoi_box(const Samples& X, const Box& box, const Samples* Y = nullptr);
 
 }  // namespace gran::entropy

@@ -46,6 +46,9 @@ TEST_CASE("heavy tails: Cauchy, h = ln(4 pi)", "[hard]") {
   const Box b = Box::open(1);
   CHECK(m_spacing_entropy(x).value == Approx(std::log(4 * M_PI)).margin(0.05));
   CHECK(knn_entropy(x, b).value == Approx(std::log(4 * M_PI)).margin(0.05));
+  const auto v = voronoi_entropy(x, b);
+  CHECK(v.map.find("Cauchy") != std::string::npos);  // |z| >= 8: the heavy-tail map
+  CHECK(v.value == Approx(std::log(4 * M_PI)).margin(0.05));
   const double k = kde_entropy(x, b).value;
   CHECK(std::isfinite(k));
   CHECK(k == Approx(std::log(4 * M_PI)).margin(0.15));

@@ -57,6 +57,10 @@ TEST_CASE("Voronoi entropy on analytic cases", "[voronoi]") {
       CHECK(h == Approx(d * std::log(3.0)).margin(0.03));
     }
   }
+  SECTION("correlated 3D Gaussian (open axes mapped to the cube)") {
+    const Eigen::MatrixXd S = equicorrelated(3, 0.5);
+    CHECK(voronoi_entropy(correlated(3000, S, 3), Box::open(3)).value == Approx(h_normal(S)).margin(0.06));
+  }
   SECTION("Gaussian 1D, correlated 2D") {
     CHECK(voronoi_entropy(normal(20000, 1, 1), Box::open(1)).value == Approx(0.5 * std::log(2 * M_PI * M_E)).margin(0.03));
     const Eigen::MatrixXd S = equicorrelated(2, 0.5) * 2.0;
