@@ -12,6 +12,7 @@
 #include "dem/biaxial.hpp"
 #include "io/atomic_file.hpp"
 #include "io/h5md.hpp"
+#include "io/lammps_data.hpp"
 
 namespace {
 
@@ -90,7 +91,7 @@ int main(int argc, char** argv) {
       "trajectory with an XDMF sidecar; a checkpoint (<output>.ckpt) is written every few minutes "
       "and at phase ends, SIGINT/SIGTERM write it and exit 1; --resume continues exactly.",
       [&](CLI::App& app) {
-        app.add_option("input", in, "assembly (H5MD from gen-assembly; last frame is used)")->required();
+        app.add_option("input", in, "assembly: H5MD from gen-assembly (last frame used) or a LAMMPS data file (*.data)")->required();
         app.add_option("-o,--output", out, "trajectory (H5MD) to write; sidecar <output>.xdmf")->required();
         app.add_option("-I,--inertial-number", p.inertial_number, "inertial number I of the width strain rate")
             ->check(CLI::Range(1e-7, 1.0))->default_val(1e-3);
@@ -139,7 +140,15 @@ int main(int argc, char** argv) {
                                         " (remove it to start afresh)");
           ctx.progress("resuming from " + ckpt + " at step " + std::to_string(run.step()));
         } else {
-          const gran::io::Trajectory a = gran::io::read_frame(in, -1);
+          gran::io::Trajectory a;
+          if (in.size() > 5 && in.compare(in.size() - 5, 5, ".data") == 0) {
+            // LAMMPS data file (atom_style sphere, 2D): no contact history, LAMMPS's 2D density quirk
+            // handled by the reader
+            a.frames.emplace_back();
+            a.frames.back().assembly = gran::io::read_lammps_data(in);
+          } else {
+            a = gran::io::read_frame(in, -1);
+          }
           if (a.frames.empty()) throw gran::cli::DataError(in, "no frame in the assembly file");
           const gran::Snapshot& s = a.frames.back();
           if (!*opt_kappa) {
