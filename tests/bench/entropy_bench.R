@@ -15,6 +15,7 @@ loo_entropy <- function(x) {
   if (d == 1) { h <- hpi(x[, 1]); f <- kde(x[, 1], h = h, eval.points = x[, 1])$estimate; K0 <- dnorm(0, sd = h) }
   else { H <- Hpi(x); f <- kde(x, H = H, eval.points = x)$estimate; K0 <- (2 * pi)^(-d / 2) * det(H)^(-1 / 2) }
   floo <- (N * f - K0) / (N - 1)
+  if (any(!(floo > 0))) return(NaN)  # binned LOO went non-positive: counted as a failure
   -mean(log(floo))
 }
 kde_kl <- function(x, y) {
@@ -25,7 +26,7 @@ kde_kl <- function(x, y) {
 }
 for (i in seq_len(nrow(man))) {
   r <- man[i, ]; N <- as.integer(r[2]); x <- as.matrix(read.table(r[[4]])); d <- ncol(x)
-  big <- d >= 4 || (d == 3 && N > 2000)  # ks Hpi + kde in 4-D took > 4 GB and minutes
+  big <- d >= 4 || (d == 3 && N > 2000) || (d == 2 && N > 10000)  # ks Hpi + kde: 4-D > 4 GB; 2-D ~2 s/call
   if (r[[5]] == "-") {
     if (!big) { v <- tryCatch(tm(loo_entropy(x)), error = function(e) c(NA, NA)); emit("ks", "kde_loo_hpi", r, v) }
     for (k in c(1, 4)) { v <- tm(FNN::entropy(x, k = k)[k]); emit("FNN", paste0("entropy_k", k), r, v) }

@@ -46,7 +46,7 @@ def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("bindir"); ap.add_argument("--quick", action="store_true"); ap.add_argument("--out", default=None)
     a = ap.parse_args()
-    plan = [(500, 20), (2000, 10), (10000, 5), (50000, 3)] if not a.quick else [(500, 10), (5000, 4)]
+    plan = [(500, 12), (2000, 6), (10000, 3), (50000, 2)] if not a.quick else [(500, 6), (5000, 2)]
     work = a.out or tempfile.mkdtemp(prefix="entropy_bench_")
     os.makedirs(f"{work}/data", exist_ok=True)
     manifest = []
@@ -81,13 +81,15 @@ def main():
     print(f"# scipy: {time.time()-t0:.1f} s wall", file=sys.stderr)
     # --- R ks + FNN
     t0 = time.time()
+    from collections import Counter
+    fails = Counter()
     rscript = os.path.join(os.path.dirname(os.path.abspath(__file__)), "entropy_bench.R")
     out = subprocess.run(["Rscript", rscript, f"{work}/manifest.txt"], capture_output=True, text=True)
     if out.returncode != 0: print(out.stderr, file=sys.stderr)
     for line in out.stdout.splitlines():
         if not line or line.startswith("tool") or line.startswith("#"): continue
         t, m, c, n, r, e, ms = line.split(",")
-        if e in ("NA", "NaN", "Inf", "-Inf"): continue
+        if e in ("NA", "NaN", "Inf", "-Inf"): fails[(c, int(n), t, m)] += 1; continue
         rows.append((t, m, c, int(n), int(r), float(e), float(ms)))
     print(f"# R: {time.time()-t0:.1f} s wall", file=sys.stderr)
     with open(f"{work}/raw.csv", "w") as f:
@@ -97,8 +99,8 @@ def main():
     from collections import defaultdict
     agg = defaultdict(list)
     for t, m, c, n, r, e, ms in rows: agg[(c, n, t, m)].append((e, ms))
-    print("| case | N | reps | tool | method | bias | RMSE | median ms |")
-    print("|---|---:|---:|---|---|---:|---:|---:|")
+    print("| case | N | reps | tool | method | bias | RMSE | median ms | failed |")
+    print("|---|---:|---:|---|---|---:|---:|---:|---:|")
     summary = []
     for name in CASES:
         truth = CASES[name][2]
@@ -108,7 +110,7 @@ def main():
             for k in keys:
                 v = agg[k]; err = np.array([e - truth for e, _ in v]); ms = float(np.median([m for _, m in v]))
                 bias, rmse = float(err.mean()), float(np.sqrt((err ** 2).mean()))
-                print(f"| {name} | {n} | {len(v)} | {k[2]} | {k[3]} | {bias:+.4f} | {rmse:.4f} | {ms:.2f} |")
+                print(f"| {name} | {n} | {len(v)} | {k[2]} | {k[3]} | {bias:+.4f} | {rmse:.4f} | {ms:.2f} | {fails.get(k, 0)} |")
                 grp = "gran" if k[2] == "gran" else "peer"
                 if grp not in best or rmse < best[grp][0]: best[grp] = (rmse, f"{k[2]}:{k[3]}", ms)
             if "gran" in best and "peer" in best:
