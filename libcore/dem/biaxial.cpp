@@ -45,8 +45,31 @@ BiaxialRun::BiaxialRun(const Assembly& a, const std::vector<Contact>& history, c
   dp.skin = p.skin;
   // the assembly's velocities are total; it is at rest or nearly (relaxed), L = 0 initially
   sys_ = DemSystem(a, dp, Mat2::Zero(), history);
-  L10_ = a.cell.H(0, 0);
-  L20_ = a.cell.H(1, 1);
+  // pre-settling at p0 with this contact law (see header)
+  auto settled = [&] {
+    return std::abs(sys_.mean_stress() / p.p0 - 1) < p.presettle_tolerance &&
+           sys_.unbalanced_force() < p.presettle_unbalanced;
+  };
+  if (!settled()) {
+    sys_.set_damping(p.presettle_damping);
+    for (long k = 1;; ++k) {
+      const double err = sys_.mean_stress() / p.p0 - 1.0;
+      const double l = std::clamp(p.presettle_rate * err, -p.presettle_rate, p.presettle_rate);
+      sys_.set_velocity_gradient(l * Mat2::Identity());
+      sys_.step();
+      if (k % 100 == 0) {
+        if (!sys_.finite()) throw std::runtime_error("pre-settling at p0: non-finite state");
+        if (settled()) break;
+        if (k > p.presettle_max_steps)
+          throw std::runtime_error("pre-settling at p0 did not converge in " + std::to_string(k) + " steps");
+      }
+    }
+    sys_.set_damping(p.damping);
+    sys_.set_velocity_gradient(Mat2::Zero());
+    presettle_steps_ = sys_.step_count();
+  }
+  L10_ = sys_.H()(0, 0);
+  L20_ = sys_.H()(1, 1);
   double dsum = 0;
   for (double r : a.radius) dsum += 2 * r;
   d_mean_ = dsum / static_cast<double>(a.size());
@@ -285,7 +308,7 @@ void BiaxialRun::serialize(std::vector<char>& o) const {
   put(o, p_.max_overlap); put(o, p_.ke_limit); put(o, p_.servo_runaway);
   sys_.serialize(o);
   put(o, phase_); put(o, L10_); put(o, L20_); put(o, rate_); put(o, d_mean_);
-  put<std::uint64_t>(o, next_fwd_); put<std::uint64_t>(o, next_rev_);
+  put<std::uint64_t>(o, next_fwd_); put<std::uint64_t>(o, next_rev_); put(o, presettle_steps_);
   put(o, fwd_); put(o, rev_);
   put<std::uint64_t>(o, frames_.size());
   for (const Snapshot& f : frames_) {
@@ -321,7 +344,7 @@ void BiaxialRun::deserialize(const std::vector<char>& b, std::size_t& off) {
   sys_.deserialize(b, off);
   std::uint64_t nf = 0, nr = 0;
   get(b, off, phase_); get(b, off, L10_); get(b, off, L20_); get(b, off, rate_); get(b, off, d_mean_);
-  get(b, off, nf); get(b, off, nr);
+  get(b, off, nf); get(b, off, nr); get(b, off, presettle_steps_);
   next_fwd_ = nf;
   next_rev_ = nr;
   get(b, off, fwd_); get(b, off, rev_);

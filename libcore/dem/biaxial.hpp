@@ -51,6 +51,15 @@ struct BiaxialParams {
   double movement_increment = 1e-4;  // d_eps
   long series_every = 1000;          // steps between bulk samples
   int check_every = 100;
+  // Before loading, the specimen is brought to equilibrium at p0 with THIS contact law (needed
+  // when kappa differs from the one it was prepared with): isotropic barostat
+  // l = clamp(presettle_rate (p/p0 - 1)), damping presettle_damping, until |p/p0 - 1| <
+  // presettle_tolerance and unbalanced-force ratio < presettle_unbalanced (skipped if already so).
+  double presettle_rate = 1e-2;      // 1/time
+  double presettle_damping = 1.0;    // 1/time
+  double presettle_tolerance = 2e-3;
+  double presettle_unbalanced = 1e-3;
+  long presettle_max_steps = 5'000'000;
   double max_overlap = 0.25;         // of the smaller radius
   double ke_limit = 1e-2;            // per particle, in p0 d_mean^2
   double servo_runaway = 0.5;        // |p/p0 - 1|
@@ -89,6 +98,7 @@ class BiaxialRun {
   const std::vector<BulkSample>& series() const { return series_; }
   const ServoStats& servo_stats(int phase) const { return phase == kForward ? fwd_ : rev_; }
   Vec2 initial_edges() const { return Vec2(L10_, L20_); }
+  long presettle_steps() const { return presettle_steps_; }
 
   void serialize(std::vector<char>& out) const;
   void deserialize(const std::vector<char>& buf, std::size_t& off);
@@ -105,6 +115,7 @@ class BiaxialRun {
   int phase_ = kForward;
   double L10_ = 0, L20_ = 0, rate_ = 0, d_mean_ = 0;
   std::size_t next_fwd_ = 0, next_rev_ = 0;
+  long presettle_steps_ = 0;
   ServoStats fwd_, rev_;
   std::vector<Snapshot> frames_;
   std::vector<BulkSample> series_;

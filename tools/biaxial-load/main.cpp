@@ -226,6 +226,8 @@ int main(int argc, char** argv) {
         par["servo_error_forward"] = {{"mean_abs", sf.mean_abs()}, {"max_abs", sf.max_abs}, {"steps", sf.count}};
         par["servo_error_reverse"] = {{"mean_abs", sr.mean_abs()}, {"max_abs", sr.max_abs}, {"steps", sr.count}};
         par["steps"] = run.step();
+        par["presettle_steps"] = run.presettle_steps();
+        par["presettle"] = "isotropic barostat to |p/p0-1| < 2e-3 and unbalanced < 1e-3 with this contact law before loading (skipped when already so)";
         par["guards"] = {{"max_overlap_over_radius", run.params().max_overlap},
                          {"ke_per_particle_over_p0_d2", run.params().ke_limit},
                          {"servo_runaway_abs", run.params().servo_runaway}};

@@ -21,7 +21,8 @@ int main(int argc, char** argv) {
       argc, argv, "gen-assembly",
       "Periodic bi-disperse disk assembly: a sparse granular gas compacted isotropically by a "
       "barostat on the contact mean stress until it seizes at p0 with compaction friction mu_c, "
-      "then friction mu = 0.5 and relaxation to equilibrium at p0. Presets: dense = mu_c 0.0 "
+      "then friction mu = 0.5 and relaxation to equilibrium at p0 (ends when the unbalanced-force ratio "
+      "mean|net force|/mean|contact force| < 1e-3 and |p/p0-1| < 2e-3). Presets: dense = mu_c 0.0 "
       "(mu_c 0.2 gives e ~ 0.22-0.23, above the study's 0.175: see the README table), hot gas "
       "(rms speed 2) shrunk at 1e-2/time, damped 0.003/time, 0.02/time once p reaches p0; loose = mu_c 0.5, shrunk at 1e-3/time, gas damping 0.04/time. Units: d_small = 1, rho = 1, p0 = 1.",
       [&](CLI::App& app) {
