@@ -23,7 +23,7 @@ int main(int argc, char** argv) {
       "barostat on the contact mean stress until it seizes at p0 with compaction friction mu_c, "
       "then friction mu = 0.5 and relaxation to equilibrium at p0 (ends when the unbalanced-force ratio "
       "mean|net force|/mean|contact force| < 1e-3 and |p/p0-1| < 2e-3). Presets: dense = mu_c 0.0 "
-      "(mu_c 0.2 gives e ~ 0.22-0.23, above the study's 0.175: see the README table), hot gas "
+      "(mu_c 0.2 gives e = 0.20-0.23 and mu_c 0.1 gives 0.196-0.213 depending on the protocol, above the study's 0.175: see the README table), hot gas "
       "(rms speed 2) shrunk at 1e-2/time, damped 0.003/time, 0.02/time once p reaches p0; loose = mu_c 0.5, shrunk at 1e-3/time, gas damping 0.04/time. Units: d_small = 1, rho = 1, p0 = 1.",
       [&](CLI::App& app) {
         app.add_option("--preset", preset, "dense or loose")->check(CLI::IsMember({"dense", "loose"}));
@@ -41,12 +41,12 @@ int main(int argc, char** argv) {
         app.add_option("--kt-ratio", p.kt_ratio, "kt / kn")->check(CLI::NonNegativeNumber)->default_val(1.0);
         app.add_option("--p0", p.p0, "target mean stress")->check(CLI::PositiveNumber)->default_val(1.0);
         opt_rate = app.add_option("--shrink-rate", p.shrink_rate, "max isotropic strain rate of the barostat, 1/time (preset: dense 1e-2, loose 1e-3)")
-                       ->check(CLI::PositiveNumber);
+                       ->check(CLI::PositiveNumber)->default_str("preset");
         opt_damp = app.add_option("--damping", p.damping, "viscous damping of fluctuations during compaction, 1/time (preset: dense 0.003, loose 0.04)")
-                       ->check(CLI::NonNegativeNumber);
+                       ->check(CLI::NonNegativeNumber)->default_str("preset");
         app.add_option("--gas-fraction", p.gas_fraction, "solid fraction of the initial gas")->default_val(0.4);
         opt_speed = app.add_option("--gas-speed", p.gas_speed, "rms velocity per component of the gas (preset: dense 2, loose 1)")
-                        ->check(CLI::NonNegativeNumber);
+                        ->check(CLI::NonNegativeNumber)->default_str("preset");
         app.add_option("--dt-fraction", p.dt_fraction, "time step / critical step")->check(CLI::Range(1e-4, 0.5))->default_val(0.1);
         app.add_option("--relax-unbalanced", p.relax_unbalanced, "unbalanced-force ratio ending the relaxation")
             ->check(CLI::PositiveNumber)->default_val(1e-3);
@@ -126,6 +126,8 @@ int main(int argc, char** argv) {
         x["preset"] = preset;
         x["mu_compaction"] = q.mu_compaction;
         x["shrink_rate"] = q.shrink_rate;
+        x["gas_speed"] = q.gas_speed;
+        x["gas_fraction"] = q.gas_fraction;
         x["damping_compaction"] = q.damping;
         x["damping_seize"] = q.seize_damping;
         x["damping_relax"] = q.relax_damping;
