@@ -24,6 +24,8 @@
 #     Makefile's interface; real: `make study SCALE=tiny` of the repository (BUILD=--build).
 #   --fail-match: a string in the command line of one specimen's stage, which is made to fail
 #     (default SLURM_TEST_FAIL_MATCH or loose/traj-002: biaxial loading of loose specimen 002).
+#   real mode only: SLURM_TEST_STUDY_ARGS (more make arguments, e.g. "ESTIMATORS=plugin"),
+#   SLURM_TEST_MAKEFILE (another makefile than the repository's, for trying changes).
 #   SLURM_TEST_DROP_KEYS=k1,k2: JSON keys (any depth) left out of the comparison (default none).
 #   Budget: SLURM_TEST_BUDGET seconds (default 780) for the whole test; ends in a clean failure.
 set -euo pipefail
@@ -63,7 +65,9 @@ fi
 for c in make h5diff python3; do command -v $c >/dev/null || skip "$c not found"; done
 
 # Nothing from an enclosing job or the caller's settings may leak into ours.
-for v in $(compgen -e | grep -E '^(SLURM_|SBATCH_|SRUN_|SALLOC_|STUDY_|STAGE_)' || true); do unset "$v"; done
+for v in $(compgen -e | grep -E '^(SLURM_|SBATCH_|SRUN_|SALLOC_|STUDY_|STAGE_)' | grep -v '^SLURM_TEST_' || true); do
+  unset "$v"
+done
 
 t0=$(date +%s)
 deadline=$(( t0 + ${SLURM_TEST_BUDGET:-780} ))
@@ -140,9 +144,12 @@ else
            draw-assembly study-report; do
     [ -x "$build/bin/$t" ] || { echo "not ok - tool $build/bin/$t not built" >&2; exit 1; }
   done
-  makefile=
-  knobs=(SCALE=tiny SPECIMENS="$specimens" BUILD="$build" -o build -o deps)
-  env_knobs=(STUDY_SCALE=tiny STUDY_SPECIMENS="$specimens" STUDY_ARGS="BUILD=$build -o build -o deps")
+  makefile=${SLURM_TEST_MAKEFILE:-}
+  read -r -a more <<<"${SLURM_TEST_STUDY_ARGS:-}"
+  knobs=(SCALE=tiny SPECIMENS="$specimens" BUILD="$build" -o build -o deps "${more[@]}")
+  env_knobs=(STUDY_SCALE=tiny STUDY_SPECIMENS="$specimens"
+             STUDY_ARGS="BUILD=$build -o build -o deps ${SLURM_TEST_STUDY_ARGS:-}"
+             ${makefile:+STUDY_MAKEFILE="$makefile"})
   job_minutes=$(( (deadline - $(date +%s)) / 60 ))
 fi
 
@@ -315,9 +322,13 @@ snap_e=$(known "$out")
 run_job E2 COMPLETED "${env_knobs[@]}" STUDY_OUT="$out" STUDY_RUN="$wrapped" STAGE_DIR="$tmp/stages/E2"
 n_e2=$(completed E2)
 changed=$(comm -23 <(echo "$snap_e") <(known "$out") | wc -l)
-# Every stage not finished by E runs in E2; a stage that finished just as the cancel came may
-# have been deleted by make and run again (at most one per task).
-if [ "$changed" -eq 0 ] && [ "$n_e2" -ge $((n_ref - n_e)) ] && [ "$n_e2" -le $((n_ref - n_e + ntasks)) ]; then
-  ok "E2: resumed after the cancel with $n_e2 of $n_ref stages; the $(echo "$snap_e" | grep -c .) files made before it were kept"
-else bad "E2: $n_e2 stages run after $n_e of $n_ref (at most $ntasks in flight), $changed files made before the cancel rewritten"; fi
+# What E had finished is not redone, except stages that finished just as the cancel came (make
+# may delete such a target and run it again); a stage killed with its task may still have
+# finished its output (a tool that ends its run on SIGTERM): at most one per task either way.
+rerun=$(comm -12 <(completed_args E) <(completed_args E2) | wc -l)
+missing=$((n_ref - n_e))
+if [ "$changed" -eq 0 ] && [ "$n_e2" -ge 1 ] && [ "$rerun" -le "$ntasks" ] &&
+   [ "$n_e2" -ge $((missing - ntasks)) ] && [ "$n_e2" -le $((missing + ntasks)) ]; then
+  ok "E2: resumed after the cancel with $n_e2 of $n_ref stages ($rerun run again); the $(echo "$snap_e" | grep -c .) files made before it were kept"
+else bad "E2: $n_e2 stages run after $n_e of $n_ref ($rerun again, at most $ntasks in flight), $changed files made before the cancel rewritten"; fi
 compare "$out" E2
