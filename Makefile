@@ -64,7 +64,7 @@ TOOLS    := gen-assembly biaxial-load topo-voids extract-micro entropy-estimate 
 DENSITIES := dense loose
 IDS      := $(shell seq -f '%03g' 1 $(SPECIMENS))
 # every specimen has its own seed: dense 1000+k, loose 2000+k (SEED_BASE 1000)
-seed_of   = $(shell echo $$(( $(SEED_BASE) * ($(if $(filter dense,$(1)),1,2)) + 10\#$(2) )))
+seed_of   = $(shell expr $(SEED_BASE) \* $(if $(filter dense,$(1)),1,2) + $(2))
 strain_opts = $(if $(FORWARD_STRAINS),--snapshots-forward $(subst $(comma), ,$(FORWARD_STRAINS))) $(if $(REVERSE_STRAINS),--snapshots-reverse $(subst $(comma), ,$(REVERSE_STRAINS)))
 comma := ,
 
@@ -94,7 +94,7 @@ deps:
 
 build: deps
 	@cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=Release >/dev/null
-	@cmake --build $(BUILD) -j $(JOBS)
+	@cmake --build $(BUILD) -j $(JOBS) -- --no-print-directory | grep -v -e '^\[ *[0-9]*%\] Built target' || true
 
 test: build
 	@cd $(BUILD) && ctest --output-on-failure -j $(JOBS) --timeout 900
@@ -134,7 +134,7 @@ $(OUT)/$(1)/micro-%.h5: $(OUT)/$(1)/traj-%.h5 $(OUT)/$(1)/voids-%.h5 $(BIN)/extr
 
 # entropies pooled over all specimens of the density (study.md 5)
 $(OUT)/$(1)/entropy.json: $(foreach k,$(IDS),$(OUT)/$(1)/micro-$(k).h5) $(BIN)/entropy-estimate
-	$(RUN) $(BIN)/entropy-estimate -q --study $(filter %.h5,$$^) --estimators $(ESTIMATORS) \
+	$(RUN) $(BIN)/entropy-estimate -q --study $$(filter %.h5,$$^) --estimators $(ESTIMATORS) \
 	  --cs-forward $(CS_FORWARD) --cs-reverse $(CS_REVERSE) -o $$@ --csv $(OUT)/$(1)/entropy.csv
 endef
 $(foreach d,$(DENSITIES),$(eval $(call density_rules,$(d))))

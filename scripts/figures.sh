@@ -17,10 +17,10 @@ split_csv() {  # file keycols... -> $tmp/<prefix>_<k1>_<k2>.dat
     { name = pre; for (i = 1; i <= nk; i++) name = name "_" $K[i]; gsub(/[^A-Za-z0-9_.\/-]/, "_", name); print > (name ".dat") }' "$f"
 }
 
-plot() {  # name gnuplot-body: writes fig/name.png and fig/name.svg
-  local name=$1 body=$2
+plot() {  # name gnuplot-body [size]: writes fig/name.png and fig/name.svg
+  local name=$1 body=$2 size=${3:-1200,900}
   for term in png svg; do
-    if [ $term = png ]; then t="set terminal pngcairo size 1200,900 font 'Sans,11'"; else t="set terminal svg size 1200,900 font 'Sans,11' dynamic"; fi
+    if [ $term = png ]; then t="set terminal pngcairo size $size font 'Sans,11'"; else t="set terminal svg size $size font 'Sans,11' dynamic"; fi
     gnuplot <<GP
 $t
 set output '$fig/$name.$term'
@@ -99,7 +99,7 @@ quantities=$(ls "$tmp" 2>/dev/null | sed -n 's/^ent_[a-z]*__\(.*\)__[a-z]*__[0-9
 if [ -n "$quantities" ]; then
   nq=$(echo "$quantities" | wc -l); cols=5; rows=$(( (nq + cols - 1) / cols ))
   body="set multiplot layout $rows,$cols title 'H^{cs} = -KL(p || q^{cs}) against eps11 (%): dense blue, loose red; forward solid, reversal dashed'
-set tmargin 2; set bmargin 2; unset key; set format y '%.1f'"
+set tmargin 2; set bmargin 2; unset key; set format y '%g'"
   for q in $quantities; do
     e=$(pick "$q"); s=""
     for d in dense loose; do for p in 1 2; do
@@ -112,7 +112,7 @@ set title '${q//\~//} ($e)' noenhanced; plot $s"
   done
   plot hcs_grid "set datafile separator whitespace
 $body
-unset multiplot"
+unset multiplot" 1800,1500
   # one quantity, every estimator, with CIs
   one() {  # name quantity column title
     local name=$1 q=$2 c=$3 ttl=$4 s=""
