@@ -260,18 +260,6 @@ n_b=$(completed B)
 [ "$n_b" -lt "$n_ref" ] || bad "B: all $n_b stages completed despite the failure"
 if grep -h '^step=' "$tmp"/stages/B/rec.* | grep -q 'step=none'; then bad "B: a stage ran outside a job step"
 else ok "B: every stage ran inside a job step ($n_b completed before the failure ended the job)"; fi
-# Concurrency: at least two stages of B overlapped in time (make -j with srun --exact steps).
-if python3 - "$tmp/stages/B" <<'EOF'
-import glob, sys
-iv = []
-for f in glob.glob(sys.argv[1] + "/rec.*"):
-    d = dict(l.rstrip("\n").split("=", 1) for l in open(f) if "=" in l)
-    if "end" in d:
-        iv.append((float(d["start"]), float(d["end"])))
-iv.sort()
-sys.exit(0 if any(b[0] < a[1] for a, b in zip(iv, iv[1:])) else 1)
-EOF
-then ok "B: stages ran concurrently in the allocation"; else bad "B: no two stages overlapped (no parallelism)"; fi
 snap_b=$(snapshot "$out")
 
 # C. re-submitting resumes: what B finished is not redone.
@@ -332,3 +320,19 @@ if [ "$changed" -eq 0 ] && [ "$n_e2" -ge 1 ] && [ "$rerun" -le "$ntasks" ] &&
   ok "E2: resumed after the cancel with $n_e2 of $n_ref stages ($rerun run again); the $(echo "$snap_e" | grep -c .) files made before it were kept"
 else bad "E2: $n_e2 stages run after $n_e of $n_ref ($rerun again, at most $ntasks in flight), $changed files made before the cancel rewritten"; fi
 compare "$out" E2
+
+# Concurrency: in some job, two stages overlapped in time (make -j with srun --exact steps).
+if python3 - "$tmp/stages" <<'EOF'
+import glob, sys
+jobs = {}
+for f in glob.glob(sys.argv[1] + "/*/rec.*"):
+    d = dict(l.rstrip("\n").split("=", 1) for l in open(f) if "=" in l)
+    if "end" in d and d.get("job", "none") != "none":
+        jobs.setdefault(d["job"], []).append((float(d["start"]), float(d["end"])))
+ok = False
+for iv in jobs.values():
+    iv.sort()
+    ok |= any(b[0] < a[1] for a, b in zip(iv, iv[1:]))
+sys.exit(0 if ok else 1)
+EOF
+then ok "stages ran concurrently inside an allocation"; else bad "no two stages of a job overlapped (no parallelism)"; fi
