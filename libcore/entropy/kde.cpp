@@ -137,7 +137,7 @@ Samples with_mirrors(const Samples& Z, const std::vector<ZAxis>& ax) {
   return A;
 }
 
-double sphered_plugin(const Samples& Z0, const std::vector<ZAxis>& ax) {
+double sphered_plugin(const Samples& Z0, const std::vector<ZAxis>& ax, bool& fallback) {
   Samples Z = Z0;
   if (std::size_t(Z.rows()) > kPilotRows) {  // seeded subsample for the O(n^2) functionals
     Rng rng(0x5eed);
@@ -160,13 +160,18 @@ double sphered_plugin(const Samples& Z0, const std::vector<ZAxis>& ax) {
   const double c2pi = std::pow(2 * M_PI, -0.5 * d);
   const double psi8 = c2pi * std::pow(std::sqrt(2.0) * sbar, -d - 8) * prod_d2j(d, 4);
   const double g1 = std::pow(2 * c2pi * prod_d2j(d, 3) / (n * psi8), 1.0 / (d + 8));
-  const double psi6 = psi_hat(Z, ax, 3, g1);
-  if (!(psi6 < 0)) throw EntropyError("KDE plug-in bandwidth: psi6 estimate is not negative (degenerate data)");
+  const double nfull = double(Z0.rows());
+  // normal-scale rule h = sbar (4 / ((d+2) n))^{1/(d+4)} (Silverman 1986 eq. 4.14): the fallback
+  // when an estimated functional has the wrong sign (nearly flat density, e.g. orientations on a
+  // circle close to uniform, where psi4 ~ 0 and the plug-in h would diverge)
+  const double h_ns = sbar * std::pow(4.0 / ((d + 2) * nfull), 1.0 / (d + 4));
+  fallback = false;
+  double psi6 = psi_hat(Z, ax, 3, g1);
+  if (!(psi6 < 0)) { fallback = true; return h_ns; }
   const double g2 = std::pow(-2 * c2pi * prod_d2j(d, 2) / (n * psi6), 1.0 / (d + 6));
   const double psi4 = psi_hat(Z, ax, 2, g2);
-  if (!(psi4 > 0)) throw EntropyError("KDE plug-in bandwidth: psi4 estimate is not positive (degenerate data)");
+  if (!(psi4 > 0)) { fallback = true; return h_ns; }
   // h from the full-sample n (the functionals estimate properties of f, not of the subsample)
-  const double nfull = double(Z0.rows());
   return std::pow(d * std::pow(4 * M_PI, -0.5 * d) / (nfull * psi4), 1.0 / (d + 4));
 }
 
@@ -204,7 +209,10 @@ bool make_grid(const Samples& S, const Samples& Q, const std::vector<ZAxis>& ax,
     }
     cells *= g.M.back();
   }
-  if (cells > double(kMaxCells)) return false;
+  // binned evaluation costs ~cells * d * (2K+1): worth it only when the grid is not much larger
+  // than the sample (small heavy-tailed joints would otherwise convolve millions of empty cells)
+  const double cap = std::min(double(kMaxCells), std::max(32768.0, 64.0 * double(S.rows() + Q.rows())));
+  if (cells > cap) return false;
   g.cells = std::size_t(cells);
   g.stride.assign(std::size_t(g.d), 1);
   for (int j = g.d - 2; j >= 0; --j) g.stride[std::size_t(j)] = g.stride[std::size_t(j) + 1] * std::size_t(g.M[std::size_t(j) + 1]);
@@ -472,11 +480,12 @@ double select_h(const Samples& X, const Prepared& p, const KdeOptions& opt, std:
       selector = "dpik on the sample mirrored at the bounds";
     } else {
       const Samples A = mirrored ? with_mirrors(p.Z, p.ax) : p.Z;
-      h = sphered_plugin(A, p.ax);
+      bool fb = false;
+      h = sphered_plugin(A, p.ax, fb);
       const int d = int(X.cols());
       h *= std::pow(double(A.rows()) / double(p.Z.rows()), 1.0 / (d + 4));
-      selector = std::string("sphered two-stage plug-in, H = h^2 ") + (p.w.full ? "S" : "diag(S)") +
-                 (mirrored ? " (mirrored sample)" : "");
+      selector = std::string(fb ? "normal-scale rule (plug-in functional had the wrong sign)" : "sphered two-stage plug-in") +
+                 ", H = h^2 " + (p.w.full ? "S" : "diag(S)") + (mirrored ? " (mirrored sample)" : "");
     }
   }
   return h * opt.bandwidth_scale;

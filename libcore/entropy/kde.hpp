@@ -17,9 +17,13 @@
 //            Delta^k phi_1(0) = (-1)^k (2pi)^{-d/2} prod_{j<k}(d+2j); normal reference for psi_8;
 //          for d = 1 these are exactly dpik's constants.  Pair sums on at most 2500 rows
 //          (seeded subsample) beyond that.
+//   Fallback: if psi6 >= 0 or psi4 <= 0 (nearly flat density, e.g. near-uniform orientations on
+//   a circle) the normal-scale rule h = sbar (4/((d+2) n))^{1/(d+4)} (Silverman 1986) is used
+//   and named in `selector`.
 //   Bounded ends: the bandwidth is selected on the sample with its mirror images (the reflection
 //   estimator's target is the reflected density) ; periodic axes use minimum-image differences.
-// Evaluation: linear binning on a grid of spacing h/8 (h/5, h/3 if the cells would exceed 2^22) (per whitened axis), separable
+// Evaluation: linear binning on a grid of spacing h/8 (h/5, h/3 if the cells would exceed
+// min(2^22, max(2^15, 64 (N + M)))) (per whitened axis), separable
 // Gaussian convolution (truncated at 7h, relative error < 1e-10), multilinear interpolation at
 // the points (Wand 1994, J. Comput. Graph. Stat. 3); periodic axes convolve circularly, bounded
 // ends add the reflected kernel K(x + x_i - 2a) (Schuster 1985).  Falls back to exact kd-tree

@@ -100,3 +100,15 @@ TEST_CASE("KDE: Cauchy heavy tails give a finite entropy (fixed-h KDE is biased 
   // documented in ESTIMATORS.md: prefer spacings / kNN for heavy tails.
   CHECK(r.value == Approx(std::log(4 * M_PI)).margin(0.12));
 }
+
+TEST_CASE("KDE on near-uniform orientations: plug-in falls back to the normal-scale rule, never throws", "[kde][hard]") {
+  Box b = Box::open(1);
+  b.axes[0] = {0, M_PI, Axis::Kind::periodic};
+  int fallbacks = 0;
+  for (int s = 0; s < 12; ++s) {
+    const auto r = kde_entropy(uniform(300, 1, 200 + s, 0, M_PI), b);
+    fallbacks += r.selector.find("normal-scale") != std::string::npos;
+    CHECK(r.value == Approx(std::log(M_PI)).margin(0.06));
+  }
+  CHECK(fallbacks > 0);  // the wrong-sign functional does occur on a flat density
+}
