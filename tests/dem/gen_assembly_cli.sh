@@ -38,4 +38,13 @@ for bad in missing.h5 text.h5 trunc.h5; do
   [ $rc -eq 1 ] || { echo "FAIL: biaxial-load $bad exit $rc"; cat "$W/err.txt"; exit 1; }
   [ ! -e "$W/out.h5" ] || { echo "FAIL: biaxial-load $bad left output"; exit 1; }
 done
+# a LAMMPS-made specimen (shipped with the peers, if present) loads and runs: data file input
+LMP=${LAMMPS_ASSEMBLY:-$(cd "$(dirname "$0")/../../.." && pwd)/shared/peers/lammps/assembly_dense_mu0.2.data}
+if [ -f "$LMP" ]; then
+  (cd "$W" && "$BIAX" -q "$LMP" -o lmp.h5 -I 1e-2 --eps-max 1 --eps-end 0.5 --snapshots-forward 0,1 \
+     --snapshots-reverse 0.5) || { echo "FAIL: biaxial-load on the LAMMPS data file"; exit 1; }
+  [ -f "$W/lmp.h5" ] && [ -f "$W/lmp.h5.xdmf" ] || { echo "FAIL: no output from the LAMMPS specimen"; exit 1; }
+else
+  echo "note: $LMP not found, LAMMPS input check skipped"
+fi
 echo "PASS"
