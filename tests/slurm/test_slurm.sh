@@ -311,14 +311,21 @@ run_job E2 COMPLETED "${env_knobs[@]}" STUDY_OUT="$out" STUDY_RUN="$wrapped" STA
 n_e2=$(completed E2)
 changed=$(comm -23 <(echo "$snap_e") <(known "$out") | wc -l)
 # What E had finished is not redone, except stages that finished just as the cancel came (make
-# may delete such a target and run it again); a stage killed with its task may still have
-# finished its output (a tool that ends its run on SIGTERM): at most one per task either way.
+# deletes such a target and runs it again, rewriting its sidecars too); a stage killed with its
+# task may still have finished its output (a tool that ends its run on SIGTERM): at most one per
+# task either way. Every rewritten file must belong to such a stage.
 rerun=$(comm -12 <(completed_args E) <(completed_args E2) | wc -l)
 missing=$((n_ref - n_e))
-if [ "$changed" -eq 0 ] && [ "$n_e2" -ge 1 ] && [ "$rerun" -le "$ntasks" ] &&
+stray=$(comm -23 <(echo "$snap_e") <(known "$out") | awk '{print $1}' |
+        python3 -c 'import sys
+out, args = sys.argv[1], open(sys.argv[2]).read().split()
+outs = [a[len(out) + 1:] for a in args if a.startswith(out + "/")]
+print(sum(1 for p in sys.stdin.read().split() if not any(p.startswith(o) for o in outs)))' \
+        "$out" <(comm -12 <(completed_args E) <(completed_args E2)))
+if [ "$stray" -eq 0 ] && [ "$n_e2" -ge 1 ] && [ "$rerun" -le "$ntasks" ] &&
    [ "$n_e2" -ge $((missing - ntasks)) ] && [ "$n_e2" -le $((missing + ntasks)) ]; then
-  ok "E2: resumed after the cancel with $n_e2 of $n_ref stages ($rerun run again); the $(echo "$snap_e" | grep -c .) files made before it were kept"
-else bad "E2: $n_e2 stages run after $n_e of $n_ref ($rerun again, at most $ntasks in flight), $changed files made before the cancel rewritten"; fi
+  ok "E2: resumed after the cancel with $n_e2 of $n_ref stages ($rerun finished as the cancel came, run again); of the $(echo "$snap_e" | grep -c .) files made before it, $changed rewritten by those"
+else bad "E2: $n_e2 stages run after $n_e of $n_ref ($rerun again, at most $ntasks in flight); $changed files made before the cancel rewritten, $stray of them by no re-run stage"; fi
 compare "$out" E2
 
 # Concurrency: in some job, two stages overlapped in time (make -j with srun --exact steps).
