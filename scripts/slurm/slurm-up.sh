@@ -62,7 +62,7 @@ if [ ${#missing[@]} -gt 0 ]; then
     done
   fi
 fi
-for c in munged mungekey slurmctld slurmd sinfo scontrol squeue; do
+for c in munged munge unmunge slurmctld slurmd sinfo scontrol squeue sbatch srun; do
   command -v "$c" >/dev/null || PATH=$PATH:/usr/sbin:/sbin
   command -v "$c" >/dev/null || cannot "$c not found after install"
 done
