@@ -4,8 +4,9 @@
 # runs as its own job step on one allocated CPU (RUN="srun -n1 -c1 --exact").
 #
 # Submit from the repository root, after `make build` (the tools must be built, on a filesystem
-# the compute nodes see; the job's make checks the build again, a no-op when it is up to date, or
-# skips that check with STUDY_ARGS="-o build -o deps" on nodes without a compiler):
+# the compute nodes see). The job does not rebuild (make -o build -o deps: no compiler or apt is
+# needed on the compute nodes) but a tool rebuilt since the last run still redoes what it made,
+# since the binaries are prerequisites; STUDY_BUILD=1 lets the job's make run `build` itself:
 #   sbatch examples/slurm/study.sbatch                                  # the #SBATCH defaults below
 #   sbatch -n 32 --time=08:00:00 examples/slurm/study.sbatch            # command line wins
 #   STUDY_SPECIMENS=50 STUDY_OUT=results/full sbatch -n 50 --time=12:00:00 examples/slurm/study.sbatch
@@ -45,6 +46,7 @@
 #   STUDY_MAKEFILE   another makefile (make -f)
 #   STUDY_RUN        the prefix of heavy recipes (default: srun -n1 -c1 --exact)
 #   STUDY_KEEP_GOING 1 (default): make -k; 0: stop at the first failure
+#   STUDY_BUILD      1: let make configure and build inside the job (default 0: make -o build -o deps)
 #
 #SBATCH --job-name=gran-study
 #SBATCH --ntasks=4
@@ -65,6 +67,7 @@ run=${STUDY_RUN:-srun -n1 -c1 --exact}
 mk=()
 [ -n "${STUDY_MAKEFILE:-}" ] && mk=(-f "$STUDY_MAKEFILE")
 [ "${STUDY_KEEP_GOING:-1}" = 1 ] && mk+=(-k)
+[ "${STUDY_BUILD:-0}" = 1 ] || mk+=(-o build -o deps)
 args=()
 [ -n "${STUDY_OUT:-}" ] && args+=("OUT=$STUDY_OUT")
 [ -n "${STUDY_SCALE:-}" ] && args+=("SCALE=$STUDY_SCALE")
