@@ -235,6 +235,11 @@ compare() {  # dir label
   fi
 }
 
+# The script's own #SBATCH lines are valid (all kept but the task count, which this node caps).
+if t=$(cd "$tmp" && sbatch --test-only -n "$ntasks" "$src/examples/slurm/study.sbatch" 2>&1 </dev/null) &&
+   echo "$t" | grep -q 'to start at'; then ok "study.sbatch's #SBATCH lines accepted (sbatch --test-only)"
+else echo "$t"; bad "sbatch --test-only refuses study.sbatch's #SBATCH lines"; fi
+
 # A. the script as users submit it.
 run_job A COMPLETED "${env_knobs[@]}" STUDY_OUT="$out"
 compare "$out" A
