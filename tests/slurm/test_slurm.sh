@@ -4,18 +4,23 @@
 #   1. starts munged + slurmctld + slurmd (scripts/slurm/slurm-up.sh) in a temporary folder,
 #      installing Debian's packages when missing;
 #   2. runs the study without Slurm (the reference), counting its heavy stages;
+#   checks the script's own #SBATCH lines with sbatch --test-only;
 #   A. submits the study unchanged: the job must end COMPLETED, every heavy stage must have run as
 #      its own job step, and the outputs must equal the reference (HDF5 by h5diff without
 #      /provenance, JSON without its "provenance" key);
-#   B. submits it into a fresh folder with one specimen's stage made to fail: the job must end
-#      FAILED and its log must name that specimen on make's error line;
+#   B. submits it afresh with one specimen's stage made to fail: the job must end FAILED and its
+#      log must name that specimen on make's error line;
 #   C. re-submits B: COMPLETED, nothing finished by B is rewritten (inode, mtime, size), each stage
 #      runs exactly once over B + C, the outputs equal the reference;
 #   D. re-submits again: COMPLETED with no stage run and no file touched;
-#   E. submits into a fresh folder and cancels the job once a third of the stages are done (as a
-#      time limit would): CANCELLED; re-submitted (E2) it completes, keeps every file made before
-#      the cancel, runs only what was missing, and its outputs equal the reference;
+#   E. submits it afresh and cancels the job once a third of the stages are done (as a time limit
+#      would): CANCELLED; re-submitted (E2) it completes, keeps the files made before the cancel
+#      (but those of a stage finishing as the signal came, which make deletes), runs only what was
+#      missing, and its outputs equal the reference;
+#   checks that stages ran concurrently inside an allocation (make -j with srun --exact);
 #   and stops every daemon by PID (trap, plus a watchdog should this shell be killed).
+# Every run writes to the same OUT folder, moved aside after it: the tools record their resolved
+# options, output paths included, so "the same study" means the same command line.
 # Exit 0 pass, 1 fail, 77 skip (not root, not Debian, apt unavailable): the reason is printed.
 #
 # Usage: test_slurm.sh [--study fake|real] [--src DIR] [--build DIR] [--specimens N]
@@ -44,7 +49,7 @@ while [ $# -gt 0 ]; do
     --specimens) specimens=$2; shift 2 ;;
     --fail-match) fail_match=$2; shift 2 ;;
     --keep) keep=1; shift ;;
-    -h|--help) sed -n '2,25p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    -h|--help) sed -n '2,/^set -euo/p' "$0" | sed '$d; s/^# \{0,1\}//'; exit 0 ;;
     *) echo "test_slurm: unknown argument $1" >&2; exit 2 ;;
   esac
 done
