@@ -59,7 +59,7 @@ if [ -s "$tab/qp_all.csv" ]; then
   s=""
   [ -s "$tmp/qp_dense.dat" ] && s="'$tmp/qp_dense.dat' using 4:5 with points pt 7 ps 0.3 lc rgb '#1f77b4' title 'dense'"
   [ -s "$tmp/qp_loose.dat" ] && s="$s${s:+, }'$tmp/qp_loose.dat' using 4:5 with points pt 7 ps 0.3 lc rgb '#d62728' title 'loose'"
-  [ -n "$s" ] && plot qp_all "set xlabel 'eps11 (%)'; set ylabel 'q/p'; set title 'q/p of every specimen'; plot $s"
+  [ -z "$s" ] || plot qp_all "set xlabel 'eps11 (%)'; set ylabel 'q/p'; set title 'q/p of every specimen'; plot $s"
 fi
 
 # ---- densities of a quantity at several strains (one panel per density)
@@ -75,7 +75,7 @@ set xlabel '$q'; set ylabel 'probability density'"
       e=${g##*_${d}_}; e=${e%.dat}
       s="$s${s:+, }'$g' using 4:5 with lines lw 2 title 'eps11 = $e %'"
     done
-    [ -n "$s" ] && body="$body
+    [ -z "$s" ] || body="$body
 set title '$d'; plot $s"
   done
   name=$([ $q = particles_stress_pressure ] && echo density_particle_pressure || echo density_void_rotation)
@@ -107,7 +107,7 @@ set tmargin 2; set bmargin 2; unset key; set format y '%g'"
       col=$([ $d = dense ] && echo "#1f77b4" || echo "#d62728"); dt=$([ $p = 1 ] && echo 1 || echo 2)
       s="$s${s:+, }'$g' using 1:4 with linespoints pt 7 ps 0.4 lw 1.5 lc rgb '$col' dt $dt"
     done; done
-    [ -n "$s" ] && body="$body
+    [ -z "$s" ] || body="$body
 set title '${q//\~//} ($e)' noenhanced; plot $s"
   done
   plot hcs_grid "set datafile separator whitespace
@@ -122,7 +122,7 @@ unset multiplot" 1800,1500
       if [ $c = 4 ]; then s="$s${s:+, }'$g' using 1:4:5:6 with yerrorlines lw 1.5 title '$d $e'"
       else s="$s${s:+, }'$g' using 1:$c with linespoints lw 1.5 title '$d $e'"; fi
     done; done
-    [ -n "$s" ] && plot "$name" "set datafile separator whitespace
+    [ -z "$s" ] || plot "$name" "set datafile separator whitespace
 set xlabel 'eps11 (%)'; set ylabel '$ttl'; set key outside right; set title '$ttl of ${q//\~//}, forward loading' noenhanced
 plot $s"
   }
