@@ -15,6 +15,10 @@ BUILD     ?= build
 JOBS      ?= $(shell nproc)
 OUT       ?= results
 RUN       ?=
+# parallel by default (one recipe per core); an explicit -j on the command line wins
+ifeq ($(filter -j%,$(MAKEFLAGS)),)
+  MAKEFLAGS += -j$(JOBS)
+endif
 # scale presets (any knob can still be set on the command line)
 ifeq ($(SCALE),tiny)
   SPECIMENS ?= 2
