@@ -169,7 +169,9 @@ std::vector<EstimateRecord> estimate_all(const Samples& X, const Samples* Y, con
           r.Hu.flag = std::to_string(outside) + " rows outside Omega: KL(p||q^u) = +inf";
         } else r.Hu = ok(r.H.v - log_omega);
       }
-      if (spec.bootstrap > 0) try {
+      const bool costly = name == "voronoi" && d >= 3;  // dD Delaunay of 2dN points per replicate
+      if (costly && spec.bootstrap > 0) r.note += "; CI skipped (dD Voronoi cost; use kNN/KDE CIs)";
+      if (spec.bootstrap > 0 && !costly) try {
         const std::uint64_t seed = spec.seed ^ name_hash(name);
         const Interval ci = confidence_interval(X, f.h, r.H.v, spec.bootstrap, seed, f.resampling, spec.level);
         r.ci_lo = ci.lo; r.ci_hi = ci.hi; r.has_ci = true;

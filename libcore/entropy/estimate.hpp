@@ -7,7 +7,7 @@
 // on integer data and discrete on non-integer data are skipped with the reason recorded.
 // Reported H: plugin -> Chao-Shen (coverage-corrected); binning -> Miller-Madow corrected.
 // CIs: percentile bootstrap for plugin/binning; subsampling (b = N/2) for kde/spacing/voronoi/knn
-// (resamples with replacement create ties), see bootstrap.hpp.  Seeds: seed + hash of the
+// (resamples with replacement create ties), see bootstrap.hpp; none for Voronoi in d >= 3 (cost).  Seeds: seed + hash of the
 // estimator name, so each record is reproducible on its own.
 // Omega: H^u needs a finite box; rows outside Omega make KL(p||q^u) = +inf: H^u is then flagged
 // (finite = false) and the count reported, never dropped.

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
 #include <numeric>
 #include <sstream>
 
@@ -518,19 +519,30 @@ double sum_log_loo(const Samples& Z, const std::vector<ZAxis>& ax, double h, con
   return s;
 }
 
+// qself[i] >= 0: p row i is q row qself[i] (p pooled into q^cs): that copy is left out of qhat
+// at x_i (leave-one-out in q too), else qhat(x_i) carries the spike K_h(0)/M of x_i itself.
 double sum_log_cross(const Samples& ZQ, const Samples& ZP, const std::vector<ZAxis>& ax, double h,
-                     const KdeOptions& opt, std::size_t& fallback, std::size_t& isolated) {
+                     const KdeOptions& opt, std::size_t& fallback, std::size_t& isolated,
+                     const std::vector<Eigen::Index>& qself) {
   std::vector<double> f;
   if (opt.eval != KdeOptions::Eval::exact) f = binned_density(ZQ, ZP, ax, h);
+  Grid g;
+  if (!f.empty()) make_grid(ZQ, ZP, ax, h, 8.0, g) || make_grid(ZQ, ZP, ax, h, 5.0, g) || make_grid(ZQ, ZP, ax, h, 3.0, g);
   std::unique_ptr<ExactDensity> ex;
   double s = 0;
-  const double floor_f = 1e-3 * phi(0) / std::pow(h, double(ZP.cols())) / double(ZQ.rows());
+  const double M = double(ZQ.rows());
+  const double floor_f = 1e-3 * phi(0) / std::pow(h, double(ZP.cols())) / M;
   for (Eigen::Index i = 0; i < ZP.rows(); ++i) {
-    if (!f.empty() && f[std::size_t(i)] > floor_f) { s += std::log(f[std::size_t(i)]); continue; }
+    const Eigen::Index me = qself[std::size_t(i)];
+    if (!f.empty()) {
+      double fi = f[std::size_t(i)];
+      if (me >= 0) fi = (M * fi - binned_self(g, &ZP(i, 0), ZP.outerStride(), h)) / (M - 1);
+      if (fi > floor_f) { s += std::log(fi); continue; }
+    }
     if (!ex) ex = std::make_unique<ExactDensity>(ZQ, ax, h);
     if (!f.empty()) ++fallback;
     const Eigen::VectorXd zi = ZP.row(i).transpose();
-    s += ex->log_density(zi.data(), -1);
+    s += ex->log_density(zi.data(), me);
   }
   if (ex) isolated += ex->isolated();
   return s;
@@ -591,7 +603,21 @@ KdeResult kde_kl(const Samples& X, const Samples& Y, const Box& box, const KdeOp
   r.H = r.h * r.h * (p.w.L * p.w.L.transpose());
   std::size_t fb = 0;
   const double sp = sum_log_loo(p.Z, p.ax, r.h, opt, r.binned, fb, r.isolated_points);
-  const double sq = sum_log_cross(q.Z, p.Z, p.ax, hq, opt, fb, r.isolated_points);
+  // p rows that are q rows (exact copies)
+  std::map<std::vector<double>, Eigen::Index> qrow;
+  for (Eigen::Index j = 0; j < Y.rows(); ++j) {
+    std::vector<double> v(std::size_t(Y.cols()));
+    for (Eigen::Index c = 0; c < Y.cols(); ++c) v[std::size_t(c)] = Y(j, c);
+    qrow.emplace(v, j);
+  }
+  std::vector<Eigen::Index> qself(std::size_t(X.rows()), -1);
+  for (Eigen::Index i = 0; i < X.rows(); ++i) {
+    std::vector<double> v(std::size_t(X.cols()));
+    for (Eigen::Index c = 0; c < X.cols(); ++c) v[std::size_t(c)] = X(i, c);
+    auto it = qrow.find(v);
+    if (it != qrow.end()) { qself[std::size_t(i)] = it->second; ++r.coincident; }
+  }
+  const double sq = sum_log_cross(q.Z, p.Z, p.ax, hq, opt, fb, r.isolated_points, qself);
   r.fallback_points = fb;
   r.value = (sp - sq) / double(X.rows());
   return r;

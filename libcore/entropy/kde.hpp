@@ -3,7 +3,8 @@
 //
 // Entropy (Ahmad & Lin 1976 resubstitution, leave-one-out form as in ks-based practice):
 //   h = -(1/N) sum_i ln fhat_{-i}(x_i),  fhat_{-i} the KDE of the other N-1 points.
-// KL(p||q) = (1/N) sum_i [ln phat_{-i}(x_i) - ln qhat(x_i)], qhat from q with its own bandwidth.
+// KL(p||q) = (1/N) sum_i [ln phat_{-i}(x_i) - ln qhat(x_i)], qhat from q with its own bandwidth;
+// a p row that is also a q row (p pooled into q^cs) is left out of qhat at itself.
 // Bandwidth matrix H = h^2 S (S: sample covariance; diag(S) if any axis is bounded/periodic):
 //   d = 1: h = KernSmooth::dpik (= ks::hpi): two-stage direct plug-in of Sheather & Jones (1991)
 //          / Wand & Jones (1995, s.3.6): psi8 normal reference -> psi6(g1) -> psi4(g2) -> h,
@@ -55,6 +56,7 @@ struct KdeResult {
   bool binned = false;
   std::size_t n = 0, fallback_points = 0;
   std::size_t isolated_points = 0;  // points whose density came from the 1-NN guard
+  std::size_t coincident = 0;       // KL: p rows that are q rows (left out of qhat at themselves)
   std::string selector;
 };
 

@@ -295,13 +295,25 @@ Mapped map_to_box(const Samples& X, const Samples* Y, const Box& box, const char
   double zmax = 0;
   for (Eigen::Index j = 0; j < d; ++j) {
     Axis& a = m.box.axes[std::size_t(j)];
-    if (a.kind == Axis::Kind::open) {
-      zmax = std::max(zmax, m.Z.col(j).cwiseAbs().maxCoeff());
-      if (Y) zmax = std::max(zmax, m.ZY.col(j).cwiseAbs().maxCoeff());
-    } else {
+    if (a.kind != Axis::Kind::open) {
       const double sj = w.L(j, j);
       a.lo = (a.lo - w.mean(j)) / sj;
       a.hi = (a.hi - w.mean(j)) / sj;
+    }
+    if (a.kind == Axis::Kind::bounded) {
+      // a bounded end farther from the data than the data's own range is not a support edge the
+      // sample resolves (e.g. Omega = [0, 20] for void ratios in [0.1, 2]): clipping there lets the
+      // outer cells absorb the empty slab, so that end is treated as unbounded (mapped below)
+      double mn = m.Z.col(j).minCoeff(), mx = m.Z.col(j).maxCoeff();
+      if (Y) { mn = std::min(mn, m.ZY.col(j).minCoeff()); mx = std::max(mx, m.ZY.col(j).maxCoeff()); }
+      const bool far_lo = a.lo < mn - (mx - mn), far_hi = a.hi > mx + (mx - mn);
+      if (far_lo && far_hi) a = Axis{};  // open
+      else if (far_lo) a.lo = -INFINITY;
+      else if (far_hi) a.hi = INFINITY;
+    }
+    if (a.kind == Axis::Kind::open) {
+      zmax = std::max(zmax, m.Z.col(j).cwiseAbs().maxCoeff());
+      if (Y) zmax = std::max(zmax, m.ZY.col(j).cwiseAbs().maxCoeff());
     }
   }
   const bool cauchy = zmax >= 8;
@@ -424,11 +436,13 @@ VoronoiResult voronoi_kl(const Samples& X, const Samples& Y, const Box& box) {
         z(Eigen::Index(j)) = a.lo + std::fmod(std::fmod(z(Eigen::Index(j)) - a.lo, a.length()) + a.length(), a.length());
       }
     tq.knn(z.data(), 1, &idx, &d2);
-    cross += std::log(double(m0) * vq[qowner[idx]]);
+    // a p point that IS a q point (p pooled into q^cs) sits in a typical, not a size-biased, cell
+    if (d2 == 0) { cross += std::log(double(m0) * vq[qowner[idx]]) + k.C; ++r.coincident; }
+    else cross += std::log(double(m0) * vq[qowner[idx]]) - k.B;
     self += std::log(double(r.n) * vp[std::size_t(i)]);
   }
   r.raw_mean_log = self / double(r.n);
-  r.value = (cross / double(r.n) - k.B) - (r.raw_mean_log + k.C);
+  r.value = cross / double(r.n) - (r.raw_mean_log + k.C);
   return r;
 }
 

@@ -8,7 +8,8 @@
 // V~ = volume of the typical Poisson-Voronoi cell at unit intensity (mean 1).  The raw
 // (1/N) sum ln(N V_i) has, even for a uniform density, the bias -C_d (Jensen; V~ is not constant):
 // the constant corrects it.  The cross term samples cells by volume (the cell containing a point),
-// hence the size-biased mean B_d.  d = 1: V~ = (E1+E2)/2, C_1 = ln 2 - psi(2) = 0.270363,
+// hence the size-biased mean B_d - except for a p point that is itself a q point (p pooled into
+// q^cs): its q cell is a typical cell, so its term is ln(M V^q) + C_d.  d = 1: V~ = (E1+E2)/2, C_1 = ln 2 - psi(2) = 0.270363,
 // B_1 = psi(3) - ln 2 = 0.229637 (exact).  d = 2, 3, 4: Monte Carlo on the unit torus (this code,
 // periodic box), constants and their standard errors in voronoi.cpp.
 // Clipping: the points are mirrored across every face of the box (a periodic axis gets
@@ -23,6 +24,8 @@
 // Open axes (unbounded support, whatever their Omega) are whitened and mapped onto (0, 1) by a
 // CDF, y = F(z) (normal CDF; Cauchy CDF if some |z| >= 8): h(X) = h(Y) + ln|det L|
 // - (1/N) sum_i sum_open ln F'(z_ij), exact per point; KL is invariant under the common map.
+// A bounded end farther from the data than the data's range is treated as unbounded (the sample
+// cannot resolve it; clipping there would inflate the outer cells).
 // Half-bounded axes ([lo, inf), e.g. void ratio): y = 1 - exp(-t), t = distance from the finite
 // end over its mean (half-Cauchy CDF if some t >= 30), the finite end staying a face.
 // So every cell is clipped to a bounded box: the cube for open axes, Omega for bounded/periodic
@@ -47,7 +50,8 @@ struct VoronoiResult {
   std::size_t n = 0;
   Box box;                       // the box actually used, in the mapped coordinates
   std::string map;               // CDF used on open axes ("normal CDF" / "Cauchy CDF")
-  double raw_mean_log = 0;       // (1/N) sum ln(N V_i) before the constant (in standardised units)
+  double raw_mean_log = 0;       // (1/N) sum ln(N V_i) before the constant (in mapped units)
+  std::size_t coincident = 0;    // KL: p points that are q points (their term uses -C, not B)
 };
 
 // Cell volumes (in the input units) of the rows of X, clipped to the (finite) box.

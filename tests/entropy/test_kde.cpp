@@ -112,3 +112,14 @@ TEST_CASE("KDE on near-uniform orientations: plug-in falls back to the normal-sc
   }
   CHECK(fallbacks > 0);  // the wrong-sign functional does occur on a flat density
 }
+
+TEST_CASE("KDE KL with p pooled into q^cs: ~0 (q left-one-out at the shared points)", "[kde][hard]") {
+  for (int d = 1; d <= 2; ++d) {
+    const Samples X = normal(3000, std::size_t(d), 60 + d), Z = normal(6000, std::size_t(d), 70 + d);
+    Samples Y(9000, d);
+    Y << X, Z;
+    const auto r = kde_kl(X, Y, Box::open(std::size_t(d)));
+    CHECK(r.coincident == 3000);
+    CHECK(std::fabs(r.value) < 0.03);
+  }
+}

@@ -70,6 +70,9 @@ TEST_CASE("Voronoi entropy on analytic cases", "[voronoi]") {
     Box b = Box::open(1);
     b.axes[0] = {0, INFINITY, Axis::Kind::bounded};
     CHECK(voronoi_entropy(exponential(20000, 3), b).value == Approx(1.0).margin(0.03));
+    // a far upper end of Omega (study default [0, 20] style) is not clipped at: same answer
+    b.axes[0].hi = 1000;
+    CHECK(voronoi_entropy(exponential(20000, 3), b).value == Approx(1.0).margin(0.03));
   }
 }
 
@@ -83,6 +86,17 @@ TEST_CASE("Voronoi KL between known distributions", "[voronoi]") {
   Eigen::VectorXd m0 = Eigen::VectorXd::Zero(1), m1 = Eigen::VectorXd::Constant(1, 1.0);
   CHECK(voronoi_kl(correlated(20000, S0, 98, &m0), correlated(20000, S1, 99, &m1), Box::open(1)).value ==
         Approx(kl_normal(m0, S0, m1, S1)).margin(0.04));
+}
+
+TEST_CASE("Voronoi KL with p pooled into q^cs: ~0, not +B+C", "[voronoi][hard]") {
+  for (int d = 1; d <= 2; ++d) {
+    const Samples X = normal(3000, std::size_t(d), 40 + d), Z = normal(6000, std::size_t(d), 50 + d);
+    Samples Y(9000, d);
+    Y << X, Z;
+    const auto r = voronoi_kl(X, Y, Box::open(std::size_t(d)));
+    CHECK(r.coincident == 3000);
+    CHECK(std::fabs(r.value) < 0.05);
+  }
 }
 
 TEST_CASE("Voronoi refuses points outside or on the box", "[voronoi][hard]") {
