@@ -126,8 +126,11 @@ Samples with_mirrors(const Samples& Z, const std::vector<ZAxis>& ax) {
   Samples A = Z;
   for (std::size_t j = 0; j < ax.size(); ++j) {
     if (ax[j].kind != Axis::Kind::bounded) continue;
+    const double mn = Z.col(Eigen::Index(j)).minCoeff(), mx = Z.col(Eigen::Index(j)).maxCoeff();
     for (double e : {ax[j].lo, ax[j].hi}) {
-      if (!std::isfinite(e)) continue;
+      // only ends the data reach (within its range): a far end of Omega reflects nothing and
+      // would triple the mirrored sample's spread (oversmoothing)
+      if (!std::isfinite(e) || e < mn - (mx - mn) || e > mx + (mx - mn)) continue;
       Samples B = A;
       B.col(Eigen::Index(j)) = 2 * e - B.col(Eigen::Index(j)).array();
       Samples C(A.rows() + B.rows(), A.cols());

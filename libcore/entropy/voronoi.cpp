@@ -433,7 +433,9 @@ VoronoiResult voronoi_kl(const Samples& X, const Samples& Y, const Box& box) {
     for (std::size_t j = 0; j < s.box.dim(); ++j)
       if (s.box.axes[j].kind == Axis::Kind::periodic) {
         const auto& a = s.box.axes[j];
-        z(Eigen::Index(j)) = a.lo + std::fmod(std::fmod(z(Eigen::Index(j)) - a.lo, a.length()) + a.length(), a.length());
+        const double v = z(Eigen::Index(j));
+        if (v < a.lo || v >= a.hi)  // wrap only outside: keeps exact coincidences with q points
+          z(Eigen::Index(j)) = a.lo + std::fmod(std::fmod(v - a.lo, a.length()) + a.length(), a.length());
       }
     tq.knn(z.data(), 1, &idx, &d2);
     // a p point that IS a q point (p pooled into q^cs) sits in a typical, not a size-biased, cell

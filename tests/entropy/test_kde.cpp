@@ -33,6 +33,8 @@ TEST_CASE("KDE entropy on analytic cases", "[kde]") {
   Box e = Box::open(1);
   e.axes[0] = {0, INFINITY, Axis::Kind::bounded};
   CHECK(kde_entropy(exponential(20000, 3), e).value == Approx(1.0).margin(0.03));
+  e.axes[0].hi = 1000;  // a far upper end of Omega (study default style) changes nothing
+  CHECK(kde_entropy(exponential(20000, 3), e).value == Approx(1.0).margin(0.03));
   for (int d = 2; d <= 4; ++d) {
     DYNAMIC_SECTION("correlated Gaussian d = " << d) {
       const Eigen::MatrixXd S = equicorrelated(d, 0.6) * 3.0;

@@ -97,6 +97,14 @@ TEST_CASE("Voronoi KL with p pooled into q^cs: ~0, not +B+C", "[voronoi][hard]")
     CHECK(r.coincident == 3000);
     CHECK(std::fabs(r.value) < 0.05);
   }
+  Box b = Box::open(1);
+  b.axes[0] = {0, M_PI, Axis::Kind::periodic};
+  const Samples X = uniform(2000, 1, 80, 0, M_PI), Z = uniform(4000, 1, 81, 0, M_PI);
+  Samples Y(6000, 1);
+  Y << X, Z;
+  const auto r = voronoi_kl(X, Y, b);
+  CHECK(r.coincident == 2000);
+  CHECK(std::fabs(r.value) < 0.05);
 }
 
 TEST_CASE("Voronoi refuses points outside or on the box", "[voronoi][hard]") {
