@@ -2,10 +2,10 @@
 # examples/slurm/study.sbatch; skipped (exit 77) where it cannot run (not root, not Debian, no apt).
 # GRAN_SLURM_STUDY=fake runs the stand-in tests/slurm/fake-study.mk (same Makefile interface);
 # real runs the repository's `make study SCALE=tiny` with the tools of this build.
-set(GRAN_SLURM_STUDY "fake" CACHE STRING "study the Slurm test submits: fake (stand-in) or real (make study SCALE=tiny)")
+set(GRAN_SLURM_STUDY "real" CACHE STRING "study the Slurm test submits: fake (stand-in) or real (make study SCALE=tiny)")
 set_property(CACHE GRAN_SLURM_STUDY PROPERTY STRINGS fake real)
 set(GRAN_SLURM_STUDY_ARGS "" CACHE STRING "real mode: more make arguments for the study (e.g. ESTIMATORS=plugin)")
-set(GRAN_SLURM_DROP_KEYS "" CACHE STRING "JSON keys (comma-separated, any depth) left out of the output comparison")
+set(GRAN_SLURM_DROP_KEYS "time_s" CACHE STRING "JSON keys (comma-separated, any depth) left out of the output comparison")
 add_test(NAME slurm_cluster_path
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_slurm.sh --study ${GRAN_SLURM_STUDY}
                  --src ${CMAKE_SOURCE_DIR} --build ${CMAKE_BINARY_DIR})
