@@ -47,4 +47,12 @@ if [ -f "$LMP" ]; then
 else
   echo "note: $LMP not found, LAMMPS input check skipped"
 fi
+# export to a LAMMPS data file: 2D density convention (density = m / (4/3 pi r^3) = 1.5 for a
+# small disk of rho = 1) and the file is read back as input by biaxial-load
+(cd "$W" && "$GEN" -q --preset loose -n 60 --seed 9 -o lx.h5 --lammps-data lx.data) || { echo "FAIL: --lammps-data"; exit 1; }
+grep -q "^60 atoms" "$W/lx.data" || { echo "FAIL: LAMMPS export header"; exit 1; }
+awk '/^Atoms/{a=1; next} /^Velocities/{a=0} a && NF >= 7 && $3 == 1 { if ($4 < 1.4999999 || $4 > 1.5000001) bad=1; n++ }
+     END { exit (bad || n == 0) }' "$W/lx.data" || { echo "FAIL: LAMMPS export density of small disks is not 1.5"; exit 1; }
+(cd "$W" && "$BIAX" -q lx.data -o lx_t.h5 -I 1e-2 --eps-max 0.5 --no-reverse --snapshots-forward 0,0.5) \
+  || { echo "FAIL: biaxial-load on the exported data file"; exit 1; }
 echo "PASS"

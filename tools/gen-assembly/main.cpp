@@ -7,9 +7,10 @@
 #include "dem/compaction.hpp"
 #include "geometry/bulk.hpp"
 #include "io/h5md.hpp"
+#include "io/lammps_data.hpp"
 
 int main(int argc, char** argv) {
-  std::string preset = "dense", out;
+  std::string preset = "dense", out, lammps_out;
   gran::dem::CompactionParams p;
   double mu_c = -1;
   int n_total = -1, n_small = -1, n_large = -1;
@@ -52,6 +53,8 @@ int main(int argc, char** argv) {
             ->check(CLI::PositiveNumber)->default_val(1e-3);
         app.add_option("--max-steps", p.max_steps, "give up after this many steps")->default_val(20000000);
         app.add_option("-o,--output", out, "assembly file (H5MD) to write")->required();
+        app.add_option("--lammps-data", lammps_out,
+                       "also write the assembly as a LAMMPS data file (atom_style sphere, 2D; LAMMPS 2D density convention)");
       },
       [&](gran::cli::Context& ctx) {
         // preset first, explicit options over it
@@ -151,6 +154,8 @@ int main(int argc, char** argv) {
         for (auto it = x.begin(); it != x.end(); ++it) t.parameters["gen-assembly"][it.key()] = it.value();
         t.provenance = ctx.provenance();
         gran::io::write_trajectory(out, t, "gen-assembly");
+        if (!lammps_out.empty())
+          gran::io::write_lammps_data(lammps_out, r.assembly, "gen-assembly --preset " + preset + " --seed " + std::to_string(seed));
         std::ostringstream os;
         os.precision(5);
         os << "wrote " << out << ": N=" << r.assembly.size() << " e=" << r.void_ratio
