@@ -7,7 +7,7 @@ level=${1:-build}
 build=(g++ cmake make pkg-config git libeigen3-dev libcgal-dev libhdf5-dev hdf5-tools libcli11-dev
        nlohmann-json3-dev catch2 libnanoflann-dev libboost-dev python3)
 study=(gnuplot-nox)
-bench=(lammps python3-scipy python3-h5py r-cran-ks r-cran-fnn valgrind)
+bench=(lammps python3-scipy python3-h5py r-cran-ks r-cran-fnn valgrind time bc)
 want=("${build[@]}")
 case "$level" in
   build) ;;
