@@ -1,5 +1,7 @@
 #include "dem/biaxial.hpp"
 
+#include "dem/bytes.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <cstring>
@@ -236,33 +238,8 @@ void BiaxialRun::advance(long max_steps) {
 }
 
 // ---------------------------------------------------------------- exact restart
+using namespace bytes;  // put, put_vec, get, get_vec
 namespace {
-template <class T>
-void put(std::vector<char>& o, const T& v) {
-  const char* p = reinterpret_cast<const char*>(&v);
-  o.insert(o.end(), p, p + sizeof(T));
-}
-template <class T>
-void put_vec(std::vector<char>& o, const std::vector<T>& v) {
-  put<std::uint64_t>(o, v.size());
-  const char* p = reinterpret_cast<const char*>(v.data());
-  o.insert(o.end(), p, p + sizeof(T) * v.size());
-}
-template <class T>
-void get(const std::vector<char>& b, std::size_t& off, T& v) {
-  if (off + sizeof(T) > b.size()) throw std::runtime_error("checkpoint truncated");
-  std::memcpy(static_cast<void*>(&v), b.data() + off, sizeof(T));
-  off += sizeof(T);
-}
-template <class T>
-void get_vec(const std::vector<char>& b, std::size_t& off, std::vector<T>& v) {
-  std::uint64_t n = 0;
-  get(b, off, n);
-  if (n > (b.size() - off) / std::max<std::size_t>(1, sizeof(T))) throw std::runtime_error("checkpoint truncated");
-  v.resize(n);
-  std::memcpy(static_cast<void*>(v.data()), b.data() + off, sizeof(T) * n);
-  off += sizeof(T) * n;
-}
 void put_assembly(std::vector<char>& o, const Assembly& a) {
   put(o, a.cell.H);
   put_vec(o, a.radius); put_vec(o, a.mass); put_vec(o, a.inertia); put_vec(o, a.species);
