@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "cli/runner.hpp"
+#include "geometry/bulk.hpp"
 #include "io/atomic_file.hpp"
 #include "io/h5md.hpp"
 #include "stats/stationarity.hpp"
@@ -37,11 +38,11 @@ gran::stats::SpecimenSeries load_series(const std::string& path) {
   gran::stats::SpecimenSeries s;
   s.name = path;
   for (auto& b : t.series) {
-    double p = 0.5 * (b.stress(0, 0) + b.stress(1, 1));
+    const double p = gran::geometry::mean_stress(b.stress);
     if (!(p > 0)) continue;  // a sample with no contact stress carries no stress ratio
     s.strain.push_back(b.strain.x());
     s.phase.push_back(b.phase);
-    s.stress_ratio.push_back((b.stress(0, 0) - b.stress(1, 1)) / p);
+    s.stress_ratio.push_back(gran::geometry::deviator_stress(b.stress) / p);
     s.void_ratio.push_back(b.void_ratio);
     s.fabric_anisotropy.push_back(b.fabric(0, 0) - b.fabric(1, 1));
     s.coordination.push_back(b.coordination);

@@ -7,6 +7,7 @@
 #include <algorithm>
 
 #include "cli/errors.hpp"
+#include "geometry/bulk.hpp"
 #include "io/h5.hpp"
 
 namespace gran::report {
@@ -14,14 +15,14 @@ namespace gran::report {
 std::vector<SeriesRow> series_rows(const io::Trajectory& t, const std::string& density, int specimen) {
   std::vector<SeriesRow> rows;
   for (auto& b : t.series) {
-    double p = 0.5 * (b.stress(0, 0) + b.stress(1, 1));
+    const double p = geometry::mean_stress(b.stress);
     if (!(p > 0) || (b.phase != kForward && b.phase != kReverse)) continue;
     SeriesRow r;
     r.density = density;
     r.specimen = specimen;
     r.phase = b.phase;
     r.strain = b.strain.x();
-    r.stress_ratio = (b.stress(0, 0) - b.stress(1, 1)) / p;
+    r.stress_ratio = geometry::deviator_stress(b.stress) / p;
     r.void_ratio = b.void_ratio;
     r.fabric_anisotropy = b.fabric(0, 0) - b.fabric(1, 1);
     r.coordination = b.coordination;
