@@ -34,7 +34,21 @@ for r in d[\"results\"]:
   if r[\"estimator\"] in (\"kde\",\"knn\",\"voronoi\"): assert abs(r[\"H_cs\"]+kl)<0.05, r
   if r[\"H\"] is not None: assert r[\"H_ci\"][0] < r[\"H_ci\"][1]"'
 check "CSV has a header and 6 rows" '[ $(wc -l < "$T/o.csv") -eq 7 ] && head -1 "$T/o.csv" | grep -q "^quantity,snapshot,phase,strain,N,estimator,H,H_u,H_cs"'
-check "same seed -> same bytes (results)" '"$TOOL" -q --samples "$T/g.csv" --reference "$T/q.txt" --box=-20:20 --bootstrap 10 --csv "$T/o2.csv" -o /dev/null && cut -d, -f1-14 "$T/o2.csv" | tail -n +2 > "$T/a" && cut -d, -f1-14 "$T/o.csv" | tail -n +2 | sed "s|^\"-\"|\"$T/g.csv\"|" > "$T/b" && diff -q "$T/a" "$T/b" >/dev/null'
+# same seed -> same bytes: two runs with identical arguments give byte-identical JSON and CSV
+# (provenance times fixed by SOURCE_DATE_EPOCH; no wall-clock values unless --timings)
+same() {
+  SOURCE_DATE_EPOCH=1700000000 "$TOOL" -q --samples "$T/g.csv" --reference "$T/q.txt" --box=-20:20 --bootstrap 10 \
+    --estimators binning,kde,spacing,knn -o "$T/s.json" --csv "$T/s.csv" "$@"
+}
+same && mv "$T/s.json" "$T/s1.json" && mv "$T/s.csv" "$T/s1.csv" && same
+check "same seed -> same bytes (JSON and CSV, two runs)" 'cmp -s "$T/s.json" "$T/s1.json" && cmp -s "$T/s.csv" "$T/s1.csv"'
+check "default output has no time_s (JSON key, CSV column)" '! grep -q time_s "$T/s.json" && ! head -1 "$T/s.csv" | grep -q time_s'
+same --timings
+check "--timings adds time_s (JSON number >= 0, CSV column before flag)" '$PY -c "
+import json,csv; d=json.load(open(\"$T/s.json\"))[\"results\"]
+assert all(isinstance(r[\"time_s\"], float) and r[\"time_s\"] >= 0 for r in d), d
+rows=list(csv.DictReader(open(\"$T/s.csv\"))); h=list(rows[0].keys())
+assert h[-2:]==[\"time_s\",\"flag\"] and all(float(r[\"time_s\"]) >= 0 for r in rows), h"'
 
 # errors: NaN -> exit 1, message, no output file
 printf "1.0\nnan\n2.0\n3.5\n" > "$T/nan.txt"

@@ -5,7 +5,8 @@
 set(GRAN_SLURM_STUDY "real" CACHE STRING "study the Slurm test submits: fake (stand-in) or real (make study SCALE=tiny)")
 set_property(CACHE GRAN_SLURM_STUDY PROPERTY STRINGS fake real)
 set(GRAN_SLURM_STUDY_ARGS "" CACHE STRING "real mode: more make arguments for the study (e.g. ESTIMATORS=plugin)")
-set(GRAN_SLURM_DROP_KEYS "time_s" CACHE STRING "JSON keys (comma-separated, any depth) left out of the output comparison")
+# entropy-estimate writes wall times (time_s) only with --timings, so nothing needs dropping by default
+set(GRAN_SLURM_DROP_KEYS "" CACHE STRING "JSON keys (comma-separated, any depth) left out of the output comparison")
 add_test(NAME slurm_cluster_path
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_slurm.sh --study ${GRAN_SLURM_STUDY}
                  --src ${CMAKE_SOURCE_DIR} --build ${CMAKE_BINARY_DIR})

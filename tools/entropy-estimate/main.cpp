@@ -91,7 +91,7 @@ struct Row {
   gran::entropy::EstimateRecord r;
 };
 
-json to_json(const Row& w) {
+json to_json(const Row& w, bool timings) {
   const auto& r = w.r;
   json flags = json::object();
   if (!r.H.ok && !r.H.flag.empty()) flags["H"] = r.H.flag;
@@ -106,9 +106,11 @@ json to_json(const Row& w) {
             {"H_ci", r.has_ci ? json::array({r.ci_lo, r.ci_hi}) : json(nullptr)},
             {"H_cs_ci", r.has_cs_ci ? json::array({r.cs_ci_lo, r.cs_ci_hi}) : json(nullptr)},
             {"ci_method", r.has_ci ? json(r.ci_method) : json(nullptr)},
-            {"outside_omega", r.outside_omega}, {"time_s", r.seconds},
+            {"outside_omega", r.outside_omega},
             {"reference", w.reference.empty() ? json(nullptr) : json(w.reference)},
             {"flags", flags}, {"note", r.note}, {"error", r.error.empty() ? json(nullptr) : json(r.error)}};
+  // wall time only on request: the default output is a pure function of inputs, options, seed
+  if (timings) j["time_s"] = r.seconds;
   return j;
 }
 
@@ -136,7 +138,7 @@ int main(int argc, char** argv) {
   std::vector<std::string> study, boxes, quantities;
   std::string estimators = "plugin,binning,kde,spacing,voronoi,knn", periodic, bounded, snapshots;
   std::string cs_forward = "25:30", cs_reverse = "1:5", dequantise;
-  bool discrete = false, no_joints = false;
+  bool discrete = false, no_joints = false, timings = false;
   gran::entropy::EstimateSpec spec;
   spec.bootstrap = 20;
   unsigned long long seed = 1;
@@ -173,6 +175,9 @@ int main(int argc, char** argv) {
         app.add_option("--knn-k", spec.knn_k, "k of the kNN estimators")->check(CLI::PositiveNumber);
         app.add_option("--pseudo-count", spec.pseudo_count, "stated pseudo-count smoothing q^cs (discrete/binned KL); 0 = flag +inf")
             ->check(CLI::NonNegativeNumber);
+        app.add_flag("--timings", timings,
+                     "add each estimate's wall time time_s (JSON key, CSV column before 'flag'); off by default so "
+                     "that the same inputs and seed give the same bytes");
         app.add_option("-o,--output", out, "JSON output ('-' = stdout)");
         app.add_option("--csv", csv, "tidy CSV output");
       },
@@ -385,14 +390,14 @@ int main(int argc, char** argv) {
           throw DataError(samples.empty() ? study[0] : samples, "no estimator produced a value (" + why + ")");
         }
         json res = json::array();
-        for (const auto& w : rows) res.push_back(to_json(w));
+        for (const auto& w : rows) res.push_back(to_json(w, timings));
         json doc = {{"schema", "entropy-estimate/1"}, {"provenance", ctx.provenance()},
                     {"parameters", ctx.options()}, {"results", res}};
         doc["parameters"]["resolved"] = ctx.extra_parameters();
         gran::io::write_text_atomic(out, doc.dump(1) + "\n");
         if (!csv.empty()) {
           std::ostringstream c;
-          c << "quantity,snapshot,phase,strain,N,estimator,H,H_u,H_cs,H_ci_lo,H_ci_hi,H_cs_ci_lo,H_cs_ci_hi,outside_omega,time_s,flag\n";
+          c << "quantity,snapshot,phase,strain,N,estimator,H,H_u,H_cs,H_ci_lo,H_ci_hi,H_cs_ci_lo,H_cs_ci_hi,outside_omega," << (timings ? "time_s," : "") << "flag\n";
           for (const auto& w : rows) {
             const auto& r = w.r;
             std::string flag = !r.error.empty() ? r.error : !r.Hu.ok ? r.Hu.flag : !r.Hcs.ok ? r.Hcs.flag : "";
@@ -400,8 +405,8 @@ int main(int argc, char** argv) {
               << (w.phase < 0 ? "" : std::to_string(w.phase)) << "," << csv_d(w.strain, true) << "," << r.n << ","
               << r.estimator << "," << csv_num(r.H) << "," << csv_num(r.Hu) << "," << csv_num(r.Hcs) << ","
               << csv_d(r.ci_lo, r.has_ci) << "," << csv_d(r.ci_hi, r.has_ci) << "," << csv_d(r.cs_ci_lo, r.has_cs_ci)
-              << "," << csv_d(r.cs_ci_hi, r.has_cs_ci) << "," << r.outside_omega << "," << csv_d(r.seconds, true) << ","
-              << csv_text(flag) << "\n";
+              << "," << csv_d(r.cs_ci_hi, r.has_cs_ci) << "," << r.outside_omega << ","
+              << (timings ? csv_d(r.seconds, true) + "," : std::string()) << csv_text(flag) << "\n";
           }
           gran::io::write_text_atomic(csv, c.str());
         }
