@@ -1,10 +1,47 @@
 #include "entropy/discrete.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <set>
 #include <sstream>
 
 namespace gran::entropy {
+namespace {
+
+// r(x) = psi1(x) - 1/x, accurate also for large x (where psi1 ~ 1/x and the difference matters):
+// recurrence psi1(x) = psi1(x + 1) + 1/x^2 up to x >= 20, then the asymptotic series
+// psi1(x) = 1/x + 1/(2x^2) + sum_k B_2k / x^(2k+1) (Abramowitz & Stegun 6.4.12).
+double trigamma_minus_inv(double x) {
+  const double x0 = x;
+  double acc = 0;
+  while (x < 20) { acc += 1 / (x * x); x += 1; }  // next series term at 20: 3e-18
+  const double f = 1 / (x * x);
+  const double tail = f * (0.5 + (1 / x) * (1.0 / 6 - f * (1.0 / 30 - f * (1.0 / 42 - f * (1.0 / 30 - f * 5.0 / 66)))));
+  // psi1(x0) = acc + 1/x + tail;  minus 1/x0
+  return acc + (x0 == x ? tail : tail + 1 / x - 1 / x0);
+}
+
+// ln Gamma(x + n) - ln Gamma(x), x > 0, n >= 0, without the cancellation of two huge lgammas
+// at large x: Stirling with the 1/(12z) ... 1/(1680 z^7) series (error < 2e-15 for z >= 20).
+double lgamma_diff(double x, double n) {
+  if (n == 0) return 0;
+  if (x < 20) return std::lgamma(x + n) - std::lgamma(x);
+  auto S = [](double z) {
+    const double f = 1 / (z * z);
+    return (1 / z) * (1.0 / 12 - f * (1.0 / 360 - f * (1.0 / 1260 - f / 1680)));
+  };
+  const double z = x + n;
+  return (x - 0.5) * std::log1p(n / x) + n * std::log(z) - n + S(z) - S(x);
+}
+
+}  // namespace
+
+double trigamma(double x) {
+  if (!(x > 0)) throw EntropyError("trigamma: argument must be positive");
+  return trigamma_minus_inv(x) + 1 / x;
+}
+
+double nsb_xi(double a, double K) { return digamma(K * a + 1) - digamma(a + 1); }
 
 Histogram count_states(const Samples& X) {
   check_finite(X, "discrete entropy", 1);
@@ -54,6 +91,171 @@ DiscreteEntropy discrete_entropy(const Histogram& h) {
   }
   r.chao_shen = h.n > 1 ? cs : r.plugin;
   return r;
+}
+
+namespace {
+
+struct CountGroup {
+  double c, m;  // count value, number of states with that count
+};
+
+// One node of the NSB integral at t = ln a: log integrand ln[p(n|a) dxi/da a] (up to a constant)
+// and the Dirichlet posterior moments E[H|n,a], E[H^2|n,a].
+struct NsbNode {
+  double logf = 0, h1 = 0, h2 = 0;
+};
+
+NsbNode nsb_node(double t, const std::vector<CountGroup>& g, double N, double K, bool moments) {
+  NsbNode r;
+  const double a = std::exp(t), A = K * a;
+  double logev = -lgamma_diff(A, N);
+  for (const auto& q : g) logev += q.m * lgamma_diff(a, q.c);
+  // dxi/da = K psi1(Ka+1) - psi1(a+1), written without cancelling the two 1/x leading terms
+  const double dxi = K * trigamma_minus_inv(K * a + 1) - trigamma_minus_inv(a + 1) + (K - 1) / ((K * a + 1) * (a + 1));
+  r.logf = logev + std::log(dxi) + t;
+  if (!moments) return r;
+  const double Ap = N + A;  // posterior Dirichlet total
+  const double psiA1 = digamma(Ap + 1), psiA2 = digamma(Ap + 2), tA2 = trigamma(Ap + 2);
+  double h1 = 0, su = 0, su2 = 0, sal2 = 0, diag = 0;
+  for (const auto& q : g) {
+    const double al = q.c + a;
+    if (q.m <= 0) continue;
+    h1 += q.m * al / Ap * (psiA1 - digamma(al + 1));
+    const double u = al * (digamma(al + 1) - psiA2);
+    su += q.m * u;
+    su2 += q.m * u * u;
+    sal2 += q.m * al * al;
+    const double dd = digamma(al + 2) - psiA2;
+    diag += q.m * al * (al + 1) * (dd * dd + trigamma(al + 2) - tA2);
+  }
+  const double off = (su * su - su2) - tA2 * (Ap * Ap - sal2);
+  r.h1 = h1;
+  r.h2 = (off + diag) / (Ap * (Ap + 1));
+  return r;
+}
+
+}  // namespace
+
+NsbResult nsb_entropy(const Histogram& h, double K) {
+  if (!(h.n > 0)) throw EntropyError("NSB entropy: empty histogram");
+  if (!std::isfinite(K) || K < 1) {
+    std::ostringstream m;
+    m << "NSB entropy: alphabet size K = " << K << " must be finite and >= 1";
+    throw EntropyError(m.str());
+  }
+  std::map<double, double> by_count;  // count value -> number of states
+  double kobs = 0;
+  for (const auto& [s, c] : h.counts)
+    if (c > 0) { by_count[c] += 1; kobs += 1; }
+  if (kobs > K) {
+    std::ostringstream m;
+    m << "NSB entropy: " << kobs << " occupied states but alphabet size K = " << K
+      << "; K must count every possible state (give the box Omega)";
+    throw EntropyError(m.str());
+  }
+  NsbResult r;
+  r.K = K;
+  if (K == 1) { r.value = 0; r.sd = 0; r.a_map = 1; return r; }  // one state: H = 0 exactly
+  std::vector<CountGroup> g;
+  for (const auto& [c, m] : by_count) g.push_back({c, m});
+  if (K - kobs > 0) g.push_back({0, K - kobs});
+  const double N = h.n;
+  // 1) coarse scan of ln f on t = ln a in [-ln K - 40, ln(N+1) + 40]: below a = 1/K the integrand
+  //    falls as (K a)^{K_obs}, above a ~ N it falls as 1/a, so the ends carry < e^-35 of the mass.
+  const double t_lo = -std::log(K) - 40, t_hi = std::log(N + 1) + 40, step = 0.25;
+  const int nc = int(std::ceil((t_hi - t_lo) / step));
+  std::vector<double> tc(nc + 1), lc(nc + 1);
+  int jmax = 0;
+  for (int j = 0; j <= nc; ++j) {
+    tc[j] = t_lo + j * step;
+    lc[j] = nsb_node(tc[j], g, N, K, false).logf;
+    if (lc[j] > lc[jmax]) jmax = j;
+  }
+  // 2) the mode by golden section inside the bracket of the best coarse node
+  auto lf = [&](double t) { return nsb_node(t, g, N, K, false).logf; };
+  double lo = tc[std::max(jmax - 1, 0)], hi = tc[std::min(jmax + 1, nc)];
+  const double gr = 0.5 * (std::sqrt(5.0) - 1);
+  double x1 = hi - gr * (hi - lo), x2 = lo + gr * (hi - lo), f1 = lf(x1), f2 = lf(x2);
+  for (int it = 0; it < 80 && hi - lo > 1e-10; ++it) {
+    if (f1 < f2) { lo = x1; x1 = x2; f1 = f2; x2 = lo + gr * (hi - lo); f2 = lf(x2); }
+    else { hi = x2; x2 = x1; f2 = f1; x1 = hi - gr * (hi - lo); f1 = lf(x1); }
+  }
+  double tm = 0.5 * (lo + hi), lmax = lf(tm);
+  if (lc[jmax] > lmax) { tm = tc[jmax]; lmax = lc[jmax]; }  // mode at a scan end
+  r.a_map = std::exp(tm);
+  // width of the mode from the curvature of ln f (clamped to [1e-6, 1])
+  const double e = 1e-3;
+  const double curv = (lf(tm + e) - 2 * lmax + lf(tm - e)) / (e * e);
+  const double sigma = curv < -1 ? std::max(1e-6, 1 / std::sqrt(-curv)) : 1.0;
+  // 3) integration range: walk out from the mode until ln f < max - 45 (or the scan ends);
+  //    also cover every coarse node above that level (a second mode would be caught here)
+  const double drop = 45;
+  std::size_t evals = std::size_t(nc) + 90;
+  auto walk = [&](double dir, double lim) {
+    double t = tm, ws = std::min(step, sigma);
+    while ((t - lim) * dir < 0 && lf(t) > lmax - drop) { t += dir * ws; ws = std::min(step, ws * 1.5); ++evals; }
+    return dir < 0 ? std::max(t, lim) : std::min(t, lim);
+  };
+  double a_lo = walk(-1, t_lo), a_hi = walk(1, t_hi);
+  for (int j = 0; j <= nc; ++j)
+    if (lc[j] > lmax - drop) { a_lo = std::min(a_lo, tc[j] - step); a_hi = std::max(a_hi, tc[j] + step); }
+  a_lo = std::max(a_lo, t_lo); a_hi = std::min(a_hi, t_hi);
+  // 4) 16-point Gauss-Legendre panels, width min(2 sigma, 1) at the mode growing by 1.25 per
+  //    panel away from it (capped at 1: ln f is smooth on that scale away from a sharp mode)
+  static const double xg[8] = {0.0950125098376374, 0.2816035507792589, 0.4580167776572274, 0.6178762444026438,
+                               0.7554044083550030, 0.8656312023878318, 0.9445750230732326, 0.9894009349916499};
+  static const double wg[8] = {0.1894506104550685, 0.1826034150449236, 0.1691565193950025, 0.1495959888165767,
+                               0.1246289712555339, 0.0951585116824928, 0.0622535239386479, 0.0271524594117541};
+  const double pw0 = std::min(2 * sigma, 1.0);
+  double Z = 0, S1 = 0, S2 = 0;
+  auto panel = [&](double u, double v) {
+    const double c = 0.5 * (u + v), hw = 0.5 * (v - u);
+    for (int k = 0; k < 16; ++k) {
+      const double x = c + (k < 8 ? -1 : 1) * xg[k % 8] * hw;
+      const NsbNode nd = nsb_node(x, g, N, K, true);
+      const double wt = wg[k % 8] * hw * std::exp(nd.logf - lmax);
+      Z += wt; S1 += wt * nd.h1; S2 += wt * nd.h2;
+    }
+    evals += 16;
+  };
+  const double tmid = std::min(std::max(tm, a_lo), a_hi);
+  for (double dir : {-1.0, 1.0}) {
+    const double end = dir < 0 ? a_lo : a_hi;
+    double t = tmid, pw = pw0;
+    while ((end - t) * dir > 1e-12) {
+      const double t2 = (end - (t + dir * pw)) * dir < 0.25 * pw ? end : t + dir * pw;  // no sliver panel
+      panel(std::min(t, t2), std::max(t, t2));
+      t = t2;
+      pw = std::min(1.0, pw * 1.25);
+    }
+  }
+  r.nodes = evals;
+  if (!(Z > 0) || !std::isfinite(S1) || !std::isfinite(S2))
+    throw EntropyError("NSB entropy: posterior over the concentration could not be normalised");
+  r.value = S1 / Z;
+  r.sd = std::sqrt(std::max(0.0, S2 / Z - r.value * r.value));
+  return r;
+}
+
+Alphabet nsb_alphabet(const Histogram& h, const Box* omega) {
+  Alphabet a;
+  if (omega && omega->dim() == h.dim && omega->finite()) {
+    try {
+      const double K = std::exp(log_lattice_size(*omega));
+      if (mass_outside(h, *omega) == 0) { a.K = std::round(K); a.source = "Omega"; return a; }
+    } catch (const EntropyError&) {
+    }
+  }
+  if (h.counts.empty()) throw EntropyError("NSB alphabet: empty histogram");
+  double K = 1;
+  for (std::size_t j = 0; j < h.dim; ++j) {
+    long long mn = h.counts.begin()->first[j], mx = mn;
+    for (const auto& kv : h.counts) { mn = std::min(mn, kv.first[j]); mx = std::max(mx, kv.first[j]); }
+    K *= double(mx - mn + 1);
+  }
+  a.K = K;
+  a.source = "observed range";
+  return a;
 }
 
 double log_lattice_size(const Box& box) {

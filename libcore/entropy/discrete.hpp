@@ -13,6 +13,21 @@
 //   q^cs has none, KL = +infinity: returned as kl = +inf with finite = false and the unsupported
 //   mass and state count, never NaN; optionally a stated pseudo-count alpha (additive smoothing
 //   of q: q_s = (m_s + alpha) / (M + alpha K), K = states in the union of supports or |Omega|).
+//
+//   NSB (Nemenman, Shafee & Bialek 2002, "Entropy and inference, revisited", NIPS 14; numerics
+//   as in Archer, Park & Pillow 2014, Entropy 16, sec. 4.2): the posterior mean of H under the
+//   mixture of symmetric Dirichlet(a) priors over K states whose mixing density makes the prior
+//   mean entropy xi(a) uniform on [0, ln K]:
+//     xi(a)   = psi(K a + 1) - psi(a + 1),  dxi/da = K psi1(K a + 1) - psi1(a + 1)  (> 0, K > 1)
+//     p(n|a)  = Gamma(A)/Gamma(N + A) prod_s Gamma(n_s + a)/Gamma(a),   A = K a
+//     E[H|n,a] = psi(N + A + 1) - sum_s (n_s + a)/(N + A) psi(n_s + a + 1)   (Wolpert & Wolf 1995)
+//     H_NSB = int E[H|n,a] p(n|a) dxi/da da / int p(n|a) dxi/da da,
+//   and the posterior sd from E[H^2|n,a] (Wolpert & Wolf 1995; Archer et al. 2014 eq. 22-23).
+//   Integrated over t = ln a in logs (log-evidence via stable lgamma differences, shifted by its
+//   maximum), states grouped by their count (the K - K_obs empty states are one group), so the
+//   cost is O(distinct counts) per node.  K is the alphabet size and must be given: the caller
+//   states it (entropy-estimate: |Omega| of the box when every state is inside it, else the
+//   product of the observed ranges max - min + 1 per axis, see nsb_alphabet()).
 #pragma once
 #include "entropy/common.hpp"
 
@@ -38,6 +53,31 @@ struct DiscreteEntropy {
   double coverage = 1;  // Good-Turing estimate of the sample coverage C
 };
 DiscreteEntropy discrete_entropy(const Histogram& h);
+
+// NSB posterior over H for an alphabet of K states (K >= number of occupied states; any real
+// K >= 1, e.g. |Omega| of a joint box).  K = 1 -> H = 0 exactly (one state).  Throws on an empty
+// histogram, K < occupied states, or non-finite K.  Never NaN.
+struct NsbResult {
+  double value = 0;   // posterior mean of H (nats)
+  double sd = 0;      // posterior standard deviation of H
+  double K = 0;       // alphabet size used
+  double a_map = 0;   // Dirichlet concentration per state at the posterior mode (in ln a)
+  std::size_t nodes = 0;  // quadrature nodes used
+};
+NsbResult nsb_entropy(const Histogram& h, double K);
+
+// Alphabet size for NSB: |Omega| if omega is a finite integer box holding every state of h
+// (source "Omega"), else prod_j (max_j - min_j + 1) over the observed states ("observed range").
+struct Alphabet {
+  double K = 0;
+  std::string source;
+};
+Alphabet nsb_alphabet(const Histogram& h, const Box* omega = nullptr);
+
+// Prior mean entropy xi(a) = psi(K a + 1) - psi(a + 1) of the symmetric Dirichlet(a) on K
+// states, and trigamma psi1(x) (x > 0); exposed for the tests.
+double nsb_xi(double a, double K);
+double trigamma(double x);
 
 // ln |Omega| for an integer box: sum_j ln(hi_j - lo_j + 1).  Throws if not finite.
 double log_lattice_size(const Box& box);

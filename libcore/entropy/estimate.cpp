@@ -60,10 +60,20 @@ std::vector<EstimateRecord> estimate_all(const Samples& X, const Samples* Y, con
       std::string omega_flag = omega_ok ? "" : "Omega not finite: give a box";
       if (name == "plugin") {
         if (!integer) throw EntropyError("plugin (discrete) estimator needs integer data; use a continuous family");
-        const auto de = discrete_entropy(count_states(X));
+        const Histogram hx = count_states(X);
+        const auto de = discrete_entropy(hx);
         std::ostringstream note;
         note << "plugin " << de.plugin << ", miller-madow " << de.miller_madow << ", chao-shen " << de.chao_shen
              << ", K " << de.k_observed << ", coverage " << de.coverage;
+        // NSB alongside (reported H stays Chao-Shen): alphabet = |Omega| if every state is in the
+        // integer box, else the product of the observed ranges (discrete.hpp, nsb_alphabet)
+        try {
+          const Alphabet al = nsb_alphabet(hx, omega_ok ? &box : nullptr);
+          const NsbResult nb = nsb_entropy(hx, al.K);
+          note << "; nsb " << nb.value << " (posterior sd " << nb.sd << ", alphabet " << al.K << " from " << al.source << ")";
+        } catch (const EntropyError& e) {
+          note << "; nsb not computed: " << e.what();
+        }
         r.note = note.str();
         r.variant = "chao-shen";
         if (omega_ok) {

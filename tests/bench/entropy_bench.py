@@ -3,13 +3,18 @@
 side by side with scipy (differential_entropy), R ks (kde + hpi/Hpi, leave-one-out) and FNN
 (Kozachenko-Leonenko entropy, KL.divergence), all on the SAME seeded samples in the same run.
 
-usage: entropy_bench.py BUILD_BIN_DIR [--quick] [--out DIR]
+usage: entropy_bench.py BUILD_BIN_DIR [--quick] [--out DIR] [--plan N:REPS,...] [--cases a,b]
+       entropy_bench.py --nsb-check      (prints the independent NSB reference values of the tests)
 Samples: numpy PCG64, seed = 7000 + 1000*case + 10*rep + log10-ish(N); written as text.
+Discrete cases (zipf20, unif20: K = 20 states, values 1..K): seed [91, case, N, rep]; gran runs
+plug-in / Miller-Madow / Chao-Shen / NSB(K = 20); the only peer is scipy.stats.entropy on the
+counts (plug-in): scipy, ks and FNN offer no Miller-Madow, coverage or NSB estimator.
 """
 import argparse, math, os, subprocess, sys, tempfile, time
 import numpy as np
 from scipy import integrate
-from scipy.stats import differential_entropy, norm
+from scipy.stats import differential_entropy, norm, entropy as scipy_entropy
+from scipy.special import digamma, polygamma
 
 def h_gauss(S):
     d = S.shape[0]
@@ -42,15 +47,78 @@ CASES = {
                                   r.multivariate_normal(0.5 * np.ones(2), 2 * np.eye(2), n))),
 }
 
+def zipf(K):
+    w = 1.0 / np.arange(1, K + 1); return w / w.sum()
+
+DISCRETE = {  # name: (alphabet size K, probabilities of the states 1..K)
+    "zipf20": (20, zipf(20)),
+    "unif20": (20, np.full(20, 1 / 20)),
+}
+
+def nsb_reference(counts, K):
+    """NSB posterior mean (Nemenman, Shafee & Bialek 2002), written independently of the C++:
+    scipy quad in t = ln a over 80 pieces, evidence from exact log-sums sum_j ln(a + j)."""
+    n = [c for c in counts if c > 0]; N = sum(n); K0 = K - len(n)
+    lgd = lambda x, m: math.fsum(math.log(x + j) for j in range(int(m)))
+    def logf(t):
+        a = math.exp(t)
+        dxi = K * polygamma(1, K * a + 1) - polygamma(1, a + 1) if a < 1e6 else (K - 1) / (2 * K * a * a)
+        return -lgd(K * a, N) + sum(lgd(a, c) for c in n) + math.log(dxi) + t
+    def eh(t):
+        a = math.exp(t); Ap = N + K * a
+        return sum((c + a) / Ap * (digamma(Ap + 1) - digamma(c + a + 1)) for c in n) + K0 * a / Ap * (digamma(Ap + 1) - digamma(a + 1))
+    ts = np.linspace(-math.log(K) - 40, math.log(N + 1) + 40, 81); mx = max(logf(t) for t in np.linspace(ts[0], ts[-1], 2001))
+    f = lambda t: math.exp(logf(t) - mx)
+    Z = sum(integrate.quad(f, ts[i], ts[i + 1], epsabs=1e-17, epsrel=1e-13, limit=200)[0] for i in range(80))
+    S = sum(integrate.quad(lambda t: f(t) * eh(t), ts[i], ts[i + 1], epsabs=1e-17, epsrel=1e-13, limit=200)[0] for i in range(80))
+    return S / Z
+
+SHORT = {  # (tool, method) -> column of the per-family table
+    ("gran", "binning_fd_mm"): "bin", ("gran", "kde_loo_plugin"): "kde", ("gran", "m_spacing"): "spac",
+    ("gran", "voronoi"): "vor", ("gran", "knn_kl_k1"): "knn1", ("gran", "knn_wkv_k1"): "knn1",
+    ("gran", "knn_kl_k4"): "knn4", ("gran", "knn_wkv_k4"): "knn4",
+    ("ks", "kde_loo_hpi"): "ks", ("FNN", "entropy_k1"): "FNN1", ("FNN", "KL.divergence_k1"): "FNN1",
+    ("FNN", "entropy_k4"): "FNN4", ("FNN", "KL.divergence_k4"): "FNN4",
+    ("scipy", "vasicek"): "vas", ("scipy", "ebrahimi"): "ebr", ("scipy", "correa"): "cor",
+    ("gran", "plugin"): "plugin", ("gran", "miller_madow"): "MM", ("gran", "chao_shen"): "CS", ("gran", "nsb"): "NSB",
+    ("scipy", "plugin"): "scipy plug-in",
+}
+COLS = ["bin", "kde", "spac", "vor", "knn1", "knn4", "ks", "FNN1", "FNN4", "vas", "ebr", "cor"]
+DCOLS = ["plugin", "MM", "CS", "NSB", "scipy plug-in"]
+
+def parse_plan(text):
+    return [tuple(int(v) for v in item.split(":")) for item in text.split(",")]
+
 def main():
     ap = argparse.ArgumentParser()
-    ap.add_argument("bindir"); ap.add_argument("--quick", action="store_true"); ap.add_argument("--out", default=None)
+    ap.add_argument("bindir", nargs="?"); ap.add_argument("--quick", action="store_true"); ap.add_argument("--out", default=None)
+    ap.add_argument("--plan", default=None, help="continuous cases: N:REPS,... (default 500:20,2000:12,10000:10,50000:10)")
+    ap.add_argument("--dplan", default=None, help="discrete cases: N:REPS,... (default 50:200,200:100,1000:50,5000:20)")
+    ap.add_argument("--cases", default=None, help="comma list of case names (default: all)")
+    ap.add_argument("--nsb-check", action="store_true")
     a = ap.parse_args()
-    plan = [(500, 12), (2000, 6), (10000, 3), (50000, 2)] if not a.quick else [(500, 6), (5000, 2)]
+    if a.nsb_check:
+        for counts, K in [([3, 1], 2), ([5, 3, 2, 1, 1], 10), ([10] * 10, 10), ([40, 30, 20, 5, 3, 1, 1], 12), ([100], 10), ([1], 10)]:
+            print(counts, K, repr(nsb_reference(counts, K)))
+        return
+    plan = [(500, 20), (2000, 12), (10000, 10), (50000, 10)] if not a.quick else [(500, 6), (5000, 2)]
+    dplan = [(50, 200), (200, 100), (1000, 50), (5000, 20)] if not a.quick else [(50, 50), (1000, 10)]
+    if a.plan: plan = parse_plan(a.plan)
+    if a.dplan: dplan = parse_plan(a.dplan)
+    sel = set(a.cases.split(",")) if a.cases else None
     work = a.out or tempfile.mkdtemp(prefix="entropy_bench_")
     os.makedirs(f"{work}/data", exist_ok=True)
-    manifest = []
+    manifest, dmanifest = [], []
+    for ci, (name, (K, prob)) in enumerate(DISCRETE.items()):
+        if sel is not None and name not in sel: continue
+        for n, reps in dplan:
+            for rep in range(reps):
+                rng = np.random.default_rng([91, ci, n, rep])
+                x = rng.choice(K, size=n, p=prob) + 1
+                pf = f"{work}/data/{name}_N{n}_r{rep}.txt"; np.savetxt(pf, x, fmt="%d")
+                dmanifest.append((name, n, rep, pf, K))
     for ci, (name, (kind, d, truth, gen)) in enumerate(CASES.items()):
+        if sel is not None and name not in sel: continue
         for n, reps in plan:
             for rep in range(reps):
                 rng = np.random.default_rng(7000 + 1000 * ci + 10 * rep + int(math.log10(n) * 3))
@@ -62,10 +130,12 @@ def main():
                 manifest.append((name, n, rep, pf, qf))
     with open(f"{work}/manifest.txt", "w") as f:
         for m in manifest: f.write(" ".join(map(str, m)) + "\n")
+    with open(f"{work}/discrete_manifest.txt", "w") as f:
+        for m in dmanifest: f.write(" ".join(map(str, m)) + "\n")
     rows = []  # tool, method, case, N, rep, estimate, time_ms
     # --- gran (C++)
     t0 = time.time()
-    out = subprocess.run([f"{a.bindir}/entropy_bench_run", f"{work}/manifest.txt"], capture_output=True, text=True, check=True).stdout
+    out = subprocess.run([f"{a.bindir}/entropy_bench_run", f"{work}/manifest.txt", f"{work}/discrete_manifest.txt"], capture_output=True, text=True, check=True).stdout
     for line in out.splitlines()[1:]:
         t, m, c, n, r, e, ms = line.split(","); rows.append((t, m, c, int(n), int(r), float(e), float(ms)))
     print(f"# gran: {time.time()-t0:.1f} s wall", file=sys.stderr)
@@ -78,15 +148,19 @@ def main():
         for meth in ("vasicek", "ebrahimi", "correa"):
             s = time.perf_counter(); h = differential_entropy(x, method=meth); ms = 1e3 * (time.perf_counter() - s)
             rows.append(("scipy", meth, name, n, rep, float(h), ms))
+    for (name, n, rep, pf, K) in dmanifest:
+        x = np.loadtxt(pf, dtype=int).reshape(-1)
+        s = time.perf_counter(); h = float(scipy_entropy(np.bincount(x))); ms = 1e3 * (time.perf_counter() - s)
+        rows.append(("scipy", "plugin", name, n, rep, h, ms))
     print(f"# scipy: {time.time()-t0:.1f} s wall", file=sys.stderr)
     # --- R ks + FNN
     t0 = time.time()
     from collections import Counter
     fails = Counter()
     rscript = os.path.join(os.path.dirname(os.path.abspath(__file__)), "entropy_bench.R")
-    out = subprocess.run(["Rscript", rscript, f"{work}/manifest.txt"], capture_output=True, text=True)
-    if out.returncode != 0: print(out.stderr, file=sys.stderr)
-    for line in out.stdout.splitlines():
+    out = subprocess.run(["Rscript", rscript, f"{work}/manifest.txt"], capture_output=True, text=True) if manifest else None
+    if out is not None and out.returncode != 0: print(out.stderr, file=sys.stderr)
+    for line in (out.stdout.splitlines() if out is not None else []):
         if not line or line.startswith("tool") or line.startswith("#"): continue
         t, m, c, n, r, e, ms = line.split(",")
         if e in ("NA", "NaN", "Inf", "-Inf"): fails[(c, int(n), t, m)] += 1; continue
@@ -95,30 +169,51 @@ def main():
     with open(f"{work}/raw.csv", "w") as f:
         f.write("tool,method,case,N,rep,estimate,time_ms\n")
         for r in rows: f.write(",".join(map(str, r)) + "\n")
-    # --- table
+    # --- tables
     from collections import defaultdict
     agg = defaultdict(list)
     for t, m, c, n, r, e, ms in rows: agg[(c, n, t, m)].append((e, ms))
+    truth_of = {name: CASES[name][2] for name in CASES}
+    for name, (K, prob) in DISCRETE.items(): truth_of[name] = float(-(prob * np.log(prob)).sum())
+    order = [(nm, n) for nm in DISCRETE for n, _ in dplan] + [(nm, n) for nm in CASES for n, _ in plan]
     print("| case | N | reps | tool | method | bias | RMSE | median ms | failed |")
     print("|---|---:|---:|---|---|---:|---:|---:|---:|")
-    summary = []
-    for name in CASES:
-        truth = CASES[name][2]
-        for n, reps in plan:
-            keys = sorted(k for k in agg if k[0] == name and k[1] == n)
-            best = {}
-            for k in keys:
-                v = agg[k]; err = np.array([e - truth for e, _ in v]); ms = float(np.median([m for _, m in v]))
-                bias, rmse = float(err.mean()), float(np.sqrt((err ** 2).mean()))
-                print(f"| {name} | {n} | {len(v)} | {k[2]} | {k[3]} | {bias:+.4f} | {rmse:.4f} | {ms:.2f} | {fails.get(k, 0)} |")
-                grp = "gran" if k[2] == "gran" else "peer"
-                if grp not in best or rmse < best[grp][0]: best[grp] = (rmse, f"{k[2]}:{k[3]}", ms)
-            if "gran" in best and "peer" in best:
-                summary.append((name, n, best["gran"], best["peer"]))
-    print("\n| case | N | best gran (RMSE, ms) | best peer (RMSE, ms) | RMSE ratio gran/peer |")
-    print("|---|---:|---|---|---:|")
-    for name, n, g, p in summary:
-        print(f"| {name} | {n} | {g[1]} {g[0]:.4f}, {g[2]:.1f} | {p[1]} {p[0]:.4f}, {p[2]:.1f} | {g[0]/p[0]:.2f} |")
+    summary, stats = [], {}
+    for name, n in order:
+        truth = truth_of[name]
+        keys = sorted(k for k in agg if k[0] == name and k[1] == n)
+        if not keys: continue
+        best = {}
+        for k in keys:
+            v = agg[k]; err = np.array([e - truth for e, _ in v]); ms = float(np.median([m for _, m in v]))
+            bias, rmse = float(err.mean()), float(np.sqrt((err ** 2).mean()))
+            stats[k] = (rmse, ms, len(v))
+            print(f"| {name} | {n} | {len(v)} | {k[2]} | {k[3]} | {bias:+.4f} | {rmse:.4f} | {ms:.2f} | {fails.get(k, 0)} |")
+            grp = "gran" if k[2] == "gran" else "peer"
+            if grp not in best or rmse < best[grp][0]: best[grp] = (rmse, f"{k[2]}:{k[3]}", ms)
+        if "gran" in best and "peer" in best:
+            summary.append((name, n, best["gran"], best["peer"], len(agg[keys[0]])))
+    def cell(rmse, ms):
+        return "inf (flagged)" if math.isinf(rmse) else f"{rmse:.4f} ({ms:.0f})" if ms >= 1 else f"{rmse:.4f} ({ms:.1f})"
+    for title, cols, names in (("discrete", DCOLS, DISCRETE), ("continuous", COLS, CASES)):
+        if not any(nm in names for nm, _ in order if any(k[0] == nm for k in stats)): continue
+        print(f"\nRMSE (median ms) per family, {title} cases; '-' = not run or all replicates failed\n")
+        print("| case | N | reps | " + " | ".join(cols) + " |")
+        print("|---|---:|---:|" + "---|" * len(cols))
+        for name, n in order:
+            if name not in names: continue
+            here = {SHORT.get((k[2], k[3]), k[3]): stats[k] for k in stats if k[0] == name and k[1] == n}
+            if not here: continue
+            reps = max(v[2] for v in here.values())
+            print(f"| {name} | {n} | {reps} | " + " | ".join(cell(*here[c][:2]) if c in here else "-" for c in cols) + " |")
+    print("\n| case | N | reps | best gran (RMSE, ms) | best peer (RMSE, ms) | RMSE ratio gran/peer |")
+    print("|---|---:|---:|---|---|---:|")
+    ok = 0
+    for name, n, g, p, reps in summary:
+        ratio = g[0] / p[0] if p[0] > 0 else float("nan")
+        ok += ratio <= 1.0
+        print(f"| {name} | {n} | {reps} | {g[1]} {g[0]:.4f}, {g[2]:.1f} | {p[1]} {p[0]:.4f}, {p[2]:.1f} | {ratio:.2f} |")
+    print(f"\n# best gran <= best peer RMSE in {ok} of {len(summary)} (case, N) cells")
     print(f"\n# raw rows: {work}/raw.csv", file=sys.stderr)
 
 if __name__ == "__main__":

@@ -6,6 +6,6 @@ set -euo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
 build=${1:-$here/../../build-entropy}
 shift || true
-cmake --build "$build" --target entropy_bench_run -j2 > /dev/null
+cmake --build "$build" --target entropy_bench_run -j1 > /dev/null
 Rscript -e 'suppressMessages({library(ks); library(FNN)})' || { echo "R ks/FNN missing" >&2; exit 1; }
 exec /usr/bin/python3 "$here/entropy_bench.py" "$build/bin" "$@"

@@ -2,6 +2,8 @@
 // entropy_bench.py (case, N, rep, p file, q file or "-"), runs each gran::entropy estimator
 // in-process and prints CSV rows  tool,method,case,N,rep,estimate,time_ms  (time of the
 // estimator only, like the peers' in-process timings).
+// Optional second manifest of discrete (integer) samples: case, N, rep, file, alphabet size K;
+// runs plug-in, Miller-Madow, Chao-Shen and NSB (with that K), each timed from the raw sample.
 #include <chrono>
 #include <cstdio>
 #include <fstream>
@@ -12,6 +14,7 @@
 #include <vector>
 
 #include "entropy/binning.hpp"
+#include "entropy/discrete.hpp"
 #include "entropy/kde.hpp"
 #include "entropy/knn.hpp"
 #include "entropy/spacing.hpp"
@@ -37,11 +40,29 @@ static Samples load(const std::string& path) {
 }
 
 int main(int argc, char** argv) {
-  if (argc < 2) { std::fprintf(stderr, "usage: entropy_bench_run MANIFEST\n"); return 2; }
+  if (argc < 2) { std::fprintf(stderr, "usage: entropy_bench_run MANIFEST [DISCRETE_MANIFEST]\n"); return 2; }
   std::ifstream man(argv[1]);
   std::string cs, pf, qf;
   long n, rep;
   std::cout << "tool,method,case,N,rep,estimate,time_ms\n";
+  if (argc > 2) {
+    std::ifstream dman(argv[2]);
+    double K;
+    while (dman >> cs >> n >> rep >> pf >> K) {
+      const Samples X = load(pf);
+      auto run = [&](const std::string& method, const std::function<double()>& f) {
+        const auto t0 = std::chrono::steady_clock::now();
+        const double v = f();
+        const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+        std::printf("gran,%s,%s,%ld,%ld,%.10g,%.3f\n", method.c_str(), cs.c_str(), n, rep, v, ms);
+      };
+      run("plugin", [&] { return discrete_entropy(count_states(X)).plugin; });
+      run("miller_madow", [&] { return discrete_entropy(count_states(X)).miller_madow; });
+      run("chao_shen", [&] { return discrete_entropy(count_states(X)).chao_shen; });
+      run("nsb", [&] { return nsb_entropy(count_states(X), K).value; });
+    }
+    std::fflush(stdout);
+  }
   while (man >> cs >> n >> rep >> pf >> qf) {
     const Samples X = load(pf);
     const int d = int(X.cols());

@@ -2,6 +2,7 @@
 
 #include "entropy/discrete.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 using namespace gran::entropy;
@@ -106,4 +107,182 @@ TEST_CASE("KL(p||q^cs): exact value, and +inf flagged when q has no mass", "[dis
 TEST_CASE("discrete refuses non-integer and NaN input", "[discrete][hard]") {
   CHECK_THROWS_WITH(count_states(column({1, 2.5})), Catch::Contains("not an integer"));
   CHECK_THROWS_WITH(count_states(column({1, NAN})), Catch::Contains("non-finite"));
+}
+
+// ---------------------------------------------------------------------------------------------
+// NSB (Nemenman, Shafee & Bialek 2002)
+
+static Histogram hist(const std::vector<double>& counts) {
+  Histogram h;
+  h.dim = 1;
+  long long s = 0;
+  for (double c : counts) { h.counts[{s++}] = c; h.n += c; }
+  return h;
+}
+
+// Independent NSB quadrature: uniform grid in xi (the NSB prior is uniform in xi on [0, ln K]),
+// a(xi) by bisection, midpoint rule, evidence from exact log-sums ln Gamma(a+n)/Gamma(a) =
+// sum_{j<n} ln(a+j) (integer counts).  The library integrates in ln a with Gauss-Legendre panels.
+static double nsb_by_xi_grid(const std::vector<double>& counts, double K, int M, double* sd = nullptr) {
+  double N = 0, kobs = 0;
+  for (double c : counts) { N += c; kobs += c > 0; }
+  auto lgd = [](double x, double n) { double s = 0; for (int j = 0; j < int(n); ++j) s += std::log(x + j); return s; };
+  auto a_of_xi = [&](double xi) {
+    double lo = -80, hi = 60;
+    for (int it = 0; it < 200; ++it) {
+      const double mid = 0.5 * (lo + hi);
+      (nsb_xi(std::exp(mid), K) < xi ? lo : hi) = mid;
+    }
+    return std::exp(0.5 * (lo + hi));
+  };
+  std::vector<double> la(M), e1(M), e2(M);
+  double lmax = -1e300;
+  for (int i = 0; i < M; ++i) {
+    const double a = a_of_xi((i + 0.5) / M * std::log(K)), A = K * a, Ap = N + A;
+    double l = -lgd(A, N), h1 = 0, su = 0, su2 = 0, sal2 = 0, dg = 0;
+    for (double c : counts) l += lgd(a, c);
+    std::vector<std::pair<double, double>> al;  // (alpha, multiplicity)
+    for (double c : counts) al.push_back({c + a, 1});
+    al.push_back({a, K - kobs});
+    const double p2 = digamma(Ap + 2), t2 = trigamma(Ap + 2);
+    for (auto [x, m] : al) {
+      h1 += m * x / Ap * (digamma(Ap + 1) - digamma(x + 1));
+      const double u = x * (digamma(x + 1) - p2);
+      su += m * u; su2 += m * u * u; sal2 += m * x * x;
+      dg += m * x * (x + 1) * (std::pow(digamma(x + 2) - p2, 2) + trigamma(x + 2) - t2);
+    }
+    la[i] = l; e1[i] = h1;
+    e2[i] = ((su * su - su2) - t2 * (Ap * Ap - sal2) + dg) / (Ap * (Ap + 1));
+    lmax = std::max(lmax, l);
+  }
+  double Z = 0, S = 0, S2 = 0;
+  for (int i = 0; i < M; ++i) { const double w = std::exp(la[i] - lmax); Z += w; S += w * e1[i]; S2 += w * e2[i]; }
+  if (sd) *sd = std::sqrt(S2 / Z - (S / Z) * (S / Z));
+  return S / Z;
+}
+
+TEST_CASE("trigamma and the NSB prior mean xi(a)", "[discrete][nsb]") {
+  CHECK(trigamma(1) == Approx(M_PI * M_PI / 6).epsilon(1e-14));
+  CHECK(trigamma(0.5) == Approx(M_PI * M_PI / 2).epsilon(1e-14));
+  CHECK(trigamma(3.7) == Approx(0.31003785767003833).epsilon(1e-14));  // scipy.special.polygamma(1, 3.7)
+  CHECK(trigamma(1e8) == Approx(1e-8 + 5e-17).epsilon(1e-14));
+  // small a: xi = (K-1) psi1(1) a + (K^2-1) psi2(1) a^2 / 2 + O(K^3 a^3), psi2(1) = -2 zeta(3)
+  CHECK(nsb_xi(1e-4, 10) == Approx(9 * M_PI * M_PI / 6 * 1e-4 - 99 * 1.2020569031595942 * 1e-8).margin(3e-9));
+  CHECK(nsb_xi(1, 2) == Approx(digamma(3) - digamma(2)).epsilon(1e-14));      // = 1/2
+  CHECK(nsb_xi(1e9, 10) == Approx(std::log(10.0)).epsilon(1e-9));
+}
+
+TEST_CASE("NSB agrees with independent quadratures", "[discrete][nsb]") {
+  // (1) a different parametrisation and grid, in this test (uniform xi grid, M = 20000)
+  const std::vector<std::pair<std::vector<double>, double>> cases = {
+      {{3, 1}, 2}, {{3, 1}, 10}, {{5, 3, 2, 1, 1}, 10}, {{100}, 10}, {{2, 2, 1, 1, 1, 1}, 20},
+      {{40, 30, 20, 5, 3, 1, 1}, 12}};
+  for (const auto& [c, K] : cases) {
+    double sd_ref = 0;
+    const double ref = nsb_by_xi_grid(c, K, 20000, &sd_ref);
+    const NsbResult r = nsb_entropy(hist(c), K);
+    INFO("counts of size " << c.size() << ", K " << K);
+    CHECK(r.value == Approx(ref).margin(2e-7));
+    CHECK(r.sd == Approx(sd_ref).margin(2e-6));
+    CHECK(r.K == K);
+  }
+  // (2) scipy.integrate.quad in ln a with exact log-sum evidence (nsb_reference in
+  // tests/bench/entropy_bench.py; values printed by `entropy_bench.py --nsb-check`)
+  CHECK(nsb_entropy(hist({3, 1}), 2).value == Approx(0.5634701860661103).margin(1e-10));
+  CHECK(nsb_entropy(hist({5, 3, 2, 1, 1}), 10).value == Approx(1.7146385213622988).margin(1e-10));
+  CHECK(nsb_entropy(hist(std::vector<double>(10, 10)), 10).value == Approx(2.2929765675598692).margin(1e-10));
+  CHECK(nsb_entropy(hist({40, 30, 20, 5, 3, 1, 1}), 12).value == Approx(1.437042108573641).margin(1e-10));
+  // (3) exact: with one observation the posterior over a is the prior (p(n|a) = 1/K for every a)
+  // and, by symmetry of the K possible outcomes, E[H|n] = the prior mean of H = (1/ln K) int xi
+  // dxi = ln K / 2.
+  for (double K : {2.0, 10.0, 1e9}) CHECK(nsb_entropy(hist({1}), K).value == Approx(0.5 * std::log(K)).epsilon(1e-10));
+}
+
+TEST_CASE("NSB -> the true entropy on a uniform K = 10 sample as N grows", "[discrete][nsb]") {
+  Rng rng(11);
+  double prev_sd = 1e9;
+  for (int N : {30, 300, 3000, 30000, 300000}) {
+    Samples X(N, 1);
+    for (int i = 0; i < N; ++i) X(i, 0) = double(rng.below(10));
+    const Histogram h = count_states(X);
+    const NsbResult r = nsb_entropy(h, 10);
+    const DiscreteEntropy de = discrete_entropy(h);
+    INFO("N = " << N << ": nsb " << r.value << " sd " << r.sd << " plugin " << de.plugin);
+    CHECK(std::isfinite(r.value));
+    CHECK(std::fabs(r.value - std::log(10.0)) < 3 * r.sd);  // within its own posterior sd
+    CHECK(r.sd < prev_sd);
+    prev_sd = r.sd;
+    // the prior's pull vanishes like 1/N: NSB - plug-in within the Miller-Madow term (K-1)/(2N)
+    if (N >= 300) CHECK(std::fabs(r.value - de.plugin) < 9.0 / (2 * N));
+  }
+  CHECK(prev_sd < 2e-5);
+}
+
+TEST_CASE("NSB on undersampled data: less biased than plug-in and Miller-Madow", "[discrete][nsb]") {
+  // K = 50 states, N = 60 draws, 200 replicates; uniform and Zipf p_s ~ 1/s
+  for (bool zipf : {false, true}) {
+    std::vector<double> cdf(50);
+    double z = 0, H = 0;
+    for (int s = 0; s < 50; ++s) { z += zipf ? 1.0 / (s + 1) : 1.0; cdf[s] = z; }
+    for (int s = 0; s < 50; ++s) { const double p = (zipf ? 1.0 / (s + 1) : 1.0) / z; H -= p * std::log(p); }
+    Rng rng(7);
+    double b_pl = 0, b_mm = 0, b_nsb = 0;
+    const int R = 200;
+    for (int r = 0; r < R; ++r) {
+      Samples X(60, 1);
+      for (int i = 0; i < 60; ++i)
+        X(i, 0) = double(std::lower_bound(cdf.begin(), cdf.end(), rng.uniform() * z) - cdf.begin());
+      const Histogram h = count_states(X);
+      const auto e = discrete_entropy(h);
+      b_pl += (e.plugin - H) / R;
+      b_mm += (e.miller_madow - H) / R;
+      b_nsb += (nsb_entropy(h, 50).value - H) / R;
+    }
+    INFO((zipf ? "zipf" : "uniform") << ": bias plugin " << b_pl << " mm " << b_mm << " nsb " << b_nsb);
+    CHECK(std::fabs(b_nsb) < std::fabs(b_mm));
+    CHECK(std::fabs(b_nsb) < 0.5 * std::fabs(b_pl));
+    if (zipf) CHECK(std::fabs(b_nsb) < 0.5 * std::fabs(b_mm));  // measured -0.065 vs -0.219
+  }
+}
+
+TEST_CASE("NSB degenerate cases: a clear value or a clear error, never NaN", "[discrete][nsb][hard]") {
+  // K = 1: one possible state, H = 0 exactly
+  const NsbResult one = nsb_entropy(hist({100}), 1);
+  CHECK(one.value == 0);
+  CHECK(one.sd == 0);
+  // all counts in one of K states: small positive posterior mean, finite sd
+  for (double K : {2.0, 10.0, 1e9}) {
+    const NsbResult r = nsb_entropy(hist({100}), K);
+    CHECK(std::isfinite(r.value));
+    CHECK(r.value > 0);
+    CHECK(r.value < 0.02);
+    CHECK(std::isfinite(r.sd));
+  }
+  CHECK(nsb_entropy(hist({100}), 10).value == Approx(0.010243727912051004).margin(1e-10));  // scipy quad
+  // N = 1 (see the exact ln K / 2 above), N = 2 in K = 2
+  CHECK(std::isfinite(nsb_entropy(hist({1, 1}), 2).value));
+  // errors
+  CHECK_THROWS_WITH(nsb_entropy(hist({1, 2, 3}), 2), Catch::Contains("alphabet size K = 2"));
+  CHECK_THROWS_WITH(nsb_entropy(hist({1, 2}), NAN), Catch::Contains("finite"));
+  CHECK_THROWS_WITH(nsb_entropy(hist({1, 2}), 0.5), Catch::Contains(">= 1"));
+  CHECK_THROWS_WITH(nsb_entropy(Histogram{}, 10), Catch::Contains("empty"));
+  // huge counts and alphabets stay finite (stable lgamma differences)
+  const NsbResult big = nsb_entropy(hist({1e7, 2e7, 3e7}), 3);
+  CHECK(big.value == Approx(-(std::log(1.0 / 6) / 6 + std::log(1.0 / 3) / 3 + std::log(0.5) / 2)).margin(1e-6));
+}
+
+TEST_CASE("NSB alphabet: |Omega| when every state is inside, else the observed range", "[discrete][nsb]") {
+  const Histogram h = count_states(column({2, 3, 3, 5}));
+  const Box omega = integers_1_10();
+  const Alphabet a = nsb_alphabet(h, &omega);
+  CHECK(a.K == 10);
+  CHECK(a.source == "Omega");
+  const Alphabet b = nsb_alphabet(h, nullptr);
+  CHECK(b.K == 4);  // 2..5
+  CHECK(b.source == "observed range");
+  const Histogram out = count_states(column({0, 3, 12}));
+  CHECK(nsb_alphabet(out, &omega).K == 13);  // a state outside Omega: observed range 0..12
+  Samples J(3, 2);
+  J << 0, 1, 2, 1, 1, 4;
+  CHECK(nsb_alphabet(count_states(J), nullptr).K == 3 * 4);
 }
