@@ -100,7 +100,8 @@ void BiaxialRun::apply_servo(DemSystem& s, int phase) const {
   const double sign = phase == kForward ? -1.0 : 1.0;  // forward: width shrinks
   const double L11 = sign * rate_ * L10_ / L1;           // constant engineering rate
   const double err = s.mean_stress() / p_.p0 - 1.0;
-  const double L22 = -L11 + p_.servo_gain * rate_ * err;
+  // stiffness-scaled gain (PFC-style servo): fraction alpha of the error corrected per step
+  const double L22 = -L11 + p_.servo_alpha * err / (p_.kappa * s.dt());
   Mat2 L = Mat2::Zero();
   L(0, 0) = L11;
   L(1, 1) = L22;
@@ -278,7 +279,7 @@ void BiaxialRun::serialize(std::vector<char>& o) const {
   put<std::uint32_t>(o, 0x42495831u);  // "BIX1"
   // parameters (scalars, then the snapshot lists)
   put(o, p_.p0); put(o, p_.kappa); put(o, p_.kt_ratio); put(o, p_.mu); put(o, p_.inertial_number);
-  put(o, p_.eps_max); put(o, p_.eps_end); put<std::uint8_t>(o, p_.reverse); put(o, p_.servo_gain);
+  put(o, p_.eps_max); put(o, p_.eps_end); put<std::uint8_t>(o, p_.reverse); put(o, p_.servo_alpha);
   put(o, p_.damping); put(o, p_.normal_damping_ratio); put(o, p_.dt_fraction); put(o, p_.dt); put(o, p_.skin);
   put_vec(o, p_.snapshots_forward); put_vec(o, p_.snapshots_reverse);
   put(o, p_.movement_increment); put(o, p_.series_every); put(o, p_.check_every);
@@ -313,7 +314,7 @@ void BiaxialRun::deserialize(const std::vector<char>& b, std::size_t& off) {
   get(b, off, p_.p0); get(b, off, p_.kappa); get(b, off, p_.kt_ratio); get(b, off, p_.mu);
   get(b, off, p_.inertial_number); get(b, off, p_.eps_max); get(b, off, p_.eps_end); get(b, off, rev);
   p_.reverse = rev != 0;
-  get(b, off, p_.servo_gain); get(b, off, p_.damping); get(b, off, p_.normal_damping_ratio);
+  get(b, off, p_.servo_alpha); get(b, off, p_.damping); get(b, off, p_.normal_damping_ratio);
   get(b, off, p_.dt_fraction); get(b, off, p_.dt); get(b, off, p_.skin);
   get_vec(b, off, p_.snapshots_forward); get_vec(b, off, p_.snapshots_reverse);
   get(b, off, p_.movement_increment); get(b, off, p_.series_every); get(b, off, p_.check_every);

@@ -4,11 +4,16 @@
 // (compression), -rate in the reverse phase, eps11 = (L1_0 - L1)/L1_0, so L11 = -/+ rate L1_0/L1.
 // rate = I sqrt(p0/rho) / d_mean from the inertial number I (d_mean = number-mean diameter).
 // Height: servo on the MEAN CONTACT stress p = (s11 + s22)/2 (no kinetic part):
-//     L22 = -L11 + G * rate * (p/p0 - 1)
-// i.e. an isochoric feed-forward plus a proportional correction with dimensionless gain G (the
-// correction rate is G * rate per unit relative stress error). Closed-loop relaxation rate is
-// about G rate K/p0 (K the 2D bulk modulus of the packing, ~0.1-0.3 kn); a constant dilatancy
-// mismatch D (d eps_v / d eps11) leaves a steady error ~ D / G. G = 50 keeps it below ~1 %.
+//     L22 = -L11 + alpha (p/p0 - 1) / (kappa dt)
+// an isochoric feed-forward plus a proportional correction scaled by the contact stiffness and
+// the time step, as the wall servo of PFC (Itasca PFC2D manual, "servo-control": wall velocity
+// G (sigma - sigma0) with G = alpha A / (kn Nc dt)): one step then corrects about c alpha of the
+// relative error, c = K/kn ~ 0.1-0.3 for the 2D bulk modulus K of the packing, whatever the
+// loading rate. Measured stability limit alpha ~ 4-5 (dense, 676 disks, kappa 1e4: alpha = 5
+// spikes to 53 %, 8 runs away); alpha = 1 keeps a 4x margin. A dilatancy mismatch D (d eps_v /
+// d eps11) leaves a steady error ~ D rate kappa dt / alpha, so slower loading is held tighter.
+// The former rate-scaled law L22 = -L11 + G rate (p/p0 - 1) with G = 50 equals alpha ~ 0.3 at
+// I = 1e-3 and alpha ~ 3 at I = 1e-2 (measured errors: README, Loading).
 // The cell update is H(t+dt) = (I + L dt) H (DemSystem), positions live in reduced coordinates.
 //
 // Snapshots at prescribed eps11 (first step reaching the target). Movements: the state is copied
@@ -40,7 +45,7 @@ struct BiaxialParams {
   double eps_max = 0.30;         // end of the forward phase
   double eps_end = 0.01;         // end of the reverse phase
   bool reverse = true;           // run the reverse phase
-  double servo_gain = 50.0;      // G (dimensionless), see header comment
+  double servo_alpha = 1.0;      // alpha (dimensionless), see header comment
   double damping = 0.1;          // viscous damping of fluctuations, 1/time
   double normal_damping_ratio = 0.0;
   double dt_fraction = 0.1;

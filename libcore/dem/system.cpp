@@ -75,7 +75,7 @@ DemSystem::DemSystem(const Assembly& a, const DemParams& p, const Mat2& L,
   // forces at t = 0 without a tangential increment (pure evaluation of the stored state)
   const double dt = p_.dt;
   p_.dt = 0;
-  compute_forces();
+  compute_forces(0.0);
   p_.dt = dt;
 }
 
@@ -197,17 +197,52 @@ void DemSystem::rebuild() {
   pfn_.assign(np, 0.0);
   pft_.assign(np, 0.0);
   pslide_.assign(np, 0);
-  pkxd_.resize(np); pkyd_.resize(np); prs_.resize(np);
+  pkxd_.resize(np); pkyd_.resize(np); prs_.resize(np); pri_.resize(np); prj_.resize(np);
   for (std::size_t q = 0; q < np; ++q) {
     pkxd_[q] = pkx_[q];
     pkyd_[q] = pky_[q];
     prs_[q] = r_[pi_[q]] + r_[pj_[q]];
+    pri_[q] = r_[pi_[q]];
+    prj_[q] = r_[pj_[q]];
   }
   na_ = 0;  // no force pass on this list yet
+  act_fresh_ = true;
   old_start_.assign(cnt.begin(), cnt.end());
   sx0_ = sx_;
   sy0_ = sy_;
   H0_ = H_;
+  build_particle_pairs();
+}
+
+// particle -> pair lists (CSR) for the gather pass of compute_forces: particle k's entries
+// ppair_[pstart_[k] .. pstart_[k+1]) are 2q (k = i of pair q) or 2q + 1 (k = j), in increasing q.
+// Derived from pi_/pj_ only.
+void DemSystem::build_particle_pairs() {
+  const std::size_t n = r_.size(), np = pi_.size();
+  pstart_.assign(n + 1, 0);
+  for (std::size_t q = 0; q < np; ++q) { ++pstart_[pi_[q] + 1]; ++pstart_[pj_[q] + 1]; }
+  for (std::size_t k = 0; k < n; ++k) pstart_[k + 1] += pstart_[k];
+  pfill_.assign(pstart_.begin(), pstart_.end() - 1);
+  ppair_.resize(2 * np);
+  for (std::size_t q = 0; q < np; ++q) {
+    ppair_[pfill_[pi_[q]]++] = static_cast<int>(2 * q);
+    ppair_[pfill_[pj_[q]]++] = static_cast<int>(2 * q + 1);
+  }
+}
+
+// touching pairs act_[0..na_) of the last force pass, from its flags (made only when observed:
+// contacts, energies, guards and checkpoints are rare next to force passes)
+void DemSystem::refresh_active() const {
+  if (act_fresh_) return;
+  const std::size_t np = pi_.size();
+  act_.resize(np);
+  std::size_t na = 0;
+  for (std::size_t q = 0; q < np; ++q) {
+    act_[na] = static_cast<int>(q);
+    na += touch_[q];
+  }
+  na_ = na;
+  act_fresh_ = true;
 }
 
 // Safe while no pair outside the list can touch: with F = H H0^-1 and sigma its smallest singular
@@ -233,25 +268,22 @@ bool DemSystem::need_rebuild() const {
 }
 
 // ---------------------------------------------------------------- forces
-void DemSystem::compute_forces() {
+void DemSystem::compute_forces(double h) {
   const std::size_t n = r_.size();
-  std::fill(fx_.begin(), fx_.end(), 0.0);
-  std::fill(fy_.begin(), fy_.end(), 0.0);
-  std::fill(tq_.begin(), tq_.end(), 0.0);
   const double h00 = H_(0, 0), h01 = H_(0, 1), h10 = H_(1, 0), h11 = H_(1, 1);
   const double L00 = L_(0, 0), L01 = L_(0, 1), L10 = L_(1, 0), L11 = L_(1, 1);
   const ContactLaw law = p_.law;
   const double dt = p_.dt;
   const std::size_t np = pi_.size();
-  if (act_.size() < np) act_.resize(np);
-  if (plx_.size() < np) { plx_.resize(np); ply_.resize(np); }
   if (touch_.size() < np) touch_.resize(np);
+  if (pfx_.size() < np + 1) { pfx_.resize(np + 1); pfy_.resize(np + 1); pt_.resize(2 * (np + 1)); }
   const int* __restrict PI = pi_.data();
   const int* __restrict PJ = pj_.data();
   const double* __restrict KX = pkxd_.data();
   const double* __restrict KY = pkyd_.data();
   const double* __restrict RS = prs_.data();
-  const double* __restrict R = r_.data();
+  const double* __restrict RI = pri_.data();  // radii of i and j per pair: loads, not gathers
+  const double* __restrict RJ = prj_.data();
   const double* __restrict SX = sx_.data();
   const double* __restrict SY = sy_.data();
   const double* __restrict UX = ux_.data();
@@ -264,90 +296,94 @@ void DemSystem::compute_forces() {
   double* __restrict FN = pfn_.data();
   double* __restrict FT = pft_.data();
   std::uint8_t* __restrict SL = pslide_.data();
-  int* __restrict ACT = act_.data();
-  double* __restrict LX = plx_.data();
-  double* __restrict LY = ply_.data();
-  // pass 1 (branch-free): branch vectors of all listed pairs, compact the touching ones; pairs
-  // out of contact lose their history
-  // 1a: vectorisable (gathers), no loop-carried dependency
+  double* __restrict PFX = pfx_.data();
+  double* __restrict PFY = pfy_.data();
+  double* __restrict PTI = pt_.data();           // torque on i of pair q at PT[q],
+  double* __restrict PTJ = pt_.data() + np + 1;  // on j at PT[np + 1 + q] (q = np: padding)
   std::uint8_t* __restrict TOUCH = touch_.data();
+  // pass 1, SIMD over every listed pair (gathers only, no branches, no scatter): branch vector
+  // and contact law, masked by the touching flag. Pairs of the list out of contact get zero force
+  // and lose their history. Computing the ~15 % of listed pairs that do not touch costs less than
+  // compacting them first, which would serialise the loop.
+  double a11 = 0, a12 = 0, a21 = 0, a22 = 0;  // stress sum l (x) f
+#pragma omp simd reduction(+ : a11, a12, a21, a22)
   for (std::size_t q = 0; q < np; ++q) {
     const int i = PI[q], j = PJ[q];
     const double dx = SX[j] + KX[q] - SX[i], dy = SY[j] + KY[q] - SY[i];
     const double lx = h00 * dx + h01 * dy, ly = h10 * dx + h11 * dy;
     const double rs = RS[q];
-    const bool touch = lx * lx + ly * ly < rs * rs;
-    LX[q] = lx;
-    LY[q] = ly;
-    TOUCH[q] = touch;
-    UT[q] = touch ? UT[q] : 0.0;
-  }
-  // 1b: compaction of the touching pairs
-  std::size_t na = 0;
-  for (std::size_t q = 0; q < np; ++q) {
-    ACT[na] = static_cast<int>(q);
-    na += TOUCH[q];
-  }
-  na_ = na;
-  // pass 2: contact law on the touching pairs
-  double a11 = 0, a12 = 0, a21 = 0, a22 = 0;
-  // pairs are sorted by i (< j): the force and torque on i accumulate in registers until i
-  // changes; j > i never aliases the running particle
-  int cur = -1;
-  double cfx = 0, cfy = 0, ctq = 0;
-  for (std::size_t k = 0; k < na; ++k) {
-    const int q = ACT[k];
-    const int i = PI[q], j = PJ[q];
-    if (i != cur) {
-      if (cur >= 0) { FX[cur] += cfx; FY[cur] += cfy; TQ[cur] += ctq; }
-      cur = i;
-      cfx = cfy = ctq = 0;
-    }
-    const double lx = LX[q], ly = LY[q];
-    const double d = std::sqrt(lx * lx + ly * ly);
+    const double d2 = lx * lx + ly * ly;
+    const bool touch = d2 < rs * rs;
+    const double d = std::sqrt(d2);
     const double inv = 1.0 / d;
     const double nx = lx * inv, ny = ly * inv;
-    const double delta = RS[q] - d;
+    const double delta = rs - d;
     // contact points at mid-overlap: a_i + a_j = |l| makes vt objective
-    const double ai = R[i] - 0.5 * delta, aj = R[j] - 0.5 * delta;
+    const double ai = RI[q] - 0.5 * delta, aj = RJ[q] - 0.5 * delta;
     const double dvx = UX[j] - UX[i] + L00 * lx + L01 * ly;
     const double dvy = UY[j] - UY[i] + L10 * lx + L11 * ly;
     const double vn = dvx * nx + dvy * ny;
     const double vt = -dvx * ny + dvy * nx - (ai * W[i] + aj * W[j]);
-    const ContactLaw::Result f = law.update(delta, vn, vt, dt, UT[q]);
-    FN[q] = f.fn;
-    FT[q] = f.ft;
-    SL[q] = f.sliding;
-    const double fxq = f.fn * nx - f.ft * ny, fyq = f.fn * ny + f.ft * nx;
-    FX[j] += fxq; FY[j] += fyq;
-    cfx -= fxq; cfy -= fyq;
-    ctq -= ai * f.ft;    // (a_i n) x (-f) = -a_i ft
-    TQ[j] -= aj * f.ft;  // (-a_j n) x f = -a_j ft
+    const double ut0 = UT[q];  // unconditional load: keeps the loop free of control flow
+    double ut = touch ? ut0 : 0.0;
+    const ContactLaw::Result f = law.update(delta, vn, vt, dt, ut);
+    const double fn = touch ? f.fn : 0.0, ft = touch ? f.ft : 0.0;
+    UT[q] = touch ? ut : 0.0;
+    FN[q] = fn;
+    FT[q] = ft;
+    SL[q] = touch & f.sliding;
+    TOUCH[q] = touch;
+    const double fxq = fn * nx - ft * ny, fyq = fn * ny + ft * nx;
+    PFX[q] = fxq;
+    PFY[q] = fyq;
+    PTI[q] = -ai * ft;  // (a_i n) x (-f) = -a_i ft
+    PTJ[q] = -aj * ft;  // (-a_j n) x f = -a_j ft
     a11 += lx * fxq; a12 += lx * fyq; a21 += ly * fxq; a22 += ly * fyq;
   }
-  if (cur >= 0) { FX[cur] += cfx; FY[cur] += cfy; TQ[cur] += ctq; }
-  (void)n;
   s11_ = a11; s12_ = a12; s21_ = a21; s22_ = a22;
-}
-
-// half kick: du = h (F/m - L u - c u), dw = h (T/I - c w)
-void DemSystem::kick(double h) {
-  const std::size_t n = r_.size();
-  const double c = p_.damping;
-  const double L00 = L_(0, 0), L01 = L_(0, 1), L10 = L_(1, 0), L11 = L_(1, 1);
-  double* __restrict UX = ux_.data();
-  double* __restrict UY = uy_.data();
-  double* __restrict W = w_.data();
-  const double* __restrict FX = fx_.data();
-  const double* __restrict FY = fy_.data();
-  const double* __restrict TQ = tq_.data();
+  act_fresh_ = false;  // the list of touching pairs is made from TOUCH when observed
+  // pass 2, per particle: gather its pairs from the particle -> pair lists built at rebuild
+  // (CSR; entry 2q for the i side of pair q, 2q + 1 for the j side, increasing q): no scattered
+  // read-modify-write. Even and odd entries go to two sums to halve the add-latency chain.
+  const std::size_t stride = np + 1;
+  const int* __restrict PS = pstart_.data();
+  const int* __restrict PE = ppair_.data();
+  const double* __restrict PT = pt_.data();
+  double* __restrict UXw = ux_.data();
+  double* __restrict UYw = uy_.data();
+  double* __restrict Ww = w_.data();
   const double* __restrict IM = inv_m_.data();
   const double* __restrict II = inv_I_.data();
+  const double c = p_.damping;
   for (std::size_t k = 0; k < n; ++k) {
-    const double ux = UX[k], uy = UY[k];
-    UX[k] = ux + h * (FX[k] * IM[k] - L00 * ux - L01 * uy - c * ux);
-    UY[k] = uy + h * (FY[k] * IM[k] - L10 * ux - L11 * uy - c * uy);
-    W[k] += h * (TQ[k] * II[k] - c * W[k]);
+    double fx0 = 0, fy0 = 0, tq0 = 0, fx1 = 0, fy1 = 0, tq1 = 0;
+    const int e1 = PS[k + 1];
+    int e = PS[k];
+    for (; e + 1 < e1; e += 2) {
+      const int c0 = PE[e], q0 = c0 >> 1, s0 = c0 & 1;
+      const int c1 = PE[e + 1], q1 = c1 >> 1, s1 = c1 & 1;
+      const double g0 = static_cast<double>(2 * s0 - 1), g1 = static_cast<double>(2 * s1 - 1);
+      fx0 += g0 * PFX[q0]; fy0 += g0 * PFY[q0]; tq0 += PT[q0 + s0 * stride];
+      fx1 += g1 * PFX[q1]; fy1 += g1 * PFY[q1]; tq1 += PT[q1 + s1 * stride];
+    }
+    if (e < e1) {
+      const int c0 = PE[e], q0 = c0 >> 1, s0 = c0 & 1;
+      const double g0 = static_cast<double>(2 * s0 - 1);
+      fx0 += g0 * PFX[q0]; fy0 += g0 * PFY[q0]; tq0 += PT[q0 + s0 * stride];
+    }
+    const double fx = fx0 + fx1, fy = fy0 + fy1, tq = tq0 + tq1;
+    FX[k] = fx;
+    FY[k] = fy;
+    TQ[k] = tq;
+  }
+  if (h > 0) {  // closing half kick of velocity Verlet: du = h (F/m - L u - c u), dw = h (T/I - c w)
+#pragma omp simd
+    for (std::size_t k = 0; k < n; ++k) {
+      const double ux = UXw[k], uy = UYw[k];
+      UXw[k] = ux + h * (FX[k] * IM[k] - L00 * ux - L01 * uy - c * ux);
+      UYw[k] = uy + h * (FY[k] * IM[k] - L10 * ux - L11 * uy - c * uy);
+      Ww[k] += h * (TQ[k] * II[k] - c * Ww[k]);
+    }
   }
 }
 
@@ -382,6 +418,7 @@ void DemSystem::step() {
   const double* __restrict SY0 = sy0_.data();
   // one pass: half kick (as kick()), drift, largest displacement since the last rebuild
   double dmax2 = 0;
+#pragma omp simd reduction(max : dmax2)
   for (std::size_t k = 0; k < n; ++k) {
     const double ux = UX[k], uy = UY[k];
     const double vx = ux + h * (FX[k] * IM[k] - L00 * ux - L01 * uy - c * ux);
@@ -402,8 +439,7 @@ void DemSystem::step() {
   ++step_;
   time_ += dt;
   if (budget <= 0 || dmax2 >= 0.25 * budget * budget) rebuild();
-  compute_forces();
-  kick(h);
+  compute_forces(h);  // forces at t + dt, then the closing half kick
 }
 
 // ---------------------------------------------------------------- observation
@@ -428,6 +464,7 @@ double DemSystem::kinetic_energy() const {
 
 double DemSystem::elastic_energy() const {
   double e = 0;
+  refresh_active();
   for (std::size_t k = 0; k < na_; ++k) {
     const int q = act_[k];
     const double delta = pfn_[q] / p_.law.kn;  // exact without dashpot
@@ -452,6 +489,7 @@ std::size_t DemSystem::contact_count() const {
 double DemSystem::unbalanced_force() const {
   double fc = 0;
   std::size_t m = 0;
+  refresh_active();
   for (std::size_t k = 0; k < na_; ++k) {
     const int q = act_[k];
     if (pfn_[q] > 0) { fc += std::hypot(pfn_[q], pft_[q]); ++m; }
@@ -464,6 +502,7 @@ double DemSystem::unbalanced_force() const {
 
 double DemSystem::max_overlap_ratio() const {
   double worst = 0;
+  refresh_active();
   for (std::size_t k = 0; k < na_; ++k) {
     const int q = act_[k];
     const int i = pi_[q], j = pj_[q];
@@ -518,6 +557,7 @@ Assembly DemSystem::assembly() const {
 std::vector<Contact> DemSystem::contacts() const {
   std::vector<Contact> out;
   const double h00 = H_(0, 0), h01 = H_(0, 1), h10 = H_(1, 0), h11 = H_(1, 1);
+  refresh_active();
   for (std::size_t k = 0; k < na_; ++k) {  // touching pairs of the last force pass
     const int q = act_[k];
     const int i = pi_[q], j = pj_[q];
@@ -555,6 +595,7 @@ void DemSystem::serialize(std::vector<char>& o) const {
   put_vec(o, pi_); put_vec(o, pj_); put_vec(o, pkx_); put_vec(o, pky_);
   put_vec(o, put_); put_vec(o, pfn_); put_vec(o, pft_); put_vec(o, pslide_);
   put_vec(o, sx0_); put_vec(o, sy0_); put_vec(o, old_start_);
+  refresh_active();
   put_vec(o, pkxd_); put_vec(o, pkyd_); put_vec(o, prs_); put_vec(o, act_); put<std::uint64_t>(o, na_);
 }
 
@@ -577,12 +618,19 @@ void DemSystem::deserialize(const std::vector<char>& b, std::size_t& off) {
   std::uint64_t na = 0;
   get(b, off, na);
   na_ = na;
-  plx_.resize(pi_.size());
-  ply_.resize(pi_.size());
+  act_fresh_ = true;
   const std::size_t n = r_.size();
   if (sx_.size() != n || pj_.size() != pi_.size() || old_start_.size() != n + 1 || na_ > act_.size() ||
       prs_.size() != pi_.size())
     throw std::runtime_error("checkpoint DEM state inconsistent");
+  for (std::size_t q = 0; q < pi_.size(); ++q)
+    if (pi_[q] < 0 || pj_[q] < 0 || pi_[q] >= static_cast<int>(n) || pj_[q] >= static_cast<int>(n))
+      throw std::runtime_error("checkpoint DEM state inconsistent (pair index out of range)");
+  // derived, not serialized
+  build_particle_pairs();
+  pri_.resize(pi_.size());
+  prj_.resize(pi_.size());
+  for (std::size_t q = 0; q < pi_.size(); ++q) { pri_[q] = r_[pi_[q]]; prj_[q] = r_[pj_[q]]; }
 }
 
 }  // namespace gran::dem

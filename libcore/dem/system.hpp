@@ -93,8 +93,11 @@ class DemSystem {
  private:
   void rebuild();
   bool need_rebuild() const;
-  void compute_forces();
-  void kick(double h);
+  // contact forces and torques at the current state; h > 0 then applies the closing half kick
+  // du = h (F/m - L u - c u), dw = h (T/I - c w) of velocity Verlet in the same pass
+  void compute_forces(double h);
+  void build_particle_pairs();
+  void refresh_active() const;
 
   DemParams p_;
   Mat2 H_ = Mat2::Identity(), L_ = Mat2::Zero();
@@ -110,9 +113,11 @@ class DemSystem {
   std::vector<int> pi_, pj_, pkx_, pky_;
   std::vector<double> put_;               // history: tangential spring (0 when not touching)
   std::vector<double> pkxd_, pkyd_, prs_;  // shift as doubles, r_i + r_j (hot-loop copies)
+  std::vector<double> pri_, prj_;          // r_i, r_j per pair (hot-loop copies, not serialized)
   std::vector<double> pfn_, pft_;          // forces, valid for the touching pairs act_[0..na_)
   std::vector<std::uint8_t> pslide_;
-  std::size_t na_ = 0;
+  mutable std::size_t na_ = 0;
+  mutable bool act_fresh_ = true;       // act_/na_ match the flags of the last force pass
   // reference for the skin criterion
   std::vector<double> sx0_, sy0_;
   Mat2 H0_ = Mat2::Identity();
@@ -123,9 +128,10 @@ class DemSystem {
   std::vector<int> bin_head_, bin_next_, wrapx_, wrapy_, old_start_;
   std::vector<int> npi_, npj_, npkx_, npky_;
   std::vector<double> nput_;
-  std::vector<int> act_;                // touching pairs of the current force pass
-  std::vector<double> plx_, ply_;       // branch vectors of the listed pairs
+  mutable std::vector<int> act_;        // touching pairs of the current force pass (refresh_active)
   std::vector<std::uint8_t> touch_;     // touching flag of the listed pairs
+  std::vector<double> pfx_, pfy_, pt_;   // per-pair force on j, torques on i then j (pass 1 -> 2)
+  std::vector<int> pstart_, ppair_, pfill_;  // particle -> pair lists (see build_particle_pairs)
 };
 
 }  // namespace gran::dem

@@ -97,9 +97,17 @@ grep -q 'id="voids"' tri.svg && ok "void layer" || bad "void layer missing"
 grep -q 'id="force_chains"' tri.svg && ok "force chain layer" || bad "force chain layer missing"
 expect_rc 1 "draw-assembly with the voids file of another trajectory" "$DA" -q tri.h5 --voids loose.voids.h5 -o x.svg
 [ ! -e x.svg ] && ok "no half file" || bad "output left behind"
-if command -v rsvg-convert >/dev/null || command -v convert >/dev/null; then
+# a converter on PATH may not convert SVG (a stand-in, a build without the SVG delegate): probe it
+# the way draw-assembly calls it, then expect a PNG, or else a clear error and no half file
+printf '<svg xmlns="http://www.w3.org/2000/svg" width="4" height="4"><rect width="4" height="4"/></svg>' > probe.svg
+if { command -v rsvg-convert >/dev/null && rsvg-convert -o probe.png probe.svg; } 2>/dev/null ||
+   { ! command -v rsvg-convert >/dev/null && command -v convert >/dev/null && convert probe.svg png:probe.png; } 2>/dev/null &&
+   head -c 8 probe.png 2>/dev/null | grep -q PNG; then
   expect_rc 0 "draw-assembly --png" "$DA" -q tri.h5 -o tri2.svg --png tri2.png
   [ -s tri2.png ] && head -c 8 tri2.png | grep -q PNG && ok "PNG written" || bad "PNG missing"
+elif command -v rsvg-convert >/dev/null || command -v convert >/dev/null; then
+  expect_rc 1 "draw-assembly --png with a converter that cannot convert SVG" "$DA" -q tri.h5 -o tri3.svg --png tri3.png
+  [ ! -e tri3.png ] && [ ! -e tri3.png.tmp ] && ok "no half PNG" || bad "half PNG left behind"
 else
   echo "skip PNG (no rsvg-convert or convert)"
 fi

@@ -100,7 +100,7 @@ int main(int argc, char** argv) {
         app.add_option("--kt-ratio", p.kt_ratio, "kt / kn")->check(CLI::NonNegativeNumber)->default_val(1.0);
         app.add_option("--mu", p.mu, "friction coefficient")->check(CLI::NonNegativeNumber)->default_val(0.5);
         app.add_option("--p0", p.p0, "mean stress held by the servo")->check(CLI::PositiveNumber)->default_val(1.0);
-        app.add_option("--servo-gain", p.servo_gain, "dimensionless servo gain G")->check(CLI::PositiveNumber)->default_val(50.0);
+        app.add_option("--servo-alpha", p.servo_alpha, "servo gain alpha: L22 = -L11 + alpha (p/p0 - 1) / (kappa dt)")->check(CLI::PositiveNumber)->default_val(1.0);
         app.add_option("--damping", p.damping, "viscous damping of fluctuating velocities, 1/time")
             ->check(CLI::NonNegativeNumber)->default_val(0.1);
         app.add_option("--normal-damping-ratio", p.normal_damping_ratio, "normal dashpot, fraction of critical")
