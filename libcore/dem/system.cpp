@@ -25,36 +25,67 @@ DemSystem::DemSystem(const Assembly& a, const DemParams& p, const Mat2& L,
   if (a.position.size() != n || a.mass.size() != n || a.inertia.size() != n)
     throw std::invalid_argument("assembly arrays of unequal length");
   if (!(std::abs(H_.determinant()) > 0)) throw std::invalid_argument("degenerate cell matrix");
-  r_ = a.radius;
-  m_ = a.mass;
+  for (std::size_t k = 0; k < n; ++k)
+    if (!(a.radius[k] > 0) || !(a.mass[k] > 0) || !(a.inertia[k] > 0))
+      throw std::invalid_argument("particle " + std::to_string(k) + ": radius, mass and inertia must be > 0");
+  const Mat2 Hinv = H_.inverse();
+  // Internal order: Morton (Z) order of 2-diameter bins in reduced coordinates, so that
+  // neighbours in space are neighbours in memory (the pair passes gather far less across cache
+  // lines on large specimens). Reduced coordinates change only by non-affine motion, so the order
+  // stays good over a whole loading path. ext_[k] = id in the assembly of internal particle k.
+  {
+    double dmax = 0;
+    for (double r : a.radius) dmax = std::max(dmax, 2 * r);
+    const Vec2 wdt = geometry::face_widths(a.cell);
+    const int nbx = std::max(1, std::min(65535, static_cast<int>(wdt[0] / (2 * dmax))));
+    const int nby = std::max(1, std::min(65535, static_cast<int>(wdt[1] / (2 * dmax))));
+    std::vector<std::uint64_t> key(n);
+    for (std::size_t k = 0; k < n; ++k) {
+      const Vec2 sr = Hinv * a.position[k];
+      const double fx = sr[0] - std::floor(sr[0]), fy = sr[1] - std::floor(sr[1]);
+      const auto bx = static_cast<std::uint32_t>(std::min(nbx - 1, static_cast<int>(fx * nbx)));
+      const auto by = static_cast<std::uint32_t>(std::min(nby - 1, static_cast<int>(fy * nby)));
+      std::uint64_t m = 0;
+      for (int b = 0; b < 16; ++b) m |= ((std::uint64_t{bx} >> b & 1) << (2 * b)) | ((std::uint64_t{by} >> b & 1) << (2 * b + 1));
+      key[k] = m;
+    }
+    ext_.resize(n);
+    for (std::size_t k = 0; k < n; ++k) ext_[k] = static_cast<int>(k);
+    std::stable_sort(ext_.begin(), ext_.end(), [&](int x, int y) { return key[x] < key[y]; });
+    int_.resize(n);
+    for (std::size_t k = 0; k < n; ++k) int_[ext_[k]] = static_cast<int>(k);
+  }
+  r_.resize(n);
+  m_.resize(n);
   inv_m_.resize(n);
   inv_I_.resize(n);
   double m_min = INFINITY;
   for (std::size_t k = 0; k < n; ++k) {
-    if (!(r_[k] > 0) || !(m_[k] > 0) || !(a.inertia[k] > 0))
-      throw std::invalid_argument("particle " + std::to_string(k) + ": radius, mass and inertia must be > 0");
+    const int e = ext_[k];
+    r_[k] = a.radius[e];
+    m_[k] = a.mass[e];
     inv_m_[k] = 1.0 / m_[k];
-    inv_I_[k] = 1.0 / a.inertia[k];
+    inv_I_[k] = 1.0 / a.inertia[e];
     m_min = std::min(m_min, m_[k]);
     rmax_ = std::max(rmax_, r_[k]);
   }
   if (p_.dt <= 0) p_.dt = p_.dt_fraction * critical_time_step(p_.law.kn, p_.law.kt, m_min);
   if (p_.normal_damping_ratio > 0)
     p_.law.cn = 2.0 * p_.normal_damping_ratio * std::sqrt(p_.law.kn * 0.5 * m_min);
-  const Mat2 Hinv = H_.inverse();
   sx_.resize(n); sy_.resize(n); ux_.resize(n); uy_.resize(n); w_.resize(n); theta_.resize(n);
   imx_.resize(n); imy_.resize(n);
   for (std::size_t k = 0; k < n; ++k) {
-    const Vec2 s = Hinv * a.position[k];
+    const int e = ext_[k];
+    const Vec2 s = Hinv * a.position[e];
     sx_[k] = s[0];
     sy_[k] = s[1];
-    const Vec2 v = a.velocity.empty() ? Vec2::Zero() : Vec2(a.velocity[k] - L_ * a.position[k]);
+    const Vec2 v = a.velocity.empty() ? Vec2::Zero() : Vec2(a.velocity[e] - L_ * a.position[e]);
     ux_[k] = v[0];
     uy_[k] = v[1];
-    w_[k] = a.angular_velocity.empty() ? 0.0 : a.angular_velocity[k];
-    theta_[k] = a.rotation.empty() ? 0.0 : a.rotation[k];
-    imx_[k] = a.image.empty() ? 0 : a.image[k][0];
-    imy_[k] = a.image.empty() ? 0 : a.image[k][1];
+    w_[k] = a.angular_velocity.empty() ? 0.0 : a.angular_velocity[e];
+    theta_[k] = a.rotation.empty() ? 0.0 : a.rotation[e];
+    imx_[k] = a.image.empty() ? 0 : a.image[e][0];
+    imy_[k] = a.image.empty() ? 0 : a.image[e][1];
   }
   fx_.assign(n, 0); fy_.assign(n, 0); tq_.assign(n, 0);
   rebuild();
@@ -62,9 +93,10 @@ DemSystem::DemSystem(const Assembly& a, const DemParams& p, const Mat2& L,
   // relative to the wrapped positions of the assembly = our positions after rebuild's wrap)
   if (!history.empty()) {
     for (const Contact& c : history) {
-      int i = c.i, j = c.j, kx = c.shift[0], ky = c.shift[1];
+      if (c.i < 0 || c.j < 0 || c.i >= static_cast<int>(n) || c.j >= static_cast<int>(n))
+        throw std::invalid_argument("contact particle id out of range");
+      int i = int_[c.i], j = int_[c.j], kx = c.shift[0], ky = c.shift[1];
       if (i > j) { std::swap(i, j); kx = -kx; ky = -ky; }
-      if (i < 0 || j >= static_cast<int>(n)) throw std::invalid_argument("contact particle id out of range");
       // positions given were wrapped, rebuild() may have re-wrapped by wrapx_/wrapy_
       kx += wrapx_[j] - wrapx_[i];
       ky += wrapy_[j] - wrapy_[i];
@@ -523,7 +555,8 @@ bool DemSystem::finite() const {
   return H_.allFinite();
 }
 
-Vec2 DemSystem::unwrapped_position(std::size_t k) const {
+Vec2 DemSystem::unwrapped_position(std::size_t id) const {
+  const int k = int_[id];
   return H_ * Vec2(sx_[k] + imx_[k], sy_[k] + imy_[k]);
 }
 
@@ -531,25 +564,30 @@ Assembly DemSystem::assembly() const {
   const std::size_t n = r_.size();
   Assembly a;
   a.cell.H = H_;
-  a.radius = r_;
-  a.mass = m_;
+  a.radius.resize(n);
+  a.mass.resize(n);
   a.inertia.resize(n);
   a.species.resize(n);
   a.position.resize(n);
   a.image.resize(n);
   a.velocity.resize(n);
-  a.angular_velocity = w_;
-  a.rotation = theta_;
+  a.angular_velocity.resize(n);
+  a.rotation.resize(n);
   double rmin = *std::min_element(r_.begin(), r_.end());
-  for (std::size_t k = 0; k < n; ++k) {
-    a.inertia[k] = 1.0 / inv_I_[k];
-    a.species[k] = r_[k] > rmin * (1 + 1e-9) ? kLarge : kSmall;
+  for (std::size_t k = 0; k < n; ++k) {  // internal k -> assembly id e
+    const int e = ext_[k];
+    a.radius[e] = r_[k];
+    a.mass[e] = m_[k];
+    a.inertia[e] = 1.0 / inv_I_[k];
+    a.species[e] = r_[k] > rmin * (1 + 1e-9) ? kLarge : kSmall;
     Vec2 s(sx_[k], sy_[k]);
     Image im{imx_[k], imy_[k]};
     geometry::wrap_reduced(s, im);
-    a.position[k] = H_ * s;
-    a.image[k] = im;
-    a.velocity[k] = L_ * a.position[k] + Vec2(ux_[k], uy_[k]);
+    a.position[e] = H_ * s;
+    a.image[e] = im;
+    a.velocity[e] = L_ * a.position[e] + Vec2(ux_[k], uy_[k]);
+    a.angular_velocity[e] = w_[k];
+    a.rotation[e] = theta_[k];
   }
   return a;
 }
@@ -565,11 +603,14 @@ std::vector<Contact> DemSystem::contacts() const {
     const double lx = h00 * dx + h01 * dy, ly = h10 * dx + h11 * dy;
     const double rs = r_[i] + r_[j];
     Contact c;
-    c.i = i;
-    c.j = j;
+    c.i = ext_[i];
+    c.j = ext_[j];
     // shift relative to the wrapped positions written by assembly()
     c.shift = {pkx_[q] + static_cast<int>(std::floor(sx_[j])) - static_cast<int>(std::floor(sx_[i])),
                pky_[q] + static_cast<int>(std::floor(sy_[j])) - static_cast<int>(std::floor(sy_[i]))};
+    // key i < j in assembly ids: swapping the ends negates n, t and the shift; fn, ft, ut, overlap
+    // (force on j = fn n + ft t) are unchanged
+    if (c.i > c.j) { std::swap(c.i, c.j); c.shift = {-c.shift[0], -c.shift[1]}; }
     c.fn = pfn_[q];
     c.ft = pft_[q];
     c.overlap = rs - std::sqrt(lx * lx + ly * ly);
@@ -577,6 +618,12 @@ std::vector<Contact> DemSystem::contacts() const {
     c.sliding = pslide_[q] != 0;
     out.push_back(c);
   }
+  std::sort(out.begin(), out.end(), [](const Contact& x, const Contact& y) {
+    if (x.i != y.i) return x.i < y.i;
+    if (x.j != y.j) return x.j < y.j;
+    if (x.shift[0] != y.shift[0]) return x.shift[0] < y.shift[0];
+    return x.shift[1] < y.shift[1];
+  });
   return out;
 }
 
@@ -584,11 +631,12 @@ std::vector<Contact> DemSystem::contacts() const {
 using namespace bytes;  // put, put_vec, get, get_vec
 
 void DemSystem::serialize(std::vector<char>& o) const {
-  put<std::uint32_t>(o, 0x44454d31u);  // "DEM1"
+  put<std::uint32_t>(o, 0x44454d32u);  // "DEM2"
   put(o, p_);
   put(o, H_); put(o, L_); put(o, H0_);
   put(o, step_); put(o, time_); put(o, rebuilds_); put(o, rmax_);
   put(o, s11_); put(o, s12_); put(o, s21_); put(o, s22_);
+  put_vec(o, ext_);
   put_vec(o, r_); put_vec(o, m_); put_vec(o, inv_m_); put_vec(o, inv_I_);
   put_vec(o, sx_); put_vec(o, sy_); put_vec(o, ux_); put_vec(o, uy_); put_vec(o, w_); put_vec(o, theta_);
   put_vec(o, imx_); put_vec(o, imy_); put_vec(o, fx_); put_vec(o, fy_); put_vec(o, tq_);
@@ -602,11 +650,12 @@ void DemSystem::serialize(std::vector<char>& o) const {
 void DemSystem::deserialize(const std::vector<char>& b, std::size_t& off) {
   std::uint32_t magic = 0;
   get(b, off, magic);
-  if (magic != 0x44454d31u) throw std::runtime_error("not a DEM state block");
+  if (magic != 0x44454d32u) throw std::runtime_error("not a DEM state block (or one of an older version)");
   get(b, off, p_);
   get(b, off, H_); get(b, off, L_); get(b, off, H0_);
   get(b, off, step_); get(b, off, time_); get(b, off, rebuilds_); get(b, off, rmax_);
   get(b, off, s11_); get(b, off, s12_); get(b, off, s21_); get(b, off, s22_);
+  get_vec(b, off, ext_);
   get_vec(b, off, r_); get_vec(b, off, m_); get_vec(b, off, inv_m_); get_vec(b, off, inv_I_);
   get_vec(b, off, sx_); get_vec(b, off, sy_); get_vec(b, off, ux_); get_vec(b, off, uy_);
   get_vec(b, off, w_); get_vec(b, off, theta_);
@@ -623,6 +672,13 @@ void DemSystem::deserialize(const std::vector<char>& b, std::size_t& off) {
   if (sx_.size() != n || pj_.size() != pi_.size() || old_start_.size() != n + 1 || na_ > act_.size() ||
       prs_.size() != pi_.size())
     throw std::runtime_error("checkpoint DEM state inconsistent");
+  if (ext_.size() != n) throw std::runtime_error("checkpoint DEM state inconsistent (particle order)");
+  int_.assign(n, -1);
+  for (std::size_t k = 0; k < n; ++k) {
+    if (ext_[k] < 0 || ext_[k] >= static_cast<int>(n) || int_[ext_[k]] >= 0)
+      throw std::runtime_error("checkpoint DEM state inconsistent (particle order)");
+    int_[ext_[k]] = static_cast<int>(k);
+  }
   for (std::size_t q = 0; q < pi_.size(); ++q)
     if (pi_[q] < 0 || pj_[q] < 0 || pi_[q] >= static_cast<int>(n) || pj_[q] >= static_cast<int>(n))
       throw std::runtime_error("checkpoint DEM state inconsistent (pair index out of range)");

@@ -77,9 +77,9 @@ class DemSystem {
   long rebuilds() const { return rebuilds_; }
   std::size_t pair_count() const { return pi_.size(); }
 
-  // Unwrapped real position of particle k: H (s + image), and accumulated rotation.
+  // Unwrapped real position of particle k (assembly id): H (s + image), and accumulated rotation.
   Vec2 unwrapped_position(std::size_t k) const;
-  double rotation(std::size_t k) const { return theta_[k]; }
+  double rotation(std::size_t k) const { return theta_[int_[k]]; }
   // Full state as model types: wrapped positions, images, TOTAL velocities, spins, rotations;
   // active contacts with forces, overlap, history and sliding flag.
   Assembly assembly() const;
@@ -104,7 +104,8 @@ class DemSystem {
   long step_ = 0;
   double time_ = 0;
   long rebuilds_ = 0;
-  // particles
+  // particles, in internal (spatial) order; ext_[k] = assembly id of internal k, int_ = inverse
+  std::vector<int> ext_, int_;
   std::vector<double> r_, m_, inv_m_, inv_I_;
   std::vector<double> sx_, sy_, ux_, uy_, w_, theta_;
   std::vector<int> imx_, imy_;
