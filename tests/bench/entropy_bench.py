@@ -45,6 +45,8 @@ CASES = {
     "kl2d":        ("KL", 2, kl_gauss(np.zeros(2), equi(2, .5), 0.5 * np.ones(2), 2 * np.eye(2)),
                     lambda r, n: (r.multivariate_normal(np.zeros(2), equi(2, .5), n),
                                   r.multivariate_normal(0.5 * np.ones(2), 2 * np.eye(2), n))),
+    # appended last so that the seeds (1000 * case index) of the cases above stay as they were
+    "cauchy":      ("H", 1, math.log(4 * math.pi), lambda r, n: (r.standard_cauchy((n, 1)), None)),
 }
 
 def zipf(K):
@@ -85,6 +87,47 @@ SHORT = {  # (tool, method) -> column of the per-family table
 }
 COLS = ["bin", "kde", "spac", "vor", "knn1", "knn4", "ks", "FNN1", "FNN4", "vas", "ebr", "cor"]
 DCOLS = ["plugin", "MM", "CS", "NSB", "scipy plug-in"]
+
+def ratio_ci(gv, pv, truth, B=2000):
+    """Paired bootstrap (replicates resampled jointly) of RMSE(gran)/RMSE(peer): percentile 95 %."""
+    ge = {r: e - truth for e, _, r in gv}; pe = {r: e - truth for e, _, r in pv}
+    reps = sorted(set(ge) & set(pe))
+    if len(reps) < 2: return (float("nan"), float("nan"))
+    g = np.array([ge[r] for r in reps]); p = np.array([pe[r] for r in reps])
+    if not (np.all(np.isfinite(g)) and np.all(np.isfinite(p))): return (float("nan"), float("nan"))
+    idx = np.random.default_rng(1).integers(0, len(reps), (B, len(reps)))
+    rg = np.sqrt((g[idx] ** 2).mean(1)); rp = np.sqrt((p[idx] ** 2).mean(1))
+    q = np.quantile(rg / np.maximum(rp, 1e-300), [0.025, 0.975])
+    return (float(q[0]), float(q[1]))
+
+_SD1 = {}
+def floor_of(name, n):
+    """sd of ln f(X) (H) or the two-sample efficient-KL sd, by numeric integration or a 4e6-point
+    Monte Carlo with a fixed seed; divided by sqrt(N)."""
+    if name not in _SD1:
+        if name in DISCRETE:
+            K, prob = DISCRETE[name]; lp = np.log(prob); _SD1[name] = math.sqrt(max(0.0, float((prob * lp ** 2).sum() - (prob * lp).sum() ** 2)))
+        elif name == "normal": _SD1[name] = math.sqrt(0.5)
+        elif name == "uniform": _SD1[name] = 0.0
+        elif name == "exponential": _SD1[name] = 1.0
+        elif name == "cauchy": _SD1[name] = math.pi / math.sqrt(3)  # Var ln(1 + x^2) = pi^2 / 3
+        elif name.startswith("gauss"): _SD1[name] = math.sqrt(CASES[name][1] / 2)
+        elif name == "bimodal":
+            f = lambda x: 0.5 * norm.pdf(x, -2) + 0.5 * norm.pdf(x, 2)
+            m1 = integrate.quad(lambda x: f(x) * math.log(f(x)), -15, 15, limit=200)[0]
+            m2 = integrate.quad(lambda x: f(x) * math.log(f(x)) ** 2, -15, 15, limit=200)[0]
+            _SD1[name] = math.sqrt(m2 - m1 * m1)
+        elif name in ("kl1d", "kl2d"):
+            from scipy.stats import multivariate_normal as mvn
+            r = np.random.default_rng(5); d = CASES[name][1]
+            if d == 1: P, Q = mvn(np.zeros(1), np.eye(1)), mvn(np.ones(1), 4 * np.eye(1))
+            else: P, Q = mvn(np.zeros(2), equi(2, .5)), mvn(0.5 * np.ones(2), 2 * np.eye(2))
+            xp = P.rvs(4000000, random_state=r).reshape(-1, d); xq = Q.rvs(4000000, random_state=r).reshape(-1, d)
+            lp = P.logpdf(xp) - Q.logpdf(xp); rq = np.exp(P.logpdf(xq) - Q.logpdf(xq))
+            _SD1[name] = (float(lp.var()), float(rq.var()))  # n = m = N
+        else: _SD1[name] = float("nan")
+    v = _SD1[name]
+    return math.sqrt((v[0] + v[1]) / n) if isinstance(v, tuple) else v / math.sqrt(n)
 
 def parse_plan(text):
     return [tuple(int(v) for v in item.split(":")) for item in text.split(",")]
@@ -172,7 +215,7 @@ def main():
     # --- tables
     from collections import defaultdict
     agg = defaultdict(list)
-    for t, m, c, n, r, e, ms in rows: agg[(c, n, t, m)].append((e, ms))
+    for t, m, c, n, r, e, ms in rows: agg[(c, n, t, m)].append((e, ms, r))
     truth_of = {name: CASES[name][2] for name in CASES}
     for name, (K, prob) in DISCRETE.items(): truth_of[name] = float(-(prob * np.log(prob)).sum())
     order = [(nm, n) for nm in DISCRETE for n, _ in dplan] + [(nm, n) for nm in CASES for n, _ in plan]
@@ -185,14 +228,14 @@ def main():
         if not keys: continue
         best = {}
         for k in keys:
-            v = agg[k]; err = np.array([e - truth for e, _ in v]); ms = float(np.median([m for _, m in v]))
+            v = agg[k]; err = np.array([e - truth for e, _, _ in v]); ms = float(np.median([m for _, m, _ in v]))
             bias, rmse = float(err.mean()), float(np.sqrt((err ** 2).mean()))
             stats[k] = (rmse, ms, len(v))
             print(f"| {name} | {n} | {len(v)} | {k[2]} | {k[3]} | {bias:+.4f} | {rmse:.4f} | {ms:.2f} | {fails.get(k, 0)} |")
             grp = "gran" if k[2] == "gran" else "peer"
-            if grp not in best or rmse < best[grp][0]: best[grp] = (rmse, f"{k[2]}:{k[3]}", ms)
+            if grp not in best or rmse < best[grp][0]: best[grp] = (rmse, f"{k[2]}:{k[3]}", ms, k)
         if "gran" in best and "peer" in best:
-            summary.append((name, n, best["gran"], best["peer"], len(agg[keys[0]])))
+            summary.append((name, n, best["gran"], best["peer"], len(agg[keys[0]]), ratio_ci(agg[best["gran"][3]], agg[best["peer"][3]], truth)))
     def cell(rmse, ms):
         return "inf (flagged)" if math.isinf(rmse) else f"{rmse:.4f} ({ms:.0f})" if ms >= 1 else f"{rmse:.4f} ({ms:.1f})"
     for title, cols, names in (("discrete", DCOLS, DISCRETE), ("continuous", COLS, CASES)):
@@ -206,14 +249,18 @@ def main():
             if not here: continue
             reps = max(v[2] for v in here.values())
             print(f"| {name} | {n} | {reps} | " + " | ".join(cell(*here[c][:2]) if c in here else "-" for c in cols) + " |")
-    print("\n| case | N | reps | best gran (RMSE, ms) | best peer (RMSE, ms) | RMSE ratio gran/peer |")
-    print("|---|---:|---:|---|---|---:|")
-    ok = 0
-    for name, n, g, p, reps in summary:
+    print("\nfloor = sd of an efficient estimator, sqrt(Var ln f(X) / N) (KL: sqrt(Var_p ln(p/q) / n + Var_q(p/q) / m));"
+          " ratio CI: paired bootstrap over the replicates (2000 resamples, seed 1)\n")
+    print("| case | N | reps | floor | best gran (RMSE, ms) | best peer (RMSE, ms) | RMSE ratio gran/peer [95% CI] |")
+    print("|---|---:|---:|---:|---|---|---:|")
+    ok = noise = 0
+    for name, n, g, p, reps, ci in summary:
         ratio = g[0] / p[0] if p[0] > 0 else float("nan")
         ok += ratio <= 1.0
-        print(f"| {name} | {n} | {reps} | {g[1]} {g[0]:.4f}, {g[2]:.1f} | {p[1]} {p[0]:.4f}, {p[2]:.1f} | {ratio:.2f} |")
-    print(f"\n# best gran <= best peer RMSE in {ok} of {len(summary)} (case, N) cells")
+        noise += ratio > 1.0 and ci[0] <= 1.0
+        fl = floor_of(name, n)
+        print(f"| {name} | {n} | {reps} | {fl:.4f} | {g[1]} {g[0]:.4f}, {g[2]:.1f} | {p[1]} {p[0]:.4f}, {p[2]:.1f} | {ratio:.2f} [{ci[0]:.2f}, {ci[1]:.2f}] |")
+    print(f"\n# best gran <= best peer RMSE in {ok} of {len(summary)} (case, N) cells; of the others, {noise} have a ratio CI reaching 1")
     print(f"\n# raw rows: {work}/raw.csv", file=sys.stderr)
 
 if __name__ == "__main__":

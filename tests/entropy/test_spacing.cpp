@@ -26,3 +26,34 @@ TEST_CASE("m-spacing periodic axis", "[spacing]") {
   for (Eigen::Index i = 0; i < X.rows(); ++i) X(i, 0) = std::fmod(X(i, 0) + 2 * M_PI, M_PI);
   CHECK(m_spacing_entropy(X, a).value == Approx(0.5 * std::log(2 * M_PI * M_E * 0.09)).margin(0.03));
 }
+
+// The window rule m = max(2, round(N^(1/3)/2)) against the efficiency floor sd(ln f(X))/sqrt(N)
+// (the sd of an efficient estimator) on the bench's bimodal mixture 0.5 N(-2,1) + 0.5 N(2,1) at
+// N = 1e4 (the cell where 3 bench replicates had suggested a miss), and against m = sqrt(N)
+// (scipy's default, Grzegorzewski & Wieczorkowski 1999).
+TEST_CASE("m-spacing window rule: RMSE at the efficiency floor on the bimodal mixture", "[spacing]") {
+  auto f = [](double x) { return 0.5 * (std::exp(-0.5 * (x + 2) * (x + 2)) + std::exp(-0.5 * (x - 2) * (x - 2))) / std::sqrt(2 * M_PI); };
+  double m1 = 0, m2 = 0;  // E ln f, E (ln f)^2 by the midpoint rule
+  const int Q = 200000;
+  for (int i = 0; i < Q; ++i) {
+    const double x = -15 + 30 * (i + 0.5) / Q, fx = f(x), w = 30.0 / Q;
+    if (fx > 0) { m1 += w * fx * std::log(fx); m2 += w * fx * std::log(fx) * std::log(fx); }
+  }
+  const double H = -m1, sd1 = std::sqrt(m2 - m1 * m1);
+  const std::size_t N = 10000;
+  const int R = 40;
+  double se_rule = 0, se_sqrt = 0;
+  for (int r = 0; r < R; ++r) {
+    Samples X = normal(N, 1, 500 + r);
+    Rng side(900 + r);
+    for (Eigen::Index i = 0; i < X.rows(); ++i) X(i, 0) += side.uniform() < 0.5 ? -2 : 2;
+    const auto a = m_spacing_entropy(X);
+    CHECK(a.m == 11);
+    se_rule += std::pow(a.value - H, 2) / R;
+    se_sqrt += std::pow(m_spacing_entropy(X, {}, 100).value - H, 2) / R;
+  }
+  const double floor = sd1 / std::sqrt(double(N));
+  INFO("floor " << floor << " rmse(rule) " << std::sqrt(se_rule) << " rmse(sqrt N) " << std::sqrt(se_sqrt));
+  CHECK(std::sqrt(se_rule) < 1.25 * floor);
+  CHECK(std::sqrt(se_rule) < 0.7 * std::sqrt(se_sqrt));
+}
