@@ -119,17 +119,49 @@ std::vector<EstimateRecord> estimate_all(const Samples& X, const Samples* Y, con
             else { r.Hcs.v = -std::numeric_limits<double>::infinity(); r.Hcs.flag = k.note; }
           }
         } else if (name == "kde") {
-          const auto k = kde_entropy(X, box);
+          KdeOptions base;
+          if (spec.kde_hpi) base.selector = KdeOptions::Selector::hpi;
+          const auto k = kde_entropy(X, box, base);
           std::ostringstream note;
           note << k.selector << "; h(whitened) " << k.h << (k.binned ? "; binned" : "; exact")
                << "; isolated " << k.isolated_points;
           r.note = note.str();
           r.variant = "leave-one-out";
           r.H = ok(k.value);
-          f.h = [box](const Samples& S) { return kde_entropy(S, box).value; };
-          f.kl = [box](const Samples& P, const Samples& Q) { return kde_kl(P, Q, box).value; };
           f.resampling = Resampling::subsampling;
-          if (Y) r.Hcs = ok(-kde_kl(X, *Y, box).value);
+          if (spec.bootstrap > 0)
+            r.note += spec.kde_ci_reselect ? "; CI: bandwidth re-selected per replicate"
+                                           : "; CI: full-sample bandwidths x (b/N)^(-1/(d+4))";
+          KdeResult kl;
+          if (Y) {
+            KdeOptions o = base;
+            o.H = k.H;  // p's plug-in bandwidth, selected above
+            kl = kde_kl(X, *Y, box, o);
+            r.Hcs = ok(-kl.value);
+            std::ostringstream nq;
+            nq << "; q^cs: " << kl.selector_q << "; h(whitened) " << kl.hq;
+            r.note += nq.str();
+          }
+          if (spec.kde_ci_reselect) {
+            f.h = [box, base](const Samples& S) { return kde_entropy(S, box, base).value; };
+            f.kl = [box, base](const Samples& P, const Samples& Q) { return kde_kl(P, Q, box, base).value; };
+          } else {
+            // CI replicates keep the full-sample bandwidths (whitened units), rescaled to the
+            // subsample size by the AMISE rate h ~ n^(-1/(d+4)) (ESTIMATORS.md, "Confidence intervals")
+            const double n0 = double(X.rows()), m0 = Y ? double(Y->rows()) : 1, e = -2.0 / (d + 4);
+            const Eigen::MatrixXd Hp = k.H, Hq = kl.Hq;
+            f.h = [box, Hp, n0, e](const Samples& S) {
+              KdeOptions o;
+              o.H = Hp * std::pow(double(S.rows()) / n0, e);
+              return kde_entropy(S, box, o).value;
+            };
+            f.kl = [box, Hp, Hq, n0, m0, e](const Samples& P, const Samples& Q) {
+              KdeOptions o;
+              o.H = Hp * std::pow(double(P.rows()) / n0, e);
+              o.Hq = Hq * std::pow(double(Q.rows()) / m0, e);
+              return kde_kl(P, Q, box, o).value;
+            };
+          }
         } else if (name == "spacing") {
           if (d != 1) throw EntropyError("m-spacing estimator is 1-D only (use voronoi or knn for joints)");
           const auto s = m_spacing_entropy(X, box.axes[0]);

@@ -27,6 +27,11 @@ struct EstimateSpec {
   int knn_k = 4;
   double pseudo_count = 0;       // discrete/binned KL smoothing of q
   std::size_t voronoi_max_n_dd = 5000;  // d >= 3: above this N the dD Voronoi is skipped (cost)
+  // KDE CIs: false (default) = replicates reuse the full-sample bandwidths rescaled by
+  // (b/N)^(-1/(d+4)); true = the plug-in bandwidth is re-selected on every replicate (cost)
+  bool kde_ci_reselect = false;
+  // KDE on open multi-D samples: ks' unconstrained plug-in matrix Hpi instead of H = h^2 S
+  bool kde_hpi = false;
 };
 
 struct Value {

@@ -4,9 +4,18 @@
 
 #include <algorithm>
 #include <cmath>
+#include <complex>
+#include <cstdint>
+#include <cstring>
+#include <functional>
 #include <map>
 #include <numeric>
 #include <sstream>
+
+#include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
+#include <mutex>
+#include <unsupported/Eigen/FFT>
 
 namespace gran::entropy {
 namespace {
@@ -14,9 +23,62 @@ namespace {
 constexpr double kCut = 7.0;            // kernel truncation radius in bandwidths
 constexpr std::size_t kMaxCells = 1u << 22;
 constexpr std::size_t kPilotRows = 2500;
+// grid points per pilot bandwidth of the binned functionals, by dimension (index d; see test_kde.cpp)
+constexpr double kBinPerG[5] = {0, 8, 5, 3, 2.5};
+// binned sums use the smear-corrected grid kernel (see grid_kernel, BinnedFunctionals::eval)
+constexpr bool kSmearCorrect = true;
+// grid spacings tried by the binned evaluation, in bandwidths: h/5, else h/3, else h/2 (with the
+// smear correction the binned LOO entropy is within 1e-4 nats of the exact sum at h/2, d <= 3)
+constexpr double kEvalPerH[] = {5, 3, 2};
 const double kInvSqrt2Pi = 1.0 / std::sqrt(2 * M_PI);
 
 inline double phi(double u) { return kInvSqrt2Pi * std::exp(-0.5 * u * u); }
+
+// Kernel weights w_r = exp(-d2_r c) for d2_r <= R2, else 0, for the exact sums.  exp(x), x <= 0:
+// x = k ln 2 + r (k by the round-to-nearest magic constant 1.5 2^52, |r| <= ln2/2, Cody-Waite
+// split of ln 2), exp(r) by its degree-12 Taylor polynomial (truncation < 2e-16 relative; checked
+// against std::exp in test_kde.cpp), 2^k through the exponent bits; x >= -700 by the clamp at R2.
+// Branch- and libm-free so that the loop vectorises; GCC if-converts the comparisons only without
+// -ftrapping-math (FP exception flags, which nothing here reads; the arithmetic is unchanged).
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC push_options
+#pragma GCC optimize("no-trapping-math")
+#endif
+void kernel_weights(const double* d2, double* w, std::size_t m, double R2, double c) {
+  constexpr double kMagic = 6755399441055744.0;  // 1.5 2^52
+  std::int64_t mb;
+  std::memcpy(&mb, &kMagic, sizeof kMagic);
+  for (std::size_t i = 0; i < m; ++i) {
+    const double a = d2[i];
+    const double t = a < R2 ? a : R2;
+    const double x = -t * c;  // in [-R2 c, 0] = [-kCut^2 / 2, 0]
+    const double y = x * 1.4426950408889634 + kMagic;
+    const double k = y - kMagic;
+    const double r = (x - k * 0.6931471803691238) - k * 1.9082149292705877e-10;
+    double p = 1.0 / 479001600.0;
+    p = p * r + 1.0 / 39916800.0;
+    p = p * r + 1.0 / 3628800.0;
+    p = p * r + 1.0 / 362880.0;
+    p = p * r + 1.0 / 40320.0;
+    p = p * r + 1.0 / 5040.0;
+    p = p * r + 1.0 / 720.0;
+    p = p * r + 1.0 / 120.0;
+    p = p * r + 1.0 / 24.0;
+    p = p * r + 1.0 / 6.0;
+    p = p * r + 0.5;
+    p = p * r + 1.0;
+    p = p * r + 1.0;
+    std::int64_t yb;
+    std::memcpy(&yb, &y, sizeof y);
+    const std::int64_t bits = (yb - mb + 1023) << 52;  // yb - mb = k exactly
+    double scale;
+    std::memcpy(&scale, &bits, sizeof scale);
+    w[i] = a <= R2 ? p * scale : 0.0;
+  }
+}
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC pop_options
+#endif
 
 // Axis in whitened coordinates.
 struct ZAxis {
@@ -98,27 +160,321 @@ double prod_d2j(int d, int k) { double p = 1; for (int j = 0; j < k; ++j) p *= d
 // psi_{2k} = n^-2 sum_ij Delta^k phi_g(z_i - z_j) (including i = j), min-image on periodic axes.
 double psi_hat(const Samples& Z, const std::vector<ZAxis>& ax, int k, double g) {
   const int d = int(Z.cols());
-  const Eigen::Index n = Z.rows();
+  const std::size_t n = std::size_t(Z.rows());
   const std::vector<double> P = laplacian_poly(d, k);
-  auto poly = [&](double s) { double v = 0; for (std::size_t p = P.size(); p-- > 0;) v = v * s + P[p]; return v; };
+  const std::size_t np = P.size();
+  // columns in units of g (row i against rows j > i: vectorised passes, as in ExactDensity)
+  std::vector<std::vector<double>> col(static_cast<std::size_t>(d), std::vector<double>(n));
+  for (int c = 0; c < d; ++c)
+    for (std::size_t i = 0; i < n; ++i) col[std::size_t(c)][i] = Z(Eigen::Index(i), c) / g;
+  constexpr double kMagic = 6755399441055744.0;  // (x + kMagic) - kMagic = round(x), |x| < 2^51
+  std::vector<double> sq(n), w(n);
+  double sum = 0;
+  for (std::size_t i = 0; i + 1 < n; ++i) {
+    const std::size_t m = n - i - 1;
+    std::fill(sq.begin(), sq.begin() + std::ptrdiff_t(m), 0.0);
+    for (int c = 0; c < d; ++c) {
+      const double* zc = col[std::size_t(c)].data() + i + 1;
+      const double zi = col[std::size_t(c)][i];
+      if (ax[std::size_t(c)].kind == Axis::Kind::periodic) {  // minimum image
+        const double L = ax[std::size_t(c)].period() / g, iL = 1 / L;
+        for (std::size_t j = 0; j < m; ++j) {
+          double dz = zc[j] - zi;
+          dz -= L * ((dz * iL + kMagic) - kMagic);
+          sq[j] += dz * dz;
+        }
+      } else {
+        for (std::size_t j = 0; j < m; ++j) { const double dz = zc[j] - zi; sq[j] += dz * dz; }
+      }
+    }
+    kernel_weights(sq.data(), w.data(), m, 200.0, 0.5);  // exp(-s/2), 0 beyond s = 200 (as before)
+    double lanes[4] = {0, 0, 0, 0};
+    for (std::size_t j = 0; j < m; ++j) {
+      double v = P[np - 1];
+      for (std::size_t p = np - 1; p-- > 0;) v = v * sq[j] + P[p];
+      lanes[j % 4] += w[j] * v;
+    }
+    sum += (lanes[0] + lanes[1]) + (lanes[2] + lanes[3]);
+  }
+  sum = 2 * sum + double(n) * P[0];
+  return sum * std::pow(2 * M_PI, -0.5 * d) * std::pow(g, -d - 2 * k) / (double(n) * double(n));
+}
+
+// ------------------------------------------- binned density-derivative functionals
+// psi_r(g) = n^-2 sum_{i,j} D^r phi_g(z_i - z_j), r a multi-index, phi_g = N(0, g^2 I) (the
+// pilot of the sphered data), estimated on a grid as in Wand & Jones (1995, "Kernel Smoothing",
+// appendix D) / KernSmooth::bkfe / ks::kfe(binned = TRUE): linear binning c_k on a grid of
+// spacing delta, then n^-2 sum_{k,l} c_k c_l D^r phi_g(x_k - x_l) = n^-2 sum_o A(o) prod_j
+// phi_g^{(r_j)}(o_j delta_j), A(o) = sum_k c_k c_{k+o} the grid autocorrelation (one FFT pair,
+// zero-padded beyond the kernel reach 7g; circular with a wrapped kernel on periodic axes).  One
+// A serves every r at this g (the kernel D^r phi_g = prod_j phi_g^{(r_j)} is separable), the sum
+// over offsets is contracted axis by axis.  Grid spacing delta = g / kBinPerG (binning error
+// O((delta/g)^2), measured in test_kde.cpp against the exact pair sums).
+struct Term { std::vector<int> r; double coef; };
+
+// Delta^k = sum_{|a| = k} k!/(a_1! ... a_d!) prod_j d^{2 a_j}/dx_j^{2 a_j}  (multinomial)
+std::vector<Term> laplacian_terms(int d, int k) {
+  std::vector<Term> out;
+  std::vector<int> a(std::size_t(d), 0);
+  std::function<void(int, int)> rec = [&](int j, int left) {
+    if (j == d - 1) {
+      a[std::size_t(j)] = left;
+      double c = std::tgamma(k + 1.0);
+      Term t;
+      for (int i = 0; i < d; ++i) { c /= std::tgamma(a[std::size_t(i)] + 1.0); t.r.push_back(2 * a[std::size_t(i)]); }
+      t.coef = c;
+      out.push_back(t);
+      return;
+    }
+    for (int v = 0; v <= left; ++v) { a[std::size_t(j)] = v; rec(j + 1, left - v); }
+  };
+  rec(0, k);
+  return out;
+}
+
+std::size_t smooth_size(std::size_t n) {  // smallest 2^a 3^b 5^c >= n (fast kissfft sizes)
+  for (std::size_t m = std::max<std::size_t>(n, 1);; ++m) {
+    std::size_t t = m;
+    for (std::size_t p : {2u, 3u, 5u}) while (t % p == 0) t /= p;
+    if (t == 1) return m;
+  }
+}
+
+class BinnedFunctionals {
+ public:
+  // Grid for bandwidth g; false (nothing built) if the padded grid would exceed max_cells.
+  bool build(const Samples& Z, const std::vector<ZAxis>& ax, double g, double per_g, double max_cells) {
+    d_ = int(Z.cols());
+    if (d_ < 1 || d_ > 8) return false;
+    n_ = double(Z.rows());
+    g_ = g;
+    frac_.clear();
+    frac_.reserve(std::size_t(Z.size()));
+    const double target = g / per_g, reach = kCut * g;
+    std::vector<std::size_t> P(static_cast<std::size_t>(d_), 0);
+    M_.assign(std::size_t(d_), 0); L_.assign(std::size_t(d_), 0); W_.assign(std::size_t(d_), 0);
+    delta_.assign(std::size_t(d_), 0); origin_.assign(std::size_t(d_), 0); periodic_.assign(std::size_t(d_), false);
+    double cells = 1, window = 1;
+    for (int j = 0; j < d_; ++j) {
+      const std::size_t J = std::size_t(j);
+      const ZAxis& a = ax[J];
+      if (a.kind == Axis::Kind::periodic) {
+        periodic_[J] = true;
+        M_[J] = int(smooth_size(std::size_t(std::max(8.0, std::ceil(a.period() / target)))));
+        delta_[J] = a.period() / M_[J];
+        origin_[J] = a.lo;
+        P[J] = std::size_t(M_[J]);
+        W_[J] = M_[J];
+      } else {
+        const double lo = Z.col(j).minCoeff(), hi = Z.col(j).maxCoeff();
+        const double span = std::max(hi - lo, 1e-12);
+        M_[J] = std::max(2, int(std::ceil(span / target)) + 1);
+        delta_[J] = span / (M_[J] - 1);
+        origin_[J] = lo;
+        L_[J] = std::min(M_[J] - 1, int(std::ceil(reach / delta_[J])));
+        P[J] = smooth_size(std::size_t(M_[J] + L_[J]));
+        W_[J] = 2 * L_[J] + 1;
+      }
+      cells *= double(P[J]);
+      window *= W_[J];
+      if (cells > max_cells) return false;
+    }
+    // linear binning (Wand & Jones 1995 D.2): each point spreads its unit mass over the 2^d corners
+    std::vector<std::size_t> stride(std::size_t(d_), 1);
+    for (int j = d_ - 2; j >= 0; --j) stride[std::size_t(j)] = stride[std::size_t(j) + 1] * P[std::size_t(j) + 1];
+    const std::size_t total = std::size_t(cells);
+    std::vector<std::complex<double>> c(total, 0.0);
+    for (Eigen::Index i = 0; i < Z.rows(); ++i) {
+      int i0[8] = {};
+      double fr[8] = {};
+      for (int j = 0; j < d_; ++j) {
+        const std::size_t J = std::size_t(j);
+        double t = (Z(i, j) - origin_[J]) / delta_[J];
+        if (periodic_[J]) t = std::fmod(std::fmod(t, double(M_[J])) + M_[J], double(M_[J]));
+        int k = int(std::floor(t));
+        if (!periodic_[J]) k = std::clamp(k, 0, M_[J] - 2);
+        i0[j] = k; fr[j] = std::clamp(t - k, 0.0, 1.0);
+        frac_.push_back(fr[j]);
+      }
+      for (int corner = 0; corner < (1 << d_); ++corner) {
+        double w = 1;
+        std::size_t idx = 0;
+        for (int j = 0; j < d_; ++j) {
+          const int bit = (corner >> j) & 1;
+          w *= bit ? fr[j] : 1 - fr[j];
+          int k = i0[j] + bit;
+          if (periodic_[std::size_t(j)]) k %= M_[std::size_t(j)];
+          idx += std::size_t(k) * stride[std::size_t(j)];
+        }
+        c[idx] += w;
+      }
+    }
+    // autocorrelation A = IFFT |FFT c|^2 (circular over the padded grid; no wrap for |o| <= L)
+    fft_all(c, P, stride, false);
+    for (auto& v : c) v = std::norm(v);
+    fft_all(c, P, stride, true);
+    // window of offsets, row-major over (W_0, ..., W_{d-1})
+    A_.assign(std::size_t(window), 0.0);
+    std::vector<int> o(std::size_t(d_), 0);
+    for (std::size_t w = 0; w < A_.size(); ++w) {
+      std::size_t rem = w, idx = 0;
+      for (int j = d_ - 1; j >= 0; --j) {
+        const std::size_t J = std::size_t(j);
+        const int wj = int(rem % std::size_t(W_[J]));
+        rem /= std::size_t(W_[J]);
+        const long off = periodic_[J] ? wj : wj - L_[J];
+        idx += std::size_t((off % long(P[J]) + long(P[J])) % long(P[J])) * stride[J];
+      }
+      A_[w] = c[idx].real();
+    }
+    return true;
+  }
+
+  // sum_t coef_t psi_{r_t}(g).  The i = j terms are exact: binning smears each point's unit mass
+  // over its cell corners, so the grid sum carries sum_i prod_j [(w0^2 + w1^2) K_j(0) + 2 w0 w1
+  // K_j(delta_j)] instead of n K(0); that part is subtracted and n K(0) added (the self term
+  // dominates psi at small g, where its smearing would bias psi by O((delta/g)^2) ~ 1 %).
+  double eval(const std::vector<Term>& terms) const {
+    std::vector<const Term*> all;
+    for (const auto& t : terms) all.push_back(&t);
+    double s = contract(A_, 0, all);
+    for (const auto& t : terms) {
+      std::vector<double> k0(static_cast<std::size_t>(d_)), k1(static_cast<std::size_t>(d_));
+      double exact_self = t.coef;
+      for (int j = 0; j < d_; ++j) {
+        const std::vector<double> tab = table(j, t.r[std::size_t(j)]);
+        const std::size_t c0 = periodic_[std::size_t(j)] ? 0 : std::size_t(L_[std::size_t(j)]);
+        k0[std::size_t(j)] = tab[c0];
+        k1[std::size_t(j)] = tab.size() > 1 ? tab[periodic_[std::size_t(j)] ? 1 : c0 + 1] : 0.0;
+        exact_self *= table(j, t.r[std::size_t(j)], false)[c0];
+      }
+      double binned_self = 0;
+      for (std::size_t i = 0; i < frac_.size(); i += std::size_t(d_)) {
+        double p = t.coef;
+        for (int j = 0; j < d_; ++j) {
+          const double f = frac_[i + std::size_t(j)];
+          p *= ((1 - f) * (1 - f) + f * f) * k0[std::size_t(j)] + 2 * f * (1 - f) * k1[std::size_t(j)];
+        }
+        binned_self += p;
+      }
+      s += n_ * exact_self - binned_self;
+    }
+    return s / (n_ * n_);
+  }
+
+  // rough cost in flops (FFT pair + contraction) for choosing between binned and exact sums
+  static double cost(double cells, double window, int orders) { return 12 * cells * std::log2(std::max(cells, 2.0)) + window * orders; }
+
+ private:
+  // phi_g^{(r)}(x) = (-1)^r He_r(x/g) phi(x/g) / g^{r+1}, tabulated on the offsets of axis j
+  // smeared = true: the kernel of the grid sum, variance g^2 - delta_j^2/3 (see eval)
+  std::vector<double> table(int j, int r, bool smeared = true) const {
+    const std::size_t J = std::size_t(j);
+    std::vector<double> t(std::size_t(W_[J]), 0.0);
+    const double gj = smeared && kSmearCorrect ? std::sqrt(g_ * g_ - delta_[J] * delta_[J] / 3) : g_;
+    const double sgn = r % 2 ? -1.0 : 1.0, scale = sgn / std::pow(gj, r + 1);
+    auto k = [&](double x) { const double u = x / gj; return std::fabs(x / g_) > kCut ? 0.0 : scale * hermite(r, u) * phi(u); };
+    for (int w = 0; w < W_[J]; ++w) {
+      if (periodic_[J]) {
+        const double Lp = M_[J] * delta_[J];
+        const int mmax = int(std::ceil(kCut * g_ / Lp)) + 1;
+        for (int m = -mmax; m <= mmax; ++m) t[std::size_t(w)] += k(w * delta_[J] + m * Lp);
+      } else {
+        t[std::size_t(w)] = k((w - L_[J]) * delta_[J]);
+      }
+    }
+    return t;
+  }
+  double contract(const std::vector<double>& X, int j, const std::vector<const Term*>& terms) const {
+    if (j == d_) {
+      double c = 0;
+      for (const Term* t : terms) c += t->coef;
+      return c * X[0];
+    }
+    const std::size_t Wj = std::size_t(W_[std::size_t(j)]), rest = X.size() / Wj;
+    std::map<int, std::vector<const Term*>> groups;
+    for (const Term* t : terms) groups[t->r[std::size_t(j)]].push_back(t);
+    double s = 0;
+    for (const auto& [r, sub] : groups) {
+      const std::vector<double> t = table(j, r);
+      std::vector<double> Y(rest, 0.0);
+      for (std::size_t w = 0; w < Wj; ++w) {
+        const double tw = t[w];
+        if (tw == 0) continue;
+        const double* x = &X[w * rest];
+        for (std::size_t q = 0; q < rest; ++q) Y[q] += tw * x[q];
+      }
+      s += contract(Y, j + 1, sub);
+    }
+    return s;
+  }
+  static void fft_all(std::vector<std::complex<double>>& c, const std::vector<std::size_t>& P,
+                      const std::vector<std::size_t>& stride, bool inverse) {
+    Eigen::FFT<double> fft;
+    const std::size_t total = c.size();
+    for (std::size_t j = 0; j < P.size(); ++j) {
+      const std::size_t n = P[j], s = stride[j], block = n * s;
+      std::vector<std::complex<double>> in(n), out(n);
+      for (std::size_t outer = 0; outer < total; outer += block)
+        for (std::size_t inner = 0; inner < s; ++inner) {
+          const std::size_t base = outer + inner;  // one line along axis j
+          bool zero = true;
+          for (std::size_t k = 0; k < n; ++k) { in[k] = c[base + k * s]; zero &= in[k] == 0.0; }
+          if (zero) continue;  // zero padding stays zero
+          if (inverse) fft.inv(out.data(), in.data(), Eigen::Index(n));
+          else fft.fwd(out.data(), in.data(), Eigen::Index(n));
+          for (std::size_t k = 0; k < n; ++k) c[base + k * s] = out[k];
+        }
+    }
+  }
+
+  int d_ = 0;
+  double n_ = 0, g_ = 0;
+  std::vector<int> M_, L_, W_;
+  std::vector<double> delta_, origin_;
+  std::vector<bool> periodic_;
+  std::vector<double> A_;
+  std::vector<double> frac_;  // per point and axis: fractional position in its cell
+};
+
+// The same functionals by exact pair sums (i = j included), minimum image on periodic axes.
+double psi_exact(const Samples& Z, const std::vector<ZAxis>& ax, const std::vector<Term>& terms, double g) {
+  const int d = int(Z.cols());
+  const Eigen::Index n = Z.rows();
+  int rmax = 0;
+  for (const auto& t : terms)
+    for (int r : t.r) rmax = std::max(rmax, r);
+  std::vector<double> K(std::size_t(d * (rmax + 1)));
+  auto pair = [&](Eigen::Index i, Eigen::Index j) {
+    for (int c = 0; c < d; ++c) {
+      double dz = Z(i, c) - Z(j, c);
+      if (ax[std::size_t(c)].kind == Axis::Kind::periodic) {
+        const double L = ax[std::size_t(c)].period();
+        dz -= L * std::round(dz / L);
+      }
+      const double u = dz / g, e = phi(u);
+      double h0 = 1, h1 = u;  // He_r(u) by the recurrence
+      for (int r = 0; r <= rmax; ++r) {
+        const double he = r == 0 ? 1 : r == 1 ? u : 0;
+        double v = he;
+        if (r >= 2) { v = u * h1 - (r - 1) * h0; h0 = h1; h1 = v; }
+        K[std::size_t(c * (rmax + 1) + r)] = (r % 2 ? -1.0 : 1.0) * v * e / std::pow(g, r + 1);
+      }
+    }
+    double s = 0;
+    for (const auto& t : terms) {
+      double p = t.coef;
+      for (int c = 0; c < d; ++c) p *= K[std::size_t(c * (rmax + 1) + t.r[std::size_t(c)])];
+      s += p;
+    }
+    return s;
+  };
   double sum = 0;
   for (Eigen::Index i = 0; i < n; ++i)
-    for (Eigen::Index j = i + 1; j < n; ++j) {
-      double s = 0;
-      for (int c = 0; c < d; ++c) {
-        double dz = Z(i, c) - Z(j, c);
-        if (ax[std::size_t(c)].kind == Axis::Kind::periodic) {
-          const double L = ax[std::size_t(c)].period();
-          dz -= L * std::round(dz / L);
-        }
-        s += dz * dz;
-      }
-      s /= g * g;
-      if (s > 200) continue;
-      sum += std::exp(-0.5 * s) * poly(s);
-    }
-  sum = 2 * sum + double(n) * poly(0);
-  return sum * std::pow(2 * M_PI, -0.5 * d) * std::pow(g, -d - 2 * k) / (double(n) * double(n));
+    for (Eigen::Index j = i + 1; j < n; ++j) sum += pair(i, j);
+  // every term has an even order |r|, so D^r phi is even and the pair (j, i) equals (i, j)
+  sum = 2 * sum + double(n) * pair(0, 0);
+  return sum / (double(n) * double(n));
 }
 
 // Mirror images across finite ends of bounded axes (for bandwidth selection).
@@ -141,7 +497,62 @@ Samples with_mirrors(const Samples& Z, const std::vector<ZAxis>& ax) {
   return A;
 }
 
-double sphered_plugin(const Samples& Z0, const std::vector<ZAxis>& ax, bool& fallback) {
+// Cost model (measured on the study machine, see ESTIMATORS.md): a pair of the vectorised exact
+// sums ~5 ns per functional, the binned path ~8 ns per padded cell and log2(cells) (FFT pair).
+constexpr double kNsPair = 5, kNsFftCell = 8;
+
+// The normal-reference start of the two-stage rule: sbar (geometric-mean sd) and g1 for psi6.
+void normal_reference(const Samples& Z, double n, double& sbar, double& g1) {
+  const int d = int(Z.cols());
+  double logs = 0;
+  for (int j = 0; j < d; ++j) {
+    const Eigen::ArrayXd c = Z.col(j).array() - Z.col(j).mean();
+    logs += 0.5 * std::log((c * c).sum() / (double(Z.rows()) - 1));
+  }
+  sbar = std::exp(logs / d);
+  const double c2pi = std::pow(2 * M_PI, -0.5 * d);
+  const double psi8 = c2pi * std::pow(std::sqrt(2.0) * sbar, -d - 8) * prod_d2j(d, 4);
+  g1 = std::pow(2 * c2pi * prod_d2j(d, 3) / (n * psi8), 1.0 / (d + 8));
+}
+
+// binned: set to whether the binned functionals were used.
+double sphered_plugin(const Samples& Z0, const std::vector<ZAxis>& ax, KdeOptions::Functionals mode, bool& fallback,
+                      bool& binned) {
+  const int d = int(Z0.cols());
+  const double nfull = double(Z0.rows());
+  const double c2pi = std::pow(2 * M_PI, -0.5 * d);
+  double sbar = 0, g1 = 0;
+  normal_reference(Z0, nfull, sbar, g1);
+  // normal-scale rule h = sbar (4 / ((d+2) n))^{1/(d+4)} (Silverman 1986 eq. 4.14): the fallback
+  // when an estimated functional has the wrong sign (nearly flat density, e.g. orientations on a
+  // circle close to uniform, where psi4 ~ 0 and the plug-in h would diverge)
+  const double h_ns = sbar * std::pow(4.0 / ((d + 2) * nfull), 1.0 / (d + 4));
+  fallback = false;
+  binned = false;
+  const double per_g = kBinPerG[std::min(d, 4)];
+  // binned on the whole sample when its grid is cheaper than the pair sums (on <= kPilotRows rows)
+  BinnedFunctionals bf;
+  if (mode != KdeOptions::Functionals::exact) {
+    const double m = std::min(nfull, double(kPilotRows));
+    const double budget = m * m * kNsPair;  // two functionals of m^2/2 pairs
+    double cap = budget / kNsFftCell;
+    for (int it = 0; it < 3; ++it) cap = budget / (2 * kNsFftCell * std::log2(std::max(cap, 2.0)));  // 2 grids
+    if (mode == KdeOptions::Functionals::binned) cap = double(1u << 24);
+    binned = bf.build(Z0, ax, g1, per_g, std::min(cap, double(1u << 24)));
+    if (!binned && mode == KdeOptions::Functionals::binned) throw EntropyError("KDE: binned functionals' grid too large");
+  }
+  if (binned) {
+    const double psi6 = bf.eval(laplacian_terms(d, 3));
+    if (!(psi6 < 0)) { fallback = true; return h_ns; }
+    const double g2 = std::pow(-2 * c2pi * prod_d2j(d, 2) / (nfull * psi6), 1.0 / (d + 6));
+    if (!bf.build(Z0, ax, g2, per_g, double(1u << 24))) {
+      binned = false;  // g2 << g1 (very peaked density): exact pairs below
+    } else {
+      const double psi4 = bf.eval(laplacian_terms(d, 2));
+      if (!(psi4 > 0)) { fallback = true; return h_ns; }
+      return std::pow(d * std::pow(4 * M_PI, -0.5 * d) / (nfull * psi4), 1.0 / (d + 4));
+    }
+  }
   Samples Z = Z0;
   if (std::size_t(Z.rows()) > kPilotRows) {  // seeded subsample for the O(n^2) functionals
     Rng rng(0x5eed);
@@ -152,24 +563,8 @@ double sphered_plugin(const Samples& Z0, const std::vector<ZAxis>& ax, bool& fal
     for (std::size_t i = 0; i < kPilotRows; ++i) S.row(Eigen::Index(i)) = Z.row(idx[i]);
     Z = S;
   }
-  const int d = int(Z.cols());
   const double n = double(Z.rows());
-  // normal reference at the geometric-mean scale of the sample
-  double logs = 0;
-  for (int j = 0; j < d; ++j) {
-    const Eigen::ArrayXd c = Z.col(j).array() - Z.col(j).mean();
-    logs += 0.5 * std::log((c * c).sum() / (n - 1));
-  }
-  const double sbar = std::exp(logs / d);
-  const double c2pi = std::pow(2 * M_PI, -0.5 * d);
-  const double psi8 = c2pi * std::pow(std::sqrt(2.0) * sbar, -d - 8) * prod_d2j(d, 4);
-  const double g1 = std::pow(2 * c2pi * prod_d2j(d, 3) / (n * psi8), 1.0 / (d + 8));
-  const double nfull = double(Z0.rows());
-  // normal-scale rule h = sbar (4 / ((d+2) n))^{1/(d+4)} (Silverman 1986 eq. 4.14): the fallback
-  // when an estimated functional has the wrong sign (nearly flat density, e.g. orientations on a
-  // circle close to uniform, where psi4 ~ 0 and the plug-in h would diverge)
-  const double h_ns = sbar * std::pow(4.0 / ((d + 2) * nfull), 1.0 / (d + 4));
-  fallback = false;
+  normal_reference(Z, n, sbar, g1);
   double psi6 = psi_hat(Z, ax, 3, g1);
   if (!(psi6 < 0)) { fallback = true; return h_ns; }
   const double g2 = std::pow(-2 * c2pi * prod_d2j(d, 2) / (n * psi6), 1.0 / (d + 6));
@@ -177,6 +572,323 @@ double sphered_plugin(const Samples& Z0, const std::vector<ZAxis>& ax, bool& fal
   if (!(psi4 > 0)) { fallback = true; return h_ns; }
   // h from the full-sample n (the functionals estimate properties of f, not of the subsample)
   return std::pow(d * std::pow(4 * M_PI, -0.5 * d) / (nfull * psi4), 1.0 / (d + 4));
+}
+
+// ---------------------------------------------- unconstrained plug-in bandwidth matrix (ks::Hpi)
+// Duong & Hazelton (2003), Chacon & Duong (2010), as ks::Hpi(x, nstage = 2, pre = "sphere"):
+// on the sphered sample x* = (x - m) S^{-1/2} (symmetric root) minimise the AMISE
+//   PI(H) = (4 pi)^{-d/2} n^{-1} |H|^{-1/2} + 1/4 sum_{ijkl} psi_{ijkl} H_ij H_kl
+// over all positive definite H, psi_{ijkl} = psi_r (r = e_i + e_j + e_k + e_l) estimated with the
+// pilot G = g4^2 I; back-transform H = S^{1/2} H* S^{1/2}.  Pilot g4 (two stages):
+//   d = 2, SAMSE (ks' default): g6 from the normal reference, all sixth-order psi_r at g6, then
+//     g4 from those; g = (gamma n)^{-1/(m+d+2)}, gamma = (-B2 + sqrt(B2^2 + 4 B1 B3)) / (2 B1),
+//     B1 = (2m + 2d) sum K^2, B2 = (m + d - 2) sum K psi, B3 = sum psi^2, over the even multi-
+//     indices r of order m, K = D^r phi_I(0), psi = sum_j psi_{r + 2 e_j} (Chacon & Duong 2010 s.3).
+//     (ks 1.14's gsamse reads the second-stage psi_{r+2e_j} from the d^6-vector by the row of r
+//     in the unique-index table, i.e. for d = 2 psi_{5,1} for psi_{4,2}, psi_{4,2} for psi_{0,6};
+//     here the indices are the ones of the formula.  Effect measured in ESTIMATORS.md.)
+//   d >= 3, "dscalar" (ks' default): scalar g6 from the normal reference (gdscalar's B1, B2, B3),
+//     eta6 = psi_{Delta^3}(g6), g4 = (2 A1 / ((-A2 + sqrt(A2^2 + 4 A1 A3)) n))^{1/(d+6)},
+//     A1 = (2d + 8) phi(0)^2 3 nu_2, A2 = (d + 2) phi(0) 3 eta6, A3 = eta6^2.
+// Functionals binned or exact (cost model as for the sphered selector).  Minimisation: Nelder-Mead
+// on the log-Cholesky parameters of H from the normal-scale Hns (deterministic).
+
+// all multi-indices r in N^d with |r| = k, lexicographic (r_0 largest first)
+std::vector<std::vector<int>> multi_indices(int d, int k) {
+  std::vector<std::vector<int>> out;
+  std::vector<int> r(std::size_t(d), 0);
+  std::function<void(int, int)> rec = [&](int j, int left) {
+    if (j == d - 1) { r[std::size_t(j)] = left; out.push_back(r); return; }
+    for (int v = left; v >= 0; --v) { r[std::size_t(j)] = v; rec(j + 1, left - v); }
+  };
+  rec(0, k);
+  return out;
+}
+
+// D^r phi_{s^2 I}(0) (product over axes of the 1-D values; 0 for any odd r_j)
+double dphi_iso0(const std::vector<int>& r, double s) {
+  double v = 1;
+  for (int rj : r) {
+    if (rj % 2) return 0;
+    double of = 1;
+    for (int k = rj - 1; k > 1; k -= 2) of *= k;
+    v *= ((rj / 2) % 2 ? -1.0 : 1.0) * of / (std::pow(s, rj + 1) * std::sqrt(2 * M_PI));
+  }
+  return v;
+}
+
+// psi_r(g) for several r at once by exact pair sums (i = j included), open axes.
+std::vector<double> psi_exact_multi(const Samples& Z, const std::vector<std::vector<int>>& rs, double g) {
+  const int d = int(Z.cols());
+  const std::size_t n = std::size_t(Z.rows()), R = rs.size();
+  int rmax = 0;
+  for (const auto& r : rs)
+    for (int v : r) rmax = std::max(rmax, v);
+  const std::size_t no = std::size_t(rmax) + 1;
+  std::vector<std::vector<double>> col(static_cast<std::size_t>(d), std::vector<double>(n));
+  for (int c = 0; c < d; ++c)
+    for (std::size_t i = 0; i < n; ++i) col[std::size_t(c)][i] = Z(Eigen::Index(i), c) / g;
+  std::vector<double> sq(n), e(n), he(std::size_t(d) * no * n), acc(R, 0.0);
+  for (std::size_t i = 0; i + 1 < n; ++i) {
+    const std::size_t m = n - i - 1;
+    std::fill(sq.begin(), sq.begin() + std::ptrdiff_t(m), 0.0);
+    for (int c = 0; c < d; ++c) {
+      const double* zc = col[std::size_t(c)].data() + i + 1;
+      const double zi = col[std::size_t(c)][i];
+      double* h0 = &he[(std::size_t(c) * no) * n];
+      for (std::size_t j = 0; j < m; ++j) { const double u = zc[j] - zi; sq[j] += u * u; h0[j] = 1; if (no > 1) h0[n + j] = u; }
+      for (std::size_t o = 2; o < no; ++o) {  // He_o = u He_{o-1} - (o-1) He_{o-2}
+        double* ho = h0 + o * n;
+        const double* h1 = ho - n;
+        const double* h2 = ho - 2 * n;
+        const double* uu = h0 + n;
+        for (std::size_t j = 0; j < m; ++j) ho[j] = uu[j] * h1[j] - double(o - 1) * h2[j];
+      }
+    }
+    kernel_weights(sq.data(), e.data(), m, 200.0, 0.5);
+    for (std::size_t t = 0; t < R; ++t) {
+      std::vector<const double*> f(static_cast<std::size_t>(d));
+      for (int c = 0; c < d; ++c) f[std::size_t(c)] = &he[(std::size_t(c) * no + std::size_t(rs[t][std::size_t(c)])) * n];
+      double lanes[4] = {0, 0, 0, 0};
+      for (std::size_t j = 0; j < m; ++j) {
+        double p = e[j];
+        for (int c = 0; c < d; ++c) p *= f[std::size_t(c)][j];
+        lanes[j % 4] += p;
+      }
+      acc[t] += (lanes[0] + lanes[1]) + (lanes[2] + lanes[3]);
+    }
+  }
+  std::vector<double> out(R);
+  for (std::size_t t = 0; t < R; ++t) {
+    int order = 0;
+    for (int v : rs[t]) order += v;
+    // D^r phi_g(x) = (-1)^|r| g^{-d-|r|} (2pi)^{-d/2} prod_j He_{r_j}(u_j) e^{-|u|^2/2}; |r| even
+    const double self = dphi_iso0(rs[t], 1.0);  // the i = j term, in units of g^{-d-|r|}
+    out[t] = (2 * acc[t] * std::pow(2 * M_PI, -0.5 * d) + double(n) * self) * std::pow(g, -d - order) /
+             (double(n) * double(n));
+  }
+  return out;
+}
+
+// nu_r(I_d) of ks: r! 2^r nu_r with nu_0 = 1, nu_p = sum_{q=1..p} tr(A^q) nu_{p-q} / (2p), tr = d
+double nu_identity(int r, int d) {
+  std::vector<double> nu{1.0};
+  for (int p = 1; p <= r; ++p) {
+    double a = 0;
+    for (int q = 1; q <= p; ++q) a += d * nu[std::size_t(p - q)];
+    nu.push_back(a / (2 * p));
+  }
+  return std::tgamma(r + 1.0) * std::pow(2.0, r) * nu[std::size_t(r)];
+}
+
+struct HpiResult {
+  Eigen::MatrixXd H;  // data units
+  bool ok = false, binned = false;
+  std::string why;
+};
+
+HpiResult hpi_unconstrained(const Samples& X, KdeOptions::Functionals mode) {
+  HpiResult res;
+  const int d = int(X.cols());
+  const Eigen::VectorXd mean = X.colwise().mean().transpose();
+  const Samples C = X.rowwise() - mean.transpose();
+  const Eigen::MatrixXd S = (C.transpose() * C) / double(X.rows() - 1);
+  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(S);
+  const Eigen::MatrixXd S12 = es.eigenvectors() * es.eigenvalues().cwiseSqrt().asDiagonal() * es.eigenvectors().transpose();
+  const Eigen::MatrixXd Sm12 = es.eigenvectors() * es.eigenvalues().cwiseSqrt().cwiseInverse().asDiagonal() * es.eigenvectors().transpose();
+  Samples Zf = C * Sm12;  // sphered (S12 symmetric)
+  const double n = double(Zf.rows());
+  // functionals: binned on the whole sample when the grid is cheaper, else exact pairs on a
+  // seeded subsample of at most kPilotRows rows (as the sphered selector)
+  Samples Zs = Zf;
+  if (std::size_t(Zs.rows()) > kPilotRows) {
+    Rng rng(0x5eed);
+    std::vector<Eigen::Index> idx(std::size_t(Zf.rows()));
+    std::iota(idx.begin(), idx.end(), 0);
+    for (std::size_t i = 0; i < kPilotRows; ++i) std::swap(idx[i], idx[i + rng.below(idx.size() - i)]);
+    Zs.resize(Eigen::Index(kPilotRows), d);
+    for (std::size_t i = 0; i < kPilotRows; ++i) Zs.row(Eigen::Index(i)) = Zf.row(idx[i]);
+  }
+  const std::vector<ZAxis> ax(static_cast<std::size_t>(d));
+  const double per_g = kBinPerG[std::min(d, 4)];
+  // binned or exact for the whole selection, decided at the normal-reference pilot of psi_4
+  // g = (4 / ((d + 4) n))^{1/(d+6)} (the smallest pilot, the largest grid)
+  if (mode == KdeOptions::Functionals::binned) res.binned = true;
+  else if (mode == KdeOptions::Functionals::automatic) {
+    const double m2 = double(Zs.rows()) * double(Zs.rows());
+    const double budget = 0.5 * m2 * kNsPair * (1 + 0.5 * double(multi_indices(d, 4).size()));  // pairs x terms
+    double cap = budget / kNsFftCell;
+    for (int it = 0; it < 3; ++it) cap = budget / (2 * kNsFftCell * std::log2(std::max(cap, 2.0)));  // 2 grids
+    BinnedFunctionals probe;
+    res.binned = probe.build(Zf, ax, std::pow(4 / ((d + 4) * n), 1.0 / (d + 6)), per_g, std::min(cap, double(1u << 24)));
+  }
+  auto functionals = [&](const std::vector<std::vector<int>>& rs, double g) {
+    if (!res.binned) return psi_exact_multi(Zs, rs, g);
+    BinnedFunctionals bf;
+    if (!bf.build(Zf, ax, g, per_g, double(1u << 24))) throw EntropyError("KDE: binned functionals' grid too large");
+    std::vector<double> v;
+    for (const auto& r : rs) v.push_back(bf.eval({Term{r, 1.0}}));
+    return v;
+  };
+  const double nf = res.binned ? n : double(Zs.rows());  // n of the functionals' sample
+  auto is_even = [](const std::vector<int>& r) { return std::all_of(r.begin(), r.end(), [](int v) { return v % 2 == 0; }); };
+  auto plus2 = [](std::vector<int> r, int j) { r[std::size_t(j)] += 2; return r; };
+  auto samse = [&](const std::vector<std::vector<int>>& even, const std::vector<double>& psi, int m) {
+    double A1 = 0, A2 = 0, A3 = 0;
+    for (std::size_t t = 0; t < even.size(); ++t) {
+      const double K = dphi_iso0(even[t], 1.0);
+      A1 += K * K; A2 += K * psi[t]; A3 += psi[t] * psi[t];
+    }
+    const double B1 = (2.0 * m + 2.0 * d) * A1, B2 = (m + d - 2.0) * A2, B3 = A3;
+    const double gamma = (-B2 + std::sqrt(B2 * B2 + 4 * B1 * B3)) / (2 * B1);
+    return std::pow(gamma * nf, -1.0 / (m + d + 2));
+  };
+  double g4 = 0;
+  if (d == 2) {
+    std::vector<std::vector<int>> even6, even4;
+    for (const auto& r : multi_indices(d, 6)) if (is_even(r)) even6.push_back(r);
+    for (const auto& r : multi_indices(d, 4)) if (is_even(r)) even4.push_back(r);
+    std::vector<double> psi_nr;
+    for (const auto& r : even6) {
+      double s = 0;
+      for (int j = 0; j < d; ++j) s += dphi_iso0(plus2(r, j), std::sqrt(2.0));  // psi_8 of N(0, I)
+      psi_nr.push_back(s);
+    }
+    const double g6 = samse(even6, psi_nr, 6);
+    const std::vector<std::vector<int>> all6 = multi_indices(d, 6);
+    const std::vector<double> psi6 = functionals(all6, g6);
+    std::vector<double> psi;
+    for (const auto& r : even4) {
+      double s = 0;
+      for (int j = 0; j < d; ++j) {
+        const auto it = std::find(all6.begin(), all6.end(), plus2(r, j));
+        s += psi6[std::size_t(it - all6.begin())];
+      }
+      psi.push_back(s);
+    }
+    g4 = samse(even4, psi, 4);
+  } else {
+    // gdscalar(nstage = 2, r = 0) with S = I: B3 = sum over ordered 6-tuples of (sum_k psi8_{..kk})^2
+    double B3 = 0;
+    for (const auto& a : multi_indices(d, 6)) {
+      double tr = 0;
+      for (int k = 0; k < d; ++k) tr += dphi_iso0(plus2(a, k), std::sqrt(2.0));
+      double mult = std::tgamma(7.0);
+      for (int v : a) mult /= std::tgamma(v + 1.0);
+      B3 += mult * tr * tr;
+    }
+    const double of6 = 15, of4 = 3, c2pi = std::pow(2 * M_PI, -double(d));
+    const double B1 = 2 * c2pi * of6 * prod_d2j(d, 4);
+    const double B2 = -(d + 4.0) * std::pow(2.0, -0.5 * d + 2) * c2pi * of6 * nu_identity(4, d);
+    const double g6 = std::pow(2 * B1 / (-B2 + std::sqrt(B2 * B2 + 4 * B1 * B3)), 1.0 / (d + 8)) * std::pow(nf, -1.0 / (d + 8));
+    double eta6 = 0;
+    {
+      const std::vector<Term> lap = laplacian_terms(d, 3);
+      std::vector<std::vector<int>> rs;
+      for (const auto& t : lap) rs.push_back(t.r);
+      const std::vector<double> v = functionals(rs, g6);
+      for (std::size_t t = 0; t < lap.size(); ++t) eta6 += lap[t].coef * v[t];
+    }
+    const double L0 = std::pow(2 * M_PI, -0.5 * d);
+    const double A1 = (2.0 * d + 8) * L0 * L0 * of4 * nu_identity(2, d);
+    const double A2 = (d + 2.0) * L0 * of4 * eta6, A3 = eta6 * eta6;
+    g4 = std::pow(2 * A1 / ((-A2 + std::sqrt(A2 * A2 + 4 * A1 * A3)) * nf), 1.0 / (d + 6));
+  }
+  if (!(g4 > 0) || !std::isfinite(g4)) { res.why = "pilot bandwidth undefined"; return res; }
+  const std::vector<std::vector<int>> all4 = multi_indices(d, 4);
+  const std::vector<double> psi4 = functionals(all4, g4);
+  // Psi(H) = sum_{ijkl} psi_{e_i+e_j+e_k+e_l} H_ij H_kl  =  sum_r psi_r sum over (ij, kl) with that r
+  std::vector<double> psi_ijkl;  // psi_{e_i + e_j + e_k + e_l}, row-major over (i, j, k, l)
+  for (int i = 0; i < d; ++i)
+    for (int j = 0; j < d; ++j)
+      for (int k = 0; k < d; ++k)
+        for (int l = 0; l < d; ++l) {
+          std::vector<int> r(static_cast<std::size_t>(d), 0);
+          ++r[std::size_t(i)]; ++r[std::size_t(j)]; ++r[std::size_t(k)]; ++r[std::size_t(l)];
+          psi_ijkl.push_back(psi4[std::size_t(std::find(all4.begin(), all4.end(), r) - all4.begin())]);
+        }
+  auto quad = [&](const Eigen::MatrixXd& H) {
+    double s = 0;
+    std::size_t q = 0;
+    for (int i = 0; i < d; ++i)
+      for (int j = 0; j < d; ++j)
+        for (int k = 0; k < d; ++k)
+          for (int l = 0; l < d; ++l) s += psi_ijkl[q++] * H(i, j) * H(k, l);
+    return s;
+  };
+  const double cvar = std::pow(4 * M_PI, -0.5 * d) / n;
+  const int np = d * (d + 1) / 2;
+  auto unpack = [&](const Eigen::VectorXd& t) {
+    Eigen::MatrixXd L = Eigen::MatrixXd::Zero(d, d);
+    int q = 0;
+    for (int i = 0; i < d; ++i)
+      for (int j = 0; j <= i; ++j) L(i, j) = i == j ? std::exp(t(q++)) : t(q++);
+    return Eigen::MatrixXd(L * L.transpose());
+  };
+  auto PI = [&](const Eigen::VectorXd& t) {
+    const Eigen::MatrixXd H = unpack(t);
+    return cvar / std::sqrt(H.determinant()) + 0.25 * quad(H);
+  };
+  // start: normal scale Hns = (4 / (n (d + 2)))^{2/(d+4)} I (ks), log-Cholesky parameters
+  Eigen::VectorXd t0 = Eigen::VectorXd::Zero(np);
+  {
+    const double hns = std::pow(4 / (n * (d + 2)), 1.0 / (d + 4));
+    int q = 0;
+    for (int i = 0; i < d; ++i)
+      for (int j = 0; j <= i; ++j) t0(q++) = i == j ? std::log(hns) : 0.0;
+  }
+  // Nelder-Mead (standard coefficients 1, 2, 0.5, 0.5), restarted twice from the best vertex
+  Eigen::VectorXd best = t0;
+  double fbest = PI(t0);
+  for (int restart = 0; restart < 3; ++restart) {
+    std::vector<Eigen::VectorXd> v(static_cast<std::size_t>(np + 1), best);
+    std::vector<double> fv(static_cast<std::size_t>(np + 1));
+    for (int k = 0; k < np; ++k) v[std::size_t(k) + 1](k) += 0.2;
+    for (std::size_t k = 0; k < v.size(); ++k) fv[k] = PI(v[k]);
+    for (int it = 0; it < 4000; ++it) {
+      std::vector<std::size_t> o(v.size());
+      std::iota(o.begin(), o.end(), 0);
+      std::sort(o.begin(), o.end(), [&](std::size_t a, std::size_t b) { return fv[a] < fv[b]; });
+      std::vector<Eigen::VectorXd> v2;
+      std::vector<double> f2;
+      for (std::size_t k : o) { v2.push_back(v[k]); f2.push_back(fv[k]); }
+      v = v2; fv = f2;
+      if (std::fabs(fv.back() - fv.front()) <= 1e-13 * std::fabs(fv.front()) &&
+          (v.back() - v.front()).cwiseAbs().maxCoeff() < 1e-9) break;
+      Eigen::VectorXd c = Eigen::VectorXd::Zero(np);
+      for (int k = 0; k < np; ++k) c += v[std::size_t(k)];
+      c /= np;
+      const Eigen::VectorXd xr = c + (c - v.back());
+      const double fr = PI(xr);
+      if (fr < fv.front()) {
+        const Eigen::VectorXd xe = c + 2 * (c - v.back());
+        const double fe = PI(xe);
+        if (fe < fr) { v.back() = xe; fv.back() = fe; } else { v.back() = xr; fv.back() = fr; }
+      } else if (fr < fv[std::size_t(np) - 1]) {
+        v.back() = xr; fv.back() = fr;
+      } else {
+        const bool outside = fr < fv.back();
+        const Eigen::VectorXd xc = outside ? Eigen::VectorXd(c + 0.5 * (xr - c)) : Eigen::VectorXd(c + 0.5 * (v.back() - c));
+        const double fc = PI(xc);
+        if (fc < (outside ? fr : fv.back())) { v.back() = xc; fv.back() = fc; }
+        else
+          for (std::size_t k = 1; k < v.size(); ++k) { v[k] = v[0] + 0.5 * (v[k] - v[0]); fv[k] = PI(v[k]); }
+      }
+      if (!std::isfinite(fv.front())) break;
+    }
+    const std::size_t ib = std::size_t(std::min_element(fv.begin(), fv.end()) - fv.begin());
+    if (fv[ib] < fbest) { fbest = fv[ib]; best = v[ib]; }
+  }
+  const Eigen::MatrixXd Hs = unpack(best);
+  // the AMISE has a minimum only if Psi(H) > 0; a run-away H (estimated psi_4 indefinite) fails
+  const double hns2 = std::pow(4 / (n * (d + 2)), 2.0 / (d + 4));
+  if (!std::isfinite(fbest) || !(quad(Hs) > 0) || !(Hs.determinant() > 0) || Hs.maxCoeff() > 1e3 * hns2) {
+    res.why = "AMISE without a minimum (estimated psi_4 not positive)";
+    return res;
+  }
+  res.H = S12 * Hs * S12;
+  res.ok = true;
+  return res;
 }
 
 // ---------------------------------------------------------------- evaluation
@@ -256,16 +968,28 @@ void stencil(const Grid& g, const double* row, Eigen::Index rstride, F&& f) {
   }
 }
 
+// The 1-D grid kernel w(o) = phi(o delta / h_k) / h_k, |o| <= K = ceil(7 h / delta).  Linear binning
+// of the sources and linear interpolation at the queries each smear a point by a variance
+// t(1-t) delta^2 (t its position in the cell, mean delta^2/6), so the binned estimate is on
+// average a KDE of bandwidth sqrt(h_k^2 + delta^2/3): h_k^2 = h^2 - delta^2/3 removes that
+// O(delta^2/h^2) bias (the same correction as the binned functionals; tested against the exact sums).
+std::vector<double> grid_kernel(double dl, double h) {
+  const int K = int(std::ceil(kCut * h / dl));
+  const double hk = kSmearCorrect ? std::sqrt(h * h - dl * dl / 3) : h;
+  std::vector<double> w(std::size_t(K) + 1);
+  for (int o = 0; o <= K; ++o) w[std::size_t(o)] = phi(o * dl / hk) / hk;
+  return w;
+}
+
 void convolve_axis(const Grid& g, int j, double h, std::vector<double>& data) {
   const int M = g.M[std::size_t(j)];
   const double dl = g.delta[std::size_t(j)];
-  const int K = int(std::ceil(kCut * h / dl));
-  std::vector<double> w(std::size_t(K) + 1);
-  for (int o = 0; o <= K; ++o) w[std::size_t(o)] = phi(o * dl / h) / h;
+  const std::vector<double> w = grid_kernel(dl, h);
+  const int K = int(w.size()) - 1;
   const std::size_t st = g.stride[std::size_t(j)];
   std::vector<double> in(static_cast<std::size_t>(M)), out(static_cast<std::size_t>(M));
   const bool per = g.periodic[std::size_t(j)], rl = g.refl_lo[std::size_t(j)], rh = g.refl_hi[std::size_t(j)];
-  // iterate over all lines along axis j
+  // iterate over all lines along axis j; scatter each non-zero input cell (the grids are sparse)
   const std::size_t outer = g.cells / (st * std::size_t(M));
   for (std::size_t a = 0; a < outer; ++a)
     for (std::size_t b = 0; b < st; ++b) {
@@ -273,25 +997,34 @@ void convolve_axis(const Grid& g, int j, double h, std::vector<double>& data) {
       bool any = false;
       for (int k = 0; k < M; ++k) { in[std::size_t(k)] = data[base + std::size_t(k) * st]; any |= in[std::size_t(k)] != 0; }
       if (!any) continue;
-      for (int k = 0; k < M; ++k) {
-        double s = 0;
+      std::fill(out.begin(), out.end(), 0.0);
+      for (int l = 0; l < M; ++l) {
+        const double v = in[std::size_t(l)];
+        if (v == 0) continue;
         if (per) {
-          for (int o = -K; o <= K; ++o) s += w[std::size_t(std::abs(o))] * in[std::size_t((((k - o) % M) + M) % M)];
-        } else {
-          for (int l = std::max(0, k - K); l <= std::min(M - 1, k + K); ++l) s += w[std::size_t(std::abs(k - l))] * in[std::size_t(l)];
-          if (rl) for (int l = 0; l <= K - k && l < M; ++l) s += w[std::size_t(k + l)] * in[std::size_t(l)];
-          if (rh) for (int l = std::max(0, 2 * (M - 1) - k - K); l < M; ++l) s += w[std::size_t(2 * (M - 1) - l - k)] * in[std::size_t(l)];
+          for (int o = -K; o <= K; ++o) out[std::size_t((((l + o) % M) + M) % M)] += w[std::size_t(std::abs(o))] * v;
+          continue;
         }
-        out[std::size_t(k)] = s;
+        for (int k = std::max(0, l - K); k <= std::min(M - 1, l + K); ++k) out[std::size_t(k)] += w[std::size_t(std::abs(k - l))] * v;
+        if (rl) for (int k = 0; k <= K - l && k < M; ++k) out[std::size_t(k)] += w[std::size_t(k + l)] * v;  // image at -x_l
+        if (rh)
+          for (int k = std::max(0, 2 * (M - 1) - l - K); k < M; ++k) out[std::size_t(k)] += w[std::size_t(2 * (M - 1) - l - k)] * v;
       }
       for (int k = 0; k < M; ++k) data[base + std::size_t(k) * st] = out[std::size_t(k)];
     }
 }
 
+// Grid spacing h/8, else h/5, else h/3 (per whitened axis) within the cell cap of make_grid.
+bool choose_grid(const Samples& S, const Samples& Q, const std::vector<ZAxis>& ax, double h, Grid& g) {
+  for (double per_h : kEvalPerH)
+    if (make_grid(S, Q, ax, h, per_h, g)) return true;
+  return false;
+}
+
 // f at the query rows from the src rows (normalised by n_src), binned.  Empty if grid too big.
 std::vector<double> binned_density(const Samples& S, const Samples& Q, const std::vector<ZAxis>& ax, double h) {
   Grid g;
-  if (!make_grid(S, Q, ax, h, 8.0, g) && !make_grid(S, Q, ax, h, 5.0, g) && !make_grid(S, Q, ax, h, 3.0, g)) return {};
+  if (!choose_grid(S, Q, ax, h, g)) return {};
   std::vector<double> data(g.cells, 0.0);
   for (Eigen::Index i = 0; i < S.rows(); ++i)
     stencil(g, &S(i, 0), S.outerStride(), [&](std::size_t idx, double w) { data[idx] += w; });
@@ -340,33 +1073,74 @@ class ExactDensity {
       }
       for (auto& p : imgs) { pts.push_back(p); owner_.push_back(i); }
     }
-    Samples A(Eigen::Index(pts.size()), d_);
-    for (std::size_t r = 0; r < pts.size(); ++r)
-      for (int j = 0; j < d_; ++j) A(Eigen::Index(r), j) = pts[r][std::size_t(j)];
-    tree_ = std::make_unique<detail::KdTree>(A);
+    // images sorted by their first coordinate: a query scans the slab |x_0 - q_0| <= 7h (at the
+    // study's bandwidths the 7h ball holds a large share of the sample, where a sorted scan is
+    // several times cheaper than a kd-tree radius search); the kd-tree is built only for the
+    // 1-NN guard of isolated points
+    std::vector<std::size_t> order(pts.size());
+    std::iota(order.begin(), order.end(), 0);
+    std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return pts[a][0] < pts[b][0]; });
+    xs_.assign(std::size_t(d_), std::vector<double>(pts.size()));
+    std::vector<Eigen::Index> own(pts.size());
+    images_.assign(std::size_t(n_), {});
+    for (std::size_t r = 0; r < pts.size(); ++r) {
+      for (int j = 0; j < d_; ++j) xs_[std::size_t(j)][r] = pts[order[r]][std::size_t(j)];
+      own[r] = owner_[order[r]];
+      images_[std::size_t(own[r])].push_back(r);
+    }
+    owner_ = own;
     lognorm_ = -0.5 * d_ * std::log(2 * M_PI) - d_ * std::log(h);
   }
   // ln fhat(q), leaving out all images of source row `self` (-1: none).
   double log_density(const double* q, Eigen::Index self) const {
-    std::vector<std::pair<std::uint32_t, double>> found;
-    tree_->radius(q, kCut * kCut * h_ * h_, found);
-    double s = 0;
-    for (const auto& [idx, d2] : found)
-      if (owner_[idx] != self) s += std::exp(-0.5 * d2 / (h_ * h_));
+    const double R = kCut * h_, R2 = R * R, inv2h2 = 0.5 / (h_ * h_);
+    const std::vector<double>& x0 = xs_[0];
+    const std::size_t lo = std::size_t(std::lower_bound(x0.begin(), x0.end(), q[0] - R) - x0.begin());
+    const std::size_t hi = std::size_t(std::upper_bound(x0.begin(), x0.end(), q[0] + R) - x0.begin());
+    // pass 1: squared distances of the slab (structure of arrays: vectorises)
+    std::vector<double>& d2 = buf_;
+    d2.assign(hi - lo, 0.0);
+    for (int j = 0; j < d_; ++j) {
+      const double* xj = xs_[std::size_t(j)].data() + lo;
+      const double qj = q[j];
+      for (std::size_t r = 0; r < hi - lo; ++r) { const double t = xj[r] - qj; d2[r] += t * t; }
+    }
+    if (self >= 0)
+      for (std::size_t r : images_[std::size_t(self)])
+        if (r >= lo && r < hi) d2[r - lo] = INFINITY;  // leave-one-out: all images of the point itself
+    // pass 2: masked kernel weights (element-wise, vectorises), then the sums in four fixed lanes
+    const std::size_t m = hi - lo;
+    std::vector<double>& w = wbuf_;
+    w.resize(m);
+    kernel_weights(d2.data(), w.data(), m, R2, inv2h2);
+    double sl[4] = {0, 0, 0, 0}, nl[4] = {INFINITY, INFINITY, INFINITY, INFINITY};
+    std::size_t r = 0;
+    for (; r + 4 <= m; r += 4)
+      for (int l = 0; l < 4; ++l) { sl[l] += w[r + std::size_t(l)]; nl[l] = std::min(nl[l], d2[r + std::size_t(l)]); }
+    for (; r < m; ++r) { sl[0] += w[r]; nl[0] = std::min(nl[0], d2[r]); }
+    const double s = (sl[0] + sl[1]) + (sl[2] + sl[3]);
+    const double near2 = std::min(std::min(nl[0], nl[1]), std::min(nl[2], nl[3]));
     const double nn = double(self >= 0 ? n_ - 1 : n_);
     const double log_fk = s > 0 ? lognorm_ + std::log(s) - std::log(nn) : -INFINITY;
+    if (near2 < 16 * h_ * h_) return log_fk;  // a neighbour within 4h: not isolated (the test below)
     // nearest non-self image: its 1-NN density (Kozachenko-Leonenko term) guards isolated points,
     // whose Gaussian LOO density underflows (heavy tails): ln f1 = psi(1) - psi(n) - ln c_d - d ln eps
+    if (!tree_) {
+      Samples A(Eigen::Index(owner_.size()), d_);
+      for (std::size_t t = 0; t < owner_.size(); ++t)
+        for (int j = 0; j < d_; ++j) A(Eigen::Index(t), j) = xs_[std::size_t(j)][t];
+      tree_ = std::make_unique<detail::KdTree>(A);
+    }
     std::size_t k = 4;
     while (true) {
       std::vector<std::uint32_t> idx(k);
-      std::vector<double> d2(k);
-      const std::size_t got = tree_->knn(q, k, idx.data(), d2.data());
-      for (std::size_t r = 0; r < got; ++r)
-        if (owner_[idx[r]] != self) {
-          if (!(d2[r] > 0)) return log_fk;
-          const double log_f1 = digamma(1) - digamma(double(n_)) - log_unit_ball_volume(d_) - 0.5 * d_ * std::log(d2[r]);
-          if (d2[r] < 16 * h_ * h_ || log_fk >= log_f1 - 10) return log_fk;  // only isolated points
+      std::vector<double> dk(k);
+      const std::size_t got = tree_->knn(q, k, idx.data(), dk.data());
+      for (std::size_t t = 0; t < got; ++t)
+        if (owner_[idx[t]] != self) {
+          if (!(dk[t] > 0)) return log_fk;
+          const double log_f1 = digamma(1) - digamma(double(n_)) - log_unit_ball_volume(d_) - 0.5 * d_ * std::log(dk[t]);
+          if (dk[t] < 16 * h_ * h_ || log_fk >= log_f1 - 10) return log_fk;  // only isolated points
           ++isolated_;
           return log_f1;
         }
@@ -382,7 +1156,10 @@ class ExactDensity {
   int d_;
   Eigen::Index n_;
   std::vector<Eigen::Index> owner_;
-  std::unique_ptr<detail::KdTree> tree_;
+  std::vector<std::vector<double>> xs_;           // images by axis, sorted by coordinate 0
+  std::vector<std::vector<std::size_t>> images_;  // positions of each source row's images
+  mutable std::vector<double> buf_, wbuf_;        // squared distances and weights of a query's slab
+  mutable std::unique_ptr<detail::KdTree> tree_;  // lazily, for the 1-NN guard
   double lognorm_;
   mutable std::size_t isolated_ = 0;
 };
@@ -397,8 +1174,9 @@ double binned_self(const Grid& g, const double* z, Eigen::Index stride, double h
     const std::size_t J = std::size_t(j);
     const int M = g.M[J];
     const double dl = g.delta[J];
-    const int K = int(std::ceil(kCut * h / dl));
-    auto w = [&](int o) { return std::abs(o) <= K ? phi(o * dl / h) / h : 0.0; };
+    const std::vector<double> wk = grid_kernel(dl, h);
+    const int K = int(wk.size()) - 1;
+    auto w = [&](int o) { return std::abs(o) <= K ? wk[std::size_t(std::abs(o))] : 0.0; };
     double v = z[j * stride];
     if (g.periodic[J]) {
       const double L = dl * M;
@@ -484,15 +1262,129 @@ double select_h(const Samples& X, const Prepared& p, const KdeOptions& opt, std:
       selector = "dpik on the sample mirrored at the bounds";
     } else {
       const Samples A = mirrored ? with_mirrors(p.Z, p.ax) : p.Z;
-      bool fb = false;
-      h = sphered_plugin(A, p.ax, fb);
+      bool fb = false, bin = false;
+      h = sphered_plugin(A, p.ax, opt.functionals, fb, bin);
       const int d = int(X.cols());
       h *= std::pow(double(A.rows()) / double(p.Z.rows()), 1.0 / (d + 4));
       selector = std::string(fb ? "normal-scale rule (plug-in functional had the wrong sign)" : "sphered two-stage plug-in") +
-                 ", H = h^2 " + (p.w.full ? "S" : "diag(S)") + (mirrored ? " (mirrored sample)" : "");
+                 ", H = h^2 " + (p.w.full ? "S" : "diag(S)") + (mirrored ? " (mirrored sample)" : "") +
+                 (fb ? "" : bin ? ", binned functionals" : ", exact functionals");
     }
   }
   return h * opt.bandwidth_scale;
+}
+
+// Bandwidth matrix in data units: given (H, or h in the sample's whitened units: H = h^2 L L^T),
+// the unconstrained plug-in Hpi (on request: d >= 2, all axes open), else the scalar selectors above
+// (H = h^2 S, or h^2 diag(S) with bounded/periodic axes, where the kernel must stay axis-aligned).
+Eigen::MatrixXd bandwidth(const Samples& X, const Prepared& p, const KdeOptions& opt, const Eigen::MatrixXd& given,
+                          double h_given, std::string& selector) {
+  const Eigen::MatrixXd LLt = p.w.L * p.w.L.transpose();
+  if (given.size()) {
+    if (given.rows() != X.cols() || given.cols() != X.cols()) throw EntropyError("KDE: given H has the wrong size");
+    selector = "given H";
+    return given;
+  }
+  if (h_given > 0) { selector = "given"; return h_given * h_given * LLt; }
+  std::string pre;
+  if (X.cols() >= 2 && p.w.full && opt.selector == KdeOptions::Selector::hpi) {
+    const HpiResult hr = hpi_unconstrained(X, opt.functionals);
+    if (hr.ok) {
+      selector = std::string("unconstrained plug-in Hpi (") + (X.cols() == 2 ? "SAMSE" : "dscalar") + " pilot, " +
+                 (hr.binned ? "binned" : "exact") + " functionals)";
+      return hr.H * opt.bandwidth_scale * opt.bandwidth_scale;
+    }
+    pre = "Hpi: " + hr.why + " -> ";
+  }
+  KdeOptions o = opt;
+  o.h_whitened = 0;
+  const double h = select_h(X, p, o, selector);
+  selector = pre + selector;
+  return h * h * LLt;
+}
+
+// Coordinates in which the kernel N(0, H) is N(0, I): z = L^{-1} (x - mean), H = L L^T.
+struct Frame {
+  Samples Z;
+  std::vector<ZAxis> ax;
+  double log_det = 0;  // ln |det L| = 0.5 ln det H
+};
+
+Frame frame(const Samples& X, const Eigen::VectorXd& mean, const Eigen::MatrixXd& H, const Box& box) {
+  Eigen::LLT<Eigen::MatrixXd> llt(H);
+  if (llt.info() != Eigen::Success) throw EntropyError("KDE: bandwidth matrix not positive definite");
+  const Eigen::MatrixXd L = llt.matrixL();
+  Frame f;
+  const Samples C = X.rowwise() - mean.transpose();
+  f.Z = L.triangularView<Eigen::Lower>().solve(C.transpose()).transpose();
+  for (Eigen::Index j = 0; j < L.rows(); ++j) f.log_det += std::log(L(j, j));
+  for (std::size_t j = 0; j < box.dim(); ++j) {
+    const Eigen::Index J = Eigen::Index(j);
+    if (box.axes[j].kind != Axis::Kind::open)
+      for (Eigen::Index k = 0; k < L.cols(); ++k)
+        if (k != J && (L(J, k) != 0 || L(k, J) != 0))
+          throw EntropyError("KDE: a bounded/periodic axis needs an axis-aligned (diagonal) bandwidth");
+    ZAxis z;
+    z.kind = box.axes[j].kind;
+    z.lo = (box.axes[j].lo - mean(J)) / L(J, J);
+    z.hi = (box.axes[j].hi - mean(J)) / L(J, J);
+    f.ax.push_back(z);
+  }
+  return f;
+}
+
+// q^cs's bandwidth depends on q alone: the study asks for the same q^cs in every frame of a phase,
+// so the selection is remembered (exact match of the sample, box and options; at most 32 kept).
+struct QEntry {
+  Samples Y;
+  std::vector<double> box;
+  int functionals = 0, selector = 0;
+  double scale = 1;
+  Eigen::MatrixXd H;
+  std::string sel;
+};
+std::mutex g_qmu;
+std::map<std::uint64_t, QEntry> g_qcache;
+
+std::vector<double> box_key(const Box& box) {
+  std::vector<double> v;
+  for (const auto& a : box.axes) { v.push_back(double(int(a.kind))); v.push_back(a.lo); v.push_back(a.hi); }
+  return v;
+}
+std::uint64_t q_key(const Samples& Y, const Box& box, const KdeOptions& o) {
+  std::uint64_t h = 1469598103934665603ULL;  // FNV-1a
+  auto mix = [&](const void* p, std::size_t n) {
+    const unsigned char* c = static_cast<const unsigned char*>(p);
+    for (std::size_t i = 0; i < n; ++i) { h ^= c[i]; h *= 1099511628211ULL; }
+  };
+  const Eigen::Index rc[2] = {Y.rows(), Y.cols()};
+  mix(rc, sizeof rc);
+  mix(Y.data(), sizeof(double) * std::size_t(Y.size()));
+  const std::vector<double> b = box_key(box);
+  mix(b.data(), sizeof(double) * b.size());
+  const int m[2] = {int(o.functionals), int(o.selector)};
+  mix(m, sizeof m);
+  mix(&o.bandwidth_scale, sizeof o.bandwidth_scale);
+  return h;
+}
+bool q_cache_get(std::uint64_t key, const Samples& Y, const Box& box, const KdeOptions& o, Eigen::MatrixXd& H,
+                 std::string& sel) {
+  std::lock_guard<std::mutex> lock(g_qmu);
+  const auto it = g_qcache.find(key);
+  if (it == g_qcache.end()) return false;
+  const QEntry& e = it->second;
+  if (e.Y.rows() != Y.rows() || e.Y.cols() != Y.cols() || !(e.Y.array() == Y.array()).all() || e.box != box_key(box) ||
+      e.functionals != int(o.functionals) || e.selector != int(o.selector) || e.scale != o.bandwidth_scale)
+    return false;
+  H = e.H;
+  sel = e.sel;
+  return true;
+}
+void q_cache_put(std::uint64_t key, const Samples& Y, const Box& box, const KdeOptions& o, const Eigen::MatrixXd& H,
+                 const std::string& sel) {
+  std::lock_guard<std::mutex> lock(g_qmu);
+  if (g_qcache.size() >= 32) g_qcache.clear();
+  g_qcache[key] = QEntry{Y, box_key(box), int(o.functionals), int(o.selector), o.bandwidth_scale, H, sel};
 }
 
 // sum_i ln f_{-i}(z_i) over the sample itself.
@@ -505,7 +1397,7 @@ double sum_log_loo(const Samples& Z, const std::vector<ZAxis>& ax, double h, con
   binned = !f.empty();
   std::unique_ptr<ExactDensity> ex;
   Grid g;
-  if (binned) make_grid(Z, Z, ax, h, 8.0, g) || make_grid(Z, Z, ax, h, 5.0, g) || make_grid(Z, Z, ax, h, 3.0, g);
+  if (binned) choose_grid(Z, Z, ax, h, g);
   double s = 0;
   for (Eigen::Index i = 0; i < n; ++i) {
     if (binned) {
@@ -530,7 +1422,7 @@ double sum_log_cross(const Samples& ZQ, const Samples& ZP, const std::vector<ZAx
   std::vector<double> f;
   if (opt.eval != KdeOptions::Eval::exact) f = binned_density(ZQ, ZP, ax, h);
   Grid g;
-  if (!f.empty()) make_grid(ZQ, ZP, ax, h, 8.0, g) || make_grid(ZQ, ZP, ax, h, 5.0, g) || make_grid(ZQ, ZP, ax, h, 3.0, g);
+  if (!f.empty()) choose_grid(ZQ, ZP, ax, h, g);
   std::unique_ptr<ExactDensity> ex;
   double s = 0;
   const double M = double(ZQ.rows());
@@ -552,6 +1444,20 @@ double sum_log_cross(const Samples& ZQ, const Samples& ZP, const std::vector<ZAx
 }
 
 }  // namespace
+
+double psi_functional(const Samples& Z, const std::vector<int>& r, double g, bool binned, double per_g) {
+  if (std::size_t(Z.cols()) != r.size()) throw EntropyError("psi_functional: r needs one order per column");
+  int order = 0;
+  for (int v : r) order += v;
+  if (order % 2) throw EntropyError("psi_functional: odd total order (the functional vanishes)");
+  const std::vector<ZAxis> ax(std::size_t(Z.cols()));
+  const std::vector<Term> t{Term{r, 1.0}};
+  if (!binned) return psi_exact(Z, ax, t, g);
+  BinnedFunctionals b;
+  if (!b.build(Z, ax, g, per_g > 0 ? per_g : kBinPerG[std::min<Eigen::Index>(Z.cols(), 4)], 1u << 24))
+    throw EntropyError("psi_functional: binned grid too large");
+  return b.eval(t);
+}
 
 double dpik(const Eigen::VectorXd& x) {
   const std::size_t n = std::size_t(x.size());
@@ -582,30 +1488,38 @@ KdeResult kde_entropy(const Samples& X, const Box& box, const KdeOptions& opt) {
   const Prepared p = prepare(X, box, "KDE entropy");
   KdeResult r;
   r.n = std::size_t(X.rows());
-  r.h = select_h(X, p, opt, r.selector);
-  Eigen::MatrixXd LLt = p.w.L * p.w.L.transpose();
-  r.H = r.h * r.h * LLt;
-  const double s = sum_log_loo(p.Z, p.ax, r.h, opt, r.binned, r.fallback_points, r.isolated_points);
-  r.value = -s / double(X.rows()) + p.w.log_det;
+  r.H = bandwidth(X, p, opt, opt.H, opt.h_whitened, r.selector);
+  const Frame f = frame(X, p.w.mean, r.H, box);
+  r.h = std::exp((f.log_det - p.w.log_det) / double(X.cols()));
+  const double s = sum_log_loo(f.Z, f.ax, 1.0, opt, r.binned, r.fallback_points, r.isolated_points);
+  r.value = -s / double(X.rows()) + f.log_det;
   return r;
 }
 
 KdeResult kde_kl(const Samples& X, const Samples& Y, const Box& box, const KdeOptions& opt) {
   if (X.cols() != Y.cols()) throw EntropyError("KDE KL: p and q have different dimensions");
   const Prepared p = prepare(X, box, "KDE KL");
-  Prepared q = prepare(Y, box, "KDE KL reference q");
-  // q in p's whitened coordinates (KL is invariant under the common affine map)
-  q.Z = p.w.apply(Y);
-  q.ax = p.ax;
-  q.w = p.w;
+  const Prepared q = prepare(Y, box, "KDE KL reference q");
   KdeResult r;
   r.n = std::size_t(X.rows());
-  r.h = select_h(X, p, opt, r.selector);
-  std::string sel_q;
-  const double hq = opt.h_whitened > 0 ? opt.h_whitened : select_h(Y, q, opt, sel_q);
-  r.H = r.h * r.h * (p.w.L * p.w.L.transpose());
+  r.H = bandwidth(X, p, opt, opt.H, opt.h_whitened, r.selector);
+  // q's own bandwidth (its own shape and scale), remembered across calls for the same q sample
+  if (opt.Hq.size() || opt.h_whitened_q > 0) {
+    r.Hq = bandwidth(Y, q, opt, opt.Hq, opt.h_whitened_q, r.selector_q);
+  } else {
+    const std::uint64_t key = q_key(Y, box, opt);
+    if (!q_cache_get(key, Y, box, opt, r.Hq, r.selector_q)) {
+      r.Hq = bandwidth(Y, q, opt, Eigen::MatrixXd(), 0, r.selector_q);
+      q_cache_put(key, Y, box, opt, r.Hq, r.selector_q);
+    }
+  }
+  // ln p-hat_{-i}(x_i) in p's kernel frame, ln q-hat(x_i) in q's; the frames' Jacobians are added
+  const Frame fp = frame(X, p.w.mean, r.H, box);
+  const Frame fq = frame(Y, p.w.mean, r.Hq, box), fqx = frame(X, p.w.mean, r.Hq, box);
+  r.h = std::exp((fp.log_det - p.w.log_det) / double(X.cols()));
+  r.hq = std::exp((fq.log_det - q.w.log_det) / double(X.cols()));
   std::size_t fb = 0;
-  const double sp = sum_log_loo(p.Z, p.ax, r.h, opt, r.binned, fb, r.isolated_points);
+  const double sp = sum_log_loo(fp.Z, fp.ax, 1.0, opt, r.binned, fb, r.isolated_points);
   // p rows that are q rows (exact copies)
   std::map<std::vector<double>, Eigen::Index> qrow;
   for (Eigen::Index j = 0; j < Y.rows(); ++j) {
@@ -620,9 +1534,9 @@ KdeResult kde_kl(const Samples& X, const Samples& Y, const Box& box, const KdeOp
     auto it = qrow.find(v);
     if (it != qrow.end()) { qself[std::size_t(i)] = it->second; ++r.coincident; }
   }
-  const double sq = sum_log_cross(q.Z, p.Z, p.ax, hq, opt, fb, r.isolated_points, qself);
+  const double sq = sum_log_cross(fq.Z, fqx.Z, fq.ax, 1.0, opt, fb, r.isolated_points, qself);
   r.fallback_points = fb;
-  r.value = (sp - sq) / double(X.rows());
+  r.value = (sp - sq) / double(X.rows()) - fp.log_det + fq.log_det;
   return r;
 }
 

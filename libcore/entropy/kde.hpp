@@ -16,20 +16,27 @@
 //            g for psi_{2k}: g^{d+2k+2} = -2 Delta^k phi_1(0) / (n psi_{2k+2}),
 //            h^{d+4} = d (4 pi)^{-d/2} / (n psi_4)   (AMISE of the Gaussian kernel),
 //            Delta^k phi_1(0) = (-1)^k (2pi)^{-d/2} prod_{j<k}(d+2j); normal reference for psi_8;
-//          for d = 1 these are exactly dpik's constants.  Pair sums on at most 2500 rows
-//          (seeded subsample) beyond that.
+//          for d = 1 these are exactly dpik's constants.  The functionals are binned (linear
+//          binning on a grid of spacing g/8, g/5, g/3, g/2.5 for d = 1..4, grid autocorrelation
+//          by FFT, separable derivative kernels; Wand & Jones 1995 app. D, as ks/KernSmooth with
+//          binned = TRUE) whenever that grid is cheaper than the exact pair sums, which run
+//          vectorised on at most 2500 rows (seeded subsample) otherwise.  Binning corrections:
+//          the i = j terms exactly, and the kernel variance g^2 - delta^2/3 (linear binning smears
+//          each point by delta^2/6 on average); agreement with the exact sums is tested (< 0.5 %).
 //   Fallback: if psi6 >= 0 or psi4 <= 0 (nearly flat density, e.g. near-uniform orientations on
 //   a circle) the normal-scale rule h = sbar (4/((d+2) n))^{1/(d+4)} (Silverman 1986) is used
 //   and named in `selector`.
 //   Bounded ends: the bandwidth is selected on the sample with its mirror images (the reflection
 //   estimator's target is the reflected density) ; periodic axes use minimum-image differences.
-// Evaluation: linear binning on a grid of spacing h/8 (h/5, h/3 if the cells would exceed
+// Evaluation: linear binning on a grid of spacing h/5 (h/3, h/2 if the cells would exceed
 // min(2^22, max(2^15, 64 (N + M)))) (per whitened axis), separable
-// Gaussian convolution (truncated at 7h, relative error < 1e-10), multilinear interpolation at
+// Gaussian convolution (truncated at 7h, relative error < 1e-10; grid kernel variance
+// h^2 - delta^2/3, which removes the O(delta^2/h^2) smearing of binning + interpolation: binned
+// LOO entropies within 1e-4 nats of the exact sums at h/2), multilinear interpolation at
 // the points (Wand 1994, J. Comput. Graph. Stat. 3); periodic axes convolve circularly, bounded
-// ends add the reflected kernel K(x + x_i - 2a) (Schuster 1985).  Falls back to exact kd-tree
-// sums (nanoflann, same 7h cutoff) when the grid would exceed 2^22 cells, and point by point for
-// isolated points.  Heavy-tail guard: where the Gaussian LOO density of a point is below its
+// ends add the reflected kernel K(x + x_i - 2a) (Schuster 1985).  Falls back to exact sums (same
+// 7h cutoff; images sorted by the first coordinate, a query scans its 7h slab in vectorised
+// passes) when the grid would be too large, and point by point for isolated points.  Heavy-tail guard: where the Gaussian LOO density of a point is below its
 // 1-NN (Kozachenko-Leonenko) density by more than e^10 (an isolated outlier, e.g. Cauchy tails,
 // where the LOO kernel sum underflows), the 1-NN term ln f = psi(1) - psi(N) - ln c_d - d ln eps
 // is used for that point (counted in isolated_points); never ln 0.
@@ -45,20 +52,40 @@ double dpik(const Eigen::VectorXd& x);
 struct KdeOptions {
   enum class Eval { automatic, binned, exact };
   Eval eval = Eval::automatic;
+  // density-derivative functionals of the multi-D / periodic selector: binned on a grid when that
+  // is cheaper than the exact pair sums (automatic), or forced
+  enum class Functionals { automatic, binned, exact };
+  Functionals functionals = Functionals::automatic;
   double bandwidth_scale = 1;  // multiplies the plug-in h (sensitivity checks)
-  double h_whitened = 0;       // > 0: use this h (in whitened units) instead of the plug-in
+  double h_whitened = 0;       // > 0: use this h (in whitened units) instead of the plug-in (KL: p's)
+  double h_whitened_q = 0;     // KL: > 0: q's h (in q's whitened units) instead of q's plug-in
+  Eigen::MatrixXd H, Hq;       // non-empty: given bandwidth matrices (data units; KL: p's, q's)
+  // multi-D bandwidth: sphered = the scalar two-stage plug-in, H = h^2 S (default: the better
+  // entropy estimates, ESTIMATORS.md); hpi = ks' unconstrained plug-in matrix Hpi where all axes
+  // are open (constrained boxes keep the axis-aligned sphered selector)
+  enum class Selector { sphered, hpi };
+  Selector selector = Selector::sphered;
 };
 
 struct KdeResult {
   double value = 0;            // h (entropy) or KL, nats
-  double h = 0;                // scalar bandwidth in whitened units (p's for KL)
-  Eigen::MatrixXd H;           // bandwidth matrix in data units, H = h^2 S
+  double h = 0;                // scale (det H / det S)^{1/(2d)} (= h of H = h^2 S; p's for KL)
+  double hq = 0;               // KL: q's scale (det Hq / det S_q)^{1/(2d)}
+  Eigen::MatrixXd Hq;          // KL: q's bandwidth matrix (data units)
+  std::string selector_q;
+  Eigen::MatrixXd H;           // bandwidth matrix in data units (Hpi, or h^2 S / h^2 diag(S))
   bool binned = false;
   std::size_t n = 0, fallback_points = 0;
   std::size_t isolated_points = 0;  // points whose density came from the 1-NN guard
   std::size_t coincident = 0;       // KL: p rows that are q rows (left out of qhat at themselves)
   std::string selector;
 };
+
+// Density-derivative functional psi_r(g) = n^-2 sum_ij D^r phi_g(z_i - z_j), phi_g = N(0, g^2 I),
+// of the rows of Z on open axes (r: one derivative order per column, even total): binned (linear
+// binning on a grid of spacing g / per_g, FFT autocorrelation; per_g = 0: the selector's default)
+// or exact pair sums.  The selectors' building block, exposed for tests and benchmarks.
+double psi_functional(const Samples& Z, const std::vector<int>& r, double g, bool binned, double per_g = 0);
 
 KdeResult kde_entropy(const Samples& X, const Box& box, const KdeOptions& opt = {});
 KdeResult kde_kl(const Samples& X, const Samples& Y, const Box& box, const KdeOptions& opt = {});

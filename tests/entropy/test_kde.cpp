@@ -106,13 +106,23 @@ TEST_CASE("KDE: Cauchy heavy tails give a finite entropy (fixed-h KDE is biased 
 TEST_CASE("KDE on near-uniform orientations: plug-in falls back to the normal-scale rule, never throws", "[kde][hard]") {
   Box b = Box::open(1);
   b.axes[0] = {0, M_PI, Axis::Kind::periodic};
+  // exact minimum-image pair sums: the wrong-sign functional does occur on a flat density
+  KdeOptions x;
+  x.functionals = KdeOptions::Functionals::exact;
   int fallbacks = 0;
   for (int s = 0; s < 12; ++s) {
-    const auto r = kde_entropy(uniform(300, 1, 200 + s, 0, M_PI), b);
+    const auto r = kde_entropy(uniform(300, 1, 200 + s, 0, M_PI), b, x);
     fallbacks += r.selector.find("normal-scale") != std::string::npos;
     CHECK(r.value == Approx(std::log(M_PI)).margin(0.06));
   }
-  CHECK(fallbacks > 0);  // the wrong-sign functional does occur on a flat density
+  CHECK(fallbacks > 0);
+  // binned with the wrapped kernel: psi_6 = sum_k |c_k|^2 (-k^6) e^{-g^2 k^2 / 2} (Fourier) is never
+  // positive and psi_4 never negative, so the plug-in is defined; a flat density gets a large h
+  for (int s = 0; s < 12; ++s) {
+    const auto r = kde_entropy(uniform(300, 1, 200 + s, 0, M_PI), b);
+    CHECK(std::isfinite(r.h));
+    CHECK(r.value == Approx(std::log(M_PI)).margin(0.06));
+  }
 }
 
 TEST_CASE("KDE KL with p pooled into q^cs: ~0 (q left-one-out at the shared points)", "[kde][hard]") {
@@ -124,4 +134,239 @@ TEST_CASE("KDE KL with p pooled into q^cs: ~0 (q left-one-out at the shared poin
     CHECK(r.coincident == 3000);
     CHECK(std::fabs(r.value) < 0.03);
   }
+}
+
+// D^r phi_s(0) for the 1-D N(0, s^2) density, r even: (-1)^{r/2} (r-1)!! / (s^{r+1} sqrt(2 pi)).
+static double dphi0(int r, double s) {
+  double of = 1;
+  for (int k = r - 1; k > 1; k -= 2) of *= k;
+  return ((r / 2) % 2 ? -1.0 : 1.0) * of / (std::pow(s, r + 1) * std::sqrt(2 * M_PI));
+}
+// psi_r(g) of N(0, sigma^2 I) smoothed by phi_g: int D^r phi_g(x - y) f(x) f(y) = D^r phi_{2 sigma^2 + g^2}(0),
+// a product over the axes (g -> 0: psi_4 = 3/(8 sqrt(pi) sigma^5), psi_6 = -15/(16 sqrt(pi) sigma^7)).
+static double psi_normal(const std::vector<int>& r, double sigma, double g) {
+  double a = 1;
+  for (int v : r) a *= dphi0(v, std::sqrt(2 * sigma * sigma + g * g));
+  return a;
+}
+// A noise-free "sample" of N(0, 1): the n midpoint quantiles Phi^-1((i - 1/2)/n) (bisection on
+// erfc); its double sums are midpoint rules of the integrals above (error O((n g)^-2)).
+static std::vector<double> normal_quantiles(int n) {
+  std::vector<double> q(static_cast<std::size_t>(n), 0.0);
+  for (int i = 0; i < n; ++i) {
+    const double p = (i + 0.5) / n;
+    double lo = -10, hi = 10;
+    for (int it = 0; it < 80; ++it) {
+      const double m = 0.5 * (lo + hi);
+      (0.5 * std::erfc(-m / std::sqrt(2.0)) < p ? lo : hi) = m;
+    }
+    q[std::size_t(i)] = 0.5 * (lo + hi);
+  }
+  return q;
+}
+
+TEST_CASE("binned density-derivative functionals: exact pair sums and the normal's analytic psi_r", "[kde]") {
+  CHECK(psi_normal({4}, 1.5, 0) == Approx(3 / (8 * std::sqrt(M_PI) * std::pow(1.5, 5))).epsilon(1e-12));
+  CHECK(psi_normal({6}, 1.0, 0) == Approx(-15 / (16 * std::sqrt(M_PI))).epsilon(1e-12));
+  struct Case { std::vector<int> r; double g; };
+  // d = 1: random N(0, 1.5^2), binned vs exact pair sums (default grid g/8)
+  const Samples X1 = normal(2000, 1, 900, 1.5);
+  for (const Case& c : {Case{{4}, 0.3}, Case{{4}, 0.8}, Case{{6}, 0.5}, Case{{6}, 1.0}})
+    CHECK(psi_functional(X1, c.r, c.g, true) == Approx(psi_functional(X1, c.r, c.g, false)).epsilon(5e-3));
+  // ... and against the analytic value on the quantile sample (N = 20000, scaled to sd 1.5)
+  const std::vector<double> q1 = normal_quantiles(20000);
+  Samples Q1(20000, 1);
+  for (int i = 0; i < 20000; ++i) Q1(i, 0) = 1.5 * q1[std::size_t(i)];
+  for (const Case& c : {Case{{4}, 0.3}, Case{{4}, 0.8}, Case{{6}, 0.5}, Case{{6}, 1.0}})
+    CHECK(psi_functional(Q1, c.r, c.g, true) == Approx(psi_normal(c.r, 1.5, c.g)).epsilon(3e-3));
+  // d = 2: mixed derivatives; random sample vs exact, 800 x 800 quantile lattice vs analytic (grid
+  // g/5; the lattice's own midpoint-rule error is 0.3 % at g = 0.3, 1.1 % with 400 x 400)
+  const Samples X2 = normal(2000, 2, 910);
+  const std::vector<double> q2 = normal_quantiles(800);
+  Samples Q2(800 * 800, 2);
+  for (int i = 0; i < 800; ++i)
+    for (int j = 0; j < 800; ++j) { Q2(800 * i + j, 0) = q2[std::size_t(i)]; Q2(800 * i + j, 1) = q2[std::size_t(j)]; }
+  for (const Case& c : {Case{{4, 0}, 0.4}, Case{{2, 2}, 0.4}, Case{{4, 2}, 0.6}, Case{{2, 4}, 0.3}}) {
+    CHECK(psi_functional(X2, c.r, c.g, true) == Approx(psi_functional(X2, c.r, c.g, false)).epsilon(5e-3));
+    CHECK(psi_functional(Q2, c.r, c.g, true) == Approx(psi_normal(c.r, 1, c.g)).epsilon(5e-3));
+  }
+  // d = 3 (grid g/3)
+  const Samples X3 = normal(1500, 3, 920);
+  for (const Case& c : {Case{{2, 2, 0}, 0.5}, Case{{2, 2, 2}, 0.6}, Case{{4, 0, 2}, 0.6}})
+    CHECK(psi_functional(X3, c.r, c.g, true) == Approx(psi_functional(X3, c.r, c.g, false)).epsilon(1e-2));
+  CHECK_THROWS_AS(psi_functional(X2, {3, 0}, 0.5, true), EntropyError);  // odd order: vanishes
+}
+
+TEST_CASE("KDE selector: binned and exact functionals give the same bandwidth", "[kde]") {
+  KdeOptions b, x;
+  b.functionals = KdeOptions::Functionals::binned;
+  x.functionals = KdeOptions::Functionals::exact;
+  for (int d = 2; d <= 3; ++d) {
+    const Samples X = correlated(2000, equicorrelated(d, 0.4), 930 + d);
+    const auto rb = kde_entropy(X, Box::open(d), b), rx = kde_entropy(X, Box::open(d), x);
+    CHECK(rb.selector.find("binned functionals") != std::string::npos);
+    CHECK(rx.selector.find("exact functionals") != std::string::npos);
+    CHECK(rb.h == Approx(rx.h).epsilon(2e-3));
+  }
+  // periodic x half-bounded (mirrored) axes: wrapped grid kernel vs minimum-image pair sums
+  Box b2 = Box::open(2);
+  b2.axes[0] = {0, M_PI, Axis::Kind::periodic};
+  b2.axes[1] = {0, INFINITY, Axis::Kind::bounded};
+  Samples X(1000, 2);
+  X.col(0) = normal(1000, 1, 940, 0.4).col(0).array() + 1.5;
+  X.col(1) = exponential(1000, 941).col(0);
+  const auto rb = kde_entropy(X, b2, b), rx = kde_entropy(X, b2, x);
+  CHECK(rb.h == Approx(rx.h).epsilon(3e-3));
+  // 1-D periodic (contact orientations): N(1.5, 0.4^2) wrapped on [0, pi)
+  Box b1 = Box::open(1);
+  b1.axes[0] = {0, M_PI, Axis::Kind::periodic};
+  const Samples O = Samples(X.col(0));
+  CHECK(kde_entropy(O, b1, b).h == Approx(kde_entropy(O, b1, x).h).epsilon(2e-3));
+}
+
+TEST_CASE("KDE exact path (sorted slab, polynomial exp) equals the plain double sum with std::exp", "[kde]") {
+  // 3-D, given h, no boundaries: h = -(1/N) sum_i ln[(1/(N-1)) sum_{j != i} phi_H(x_i - x_j)], H = h^2 S
+  const Samples X = correlated(400, equicorrelated(3, 0.5), 950);
+  KdeOptions o;
+  o.eval = KdeOptions::Eval::exact;
+  o.h_whitened = 0.45;
+  const auto r = kde_entropy(X, Box::open(3), o);
+  const Eigen::MatrixXd Hinv = r.H.inverse();
+  const double lognorm = -1.5 * std::log(2 * M_PI) - 0.5 * std::log(r.H.determinant());
+  double s = 0;
+  for (Eigen::Index i = 0; i < X.rows(); ++i) {
+    double f = 0;
+    for (Eigen::Index j = 0; j < X.rows(); ++j) {
+      if (j == i) continue;
+      const Eigen::VectorXd u = (X.row(i) - X.row(j)).transpose();
+      const double q = u.dot(Hinv * u);
+      if (q <= 49) f += std::exp(-0.5 * q);  // the 7h truncation of the estimator
+    }
+    s += lognorm + std::log(f / double(X.rows() - 1));
+  }
+  CHECK(r.value == Approx(-s / double(X.rows())).epsilon(1e-12));
+  CHECK_FALSE(r.binned);
+}
+
+#include "entropy/estimate.hpp"
+
+TEST_CASE("KDE CIs: replicates with the rescaled full-sample bandwidth vs re-selected", "[kde]") {
+  // 2-D correlated Gaussian, N = 1500: both intervals contain the estimate and have similar widths
+  const Eigen::MatrixXd S = equicorrelated(2, 0.5);
+  const Samples X = correlated(1500, S, 960), Y = correlated(3000, S, 961);
+  EstimateSpec spec;
+  spec.estimators = {"kde"};
+  spec.bootstrap = 20;
+  const auto fixed = estimate_all(X, &Y, Box::open(2), spec);
+  spec.kde_ci_reselect = true;
+  const auto resel = estimate_all(X, &Y, Box::open(2), spec);
+  REQUIRE(fixed.size() == 1);
+  REQUIRE(resel.size() == 1);
+  const auto &a = fixed[0], &b = resel[0];
+  CHECK(a.H.v == b.H.v);  // the point estimate is the same
+  CHECK(a.Hcs.v == b.Hcs.v);
+  CHECK(a.note.find("(b/N)^(-1/(d+4))") != std::string::npos);
+  CHECK(b.note.find("re-selected") != std::string::npos);
+  for (const auto* r : {&a, &b}) {
+    CHECK(r->ci_lo < r->H.v);
+    CHECK(r->H.v < r->ci_hi);
+    CHECK(r->cs_ci_lo < r->cs_ci_hi);
+  }
+  const double wa = a.ci_hi - a.ci_lo, wb = b.ci_hi - b.ci_lo;
+  CHECK(wa == Approx(wb).epsilon(0.35));
+  CHECK(std::fabs(a.H.v - h_normal(S)) < 0.1);  // sd of the estimate ~0.03 at N = 1500 (this sample: +0.055)
+}
+
+// Measurement behind the CI choice of ESTIMATORS.md (hidden; run: test_entropy "[.kde-ci]"):
+// R samples of a known Gaussian; per sample the H CI (20 subsampling replicates, b = N/2) with the
+// rescaled full-sample bandwidth and with the bandwidth re-selected per replicate.  Printed: mean
+// CI width of each, the Monte Carlo sd of the estimate (2 x 1.96 sd = the width a CI should have),
+// and how often each CI covers the Monte Carlo mean of the estimates (its own target: the KDE's
+// smoothing bias is not what a CI of the sampling error can cover).
+TEST_CASE("KDE CI bandwidth choice: measured widths and coverage", "[.kde-ci]") {
+  const int R = 100;
+  for (int d = 1; d <= 3; ++d) {
+    const Eigen::MatrixXd S = equicorrelated(d, 0.5);
+    std::vector<double> est, wf, wr;
+    std::vector<std::pair<double, double>> cf, cr;
+    EstimateSpec spec;
+    spec.estimators = {"kde"};
+    spec.bootstrap = 20;
+    for (int rep = 0; rep < R; ++rep) {
+      const Samples X = correlated(1000, S, 7000 + std::uint64_t(100 * d + rep));
+      spec.seed = std::uint64_t(rep + 1);
+      spec.kde_ci_reselect = false;
+      const auto a = estimate_all(X, nullptr, Box::open(std::size_t(d)), spec)[0];
+      spec.kde_ci_reselect = true;
+      const auto b = estimate_all(X, nullptr, Box::open(std::size_t(d)), spec)[0];
+      est.push_back(a.H.v);
+      cf.push_back({a.ci_lo, a.ci_hi});
+      cr.push_back({b.ci_lo, b.ci_hi});
+      wf.push_back(a.ci_hi - a.ci_lo);
+      wr.push_back(b.ci_hi - b.ci_lo);
+    }
+    auto mean = [](const std::vector<double>& v) { double s = 0; for (double x : v) s += x; return s / double(v.size()); };
+    const double m = mean(est);
+    double ss = 0;
+    for (double x : est) ss += (x - m) * (x - m);
+    const double sd = std::sqrt(ss / (R - 1));
+    int kf = 0, kr = 0;
+    for (int i = 0; i < R; ++i) {
+      kf += cf[std::size_t(i)].first <= m && m <= cf[std::size_t(i)].second;
+      kr += cr[std::size_t(i)].first <= m && m <= cr[std::size_t(i)].second;
+    }
+    WARN("d = " << d << ", N = 1000, R = " << R << ": bias " << m - h_normal(S) << ", MC sd " << sd
+                << " (2 x 1.96 sd = " << 3.92 * sd << "); mean CI width rescaled-h " << mean(wf) << " (covers "
+                << kf << "%), re-selected " << mean(wr) << " (covers " << kr << "%)");
+  }
+}
+
+TEST_CASE("KDE unconstrained plug-in Hpi reproduces ks::Hpi", "[kde]") {
+  // Deterministic Kronecker-logistic sample (as the dpik test), mixed by a fixed matrix; in R:
+  //   kr <- function(n, a) { u <- ((1:n) * a) %% 1; log(u / (1 - u)) }
+  //   x3 <- cbind(kr(600, 0.6180339887498949), kr(600, 0.4142135623730950),
+  //               kr(600, 0.7320508075688772)) %*% t(A3);  Hpi(x3, binned = FALSE)
+  const int n = 600;
+  const double a[3] = {0.6180339887498949, 0.4142135623730950, 0.7320508075688772};
+  Eigen::Matrix3d A3;
+  A3 << 1, 0.4, 0.1, 0, 1, 0.3, 0, 0, 0.7;
+  Samples U(n, 3);
+  for (int i = 1; i <= n; ++i)
+    for (int j = 0; j < 3; ++j) {
+      const double u = std::fmod(i * a[j], 1.0);
+      U(i - 1, j) = std::log(u / (1 - u));
+    }
+  const Samples X3 = U * A3.transpose();
+  KdeOptions o;
+  o.selector = KdeOptions::Selector::hpi;
+  o.functionals = KdeOptions::Functionals::exact;
+  // d = 3: ks' dscalar pilot, reproduced
+  const double ks3[9] = {0.12159537566000, 0.03201183869295, -0.04882185148394, 0.03201183869295, 0.31052078241564,
+                         0.00552359506024, -0.04882185148394, 0.00552359506024, 0.15666527756840};
+  const auto r3 = kde_entropy(X3, Box::open(3), o);
+  CHECK(r3.selector.find("Hpi") != std::string::npos);
+  // (ks minimises with optim/BFGS, reltol 1e-8 on PI: H to ~1e-4 relative)
+  for (int k = 0; k < 9; ++k) CHECK(r3.H(k % 3, k / 3) == Approx(ks3[k]).epsilon(5e-4).margin(2e-5));
+  // d = 2: SAMSE pilot.  ks 1.14 gsamse() reads the second-stage psi_{r + 2e_j} by the row of r in
+  // the unique-index table from the d^6-vector (psi_{5,1} for psi_{4,2}); with that read by the
+  // multi-index itself (R code in ESTIMATORS.md) ks gives the first matrix, as-is the second.
+  const Samples X2 = X3.leftCols(2);
+  const double fixed2[4] = {0.2852027054377, 0.0694308360952, 0.0694308360952, 0.3722215754951};
+  const double ks2[4] = {0.287133381383, 0.070426211000, 0.070426211000, 0.372897908798};
+  const auto r2 = kde_entropy(X2, Box::open(2), o);
+  for (int k = 0; k < 4; ++k) {
+    CHECK(r2.H(k % 2, k / 2) == Approx(fixed2[k]).epsilon(5e-4));
+    CHECK(r2.H(k % 2, k / 2) == Approx(ks2[k]).epsilon(0.015));
+  }
+  // binned functionals: the same matrix within the binning error
+  o.functionals = KdeOptions::Functionals::binned;
+  const auto b2 = kde_entropy(X2, Box::open(2), o);
+  CHECK((b2.H - r2.H).norm() < 5e-3 * r2.H.norm());
+  CHECK(b2.value == Approx(r2.value).margin(1e-3));
+  // a bounded axis keeps the axis-aligned sphered selector
+  Box bx = Box::open(2);
+  bx.axes[0] = {-50, 50, Axis::Kind::bounded};
+  const auto rb = kde_entropy(X2, bx, o);
+  CHECK(rb.selector.find("sphered") != std::string::npos);
+  CHECK(rb.H(0, 1) == 0);
 }

@@ -175,6 +175,12 @@ int main(int argc, char** argv) {
         app.add_option("--knn-k", spec.knn_k, "k of the kNN estimators")->check(CLI::PositiveNumber);
         app.add_option("--pseudo-count", spec.pseudo_count, "stated pseudo-count smoothing q^cs (discrete/binned KL); 0 = flag +inf")
             ->check(CLI::NonNegativeNumber);
+        app.add_flag("--kde-ci-reselect", spec.kde_ci_reselect,
+                     "KDE CIs: re-select the plug-in bandwidth on every replicate (default: the full-sample "
+                     "bandwidths rescaled by (b/N)^(-1/(d+4)); ESTIMATORS.md)");
+        app.add_flag("--kde-hpi", spec.kde_hpi,
+                     "KDE: ks' unconstrained plug-in bandwidth matrix Hpi on open multi-D samples (default: the "
+                     "sphered plug-in H = h^2 S, better entropies in our checks; ESTIMATORS.md)");
         app.add_flag("--timings", timings,
                      "add each estimate's wall time time_s (JSON key, CSV column before 'flag'); off by default so "
                      "that the same inputs and seed give the same bytes");
