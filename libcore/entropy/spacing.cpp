@@ -11,7 +11,6 @@ SpacingResult m_spacing_entropy(const Samples& x, const Axis& axis, int m) {
   if (x.cols() != 1) throw EntropyError("m-spacing entropy is 1-D: give one column (use Voronoi/kNN for joints)");
   check_finite(x, who, 4);
   refuse_integer(x, who);
-  refuse_ties(x, who);
   const std::size_t n = std::size_t(x.rows());
   if (m <= 0) m = std::max(2, int(std::floor(0.5 * std::cbrt(double(n)) + 0.5)));
   if (2 * std::size_t(m) >= n) {
@@ -28,6 +27,12 @@ SpacingResult m_spacing_entropy(const Samples& x, const Axis& axis, int m) {
     if (!(L > 0) || !std::isfinite(L)) throw EntropyError(std::string(who) + ": periodic axis needs a finite period");
     for (auto& t : v) t = std::fmod(std::fmod(t - axis.lo, L) + L, L);
     std::sort(v.begin(), v.end());
+    // ties: checked on the sorted values (one sort instead of find_ties' index sort); the
+    // standard message of refuse_ties if the raw values tie, else a tie on the circle
+    if (std::adjacent_find(v.begin(), v.end()) != v.end()) {
+      refuse_ties(x, who);
+      throw EntropyError(std::string(who) + ": values tied modulo the period (the same point on the circle)");
+    }
     double s = 0;
     for (std::size_t i = 0; i < n; ++i) {
       const std::size_t u = i + mm, l = i + n - mm;  // indices mod n
@@ -39,12 +44,15 @@ SpacingResult m_spacing_entropy(const Samples& x, const Axis& axis, int m) {
     return r;
   }
   std::sort(v.begin(), v.end());
-  double s = 0;
+  if (std::adjacent_find(v.begin(), v.end()) != v.end()) refuse_ties(x, who);  // throws, names the tie
+  double s = 0, s_psi = 0;
   for (std::size_t i = 0; i < n; ++i) {
     const std::size_t l = i >= mm ? i - mm : 0, u = std::min(i + mm, n - 1);
-    s += std::log(v[u] - v[l]) - digamma(double(u - l));
+    s += std::log(v[u] - v[l]);
+    if (u - l != 2 * mm) s_psi += digamma(double(u - l));  // clamped ends only
   }
-  r.value = s / double(n) + digamma(double(n) + 1);
+  s_psi += double(n - 2 * mm) * digamma(2.0 * m);          // the n - 2m full windows
+  r.value = (s - s_psi) / double(n) + digamma(double(n) + 1);
   return r;
 }
 

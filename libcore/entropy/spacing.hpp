@@ -22,7 +22,7 @@
 // the uniform and smaller on Cauchy; 1/2 is kept.  m = sqrt(N) (Grzegorzewski & Wieczorkowski
 // 1999, scipy's default; Learned-Miller & Fisher 2003) doubles the RMSE on normal/bimodal at
 // N = 1e4 and is 4-5x worse on Cauchy.
-// Refuses NaN, N < 4, ties, integer data.
+// Refuses NaN, N < 4, ties (found on the sorted values, one sort), integer data.
 #pragma once
 #include "entropy/common.hpp"
 

@@ -4,6 +4,7 @@ side by side with scipy (differential_entropy), R ks (kde + hpi/Hpi, leave-one-o
 (Kozachenko-Leonenko entropy, KL.divergence), all on the SAME seeded samples in the same run.
 
 usage: entropy_bench.py BUILD_BIN_DIR [--quick] [--out DIR] [--plan N:REPS,...] [--cases a,b]
+       entropy_bench.py --tabulate DIR   (tables again from DIR/raw.csv and DIR/*manifest.txt)
        entropy_bench.py --nsb-check      (prints the independent NSB reference values of the tests)
 Samples: numpy PCG64, seed = 7000 + 1000*case + 10*rep + log10-ish(N); written as text.
 Discrete cases (zipf20, unif20: K = 20 states, values 1..K): seed [91, case, N, rep]; gran runs
@@ -139,7 +140,10 @@ def main():
     ap.add_argument("--dplan", default=None, help="discrete cases: N:REPS,... (default 50:200,200:100,1000:50,5000:20)")
     ap.add_argument("--cases", default=None, help="comma list of case names (default: all)")
     ap.add_argument("--nsb-check", action="store_true")
+    ap.add_argument("--tabulate", default=None, metavar="DIR", help="only print the tables of an earlier run's DIR")
     a = ap.parse_args()
+    if a.tabulate:
+        tabulate(a.tabulate); return
     if a.nsb_check:
         for counts, K in [([3, 1], 2), ([5, 3, 2, 1, 1], 10), ([10] * 10, 10), ([40, 30, 20, 5, 3, 1, 1], 12), ([100], 10), ([1], 10)]:
             print(counts, K, repr(nsb_reference(counts, K)))
@@ -212,56 +216,81 @@ def main():
     with open(f"{work}/raw.csv", "w") as f:
         f.write("tool,method,case,N,rep,estimate,time_ms\n")
         for r in rows: f.write(",".join(map(str, r)) + "\n")
-    # --- tables
+    tabulate(work)
+    print(f"\n# raw rows: {work}/raw.csv", file=sys.stderr)
+
+def tabulate(work):
+    """Tables from WORK/raw.csv and the manifests.  A method that failed (no finite value) on any
+    replicate of a cell is not eligible as that cell's best: its RMSE is undefined there.  The
+    best peer over the methods that succeeded on at least half the replicates (RMSE over their
+    successes) is shown beside it when it is lower, and counted separately."""
     from collections import defaultdict
+    expected = defaultdict(int)
+    for fn in ("manifest.txt", "discrete_manifest.txt"):
+        if os.path.exists(f"{work}/{fn}"):
+            for line in open(f"{work}/{fn}"):
+                it = line.split()
+                if it: expected[(it[0], int(it[1]))] += 1
     agg = defaultdict(list)
-    for t, m, c, n, r, e, ms in rows: agg[(c, n, t, m)].append((e, ms, r))
+    for line in list(open(f"{work}/raw.csv"))[1:]:
+        t, m, c, n, r, e, ms = line.strip().split(",")
+        agg[(c, int(n), t, m)].append((float(e), float(ms), int(r)))
     truth_of = {name: CASES[name][2] for name in CASES}
     for name, (K, prob) in DISCRETE.items(): truth_of[name] = float(-(prob * np.log(prob)).sum())
-    order = [(nm, n) for nm in DISCRETE for n, _ in dplan] + [(nm, n) for nm in CASES for n, _ in plan]
+    order = [(nm, n) for nm in list(DISCRETE) + list(CASES) for n in sorted({k[1] for k in expected if k[0] == nm})]
     print("| case | N | reps | tool | method | bias | RMSE | median ms | failed |")
     print("|---|---:|---:|---|---|---:|---:|---:|---:|")
     summary, stats = [], {}
     for name, n in order:
-        truth = truth_of[name]
+        truth, R = truth_of[name], expected[(name, n)]
         keys = sorted(k for k in agg if k[0] == name and k[1] == n)
         if not keys: continue
-        best = {}
+        best, part = {}, {}
         for k in keys:
             v = agg[k]; err = np.array([e - truth for e, _, _ in v]); ms = float(np.median([m for _, m, _ in v]))
             bias, rmse = float(err.mean()), float(np.sqrt((err ** 2).mean()))
-            stats[k] = (rmse, ms, len(v))
-            print(f"| {name} | {n} | {len(v)} | {k[2]} | {k[3]} | {bias:+.4f} | {rmse:.4f} | {ms:.2f} | {fails.get(k, 0)} |")
+            ok_n = int(np.isfinite(err).sum())
+            stats[k] = (rmse, ms, ok_n, R)
+            print(f"| {name} | {n} | {len(v)} | {k[2]} | {k[3]} | {bias:+.4f} | {rmse:.4f} | {ms:.2f} | {R - ok_n} |")
             grp = "gran" if k[2] == "gran" else "peer"
-            if grp not in best or rmse < best[grp][0]: best[grp] = (rmse, f"{k[2]}:{k[3]}", ms, k)
+            entry = (rmse, f"{k[2]}:{k[3]}", ms, k, ok_n)
+            if ok_n == R and (grp not in best or rmse < best[grp][0]): best[grp] = entry
+            if 2 * ok_n >= R and ok_n < R and (grp not in part or rmse < part[grp][0]): part[grp] = entry
         if "gran" in best and "peer" in best:
-            summary.append((name, n, best["gran"], best["peer"], len(agg[keys[0]]), ratio_ci(agg[best["gran"][3]], agg[best["peer"][3]], truth)))
-    def cell(rmse, ms):
-        return "inf (flagged)" if math.isinf(rmse) else f"{rmse:.4f} ({ms:.0f})" if ms >= 1 else f"{rmse:.4f} ({ms:.1f})"
+            pp = part.get("peer") if "peer" in part and part["peer"][0] < best["peer"][0] else None
+            summary.append((name, n, R, best["gran"], best["peer"], ratio_ci(agg[best["gran"][3]], agg[best["peer"][3]], truth), pp))
+    def cell(rmse, ms, ok_n, R):
+        if ok_n == 0: return "-"
+        if math.isinf(rmse): return "inf (flagged)"
+        t = f"{rmse:.4f} ({ms:.0f})" if ms >= 1 else f"{rmse:.4f} ({ms:.1f})"
+        return t if ok_n == R else t + f" {ok_n}/{R}"
     for title, cols, names in (("discrete", DCOLS, DISCRETE), ("continuous", COLS, CASES)):
-        if not any(nm in names for nm, _ in order if any(k[0] == nm for k in stats)): continue
-        print(f"\nRMSE (median ms) per family, {title} cases; '-' = not run or all replicates failed\n")
+        if not any(k[0] in names for k in stats): continue
+        print(f"\nRMSE (median ms) per family, {title} cases; '-' = not run or all replicates failed; k/R = succeeded on k of R\n")
         print("| case | N | reps | " + " | ".join(cols) + " |")
         print("|---|---:|---:|" + "---|" * len(cols))
         for name, n in order:
             if name not in names: continue
             here = {SHORT.get((k[2], k[3]), k[3]): stats[k] for k in stats if k[0] == name and k[1] == n}
             if not here: continue
-            reps = max(v[2] for v in here.values())
-            print(f"| {name} | {n} | {reps} | " + " | ".join(cell(*here[c][:2]) if c in here else "-" for c in cols) + " |")
+            print(f"| {name} | {n} | {expected[(name, n)]} | " + " | ".join(cell(*here[c]) if c in here else "-" for c in cols) + " |")
     print("\nfloor = sd of an efficient estimator, sqrt(Var ln f(X) / N) (KL: sqrt(Var_p ln(p/q) / n + Var_q(p/q) / m));"
-          " ratio CI: paired bootstrap over the replicates (2000 resamples, seed 1)\n")
-    print("| case | N | reps | floor | best gran (RMSE, ms) | best peer (RMSE, ms) | RMSE ratio gran/peer [95% CI] |")
-    print("|---|---:|---:|---:|---|---|---:|")
-    ok = noise = 0
-    for name, n, g, p, reps, ci in summary:
+          " best = lowest RMSE among methods that succeeded on every replicate; ratio CI: paired bootstrap over the"
+          " replicates (2000 resamples, seed 1); last column: a peer that failed on some replicates but has a lower RMSE"
+          " on the rest\n")
+    print("| case | N | reps | floor | best gran (RMSE, ms) | best peer (RMSE, ms) | RMSE ratio gran/peer [95% CI] | partial peer |")
+    print("|---|---:|---:|---:|---|---|---:|---|")
+    ok = noise = ok_part = 0
+    for name, n, R, g, p, ci, pp in summary:
         ratio = g[0] / p[0] if p[0] > 0 else float("nan")
         ok += ratio <= 1.0
         noise += ratio > 1.0 and ci[0] <= 1.0
+        ok_part += ratio <= 1.0 and (pp is None or g[0] <= pp[0])
         fl = floor_of(name, n)
-        print(f"| {name} | {n} | {reps} | {fl:.4f} | {g[1]} {g[0]:.4f}, {g[2]:.1f} | {p[1]} {p[0]:.4f}, {p[2]:.1f} | {ratio:.2f} [{ci[0]:.2f}, {ci[1]:.2f}] |")
-    print(f"\n# best gran <= best peer RMSE in {ok} of {len(summary)} (case, N) cells; of the others, {noise} have a ratio CI reaching 1")
-    print(f"\n# raw rows: {work}/raw.csv", file=sys.stderr)
+        ptxt = f"{pp[1]} {pp[0]:.4f} ({pp[4]}/{R})" if pp else ""
+        print(f"| {name} | {n} | {R} | {fl:.4f} | {g[1]} {g[0]:.4f}, {g[2]:.1f} | {p[1]} {p[0]:.4f}, {p[2]:.1f} | {ratio:.2f} [{ci[0]:.2f}, {ci[1]:.2f}] | {ptxt} |")
+    print(f"\n# best gran <= best peer RMSE in {ok} of {len(summary)} (case, N) cells ({ok_part} also <= every partial-success peer);"
+          f" of the {len(summary) - ok} others, {noise} have a ratio CI reaching 1")
 
 if __name__ == "__main__":
     main()

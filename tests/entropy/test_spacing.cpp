@@ -57,3 +57,13 @@ TEST_CASE("m-spacing window rule: RMSE at the efficiency floor on the bimodal mi
   CHECK(std::sqrt(se_rule) < 1.25 * floor);
   CHECK(std::sqrt(se_rule) < 0.7 * std::sqrt(se_sqrt));
 }
+
+TEST_CASE("m-spacing ties: refused on the line and modulo the period", "[spacing][hard]") {
+  Samples X = uniform(200, 1, 31, 0, 1);
+  X(7, 0) = X(3, 0);
+  CHECK_THROWS_WITH(m_spacing_entropy(X), Catch::Contains("2 of 200 observations are tied"));
+  Samples Y = uniform(200, 1, 32, 0, 1);
+  Y(5, 0) = Y(9, 0) + 1;  // the same point on a circle of period 1, not a tie on the line
+  CHECK_THROWS_WITH(m_spacing_entropy(Y, Axis{0, 1, Axis::Kind::periodic}), Catch::Contains("modulo the period"));
+  CHECK_NOTHROW(m_spacing_entropy(Y));
+}
