@@ -106,6 +106,8 @@ int main(int argc, char** argv) {
         app.add_option("--normal-damping-ratio", p.normal_damping_ratio, "normal dashpot, fraction of critical")
             ->check(CLI::Range(0.0, 1.0))->default_val(0.0);
         app.add_option("--dt-fraction", p.dt_fraction, "time step / critical step")->check(CLI::Range(1e-4, 0.5))->default_val(0.1);
+        app.add_option("--skin", p.skin, "Verlet list skin, d_small units (speed only: the list is exact at any skin)")
+            ->check(CLI::Range(1e-3, 1.0))->default_val(p.skin);
         app.add_option("--eps-max", eps_max_pct, "eps11 at the end of the forward phase, percent")
             ->check(CLI::Range(0.001, 90.0))->default_val(30.0);
         app.add_option("--eps-end", eps_end_pct, "eps11 at the end of the reverse phase, percent")->default_val(1.0);
