@@ -250,7 +250,7 @@ def tabulate(work):
             v = agg[k]; err = np.array([e - truth for e, _, _ in v]); ms = float(np.median([m for _, m, _ in v]))
             bias, rmse = float(err.mean()), float(np.sqrt((err ** 2).mean()))
             ok_n = int(np.isfinite(err).sum())
-            stats[k] = (rmse, ms, ok_n, R)
+            stats[k] = (rmse, ms, ok_n, R, int(np.isinf(err).sum()))
             print(f"| {name} | {n} | {len(v)} | {k[2]} | {k[3]} | {bias:+.4f} | {rmse:.4f} | {ms:.2f} | {R - ok_n} |")
             grp = "gran" if k[2] == "gran" else "peer"
             entry = (rmse, f"{k[2]}:{k[3]}", ms, k, ok_n)
@@ -259,9 +259,9 @@ def tabulate(work):
         if "gran" in best and "peer" in best:
             pp = part.get("peer") if "peer" in part and part["peer"][0] < best["peer"][0] else None
             summary.append((name, n, R, best["gran"], best["peer"], ratio_ci(agg[best["gran"][3]], agg[best["peer"][3]], truth), pp))
-    def cell(rmse, ms, ok_n, R):
+    def cell(rmse, ms, ok_n, R, n_inf):
+        if n_inf == R: return "inf (flagged)"  # KL = +inf reported with its flag (empty q bins)
         if ok_n == 0: return "-"
-        if math.isinf(rmse): return "inf (flagged)"
         t = f"{rmse:.4f} ({ms:.0f})" if ms >= 1 else f"{rmse:.4f} ({ms:.1f})"
         return t if ok_n == R else t + f" {ok_n}/{R}"
     for title, cols, names in (("discrete", DCOLS, DISCRETE), ("continuous", COLS, CASES)):
