@@ -40,9 +40,9 @@ else ifeq ($(SCALE),small)
   SPECIMENS ?= 2
   N         ?= 676
   INERTIAL  ?= 1e-3
-  # kernel density costs ~13 s per snapshot and density here (bandwidth selection of the 2-D and
-  # 3-D joints, 20 CI replicates): left out of the ten-minute default, in the full study
-  ESTIMATORS ?= plugin,binning,spacing,knn
+  # with kernel density: 73 s wall for both densities in parallel (entropy-estimate, 2 cores;
+  # KDE 53 %; measured in libcore/entropy/ESTIMATORS.md "Study mode"); voronoi stays out (25 min)
+  ESTIMATORS ?= plugin,binning,kde,spacing,knn
 else ifeq ($(SCALE),full)
   SPECIMENS ?= 50
   N         ?= 676

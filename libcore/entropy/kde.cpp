@@ -40,9 +40,14 @@ inline double phi(double u) { return kInvSqrt2Pi * std::exp(-0.5 * u * u); }
 // against std::exp in test_kde.cpp), 2^k through the exponent bits; x >= -700 by the clamp at R2.
 // Branch- and libm-free so that the loop vectorises; GCC if-converts the comparisons only without
 // -ftrapping-math (FP exception flags, which nothing here reads; the arithmetic is unchanged).
+// On x86-64 an AVX2 clone is chosen at load time (ifunc); without FMA contraction it performs the
+// same IEEE operations as the SSE2 baseline, so results are bit-identical on every machine.
 #if defined(__GNUC__) && !defined(__clang__)
 #pragma GCC push_options
 #pragma GCC optimize("no-trapping-math")
+#endif
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && defined(__linux__)
+__attribute__((target_clones("avx2", "default")))
 #endif
 void kernel_weights(const double* d2, double* w, std::size_t m, double R2, double c) {
   constexpr double kMagic = 6755399441055744.0;  // 1.5 2^52
