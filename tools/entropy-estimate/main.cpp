@@ -145,7 +145,7 @@ int main(int argc, char** argv) {
   return gran::cli::run(
       argc, argv, "entropy-estimate",
       "Entropies H, H^u = H - ln vol(Omega) and H^cs = -KL(p||q^cs) (nats) of plain samples or of the "
-      "study's micro quantities pooled over specimens per snapshot, by the plugin (discrete, Chao-Shen), "
+      "study's micro quantities pooled over specimens per snapshot, by the plugin (discrete: Chao-Shen reported; plug-in, Miller-Madow and NSB in the note), "
       "binning (Freedman-Diaconis, Miller-Madow), kde (plug-in bandwidth, LOO), spacing (m-spacings), "
       "voronoi (CGAL cells clipped to Omega) and knn (Kozachenko-Leonenko / Wang-Kulkarni-Verdu) "
       "estimators, with seeded confidence intervals. JSON (schema entropy-estimate/1) and tidy CSV. "
