@@ -163,15 +163,21 @@ std::vector<double> laplacian_poly(int d, int k) {
 double prod_d2j(int d, int k) { double p = 1; for (int j = 0; j < k; ++j) p *= d + 2 * j; return p; }
 
 // psi_{2k} = n^-2 sum_ij Delta^k phi_g(z_i - z_j) (including i = j), min-image on periodic axes.
+// the sample's columns divided by g, each contiguous (the pair sums stream along a column)
+std::vector<std::vector<double>> scaled_columns(const Samples& Z, int d, std::size_t n, double g) {
+  std::vector<std::vector<double>> col(static_cast<std::size_t>(d), std::vector<double>(n));
+  for (int c = 0; c < d; ++c)
+    for (std::size_t i = 0; i < n; ++i) col[std::size_t(c)][i] = Z(Eigen::Index(i), c) / g;
+  return col;
+}
+
 double psi_hat(const Samples& Z, const std::vector<ZAxis>& ax, int k, double g) {
   const int d = int(Z.cols());
   const std::size_t n = std::size_t(Z.rows());
   const std::vector<double> P = laplacian_poly(d, k);
   const std::size_t np = P.size();
   // columns in units of g (row i against rows j > i: vectorised passes, as in ExactDensity)
-  std::vector<std::vector<double>> col(static_cast<std::size_t>(d), std::vector<double>(n));
-  for (int c = 0; c < d; ++c)
-    for (std::size_t i = 0; i < n; ++i) col[std::size_t(c)][i] = Z(Eigen::Index(i), c) / g;
+  const std::vector<std::vector<double>> col = scaled_columns(Z, d, n, g);
   constexpr double kMagic = 6755399441055744.0;  // (x + kMagic) - kMagic = round(x), |x| < 2^51
   std::vector<double> sq(n), w(n);
   double sum = 0;
@@ -630,9 +636,7 @@ std::vector<double> psi_exact_multi(const Samples& Z, const std::vector<std::vec
   for (const auto& r : rs)
     for (int v : r) rmax = std::max(rmax, v);
   const std::size_t no = std::size_t(rmax) + 1;
-  std::vector<std::vector<double>> col(static_cast<std::size_t>(d), std::vector<double>(n));
-  for (int c = 0; c < d; ++c)
-    for (std::size_t i = 0; i < n; ++i) col[std::size_t(c)][i] = Z(Eigen::Index(i), c) / g;
+  const std::vector<std::vector<double>> col = scaled_columns(Z, d, n, g);
   std::vector<double> sq(n), e(n), he(std::size_t(d) * no * n), acc(R, 0.0);
   for (std::size_t i = 0; i + 1 < n; ++i) {
     const std::size_t m = n - i - 1;
