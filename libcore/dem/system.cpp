@@ -229,20 +229,27 @@ void DemSystem::rebuild() {
   pfn_.assign(np, 0.0);
   pft_.assign(np, 0.0);
   pslide_.assign(np, 0);
-  pkxd_.resize(np); pkyd_.resize(np); prs_.resize(np); pri_.resize(np); prj_.resize(np);
-  for (std::size_t q = 0; q < np; ++q) {
-    pkxd_[q] = pkx_[q];
-    pkyd_[q] = pky_[q];
-    prs_[q] = r_[pi_[q]] + r_[pj_[q]];
-    pri_[q] = r_[pi_[q]];
-    prj_[q] = r_[pj_[q]];
-  }
+  derive_pair_copies();
   na_ = 0;  // no force pass on this list yet
   act_fresh_ = true;
   old_start_.assign(cnt.begin(), cnt.end());
   sx0_ = sx_;
   sy0_ = sy_;
   H0_ = H_;
+}
+
+// hot-loop copies of the pair list (shift as doubles, radii per pair) and the particle -> pair
+// lists: functions of pi_, pj_, pkx_, pky_ and r_ only (rebuild, and again after a restart)
+void DemSystem::derive_pair_copies() {
+  const std::size_t np = pi_.size();
+  pkxd_.resize(np); pkyd_.resize(np); prs_.resize(np); pri_.resize(np); prj_.resize(np);
+  for (std::size_t q = 0; q < np; ++q) {
+    pkxd_[q] = pkx_[q];
+    pkyd_[q] = pky_[q];
+    pri_[q] = r_[pi_[q]];
+    prj_[q] = r_[pj_[q]];
+    prs_[q] = pri_[q] + prj_[q];
+  }
   build_particle_pairs();
 }
 
@@ -308,7 +315,8 @@ void DemSystem::compute_forces(double h) {
   const double dt = p_.dt;
   const std::size_t np = pi_.size();
   if (touch_.size() < np) touch_.resize(np);
-  if (pfx_.size() < np + 1) { pfx_.resize(np + 1); pfy_.resize(np + 1); pt_.resize(2 * (np + 1)); }
+  if (pfx_.size() < np) { pfx_.resize(np); pfy_.resize(np); }
+  if (pt_.size() < 2 * np) pt_.resize(2 * np);
   const int* __restrict PI = pi_.data();
   const int* __restrict PJ = pj_.data();
   const double* __restrict KX = pkxd_.data();
@@ -330,8 +338,8 @@ void DemSystem::compute_forces(double h) {
   std::uint8_t* __restrict SL = pslide_.data();
   double* __restrict PFX = pfx_.data();
   double* __restrict PFY = pfy_.data();
-  double* __restrict PTI = pt_.data();           // torque on i of pair q at PT[q],
-  double* __restrict PTJ = pt_.data() + np + 1;  // on j at PT[np + 1 + q] (q = np: padding)
+  double* __restrict PTI = pt_.data();       // torque on i of pair q at PT[q],
+  double* __restrict PTJ = pt_.data() + np;  // on j at PT[np + q]
   std::uint8_t* __restrict TOUCH = touch_.data();
   // pass 1, SIMD over every listed pair (gathers only, no branches, no scatter): branch vector
   // and contact law, masked by the touching flag. Pairs of the list out of contact get zero force
@@ -377,7 +385,7 @@ void DemSystem::compute_forces(double h) {
   // pass 2, per particle: gather its pairs from the particle -> pair lists built at rebuild
   // (CSR; entry 2q for the i side of pair q, 2q + 1 for the j side, increasing q): no scattered
   // read-modify-write. Even and odd entries go to two sums to halve the add-latency chain.
-  const std::size_t stride = np + 1;
+  const std::size_t stride = np;  // PT offset of the j-side torques
   const int* __restrict PS = pstart_.data();
   const int* __restrict PE = ppair_.data();
   const double* __restrict PT = pt_.data();
@@ -682,11 +690,7 @@ void DemSystem::deserialize(const std::vector<char>& b, std::size_t& off) {
   for (std::size_t q = 0; q < pi_.size(); ++q)
     if (pi_[q] < 0 || pj_[q] < 0 || pi_[q] >= static_cast<int>(n) || pj_[q] >= static_cast<int>(n))
       throw std::runtime_error("checkpoint DEM state inconsistent (pair index out of range)");
-  // derived, not serialized
-  build_particle_pairs();
-  pri_.resize(pi_.size());
-  prj_.resize(pi_.size());
-  for (std::size_t q = 0; q < pi_.size(); ++q) { pri_[q] = r_[pi_[q]]; prj_[q] = r_[pj_[q]]; }
+  derive_pair_copies();  // the same values as written (pure functions of the list and radii)
 }
 
 }  // namespace gran::dem

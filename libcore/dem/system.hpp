@@ -96,6 +96,7 @@ class DemSystem {
   // contact forces and torques at the current state; h > 0 then applies the closing half kick
   // du = h (F/m - L u - c u), dw = h (T/I - c w) of velocity Verlet in the same pass
   void compute_forces(double h);
+  void derive_pair_copies();
   void build_particle_pairs();
   void refresh_active() const;
 
