@@ -10,7 +10,38 @@
 
 #include "geometry/periodic.hpp"
 
+#if defined(__AVX512F__) && !defined(GRAN_DEM_NO_AVX512)
+#include <immintrin.h>
+#define GRAN_DEM_AVX512 1
+#endif
+
 namespace gran::dem {
+
+namespace {
+bool g_generic_pair_pass = false;
+#if GRAN_DEM_AVX512
+// kSpread[m]: byte l of the word is bit l of the lane mask m (mask -> eight 0/1 flag bytes)
+struct SpreadTable {
+  std::uint64_t v[256];
+  SpreadTable() {
+    for (int m = 0; m < 256; ++m) {
+      v[m] = 0;
+      for (int l = 0; l < 8; ++l) v[m] |= static_cast<std::uint64_t>((m >> l) & 1) << (8 * l);
+    }
+  }
+};
+const SpreadTable kSpread;
+#endif
+}  // namespace
+
+void set_generic_pair_pass(bool generic) { g_generic_pair_pass = generic; }
+const char* pair_pass_kernel() {
+#if GRAN_DEM_AVX512
+  return g_generic_pair_pass ? "generic (omp simd)" : "avx512 (records + transpose)";
+#else
+  return "generic (omp simd)";
+#endif
+}
 
 double critical_time_step(double kn, double kt, double m_min) {
   const double w2 = std::max(2.0 * kn / m_min, 6.0 * kt / m_min);
@@ -254,7 +285,8 @@ void DemSystem::derive_pair_copies() {
 }
 
 // particle -> pair lists (CSR) for the gather pass of compute_forces: particle k's entries
-// ppair_[pstart_[k] .. pstart_[k+1]) are 2q (k = i of pair q) or 2q + 1 (k = j), in increasing q.
+// ppair_[pstart_[k] .. pstart_[k+1]) are q (k = i of pair q) or np + q (k = j), in increasing q:
+// direct offsets into the side-major per-pair outputs (i side at q, j side at np + q).
 // Derived from pi_/pj_ only.
 void DemSystem::build_particle_pairs() {
   const std::size_t n = r_.size(), np = pi_.size();
@@ -264,8 +296,8 @@ void DemSystem::build_particle_pairs() {
   pfill_.assign(pstart_.begin(), pstart_.end() - 1);
   ppair_.resize(2 * np);
   for (std::size_t q = 0; q < np; ++q) {
-    ppair_[pfill_[pi_[q]]++] = static_cast<int>(2 * q);
-    ppair_[pfill_[pj_[q]]++] = static_cast<int>(2 * q + 1);
+    ppair_[pfill_[pi_[q]]++] = static_cast<int>(q);
+    ppair_[pfill_[pj_[q]]++] = static_cast<int>(np + q);
   }
 }
 
@@ -306,6 +338,126 @@ bool DemSystem::need_rebuild() const {
   return false;
 }
 
+#if GRAN_DEM_AVX512
+// The pair pass of compute_forces for pairs [0, 8 floor(np / 8)), eight pairs per iteration, in
+// AVX-512 intrinsics; returns the number of pairs done and adds their stress sums. Same
+// arithmetic as the generic loop (which does the tail and runs on other CPUs) but no gathers:
+// each particle's state is one 64-byte record (sx, sy, ux, uy, w, w, 0, 0), two aligned loads per
+// pair give r_j - r_i (with w_j and w_i kept), and an 8 x 8 transpose turns eight pairs into
+// rows. Gathers of ten particle fields per eight pairs were ~half the cost of the generic loop.
+// (GCC 12's avx512fintrin.h trips -Wmaybe-uninitialized on its own _mm512_undefined_pd())
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+std::size_t DemSystem::pair_pass_avx512(double& a11, double& a12, double& a21, double& a22) {
+  const std::size_t n = r_.size(), np = pi_.size(), nv = np & ~std::size_t{7};
+  if (nv == 0) return 0;
+  if (rec_.size() < 8 * n + 8) rec_.assign(8 * n + 8, 0.0);
+  double* R = rec_.data();
+  R += (64 - reinterpret_cast<std::uintptr_t>(R) % 64) % 64 / sizeof(double);  // 64-byte aligned
+  for (std::size_t k = 0; k < n; ++k) {
+    double* r = R + 8 * k;
+    r[0] = sx_[k]; r[1] = sy_[k]; r[2] = ux_[k]; r[3] = uy_[k]; r[4] = w_[k]; r[5] = w_[k];
+  }
+  const ContactLaw law = p_.law;
+  const __m512d h00 = _mm512_set1_pd(H_(0, 0)), h01 = _mm512_set1_pd(H_(0, 1));
+  const __m512d h10 = _mm512_set1_pd(H_(1, 0)), h11 = _mm512_set1_pd(H_(1, 1));
+  const __m512d L00 = _mm512_set1_pd(L_(0, 0)), L01 = _mm512_set1_pd(L_(0, 1));
+  const __m512d L10 = _mm512_set1_pd(L_(1, 0)), L11 = _mm512_set1_pd(L_(1, 1));
+  const __m512d kn = _mm512_set1_pd(law.kn), cn = _mm512_set1_pd(law.cn), mu = _mm512_set1_pd(law.mu);
+  const __m512d mkt = _mm512_set1_pd(-law.kt), dt = _mm512_set1_pd(p_.dt);
+  const __m512d half = _mm512_set1_pd(0.5), one = _mm512_set1_pd(1.0), zero = _mm512_setzero_pd();
+  const __m512i sign = _mm512_set1_epi64(static_cast<long long>(0x8000000000000000ull));
+  const int* PI = pi_.data();
+  const int* PJ = pj_.data();
+  double* UT = put_.data();
+  double* FN = pfn_.data();
+  double* FT = pft_.data();
+  double* PFXI = pfx_.data();
+  double* PFXJ = pfx_.data() + np;
+  double* PFYI = pfy_.data();
+  double* PFYJ = pfy_.data() + np;
+  double* PTI = pt_.data();
+  double* PTJ = pt_.data() + np;
+  __m512d A11 = zero, A12 = zero, A21 = zero, A22 = zero;
+  for (std::size_t q = 0; q < nv; q += 8) {
+    __m512d v[8];
+    for (int l = 0; l < 8; ++l) {  // lanes 0-3: r_j - r_i; lane 4: w_j; lane 5: w_i
+      const __m512d ri = _mm512_load_pd(R + 8 * PI[q + l]);
+      const __m512d rj = _mm512_load_pd(R + 8 * PJ[q + l]);
+      v[l] = _mm512_mask_mov_pd(_mm512_mask_sub_pd(rj, 0x0F, rj, ri), 0x20, ri);
+    }
+    // 8 x 8 transpose, rows 0-5 only
+    const __m512d t0 = _mm512_unpacklo_pd(v[0], v[1]), t1 = _mm512_unpackhi_pd(v[0], v[1]);
+    const __m512d t2 = _mm512_unpacklo_pd(v[2], v[3]), t3 = _mm512_unpackhi_pd(v[2], v[3]);
+    const __m512d t4 = _mm512_unpacklo_pd(v[4], v[5]), t5 = _mm512_unpackhi_pd(v[4], v[5]);
+    const __m512d t6 = _mm512_unpacklo_pd(v[6], v[7]), t7 = _mm512_unpackhi_pd(v[6], v[7]);
+    const __m512d u0 = _mm512_shuffle_f64x2(t0, t2, 0x88), u1 = _mm512_shuffle_f64x2(t0, t2, 0xDD);
+    const __m512d u2 = _mm512_shuffle_f64x2(t1, t3, 0x88), u3 = _mm512_shuffle_f64x2(t1, t3, 0xDD);
+    const __m512d u4 = _mm512_shuffle_f64x2(t4, t6, 0x88), u5 = _mm512_shuffle_f64x2(t4, t6, 0xDD);
+    const __m512d u6 = _mm512_shuffle_f64x2(t5, t7, 0x88), u7 = _mm512_shuffle_f64x2(t5, t7, 0xDD);
+    const __m512d dsx = _mm512_shuffle_f64x2(u0, u4, 0x88), wj = _mm512_shuffle_f64x2(u0, u4, 0xDD);
+    const __m512d dsy = _mm512_shuffle_f64x2(u2, u6, 0x88), wi = _mm512_shuffle_f64x2(u2, u6, 0xDD);
+    const __m512d dux = _mm512_shuffle_f64x2(u1, u5, 0x88);
+    const __m512d duy = _mm512_shuffle_f64x2(u3, u7, 0x88);
+    // branch vector, overlap, normal
+    const __m512d dx = _mm512_add_pd(dsx, _mm512_loadu_pd(pkxd_.data() + q));
+    const __m512d dy = _mm512_add_pd(dsy, _mm512_loadu_pd(pkyd_.data() + q));
+    const __m512d lx = _mm512_fmadd_pd(h00, dx, _mm512_mul_pd(h01, dy));
+    const __m512d ly = _mm512_fmadd_pd(h10, dx, _mm512_mul_pd(h11, dy));
+    const __m512d rs = _mm512_loadu_pd(prs_.data() + q);
+    const __m512d d2 = _mm512_fmadd_pd(lx, lx, _mm512_mul_pd(ly, ly));
+    const __mmask8 touch = _mm512_cmp_pd_mask(d2, _mm512_mul_pd(rs, rs), _CMP_LT_OQ);
+    const __m512d d = _mm512_sqrt_pd(d2);
+    const __m512d inv = _mm512_div_pd(one, d);
+    const __m512d nx = _mm512_mul_pd(lx, inv), ny = _mm512_mul_pd(ly, inv);
+    const __m512d delta = _mm512_sub_pd(rs, d);
+    // contact points at mid-overlap (a_i + a_j = |l|: vt objective)
+    const __m512d ai = _mm512_fnmadd_pd(half, delta, _mm512_loadu_pd(pri_.data() + q));
+    const __m512d aj = _mm512_fnmadd_pd(half, delta, _mm512_loadu_pd(prj_.data() + q));
+    const __m512d dvx = _mm512_add_pd(dux, _mm512_fmadd_pd(L00, lx, _mm512_mul_pd(L01, ly)));
+    const __m512d dvy = _mm512_add_pd(duy, _mm512_fmadd_pd(L10, lx, _mm512_mul_pd(L11, ly)));
+    const __m512d vn = _mm512_fmadd_pd(dvx, nx, _mm512_mul_pd(dvy, ny));
+    const __m512d vt = _mm512_sub_pd(_mm512_fmsub_pd(dvy, nx, _mm512_mul_pd(dvx, ny)),
+                                     _mm512_fmadd_pd(ai, wi, _mm512_mul_pd(aj, wj)));
+    // contact law (ContactLaw::update), history dropped out of contact
+    const __m512d ut0 = _mm512_maskz_loadu_pd(touch, UT + q);
+    const __m512d fn = _mm512_maskz_max_pd(touch, zero, _mm512_fmsub_pd(kn, delta, _mm512_mul_pd(cn, vn)));
+    const __m512d u = _mm512_fmadd_pd(vt, dt, ut0);
+    const __m512d trial = _mm512_mul_pd(mkt, u);
+    const __m512d cap = _mm512_mul_pd(mu, fn);
+    const __mmask8 slide = _mm512_mask_cmp_pd_mask(touch, _mm512_abs_pd(trial), cap, _CMP_GT_OQ);
+    const __m512d capsigned = _mm512_castsi512_pd(
+        _mm512_or_si512(_mm512_and_si512(_mm512_castpd_si512(trial), sign), _mm512_castpd_si512(cap)));
+    const __m512d ft = _mm512_maskz_mov_pd(touch, _mm512_mask_mov_pd(trial, slide, capsigned));
+    const __m512d ut = _mm512_maskz_mov_pd(touch, _mm512_mask_div_pd(u, slide, ft, mkt));
+    _mm512_storeu_pd(UT + q, ut);
+    _mm512_storeu_pd(FN + q, fn);
+    _mm512_storeu_pd(FT + q, ft);
+    std::memcpy(touch_.data() + q, &kSpread.v[touch], 8);
+    std::memcpy(pslide_.data() + q, &kSpread.v[slide], 8);
+    const __m512d fx = _mm512_fmsub_pd(fn, nx, _mm512_mul_pd(ft, ny));
+    const __m512d fy = _mm512_fmadd_pd(fn, ny, _mm512_mul_pd(ft, nx));
+    const __m512d nfx = _mm512_sub_pd(zero, fx), nfy = _mm512_sub_pd(zero, fy);
+    _mm512_storeu_pd(PFXI + q, nfx);
+    _mm512_storeu_pd(PFXJ + q, fx);
+    _mm512_storeu_pd(PFYI + q, nfy);
+    _mm512_storeu_pd(PFYJ + q, fy);
+    _mm512_storeu_pd(PTI + q, _mm512_fnmadd_pd(ai, ft, zero));  // (a_i n) x (-f) = -a_i ft
+    _mm512_storeu_pd(PTJ + q, _mm512_fnmadd_pd(aj, ft, zero));  // (-a_j n) x f = -a_j ft
+    A11 = _mm512_fmadd_pd(lx, fx, A11);
+    A12 = _mm512_fmadd_pd(lx, fy, A12);
+    A21 = _mm512_fmadd_pd(ly, fx, A21);
+    A22 = _mm512_fmadd_pd(ly, fy, A22);
+  }
+  a11 += _mm512_reduce_add_pd(A11);
+  a12 += _mm512_reduce_add_pd(A12);
+  a21 += _mm512_reduce_add_pd(A21);
+  a22 += _mm512_reduce_add_pd(A22);
+  return nv;
+}
+#pragma GCC diagnostic pop
+#endif
+
 // ---------------------------------------------------------------- forces
 void DemSystem::compute_forces(double h) {
   const std::size_t n = r_.size();
@@ -315,7 +467,7 @@ void DemSystem::compute_forces(double h) {
   const double dt = p_.dt;
   const std::size_t np = pi_.size();
   if (touch_.size() < np) touch_.resize(np);
-  if (pfx_.size() < np) { pfx_.resize(np); pfy_.resize(np); }
+  if (pfx_.size() < 2 * np) { pfx_.resize(2 * np); pfy_.resize(2 * np); }
   if (pt_.size() < 2 * np) pt_.resize(2 * np);
   const int* __restrict PI = pi_.data();
   const int* __restrict PJ = pj_.data();
@@ -336,18 +488,25 @@ void DemSystem::compute_forces(double h) {
   double* __restrict FN = pfn_.data();
   double* __restrict FT = pft_.data();
   std::uint8_t* __restrict SL = pslide_.data();
-  double* __restrict PFX = pfx_.data();
-  double* __restrict PFY = pfy_.data();
-  double* __restrict PTI = pt_.data();       // torque on i of pair q at PT[q],
-  double* __restrict PTJ = pt_.data() + np;  // on j at PT[np + q]
+  // per-pair outputs, side-major: on i at [q], on j at [np + q] (read back by the gather pass)
+  double* __restrict PFXI = pfx_.data();
+  double* __restrict PFXJ = pfx_.data() + np;
+  double* __restrict PFYI = pfy_.data();
+  double* __restrict PFYJ = pfy_.data() + np;
+  double* __restrict PTI = pt_.data();
+  double* __restrict PTJ = pt_.data() + np;
   std::uint8_t* __restrict TOUCH = touch_.data();
   // pass 1, SIMD over every listed pair (gathers only, no branches, no scatter): branch vector
   // and contact law, masked by the touching flag. Pairs of the list out of contact get zero force
   // and lose their history. Computing the ~15 % of listed pairs that do not touch costs less than
   // compacting them first, which would serialise the loop.
   double a11 = 0, a12 = 0, a21 = 0, a22 = 0;  // stress sum l (x) f
+  std::size_t q0 = 0;  // pairs [0, q0) done by the AVX-512 kernel
+#if GRAN_DEM_AVX512
+  if (!g_generic_pair_pass) q0 = pair_pass_avx512(a11, a12, a21, a22);
+#endif
 #pragma omp simd reduction(+ : a11, a12, a21, a22)
-  for (std::size_t q = 0; q < np; ++q) {
+  for (std::size_t q = q0; q < np; ++q) {
     const int i = PI[q], j = PJ[q];
     const double dx = SX[j] + KX[q] - SX[i], dy = SY[j] + KY[q] - SY[i];
     const double lx = h00 * dx + h01 * dy, ly = h10 * dx + h11 * dy;
@@ -374,8 +533,10 @@ void DemSystem::compute_forces(double h) {
     SL[q] = touch & f.sliding;
     TOUCH[q] = touch;
     const double fxq = fn * nx - ft * ny, fyq = fn * ny + ft * nx;
-    PFX[q] = fxq;
-    PFY[q] = fyq;
+    PFXI[q] = -fxq;
+    PFXJ[q] = fxq;
+    PFYI[q] = -fyq;
+    PFYJ[q] = fyq;
     PTI[q] = -ai * ft;  // (a_i n) x (-f) = -a_i ft
     PTJ[q] = -aj * ft;  // (-a_j n) x f = -a_j ft
     a11 += lx * fxq; a12 += lx * fyq; a21 += ly * fxq; a22 += ly * fyq;
@@ -383,12 +544,13 @@ void DemSystem::compute_forces(double h) {
   s11_ = a11; s12_ = a12; s21_ = a21; s22_ = a22;
   act_fresh_ = false;  // the list of touching pairs is made from TOUCH when observed
   // pass 2, per particle: gather its pairs from the particle -> pair lists built at rebuild
-  // (CSR; entry 2q for the i side of pair q, 2q + 1 for the j side, increasing q): no scattered
-  // read-modify-write. Even and odd entries go to two sums to halve the add-latency chain.
-  const std::size_t stride = np;  // PT offset of the j-side torques
+  // (CSR of direct offsets into the side-major outputs, increasing q): no scattered
+  // read-modify-write. Two running sums per component halve the add-latency chain.
   const int* __restrict PS = pstart_.data();
   const int* __restrict PE = ppair_.data();
-  const double* __restrict PT = pt_.data();
+  const double* __restrict GX = pfx_.data();
+  const double* __restrict GY = pfy_.data();
+  const double* __restrict GT = pt_.data();
   double* __restrict UXw = ux_.data();
   double* __restrict UYw = uy_.data();
   double* __restrict Ww = w_.data();
@@ -400,21 +562,17 @@ void DemSystem::compute_forces(double h) {
     const int e1 = PS[k + 1];
     int e = PS[k];
     for (; e + 1 < e1; e += 2) {
-      const int c0 = PE[e], q0 = c0 >> 1, s0 = c0 & 1;
-      const int c1 = PE[e + 1], q1 = c1 >> 1, s1 = c1 & 1;
-      const double g0 = static_cast<double>(2 * s0 - 1), g1 = static_cast<double>(2 * s1 - 1);
-      fx0 += g0 * PFX[q0]; fy0 += g0 * PFY[q0]; tq0 += PT[q0 + s0 * stride];
-      fx1 += g1 * PFX[q1]; fy1 += g1 * PFY[q1]; tq1 += PT[q1 + s1 * stride];
+      const int o0 = PE[e], o1 = PE[e + 1];
+      fx0 += GX[o0]; fy0 += GY[o0]; tq0 += GT[o0];
+      fx1 += GX[o1]; fy1 += GY[o1]; tq1 += GT[o1];
     }
     if (e < e1) {
-      const int c0 = PE[e], q0 = c0 >> 1, s0 = c0 & 1;
-      const double g0 = static_cast<double>(2 * s0 - 1);
-      fx0 += g0 * PFX[q0]; fy0 += g0 * PFY[q0]; tq0 += PT[q0 + s0 * stride];
+      const int o0 = PE[e];
+      fx0 += GX[o0]; fy0 += GY[o0]; tq0 += GT[o0];
     }
-    const double fx = fx0 + fx1, fy = fy0 + fy1, tq = tq0 + tq1;
-    FX[k] = fx;
-    FY[k] = fy;
-    TQ[k] = tq;
+    FX[k] = fx0 + fx1;
+    FY[k] = fy0 + fy1;
+    TQ[k] = tq0 + tq1;
   }
   if (h > 0) {  // closing half kick of velocity Verlet: du = h (F/m - L u - c u), dw = h (T/I - c w)
 #pragma omp simd

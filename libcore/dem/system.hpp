@@ -36,6 +36,11 @@ struct DemParams {
   double skin = 0.1;           // Verlet skin, length (d_small = 1)
 };
 
+// The pair pass runs hand-written AVX-512 code where the CPU has it (built with -march=native),
+// the generic `omp simd` loop elsewhere; tests switch to the generic loop to compare the two.
+void set_generic_pair_pass(bool generic);
+const char* pair_pass_kernel();
+
 // Critical step of velocity Verlet for the stiffest contact mode (see header comment).
 double critical_time_step(double kn, double kt, double m_min);
 
@@ -96,6 +101,7 @@ class DemSystem {
   // contact forces and torques at the current state; h > 0 then applies the closing half kick
   // du = h (F/m - L u - c u), dw = h (T/I - c w) of velocity Verlet in the same pass
   void compute_forces(double h);
+  std::size_t pair_pass_avx512(double& a11, double& a12, double& a21, double& a22);
   void derive_pair_copies();
   void build_particle_pairs();
   void refresh_active() const;
@@ -132,8 +138,9 @@ class DemSystem {
   std::vector<double> nput_;
   mutable std::vector<int> act_;        // touching pairs of the current force pass (refresh_active)
   std::vector<std::uint8_t> touch_;     // touching flag of the listed pairs
-  std::vector<double> pfx_, pfy_, pt_;   // per-pair force on j, torques on i then j (pass 1 -> 2)
+  std::vector<double> pfx_, pfy_, pt_;   // per-pair force and torque on i at [q], on j at [np + q]
   std::vector<int> pstart_, ppair_, pfill_;  // particle -> pair lists (see build_particle_pairs)
+  std::vector<double> rec_;              // particle records of the AVX-512 pair pass (scratch)
 };
 
 }  // namespace gran::dem

@@ -263,3 +263,52 @@ TEST_CASE("serialized state resumes to identical bytes") {
   DemSystem u;
   CHECK_THROWS(u.deserialize(bad, off));
 }
+
+// The hand-written AVX-512 pair pass (where the CPU has it) must do the generic loop's arithmetic:
+// a sheared, compressed frictional gas with many sliding contacts, run from one state with each
+// kernel. They differ only by FMA contraction (a few ulp per step), so after 200 steps positions,
+// contact forces and flags agree to 1e-9.
+TEST_CASE("AVX-512 pair pass agrees with the generic loop (positions, forces, sliding flags)") {
+  Assembly a = random_gas(20, 300, 0.35, 0.5, 21);  // area fraction 0.47
+  Mat2 L;
+  L << -0.2, 0.3, 0.0, -0.1;  // area x 0.55 over the 4000 steps below: about 0.85
+  DemParams p = params(1e4, 0.3, 0.1);
+  p.damping = 0.05;
+  DemSystem s(a, p, L);
+  s.run(4000);  // compressed until contacts carry load
+  std::vector<char> mid;
+  s.serialize(mid);
+  auto run_with = [&](bool generic) {
+    dem::set_generic_pair_pass(generic);
+    DemSystem t;
+    std::size_t off = 0;
+    t.deserialize(mid, off);
+    t.run(200);
+    dem::set_generic_pair_pass(false);
+    return t;
+  };
+  const DemSystem g = run_with(true), v = run_with(false);
+  INFO("kernel: " << dem::pair_pass_kernel());
+  const std::vector<Contact> cg = g.contacts(), cv = v.contacts();
+  REQUIRE(cg.size() > 300);
+  REQUIRE(cg.size() == cv.size());
+  std::size_t sliding = 0, flag_mismatch = 0;
+  double fmax = 0, dfmax = 0;
+  for (std::size_t k = 0; k < cg.size(); ++k) {
+    REQUIRE(cg[k].i == cv[k].i);
+    REQUIRE(cg[k].j == cv[k].j);
+    sliding += cg[k].sliding;
+    flag_mismatch += cg[k].sliding != cv[k].sliding;
+    fmax = std::max(fmax, std::abs(cg[k].fn));
+    dfmax = std::max({dfmax, std::abs(cg[k].fn - cv[k].fn), std::abs(cg[k].ft - cv[k].ft)});
+  }
+  CHECK(sliding > 10);
+  CHECK(flag_mismatch == 0);
+  CHECK(dfmax <= 1e-9 * fmax);
+  double dx = 0;
+  for (std::size_t k = 0; k < a.size(); ++k)
+    dx = std::max(dx, (g.unwrapped_position(k) - v.unwrapped_position(k)).norm());
+  CHECK(dx < 1e-9);
+  CHECK((g.stress() - v.stress()).norm() <= 1e-9 * g.stress().norm());
+  CHECK(std::abs(g.kinetic_energy() - v.kinetic_energy()) <= 1e-9 * g.kinetic_energy());
+}
