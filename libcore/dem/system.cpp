@@ -342,21 +342,52 @@ bool DemSystem::need_rebuild() const {
 // The pair pass of compute_forces for pairs [0, 8 floor(np / 8)), eight pairs per iteration, in
 // AVX-512 intrinsics; returns the number of pairs done and adds their stress sums. Same
 // arithmetic as the generic loop (which does the tail and runs on other CPUs) but no gathers:
-// each particle's state is one 64-byte record (sx, sy, ux, uy, w, w, 0, 0), two aligned loads per
-// pair give r_j - r_i (with w_j and w_i kept), and an 8 x 8 transpose turns eight pairs into
-// rows. Gathers of ten particle fields per eight pairs were ~half the cost of the generic loop.
+// each particle's state is one 64-byte record (sx, sy, ux, uy, w, w, r, r), two aligned loads per
+// pair give r_j - r_i (with w_j, w_i and the radii r_j, r_i kept), and an 8 x 8 transpose turns
+// eight pairs into rows. Gathers of ten particle fields per eight pairs were ~half the cost of the generic loop.
 // (GCC 12's avx512fintrin.h trips -Wmaybe-uninitialized on its own _mm512_undefined_pd())
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+namespace {
+// 8 x 8 transpose of doubles, rows a[0..8) -> columns c[0..8) (unpack, then two 128-bit shuffles)
+inline void transpose8(const __m512d* a, __m512d* c) {
+  const __m512d t0 = _mm512_unpacklo_pd(a[0], a[1]), t1 = _mm512_unpackhi_pd(a[0], a[1]);
+  const __m512d t2 = _mm512_unpacklo_pd(a[2], a[3]), t3 = _mm512_unpackhi_pd(a[2], a[3]);
+  const __m512d t4 = _mm512_unpacklo_pd(a[4], a[5]), t5 = _mm512_unpackhi_pd(a[4], a[5]);
+  const __m512d t6 = _mm512_unpacklo_pd(a[6], a[7]), t7 = _mm512_unpackhi_pd(a[6], a[7]);
+  const __m512d u0 = _mm512_shuffle_f64x2(t0, t2, 0x88), u1 = _mm512_shuffle_f64x2(t0, t2, 0xDD);
+  const __m512d u2 = _mm512_shuffle_f64x2(t1, t3, 0x88), u3 = _mm512_shuffle_f64x2(t1, t3, 0xDD);
+  const __m512d u4 = _mm512_shuffle_f64x2(t4, t6, 0x88), u5 = _mm512_shuffle_f64x2(t4, t6, 0xDD);
+  const __m512d u6 = _mm512_shuffle_f64x2(t5, t7, 0x88), u7 = _mm512_shuffle_f64x2(t5, t7, 0xDD);
+  c[0] = _mm512_shuffle_f64x2(u0, u4, 0x88); c[4] = _mm512_shuffle_f64x2(u0, u4, 0xDD);
+  c[1] = _mm512_shuffle_f64x2(u2, u6, 0x88); c[5] = _mm512_shuffle_f64x2(u2, u6, 0xDD);
+  c[2] = _mm512_shuffle_f64x2(u1, u5, 0x88); c[6] = _mm512_shuffle_f64x2(u1, u5, 0xDD);
+  c[3] = _mm512_shuffle_f64x2(u3, u7, 0x88); c[7] = _mm512_shuffle_f64x2(u3, u7, 0xDD);
+}
+}  // namespace
+
 std::size_t DemSystem::pair_pass_avx512(double& a11, double& a12, double& a21, double& a22) {
   const std::size_t n = r_.size(), np = pi_.size(), nv = np & ~std::size_t{7};
   if (nv == 0) return 0;
   if (rec_.size() < 8 * n + 8) rec_.assign(8 * n + 8, 0.0);
   double* R = rec_.data();
   R += (64 - reinterpret_cast<std::uintptr_t>(R) % 64) % 64 / sizeof(double);  // 64-byte aligned
-  for (std::size_t k = 0; k < n; ++k) {
-    double* r = R + 8 * k;
-    r[0] = sx_[k]; r[1] = sy_[k]; r[2] = ux_[k]; r[3] = uy_[k]; r[4] = w_[k]; r[5] = w_[k];
+  {  // pack: eight particles' fields as rows, transposed into eight records
+    std::size_t k = 0;
+    for (; k + 8 <= n; k += 8) {
+      const __m512d w = _mm512_loadu_pd(w_.data() + k), rad = _mm512_loadu_pd(r_.data() + k);
+      const __m512d rows[8] = {_mm512_loadu_pd(sx_.data() + k), _mm512_loadu_pd(sy_.data() + k),
+                               _mm512_loadu_pd(ux_.data() + k), _mm512_loadu_pd(uy_.data() + k),
+                               w, w, rad, rad};
+      __m512d recs[8];
+      transpose8(rows, recs);
+      for (int l = 0; l < 8; ++l) _mm512_store_pd(R + 8 * (k + l), recs[l]);
+    }
+    for (; k < n; ++k) {
+      double* r = R + 8 * k;
+      r[0] = sx_[k]; r[1] = sy_[k]; r[2] = ux_[k]; r[3] = uy_[k]; r[4] = w_[k]; r[5] = w_[k];
+      r[6] = r_[k]; r[7] = r_[k];
+    }
   }
   const ContactLaw law = p_.law;
   const __m512d h00 = _mm512_set1_pd(H_(0, 0)), h01 = _mm512_set1_pd(H_(0, 1));
@@ -381,30 +412,21 @@ std::size_t DemSystem::pair_pass_avx512(double& a11, double& a12, double& a21, d
   __m512d A11 = zero, A12 = zero, A21 = zero, A22 = zero;
   for (std::size_t q = 0; q < nv; q += 8) {
     __m512d v[8];
-    for (int l = 0; l < 8; ++l) {  // lanes 0-3: r_j - r_i; lane 4: w_j; lane 5: w_i
+    for (int l = 0; l < 8; ++l) {  // lanes 0-3: rec_j - rec_i; 4: w_j; 5: w_i; 6: r_j; 7: r_i
       const __m512d ri = _mm512_load_pd(R + 8 * PI[q + l]);
       const __m512d rj = _mm512_load_pd(R + 8 * PJ[q + l]);
-      v[l] = _mm512_mask_mov_pd(_mm512_mask_sub_pd(rj, 0x0F, rj, ri), 0x20, ri);
+      v[l] = _mm512_mask_mov_pd(_mm512_mask_sub_pd(rj, 0x0F, rj, ri), 0xA0, ri);
     }
-    // 8 x 8 transpose, rows 0-5 only
-    const __m512d t0 = _mm512_unpacklo_pd(v[0], v[1]), t1 = _mm512_unpackhi_pd(v[0], v[1]);
-    const __m512d t2 = _mm512_unpacklo_pd(v[2], v[3]), t3 = _mm512_unpackhi_pd(v[2], v[3]);
-    const __m512d t4 = _mm512_unpacklo_pd(v[4], v[5]), t5 = _mm512_unpackhi_pd(v[4], v[5]);
-    const __m512d t6 = _mm512_unpacklo_pd(v[6], v[7]), t7 = _mm512_unpackhi_pd(v[6], v[7]);
-    const __m512d u0 = _mm512_shuffle_f64x2(t0, t2, 0x88), u1 = _mm512_shuffle_f64x2(t0, t2, 0xDD);
-    const __m512d u2 = _mm512_shuffle_f64x2(t1, t3, 0x88), u3 = _mm512_shuffle_f64x2(t1, t3, 0xDD);
-    const __m512d u4 = _mm512_shuffle_f64x2(t4, t6, 0x88), u5 = _mm512_shuffle_f64x2(t4, t6, 0xDD);
-    const __m512d u6 = _mm512_shuffle_f64x2(t5, t7, 0x88), u7 = _mm512_shuffle_f64x2(t5, t7, 0xDD);
-    const __m512d dsx = _mm512_shuffle_f64x2(u0, u4, 0x88), wj = _mm512_shuffle_f64x2(u0, u4, 0xDD);
-    const __m512d dsy = _mm512_shuffle_f64x2(u2, u6, 0x88), wi = _mm512_shuffle_f64x2(u2, u6, 0xDD);
-    const __m512d dux = _mm512_shuffle_f64x2(u1, u5, 0x88);
-    const __m512d duy = _mm512_shuffle_f64x2(u3, u7, 0x88);
+    __m512d row[8];
+    transpose8(v, row);
+    const __m512d dsx = row[0], dsy = row[1], dux = row[2], duy = row[3];
+    const __m512d wj = row[4], wi = row[5], radj = row[6], radi = row[7];
     // branch vector, overlap, normal
     const __m512d dx = _mm512_add_pd(dsx, _mm512_loadu_pd(pkxd_.data() + q));
     const __m512d dy = _mm512_add_pd(dsy, _mm512_loadu_pd(pkyd_.data() + q));
     const __m512d lx = _mm512_fmadd_pd(h00, dx, _mm512_mul_pd(h01, dy));
     const __m512d ly = _mm512_fmadd_pd(h10, dx, _mm512_mul_pd(h11, dy));
-    const __m512d rs = _mm512_loadu_pd(prs_.data() + q);
+    const __m512d rs = _mm512_add_pd(radi, radj);
     const __m512d d2 = _mm512_fmadd_pd(lx, lx, _mm512_mul_pd(ly, ly));
     const __mmask8 touch = _mm512_cmp_pd_mask(d2, _mm512_mul_pd(rs, rs), _CMP_LT_OQ);
     const __m512d d = _mm512_sqrt_pd(d2);
@@ -412,8 +434,8 @@ std::size_t DemSystem::pair_pass_avx512(double& a11, double& a12, double& a21, d
     const __m512d nx = _mm512_mul_pd(lx, inv), ny = _mm512_mul_pd(ly, inv);
     const __m512d delta = _mm512_sub_pd(rs, d);
     // contact points at mid-overlap (a_i + a_j = |l|: vt objective)
-    const __m512d ai = _mm512_fnmadd_pd(half, delta, _mm512_loadu_pd(pri_.data() + q));
-    const __m512d aj = _mm512_fnmadd_pd(half, delta, _mm512_loadu_pd(prj_.data() + q));
+    const __m512d ai = _mm512_fnmadd_pd(half, delta, radi);
+    const __m512d aj = _mm512_fnmadd_pd(half, delta, radj);
     const __m512d dvx = _mm512_add_pd(dux, _mm512_fmadd_pd(L00, lx, _mm512_mul_pd(L01, ly)));
     const __m512d dvy = _mm512_add_pd(duy, _mm512_fmadd_pd(L10, lx, _mm512_mul_pd(L11, ly)));
     const __m512d vn = _mm512_fmadd_pd(dvx, nx, _mm512_mul_pd(dvy, ny));
