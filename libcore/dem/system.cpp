@@ -366,13 +366,17 @@ inline void transpose8(const __m512d* a, __m512d* c) {
 }
 }  // namespace
 
-std::size_t DemSystem::pair_pass_avx512(double& a11, double& a12, double& a21, double& a22) {
-  const std::size_t n = r_.size(), np = pi_.size(), nv = np & ~std::size_t{7};
-  if (nv == 0) return 0;
+double* DemSystem::records() {
+  const std::size_t n = r_.size();
   if (rec_.size() < 8 * n + 8) rec_.assign(8 * n + 8, 0.0);
   double* R = rec_.data();
-  R += (64 - reinterpret_cast<std::uintptr_t>(R) % 64) % 64 / sizeof(double);  // 64-byte aligned
-  {  // pack: eight particles' fields as rows, transposed into eight records
+  return R + (64 - reinterpret_cast<std::uintptr_t>(R) % 64) % 64 / sizeof(double);  // 64-byte aligned
+}
+
+void DemSystem::pack_records() {
+  const std::size_t n = r_.size();
+  double* R = records();
+  {  // eight particles' fields as rows, transposed into eight records
     std::size_t k = 0;
     for (; k + 8 <= n; k += 8) {
       const __m512d w = _mm512_loadu_pd(w_.data() + k), rad = _mm512_loadu_pd(r_.data() + k);
@@ -389,6 +393,13 @@ std::size_t DemSystem::pair_pass_avx512(double& a11, double& a12, double& a21, d
       r[6] = r_[k]; r[7] = r_[k];
     }
   }
+}
+
+// pairs [qa, qb) (qa a multiple of 8; a short last group is masked); acc holds the stress sums
+// as 4 x 8 lanes (accumulated across calls)
+void DemSystem::pair_pass_avx512(std::size_t qa, std::size_t qb, double* acc) {
+  const std::size_t np = pi_.size();
+  const double* R = records();
   const ContactLaw law = p_.law;
   const __m512d h00 = _mm512_set1_pd(H_(0, 0)), h01 = _mm512_set1_pd(H_(0, 1));
   const __m512d h10 = _mm512_set1_pd(H_(1, 0)), h11 = _mm512_set1_pd(H_(1, 1));
@@ -409,12 +420,16 @@ std::size_t DemSystem::pair_pass_avx512(double& a11, double& a12, double& a21, d
   double* PFYJ = pfy_.data() + np;
   double* PTI = pt_.data();
   double* PTJ = pt_.data() + np;
-  __m512d A11 = zero, A12 = zero, A21 = zero, A22 = zero;
-  for (std::size_t q = 0; q < nv; q += 8) {
+  __m512d A11 = _mm512_loadu_pd(acc), A12 = _mm512_loadu_pd(acc + 8);
+  __m512d A21 = _mm512_loadu_pd(acc + 16), A22 = _mm512_loadu_pd(acc + 24);
+  for (std::size_t q = qa; q < qb; q += 8) {
+    const int m = static_cast<int>(std::min<std::size_t>(8, qb - q));  // pairs in this group
+    const __mmask8 valid = static_cast<__mmask8>((1u << m) - 1);
     __m512d v[8];
     for (int l = 0; l < 8; ++l) {  // lanes 0-3: rec_j - rec_i; 4: w_j; 5: w_i; 6: r_j; 7: r_i
-      const __m512d ri = _mm512_load_pd(R + 8 * PI[q + l]);
-      const __m512d rj = _mm512_load_pd(R + 8 * PJ[q + l]);
+      const int i = l < m ? PI[q + l] : 0, j = l < m ? PJ[q + l] : 0;  // past the end: 0 - 0
+      const __m512d ri = _mm512_load_pd(R + 8 * i);
+      const __m512d rj = _mm512_load_pd(R + 8 * j);
       v[l] = _mm512_mask_mov_pd(_mm512_mask_sub_pd(rj, 0x0F, rj, ri), 0xA0, ri);
     }
     __m512d row[8];
@@ -422,12 +437,13 @@ std::size_t DemSystem::pair_pass_avx512(double& a11, double& a12, double& a21, d
     const __m512d dsx = row[0], dsy = row[1], dux = row[2], duy = row[3];
     const __m512d wj = row[4], wi = row[5], radj = row[6], radi = row[7];
     // branch vector, overlap, normal
-    const __m512d dx = _mm512_add_pd(dsx, _mm512_loadu_pd(pkxd_.data() + q));
-    const __m512d dy = _mm512_add_pd(dsy, _mm512_loadu_pd(pkyd_.data() + q));
+    // (lanes past the end: d2 = 1 > rs^2 = 0, never touching, nothing stored)
+    const __m512d dx = _mm512_add_pd(dsx, _mm512_maskz_loadu_pd(valid, pkxd_.data() + q));
+    const __m512d dy = _mm512_add_pd(dsy, _mm512_maskz_loadu_pd(valid, pkyd_.data() + q));
     const __m512d lx = _mm512_fmadd_pd(h00, dx, _mm512_mul_pd(h01, dy));
     const __m512d ly = _mm512_fmadd_pd(h10, dx, _mm512_mul_pd(h11, dy));
-    const __m512d rs = _mm512_add_pd(radi, radj);
-    const __m512d d2 = _mm512_fmadd_pd(lx, lx, _mm512_mul_pd(ly, ly));
+    const __m512d rs = _mm512_maskz_add_pd(valid, radi, radj);
+    const __m512d d2 = _mm512_mask_mov_pd(one, valid, _mm512_fmadd_pd(lx, lx, _mm512_mul_pd(ly, ly)));
     const __mmask8 touch = _mm512_cmp_pd_mask(d2, _mm512_mul_pd(rs, rs), _CMP_LT_OQ);
     const __m512d d = _mm512_sqrt_pd(d2);
     const __m512d inv = _mm512_div_pd(one, d);
@@ -452,30 +468,36 @@ std::size_t DemSystem::pair_pass_avx512(double& a11, double& a12, double& a21, d
         _mm512_or_si512(_mm512_and_si512(_mm512_castpd_si512(trial), sign), _mm512_castpd_si512(cap)));
     const __m512d ft = _mm512_maskz_mov_pd(touch, _mm512_mask_mov_pd(trial, slide, capsigned));
     const __m512d ut = _mm512_maskz_mov_pd(touch, _mm512_mask_div_pd(u, slide, ft, mkt));
-    _mm512_storeu_pd(UT + q, ut);
-    _mm512_storeu_pd(FN + q, fn);
-    _mm512_storeu_pd(FT + q, ft);
-    std::memcpy(touch_.data() + q, &kSpread.v[touch], 8);
-    std::memcpy(pslide_.data() + q, &kSpread.v[slide], 8);
+    _mm512_mask_storeu_pd(UT + q, valid, ut);
+    _mm512_mask_storeu_pd(FN + q, valid, fn);
+    _mm512_mask_storeu_pd(FT + q, valid, ft);
+    if (m == 8) {
+      std::memcpy(touch_.data() + q, &kSpread.v[touch], 8);
+      std::memcpy(pslide_.data() + q, &kSpread.v[slide], 8);
+    } else {
+      for (int l = 0; l < m; ++l) {
+        touch_[q + l] = (touch >> l) & 1;
+        pslide_[q + l] = (slide >> l) & 1;
+      }
+    }
     const __m512d fx = _mm512_fmsub_pd(fn, nx, _mm512_mul_pd(ft, ny));
     const __m512d fy = _mm512_fmadd_pd(fn, ny, _mm512_mul_pd(ft, nx));
     const __m512d nfx = _mm512_sub_pd(zero, fx), nfy = _mm512_sub_pd(zero, fy);
-    _mm512_storeu_pd(PFXI + q, nfx);
-    _mm512_storeu_pd(PFXJ + q, fx);
-    _mm512_storeu_pd(PFYI + q, nfy);
-    _mm512_storeu_pd(PFYJ + q, fy);
-    _mm512_storeu_pd(PTI + q, _mm512_fnmadd_pd(ai, ft, zero));  // (a_i n) x (-f) = -a_i ft
-    _mm512_storeu_pd(PTJ + q, _mm512_fnmadd_pd(aj, ft, zero));  // (-a_j n) x f = -a_j ft
+    _mm512_mask_storeu_pd(PFXI + q, valid, nfx);
+    _mm512_mask_storeu_pd(PFXJ + q, valid, fx);
+    _mm512_mask_storeu_pd(PFYI + q, valid, nfy);
+    _mm512_mask_storeu_pd(PFYJ + q, valid, fy);
+    _mm512_mask_storeu_pd(PTI + q, valid, _mm512_fnmadd_pd(ai, ft, zero));  // (a_i n) x (-f) = -a_i ft
+    _mm512_mask_storeu_pd(PTJ + q, valid, _mm512_fnmadd_pd(aj, ft, zero));  // (-a_j n) x f = -a_j ft
     A11 = _mm512_fmadd_pd(lx, fx, A11);
     A12 = _mm512_fmadd_pd(lx, fy, A12);
     A21 = _mm512_fmadd_pd(ly, fx, A21);
     A22 = _mm512_fmadd_pd(ly, fy, A22);
   }
-  a11 += _mm512_reduce_add_pd(A11);
-  a12 += _mm512_reduce_add_pd(A12);
-  a21 += _mm512_reduce_add_pd(A21);
-  a22 += _mm512_reduce_add_pd(A22);
-  return nv;
+  _mm512_storeu_pd(acc, A11);
+  _mm512_storeu_pd(acc + 8, A12);
+  _mm512_storeu_pd(acc + 16, A21);
+  _mm512_storeu_pd(acc + 24, A22);
 }
 #pragma GCC diagnostic pop
 #endif
@@ -523,12 +545,47 @@ void DemSystem::compute_forces(double h) {
   // and lose their history. Computing the ~15 % of listed pairs that do not touch costs less than
   // compacting them first, which would serialise the loop.
   double a11 = 0, a12 = 0, a21 = 0, a22 = 0;  // stress sum l (x) f
-  std::size_t q0 = 0;  // pairs [0, q0) done by the AVX-512 kernel
+  // pass 2 (after pass 1): per particle, gather its pairs from the particle -> pair lists built at
+  // rebuild (CSR of direct offsets into the side-major outputs, increasing q): no scattered
+  // read-modify-write. Two running sums per component halve the add-latency chain.
+  const int* __restrict PS = pstart_.data();
+  const int* __restrict PE = ppair_.data();
+  // (not __restrict: the same memory is written through PFXI.. and by the AVX-512 pass)
+  const double* GX = pfx_.data();
+  const double* GY = pfy_.data();
+  const double* GT = pt_.data();
+  auto gather = [&](std::size_t k) {
+    double fx0 = 0, fy0 = 0, tq0 = 0, fx1 = 0, fy1 = 0, tq1 = 0;
+    const int e1 = PS[k + 1];
+    int e = PS[k];
+    for (; e + 1 < e1; e += 2) {
+      const int o0 = PE[e], o1 = PE[e + 1];
+      fx0 += GX[o0]; fy0 += GY[o0]; tq0 += GT[o0];
+      fx1 += GX[o1]; fy1 += GY[o1]; tq1 += GT[o1];
+    }
+    if (e < e1) {
+      const int o0 = PE[e];
+      fx0 += GX[o0]; fy0 += GY[o0]; tq0 += GT[o0];
+    }
+    FX[k] = fx0 + fx1;
+    FY[k] = fy0 + fy1;
+    TQ[k] = tq0 + tq1;
+  };
 #if GRAN_DEM_AVX512
-  if (!g_generic_pair_pass) q0 = pair_pass_avx512(a11, a12, a21, a22);
+  if (!g_generic_pair_pass) {
+    // (interleaving passes 1 and 2 in chunks of pairs, to gather pair outputs while in L1, was
+    // measured: no gain at 676 or 10,816 disks)
+    pack_records();
+    alignas(64) double acc[32] = {};
+    pair_pass_avx512(0, np, acc);
+    for (int l = 0; l < 8; ++l) {
+      a11 += acc[l]; a12 += acc[8 + l]; a21 += acc[16 + l]; a22 += acc[24 + l];
+    }
+  } else
 #endif
+  {
 #pragma omp simd reduction(+ : a11, a12, a21, a22)
-  for (std::size_t q = q0; q < np; ++q) {
+  for (std::size_t q = 0; q < np; ++q) {
     const int i = PI[q], j = PJ[q];
     const double dx = SX[j] + KX[q] - SX[i], dy = SY[j] + KY[q] - SY[i];
     const double lx = h00 * dx + h01 * dy, ly = h10 * dx + h11 * dy;
@@ -563,39 +620,16 @@ void DemSystem::compute_forces(double h) {
     PTJ[q] = -aj * ft;  // (-a_j n) x f = -a_j ft
     a11 += lx * fxq; a12 += lx * fyq; a21 += ly * fxq; a22 += ly * fyq;
   }
+  }
+  for (std::size_t k = 0; k < n; ++k) gather(k);  // pass 2
   s11_ = a11; s12_ = a12; s21_ = a21; s22_ = a22;
   act_fresh_ = false;  // the list of touching pairs is made from TOUCH when observed
-  // pass 2, per particle: gather its pairs from the particle -> pair lists built at rebuild
-  // (CSR of direct offsets into the side-major outputs, increasing q): no scattered
-  // read-modify-write. Two running sums per component halve the add-latency chain.
-  const int* __restrict PS = pstart_.data();
-  const int* __restrict PE = ppair_.data();
-  const double* __restrict GX = pfx_.data();
-  const double* __restrict GY = pfy_.data();
-  const double* __restrict GT = pt_.data();
   double* __restrict UXw = ux_.data();
   double* __restrict UYw = uy_.data();
   double* __restrict Ww = w_.data();
   const double* __restrict IM = inv_m_.data();
   const double* __restrict II = inv_I_.data();
   const double c = p_.damping;
-  for (std::size_t k = 0; k < n; ++k) {
-    double fx0 = 0, fy0 = 0, tq0 = 0, fx1 = 0, fy1 = 0, tq1 = 0;
-    const int e1 = PS[k + 1];
-    int e = PS[k];
-    for (; e + 1 < e1; e += 2) {
-      const int o0 = PE[e], o1 = PE[e + 1];
-      fx0 += GX[o0]; fy0 += GY[o0]; tq0 += GT[o0];
-      fx1 += GX[o1]; fy1 += GY[o1]; tq1 += GT[o1];
-    }
-    if (e < e1) {
-      const int o0 = PE[e];
-      fx0 += GX[o0]; fy0 += GY[o0]; tq0 += GT[o0];
-    }
-    FX[k] = fx0 + fx1;
-    FY[k] = fy0 + fy1;
-    TQ[k] = tq0 + tq1;
-  }
   if (h > 0) {  // closing half kick of velocity Verlet: du = h (F/m - L u - c u), dw = h (T/I - c w)
 #pragma omp simd
     for (std::size_t k = 0; k < n; ++k) {

@@ -101,7 +101,9 @@ class DemSystem {
   // contact forces and torques at the current state; h > 0 then applies the closing half kick
   // du = h (F/m - L u - c u), dw = h (T/I - c w) of velocity Verlet in the same pass
   void compute_forces(double h);
-  std::size_t pair_pass_avx512(double& a11, double& a12, double& a21, double& a22);
+  double* records();
+  void pack_records();
+  void pair_pass_avx512(std::size_t qa, std::size_t qb, double* acc);
   void derive_pair_copies();
   void build_particle_pairs();
   void refresh_active() const;

@@ -9,10 +9,15 @@
 #include <string>
 
 #include "dem/biaxial.hpp"
+#include "dem/system.hpp"
 #include "io/h5md.hpp"
 #include "io/lammps_data.hpp"
 
 int main(int argc, char** argv) {
+  if (argc == 2 && std::string(argv[1]) == "--kernel") {  // which pair pass this build runs
+    std::printf("%s\n", gran::dem::pair_pass_kernel());
+    return 0;
+  }
   if (argc < 6) {
     std::fprintf(stderr, "usage: %s assembly.h5 tile steps dt out.data [kappa] [skin]\n", argv[0]);
     return 2;
