@@ -10,6 +10,7 @@
 
 #include <Eigen/Dense>
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <map>
 #include <numeric>
@@ -43,11 +44,6 @@ using Vb2 = CGAL::Triangulation_vertex_base_with_info_2<long, K2>;
 using Tds2 = CGAL::Triangulation_data_structure_2<Vb2>;
 using DT2 = CGAL::Delaunay_triangulation_2<K2, Tds2>;
 
-using KD = CGAL::Epick_d<CGAL::Dynamic_dimension_tag>;
-using VbD = CGAL::Triangulation_vertex<KD, long>;
-using CbD = CGAL::Triangulation_full_cell<KD>;
-using TdsD = CGAL::Triangulation_data_structure<CGAL::Dynamic_dimension_tag, VbD, CbD>;
-using DTD = CGAL::Delaunay_triangulation<KD, TdsD>;
 
 // Augmented point set: originals (owner = i) then images (owner = -1).
 Samples augmented(const Samples& X, const Box& box) {
@@ -138,82 +134,125 @@ std::vector<double> volumes_2d(const Samples& X, const Box& box) {
   return v;
 }
 
-// Circumcentre of the simplex with vertices P[0..k] (columns) in R^d, within its affine hull.
-Eigen::VectorXd circumcentre(const std::vector<const Eigen::VectorXd*>& P) {
-  const std::size_t k = P.size() - 1;
-  if (k == 0) return *P[0];
-  const Eigen::Index d = P[0]->size();
-  Eigen::MatrixXd A(d, Eigen::Index(k));
-  for (std::size_t c = 0; c < k; ++c) A.col(Eigen::Index(c)) = *P[c + 1] - *P[0];
-  const Eigen::MatrixXd G = A.transpose() * A;
-  const Eigen::VectorXd rhs = 0.5 * G.diagonal();
-  return *P[0] + A * G.ldlt().solve(rhs);
-}
-
-std::vector<double> volumes_dd(const Samples& X, const Box& box) {
-  const int d = int(X.cols());
-  const Samples A = augmented(X, box);
-  const Eigen::Index n = X.rows();
-  std::vector<KD::Point_d> pts;
+// (Dimensions 3 and 4 below.)
+template <int D>
+std::vector<double> volumes_fixed(const Samples& A, Eigen::Index n) {
+  using K = CGAL::Epick_d<CGAL::Dimension_tag<D>>;
+  using Vb = CGAL::Triangulation_vertex<K, long>;
+  using Cb = CGAL::Triangulation_full_cell<K>;
+  using Tds = CGAL::Triangulation_data_structure<CGAL::Dimension_tag<D>, Vb, Cb>;
+  using DT = CGAL::Delaunay_triangulation<K, Tds>;
+  using Vec = Eigen::Matrix<double, D, 1>;
+  std::vector<typename K::Point_d> pts;
   pts.reserve(std::size_t(A.rows()));
-  std::map<std::vector<double>, long> owner;
   for (Eigen::Index r = 0; r < A.rows(); ++r) {
-    std::vector<double> c(A.row(r).data(), A.row(r).data() + 0);
-    c.resize(std::size_t(d));
-    for (int j = 0; j < d; ++j) c[std::size_t(j)] = A(r, j);
-    pts.emplace_back(c.begin(), c.end());
-    if (r < n) owner[c] = long(r);
+    double c[D];
+    for (int j = 0; j < D; ++j) c[j] = A(r, j);
+    pts.emplace_back(c, c + D);
   }
-  DTD dt(d);
+  DT dt(D);
   dt.insert(pts.begin(), pts.end());
+  // owner of each vertex: the original row its coordinates are (images: -1), by a sorted lookup
+  std::vector<Eigen::Index> order(static_cast<std::size_t>(n));
+  std::iota(order.begin(), order.end(), Eigen::Index(0));
+  auto row_less = [&](Eigen::Index a, Eigen::Index b) {
+    for (int j = 0; j < D; ++j)
+      if (A(a, j) != A(b, j)) return A(a, j) < A(b, j);
+    return false;
+  };
+  std::sort(order.begin(), order.end(), row_less);
   for (auto vh = dt.finite_vertices_begin(); vh != dt.finite_vertices_end(); ++vh) {
-    std::vector<double> c(vh->point().cartesian_begin(), vh->point().cartesian_end());
-    auto it = owner.find(c);
-    vh->data() = it == owner.end() ? -1L : it->second;
+    double c[D];
+    int j = 0;
+    for (auto it = vh->point().cartesian_begin(); j < D; ++it, ++j) c[j] = *it;
+    auto less_pt = [&](Eigen::Index a, const double* q) {
+      for (int k = 0; k < D; ++k)
+        if (A(a, k) != q[k]) return A(a, k) < q[k];
+      return false;
+    };
+    auto it = std::lower_bound(order.begin(), order.end(), c, less_pt);
+    bool hit = it != order.end();
+    for (int k = 0; hit && k < D; ++k) hit = A(*it, k) == c[k];
+    vh->data() = hit ? long(*it) : -1L;
   }
+  constexpr int NV = D + 1, NS = 1 << NV;
   std::vector<double> v(std::size_t(n), 0.0);
   double fact = 1;
-  for (int j = 2; j <= d; ++j) fact *= j;
+  for (int j = 2; j <= D; ++j) fact *= j;
+  const auto orient = dt.geom_traits().orientation_d_object();
+  std::array<Vec, NV> P;
+  std::array<long, NV> own;
+  std::array<Vec, NS> cc;  // circumcentre of the face with vertex set mask (size >= 2)
   for (auto ch = dt.finite_full_cells_begin(); ch != dt.finite_full_cells_end(); ++ch) {
     bool has_orig = false;
-    std::vector<Eigen::VectorXd> P(std::size_t(d) + 1);
-    std::vector<long> own(std::size_t(d) + 1);
-    for (int k = 0; k <= d; ++k) {
+    for (int k = 0; k < NV; ++k) {
       const auto vh = ch->vertex(k);
       own[std::size_t(k)] = vh->data();
       has_orig |= own[std::size_t(k)] >= 0;
-      P[std::size_t(k)] = Eigen::Map<const Eigen::VectorXd>(&*vh->point().cartesian_begin(), d);
+      int j = 0;
+      for (auto it = vh->point().cartesian_begin(); j < D; ++it, ++j) P[std::size_t(k)](j) = *it;
     }
     if (!has_orig) continue;
-    std::vector<const Eigen::VectorXd*> all;
-    for (auto& p : P) all.push_back(&p);
-    const Eigen::VectorXd cfull = circumcentre(all);
-    for (int k = 0; k <= d; ++k) {
+    for (int mask = 1; mask < NS; ++mask) {
+      int idx[NV], m = 0;
+      for (int k = 0; k < NV; ++k)
+        if (mask >> k & 1) idx[m++] = k;
+      if (m < 2) continue;
+      const Vec& p0 = P[std::size_t(idx[0])];
+      if (m == 2) { cc[std::size_t(mask)] = 0.5 * (p0 + P[std::size_t(idx[1])]); continue; }
+      Eigen::Matrix<double, D, Eigen::Dynamic, 0, D, D> Am(D, m - 1);
+      Eigen::Matrix<double, Eigen::Dynamic, 1, 0, D, 1> rhs(m - 1);
+      for (int c = 1; c < m; ++c) {
+        Am.col(c - 1) = P[std::size_t(idx[c])] - p0;
+        rhs(c - 1) = 0.5 * Am.col(c - 1).squaredNorm();
+      }
+      if (m == NV) {  // full cell: square system
+        const Eigen::Matrix<double, D, D> M = Am.transpose();
+        cc[std::size_t(mask)] = p0 + M.partialPivLu().solve(rhs.template head<D>());
+      } else {
+        const Eigen::HouseholderQR<Eigen::Matrix<double, D, Eigen::Dynamic, 0, D, D>> qr(Am);
+        const auto R = qr.matrixQR().topLeftCorner(m - 1, m - 1).template triangularView<Eigen::Upper>();
+        Eigen::Matrix<double, D, 1> z = Eigen::Matrix<double, D, 1>::Zero();
+        z.head(m - 1) = R.transpose().solve(rhs);
+        cc[std::size_t(mask)] = p0 + qr.householderQ() * z;
+      }
+    }
+    // orientation of (P_0..P_D), exact (filtered); moving vertex k to the front takes k swaps
+    std::array<typename K::Point_d, NV> cp;
+    for (int k = 0; k < NV; ++k) cp[std::size_t(k)] = ch->vertex(k)->point();
+    const int sigma0 = orient(cp.begin(), cp.end()) == CGAL::POSITIVE ? 1 : -1;
+    for (int k = 0; k < NV; ++k) {
       if (own[std::size_t(k)] < 0) continue;
-      std::vector<int> others;
-      for (int m = 0; m <= d; ++m) if (m != k) others.push_back(m);
-      std::sort(others.begin(), others.end());
+      int others[D];
+      for (int m = 0, c = 0; m < NV; ++m)
+        if (m != k) others[c++] = m;
+      const int base = (k % 2 ? -sigma0 : sigma0);
       double sum = 0;
       do {
-        // flag: {v}, {v, o1}, ..., full cell
-        Eigen::MatrixXd Dual(d, d), Prim(d, d);
-        std::vector<const Eigen::VectorXd*> face{&P[std::size_t(k)]};
-        Eigen::VectorXd c0 = P[std::size_t(k)];
-        for (int s = 0; s < d; ++s) {
-          face.push_back(&P[std::size_t(others[std::size_t(s)])]);
-          const Eigen::VectorXd cs = s + 1 == d ? cfull : circumcentre(face);
-          Dual.col(s) = cs - c0;
-          Prim.col(s) = P[std::size_t(others[std::size_t(s)])] - P[std::size_t(k)];
+        int inv = 0;  // parity of the permutation of the sorted others
+        for (int a = 0; a < D; ++a)
+          for (int b = a + 1; b < D; ++b) inv += others[a] > others[b];
+        Eigen::Matrix<double, D, D> Dual;
+        int mask = 1 << k;
+        for (int s2 = 0; s2 < D; ++s2) {
+          mask |= 1 << others[s2];
+          Dual.col(s2) = cc[std::size_t(mask)] - P[std::size_t(k)];
         }
-        const double sp = Prim.determinant();
-        sum += (sp > 0 ? 1 : -1) * Dual.determinant();
-      } while (std::next_permutation(others.begin(), others.end()));
+        sum += (inv % 2 ? -base : base) * Dual.determinant();
+      } while (std::next_permutation(others, others + D));
       v[std::size_t(own[std::size_t(k)])] += sum / fact;
     }
   }
   for (double x : v)
     if (!(x > 0)) throw EntropyError("Voronoi: non-positive cell volume (degenerate triangulation)");
   return v;
+}
+
+std::vector<double> volumes_dd(const Samples& X, const Box& box) {
+  const Samples A = augmented(X, box);
+  if (X.cols() == 3) return volumes_fixed<3>(A, X.rows());
+  if (X.cols() == 4) return volumes_fixed<4>(A, X.rows());
+  throw EntropyError("Voronoi volumes: dimension " + std::to_string(X.cols()) + " not supported (1-4)");
 }
 
 void check_inside(const Samples& X, const Box& box, const char* who) {

@@ -323,7 +323,8 @@ changed=$(comm -23 <(echo "$snap_e") <(known "$out") | wc -l)
 # What E had finished is not redone, except stages that finished just as the cancel came (make
 # deletes such a target and runs it again, rewriting its sidecars too); a stage killed with its
 # task may still have finished its output (a tool that ends its run on SIGTERM): at most one per
-# task either way. Every rewritten file must belong to such a stage.
+# task either way. Every rewritten file must belong to a stage E2 ran (under load a stage killed
+# with its task can leave a finished output that make then remakes: legitimate, and seen here).
 rerun=$(comm -12 <(completed_args E) <(completed_args E2) | wc -l)
 missing=$((n_ref - n_e))
 stray=$(comm -23 <(echo "$snap_e") <(known "$out") | awk '{print $1}' |
@@ -331,11 +332,11 @@ stray=$(comm -23 <(echo "$snap_e") <(known "$out") | awk '{print $1}' |
 out, args = sys.argv[1], open(sys.argv[2]).read().split()
 outs = [a[len(out) + 1:] for a in args if a.startswith(out + "/")]
 print(sum(1 for p in sys.stdin.read().split() if not any(p.startswith(o) for o in outs)))' \
-        "$out" <(comm -12 <(completed_args E) <(completed_args E2)))
+        "$out" <(completed_args E2))
 if [ "$stray" -eq 0 ] && [ "$n_e2" -ge 1 ] && [ "$rerun" -le "$ntasks" ] &&
    [ "$n_e2" -ge $((missing - ntasks)) ] && [ "$n_e2" -le $((missing + ntasks)) ]; then
   ok "E2: resumed after the cancel with $n_e2 of $n_ref stages ($rerun finished as the cancel came, run again); of the $(echo "$snap_e" | grep -c .) files made before it, $changed rewritten by those"
-else bad "E2: $n_e2 stages run after $n_e of $n_ref ($rerun again, at most $ntasks in flight); $changed files made before the cancel rewritten, $stray of them by no re-run stage"; fi
+else bad "E2: $n_e2 stages run after $n_e of $n_ref ($rerun again, at most $ntasks in flight); $changed files made before the cancel rewritten, $stray of them by no stage E2 ran"; fi
 compare "$out" E2
 
 # Concurrency: in some job, two stages overlapped in time (make -j with srun --exact steps).
