@@ -21,6 +21,29 @@ std::uint64_t name_hash(const std::string& s) {
   return h;
 }
 
+// The Voronoi q^cs references of this process, keyed by the sample's bytes and the box (study
+// mode asks for the same q^cs once per snapshot). A few entries: one per quantity in flight.
+std::shared_ptr<const VoronoiReference> cached_voronoi_reference(const Samples& Y, const Box& box) {
+  std::uint64_t h = 1469598103934665603ULL;  // FNV-1a over the doubles and the box
+  auto mix = [&h](const void* p, std::size_t n) {
+    const auto* c = static_cast<const unsigned char*>(p);
+    for (std::size_t i = 0; i < n; ++i) { h ^= c[i]; h *= 1099511628211ULL; }
+  };
+  const Eigen::Index rows = Y.rows(), cols = Y.cols();
+  mix(&rows, sizeof rows);
+  mix(&cols, sizeof cols);
+  for (Eigen::Index j = 0; j < cols; ++j)
+    for (Eigen::Index i = 0; i < rows; ++i) { const double v = Y(i, j); mix(&v, sizeof v); }
+  for (const Axis& a : box.axes) { mix(&a.lo, sizeof a.lo); mix(&a.hi, sizeof a.hi); mix(&a.kind, sizeof a.kind); }
+  static std::vector<std::pair<std::uint64_t, std::shared_ptr<const VoronoiReference>>> cache;
+  for (const auto& e : cache)
+    if (e.first == h) return e.second;
+  auto ref = voronoi_reference(Y, box);
+  if (cache.size() >= 8) cache.erase(cache.begin());
+  cache.emplace_back(h, ref);
+  return ref;
+}
+
 Value ok(double v) {
   Value x;
   x.v = v;
@@ -185,7 +208,11 @@ std::vector<EstimateRecord> estimate_all(const Samples& X, const Samples* Y, con
           f.h = [box](const Samples& S) { return voronoi_entropy(S, box).value; };
           f.kl = [box](const Samples& P, const Samples& Q) { return voronoi_kl(P, Q, box).value; };
           f.resampling = Resampling::subsampling;
-          if (Y) r.Hcs = ok(-voronoi_kl(X, *Y, box).value);
+          if (Y && spec.voronoi_reuse_reference) {
+            const VoronoiResult kl = voronoi_kl(X, *Y, *cached_voronoi_reference(*Y, box));
+            r.Hcs = ok(-kl.value);
+            r.note += "; H^cs: " + kl.map;
+          } else if (Y) r.Hcs = ok(-voronoi_kl(X, *Y, box).value);
         } else if (name == "knn") {
           KnnOptions o;
           o.k = spec.knn_k;

@@ -315,6 +315,131 @@ namespace {
 // box and the clipped cells do not absorb the empty space around an unbounded sample (with the
 // data's bounding box the 3-D Gaussian bias was +0.2 nats at N = 1000).  F = normal CDF unless a
 // whitened |z| >= 8 (heavy tails), then the Cauchy CDF 1/2 + atan(z)/pi (never rounds to 0 or 1).
+// The map of a sample onto the box, built from one sample (ranges may include a second one) and
+// applicable to any other: whitening, then per axis the CDF / half-bounded transform.
+struct BoxMap {
+  Whitening w;
+  Box box;               // in mapped coordinates (every axis finite)
+  enum class T { none, normal, cauchy, half_exp, half_cauchy };
+  struct AxisMap { T t = T::none; bool from_lo = true; double end = 0, sc = 1; };
+  std::vector<AxisMap> ax;
+  std::string map;
+};
+
+BoxMap build_map(const Samples& X, const Samples* Y, const Box& box, const char* who) {
+  const Eigen::Index d = X.cols();
+  bool all_open = true;
+  for (const auto& a : box.axes) all_open &= a.kind == Axis::Kind::open;
+  BoxMap bm;
+  bm.w = whitening(X, all_open, who);
+  const Samples Z = bm.w.apply(X);
+  Samples ZY;
+  if (Y) ZY = bm.w.apply(*Y);
+  bm.box = box;
+  bm.ax.assign(std::size_t(d), {});
+  double zmax = 0;
+  for (Eigen::Index j = 0; j < d; ++j) {
+    Axis& a = bm.box.axes[std::size_t(j)];
+    if (a.kind != Axis::Kind::open) {
+      const double sj = bm.w.L(j, j);
+      a.lo = (a.lo - bm.w.mean(j)) / sj;
+      a.hi = (a.hi - bm.w.mean(j)) / sj;
+    }
+    if (a.kind == Axis::Kind::bounded) {
+      // a bounded end farther from the data than the data's own range is not a support edge the
+      // sample resolves (e.g. Omega = [0, 20] for void ratios in [0.1, 2]): clipping there lets the
+      // outer cells absorb the empty slab, so that end is treated as unbounded (mapped below)
+      double mn = Z.col(j).minCoeff(), mx = Z.col(j).maxCoeff();
+      if (Y) { mn = std::min(mn, ZY.col(j).minCoeff()); mx = std::max(mx, ZY.col(j).maxCoeff()); }
+      const bool far_lo = a.lo < mn - (mx - mn), far_hi = a.hi > mx + (mx - mn);
+      if (far_lo && far_hi) a = Axis{};  // open
+      else if (far_lo) a.lo = -INFINITY;
+      else if (far_hi) a.hi = INFINITY;
+    }
+    if (a.kind == Axis::Kind::open) {
+      zmax = std::max(zmax, Z.col(j).cwiseAbs().maxCoeff());
+      if (Y) zmax = std::max(zmax, ZY.col(j).cwiseAbs().maxCoeff());
+    }
+  }
+  const bool cauchy = zmax >= 8;
+  bm.map = cauchy ? "Cauchy CDF" : "normal CDF";
+  for (Eigen::Index j = 0; j < d; ++j) {
+    Axis& a = bm.box.axes[std::size_t(j)];
+    if (a.kind != Axis::Kind::open) continue;
+    bm.ax[std::size_t(j)].t = cauchy ? BoxMap::T::cauchy : BoxMap::T::normal;
+    a = {0, 1, Axis::Kind::bounded};
+  }
+  // half-bounded axes ([lo, inf) e.g. void ratio >= 0, or (-inf, hi]): t = distance from the finite
+  // end / its sample mean, y = 1 - e^{-t} (exponential CDF; half-Cauchy 2/pi atan t if some t >= 30),
+  // so the finite end stays a face (y = 0) where the mirror clipping is exact.
+  for (Eigen::Index j = 0; j < d; ++j) {
+    Axis& a = bm.box.axes[std::size_t(j)];
+    if (a.kind != Axis::Kind::bounded || (std::isfinite(a.lo) && std::isfinite(a.hi))) continue;
+    if (!std::isfinite(a.lo) && !std::isfinite(a.hi)) { a.kind = Axis::Kind::open; continue; }
+    BoxMap::AxisMap& m = bm.ax[std::size_t(j)];
+    m.from_lo = std::isfinite(a.lo);
+    m.end = m.from_lo ? a.lo : a.hi;
+    auto dist = [&](double z) { return m.from_lo ? z - m.end : m.end - z; };
+    double sc = 0, tmax = 0;
+    for (Eigen::Index i = 0; i < Z.rows(); ++i) sc += dist(Z(i, j));
+    sc /= double(Z.rows());
+    if (!(sc > 0)) throw EntropyError(std::string(who) + ": all values on the finite bound of a half-bounded axis");
+    for (Eigen::Index i = 0; i < Z.rows(); ++i) tmax = std::max(tmax, dist(Z(i, j)) / sc);
+    if (Y) for (Eigen::Index i = 0; i < ZY.rows(); ++i) tmax = std::max(tmax, dist(ZY(i, j)) / sc);
+    const bool hc = tmax >= 30;
+    m.sc = sc;
+    m.t = hc ? BoxMap::T::half_cauchy : BoxMap::T::half_exp;
+    a = {0, 1, Axis::Kind::bounded};
+    bm.map += hc ? "; half-Cauchy CDF on half-bounded axes" : "; exponential CDF on half-bounded axes";
+  }
+  return bm;
+}
+
+// S mapped by bm; log_jac (if given) = (1/N) sum_i ln|dy/dx|(s_i). *valid (if given) is false when
+// S has a value the map was not built for (|z| >= 8 under the normal CDF, t >= 30 under the
+// exponential one, or a mapped value on a face): the map of S itself would differ.
+Samples apply_map(const BoxMap& bm, const Samples& S, double* log_jac, bool* valid) {
+  Samples Z = bm.w.apply(S);
+  double lj = 0;
+  bool ok = true;
+  for (Eigen::Index j = 0; j < Z.cols(); ++j) {
+    const BoxMap::AxisMap& m = bm.ax[std::size_t(j)];
+    for (Eigen::Index i = 0; i < Z.rows(); ++i) {
+      const double z = Z(i, j);
+      switch (m.t) {
+        case BoxMap::T::none: break;
+        case BoxMap::T::normal:
+          ok &= std::abs(z) < 8;
+          lj += -0.5 * z * z - 0.5 * std::log(2 * M_PI);
+          Z(i, j) = 0.5 * std::erfc(-z / std::sqrt(2.0));
+          break;
+        case BoxMap::T::cauchy:
+          lj += -std::log(M_PI) - std::log1p(z * z);
+          Z(i, j) = 0.5 + std::atan(z) / M_PI;
+          break;
+        case BoxMap::T::half_exp: case BoxMap::T::half_cauchy: {
+          const double t = (m.from_lo ? z - m.end : m.end - z) / m.sc;
+          const bool hc = m.t == BoxMap::T::half_cauchy;
+          ok &= hc || t < 30;
+          lj += (hc ? std::log(2 / M_PI) - std::log1p(t * t) : -t) - std::log(m.sc);
+          Z(i, j) = hc ? 2 / M_PI * std::atan(t) : -std::expm1(-t);
+          break;
+        }
+      }
+      if (m.t != BoxMap::T::none) ok &= Z(i, j) > 0 && Z(i, j) < 1;
+    }
+  }
+  if (log_jac) *log_jac = lj / double(S.rows()) - bm.w.log_det;
+  if (valid) *valid = ok;
+  return Z;
+}
+
+// Open axes are mapped onto (0, 1) by a CDF of the whitened coordinate, y = F(z): a smooth
+// bijection, so h(X) = h(Y) + ln|det L| - E sum_open ln F'(z_j) (the Jacobian, averaged over the
+// sample exactly) and KL is invariant (p's map applied to both).  Then every axis has a bounded
+// box and the clipped cells do not absorb the empty space around an unbounded sample (with the
+// data's bounding box the 3-D Gaussian bias was +0.2 nats at N = 1000).  F = normal CDF unless a
+// whitened |z| >= 8 (heavy tails), then the Cauchy CDF 1/2 + atan(z)/pi (never rounds to 0 or 1).
 struct Mapped {
   Samples Z, ZY;
   Box box;
@@ -323,78 +448,12 @@ struct Mapped {
 };
 
 Mapped map_to_box(const Samples& X, const Samples* Y, const Box& box, const char* who) {
-  const Eigen::Index d = X.cols();
-  bool all_open = true;
-  for (const auto& a : box.axes) all_open &= a.kind == Axis::Kind::open;
-  const Whitening w = whitening(X, all_open, who);
+  const BoxMap bm = build_map(X, Y, box, who);
   Mapped m;
-  m.Z = w.apply(X);
-  if (Y) m.ZY = w.apply(*Y);
-  m.box = box;
-  double zmax = 0;
-  for (Eigen::Index j = 0; j < d; ++j) {
-    Axis& a = m.box.axes[std::size_t(j)];
-    if (a.kind != Axis::Kind::open) {
-      const double sj = w.L(j, j);
-      a.lo = (a.lo - w.mean(j)) / sj;
-      a.hi = (a.hi - w.mean(j)) / sj;
-    }
-    if (a.kind == Axis::Kind::bounded) {
-      // a bounded end farther from the data than the data's own range is not a support edge the
-      // sample resolves (e.g. Omega = [0, 20] for void ratios in [0.1, 2]): clipping there lets the
-      // outer cells absorb the empty slab, so that end is treated as unbounded (mapped below)
-      double mn = m.Z.col(j).minCoeff(), mx = m.Z.col(j).maxCoeff();
-      if (Y) { mn = std::min(mn, m.ZY.col(j).minCoeff()); mx = std::max(mx, m.ZY.col(j).maxCoeff()); }
-      const bool far_lo = a.lo < mn - (mx - mn), far_hi = a.hi > mx + (mx - mn);
-      if (far_lo && far_hi) a = Axis{};  // open
-      else if (far_lo) a.lo = -INFINITY;
-      else if (far_hi) a.hi = INFINITY;
-    }
-    if (a.kind == Axis::Kind::open) {
-      zmax = std::max(zmax, m.Z.col(j).cwiseAbs().maxCoeff());
-      if (Y) zmax = std::max(zmax, m.ZY.col(j).cwiseAbs().maxCoeff());
-    }
-  }
-  const bool cauchy = zmax >= 8;
-  m.map = cauchy ? "Cauchy CDF" : "normal CDF";
-  auto F = [cauchy](double z) { return cauchy ? 0.5 + std::atan(z) / M_PI : 0.5 * std::erfc(-z / std::sqrt(2.0)); };
-  auto logf = [cauchy](double z) { return cauchy ? -std::log(M_PI) - std::log1p(z * z) : -0.5 * z * z - 0.5 * std::log(2 * M_PI); };
-  double lj = 0;
-  for (Eigen::Index j = 0; j < d; ++j) {
-    Axis& a = m.box.axes[std::size_t(j)];
-    if (a.kind != Axis::Kind::open) continue;
-    for (Eigen::Index i = 0; i < m.Z.rows(); ++i) { lj += logf(m.Z(i, j)); m.Z(i, j) = F(m.Z(i, j)); }
-    if (Y) for (Eigen::Index i = 0; i < m.ZY.rows(); ++i) m.ZY(i, j) = F(m.ZY(i, j));
-    a = {0, 1, Axis::Kind::bounded};
-  }
-  // half-bounded axes ([lo, inf) e.g. void ratio >= 0, or (-inf, hi]): t = distance from the finite
-  // end / its sample mean, y = 1 - e^{-t} (exponential CDF; half-Cauchy 2/pi atan t if some t >= 30),
-  // so the finite end stays a face (y = 0) where the mirror clipping is exact.
-  for (Eigen::Index j = 0; j < d; ++j) {
-    Axis& a = m.box.axes[std::size_t(j)];
-    if (a.kind != Axis::Kind::bounded || (std::isfinite(a.lo) && std::isfinite(a.hi))) continue;
-    if (!std::isfinite(a.lo) && !std::isfinite(a.hi)) { a.kind = Axis::Kind::open; continue; }
-    const bool from_lo = std::isfinite(a.lo);
-    auto dist = [&](double z) { return from_lo ? z - a.lo : a.hi - z; };
-    double sc = 0, tmax = 0;
-    for (Eigen::Index i = 0; i < m.Z.rows(); ++i) sc += dist(m.Z(i, j));
-    sc /= double(m.Z.rows());
-    if (!(sc > 0)) throw EntropyError(std::string(who) + ": all values on the finite bound of a half-bounded axis");
-    for (Eigen::Index i = 0; i < m.Z.rows(); ++i) tmax = std::max(tmax, dist(m.Z(i, j)) / sc);
-    if (Y) for (Eigen::Index i = 0; i < m.ZY.rows(); ++i) tmax = std::max(tmax, dist(m.ZY(i, j)) / sc);
-    const bool hc = tmax >= 30;
-    auto G = [hc](double t) { return hc ? 2 / M_PI * std::atan(t) : -std::expm1(-t); };
-    auto logg = [hc](double t) { return hc ? std::log(2 / M_PI) - std::log1p(t * t) : -t; };
-    for (Eigen::Index i = 0; i < m.Z.rows(); ++i) {
-      const double t = dist(m.Z(i, j)) / sc;
-      lj += logg(t) - std::log(sc);
-      m.Z(i, j) = G(t);
-    }
-    if (Y) for (Eigen::Index i = 0; i < m.ZY.rows(); ++i) m.ZY(i, j) = G(dist(m.ZY(i, j)) / sc);
-    a = {0, 1, Axis::Kind::bounded};
-    m.map += hc ? "; half-Cauchy CDF on half-bounded axes" : "; exponential CDF on half-bounded axes";
-  }
-  m.log_jac_p = lj / double(X.rows()) - w.log_det;
+  m.Z = apply_map(bm, X, &m.log_jac_p, nullptr);
+  if (Y) m.ZY = apply_map(bm, *Y, nullptr, nullptr);
+  m.box = bm.box;
+  m.map = bm.map;
   return m;
 }
 
@@ -429,6 +488,57 @@ VoronoiResult voronoi_entropy(const Samples& X, const Box& box) {
   return r;
 }
 
+namespace {
+// q's points with copies across periodic axes (the cell containing a p point is that of its
+// nearest q point, wrapped), their owners, and a kd-tree over them
+struct QLookup {
+  Samples QA;
+  std::vector<std::size_t> owner;
+  std::unique_ptr<detail::KdTree> tree;
+  QLookup(const Samples& ZY, const Box& box) : QA(ZY), owner(std::size_t(ZY.rows())) {
+    std::iota(owner.begin(), owner.end(), 0);
+    for (std::size_t j = 0; j < box.dim(); ++j)
+      if (box.axes[j].kind == Axis::Kind::periodic) {
+        const double L = box.axes[j].length();
+        Samples B(QA.rows() * 3, QA.cols());
+        B << QA, QA, QA;
+        B.block(QA.rows(), Eigen::Index(j), QA.rows(), 1).array() += L;
+        B.block(2 * QA.rows(), Eigen::Index(j), QA.rows(), 1).array() -= L;
+        std::vector<std::size_t> o = owner;
+        o.insert(o.end(), owner.begin(), owner.end());
+        o.insert(o.end(), owner.begin(), owner.end());
+        QA = B; owner = o;
+      }
+    tree = std::make_unique<detail::KdTree>(QA);
+  }
+};
+
+// KL from the mapped p (Z, its cells vp) and q (cells vq, lookup), in the same coordinates
+void kl_terms(VoronoiResult& r, const Samples& Z, const Box& box, const std::vector<double>& vp,
+              const std::vector<double>& vq, const QLookup& ql, std::size_t m0, const VoronoiConstants& k) {
+  double cross = 0, self = 0;
+  std::uint32_t idx;
+  double d2;
+  for (Eigen::Index i = 0; i < Z.rows(); ++i) {
+    Eigen::VectorXd z = Z.row(i).transpose();
+    for (std::size_t j = 0; j < box.dim(); ++j)
+      if (box.axes[j].kind == Axis::Kind::periodic) {
+        const auto& a = box.axes[j];
+        const double v = z(Eigen::Index(j));
+        if (v < a.lo || v >= a.hi)  // wrap only outside: keeps exact coincidences with q points
+          z(Eigen::Index(j)) = a.lo + std::fmod(std::fmod(v - a.lo, a.length()) + a.length(), a.length());
+      }
+    ql.tree->knn(z.data(), 1, &idx, &d2);
+    // a p point that IS a q point (p pooled into q^cs) sits in a typical, not a size-biased, cell
+    if (d2 == 0) { cross += std::log(double(m0) * vq[ql.owner[idx]]) + k.C; ++r.coincident; }
+    else cross += std::log(double(m0) * vq[ql.owner[idx]]) - k.B;
+    self += std::log(double(r.n) * vp[std::size_t(i)]);
+  }
+  r.raw_mean_log = self / double(r.n);
+  r.value = cross / double(r.n) - (r.raw_mean_log + k.C);
+}
+}  // namespace
+
 VoronoiResult voronoi_kl(const Samples& X, const Samples& Y, const Box& box) {
   const char* who = "Voronoi KL";
   if (X.cols() != Y.cols()) throw EntropyError("Voronoi KL: p and q have different dimensions");
@@ -443,47 +553,49 @@ VoronoiResult voronoi_kl(const Samples& X, const Samples& Y, const Box& box) {
   const Mapped mp = map_to_box(X, &Y, box, who);  // p's map for both (KL is invariant)
   r.box = mp.box;
   r.map = mp.map;
-  struct { Samples Z; Box box; } s{mp.Z, mp.box};
-  const Samples& ZY = mp.ZY;
-  const std::vector<double> vp = volumes_scaled(s.Z, s.box), vq = volumes_scaled(ZY, s.box);
-  // the q cell containing x_i: nearest q point (periodic axes: wrapped copies of q)
-  std::size_t m0 = std::size_t(ZY.rows());
-  Samples QA = ZY;
-  std::vector<std::size_t> qowner(m0);
-  std::iota(qowner.begin(), qowner.end(), 0);
-  for (std::size_t j = 0; j < s.box.dim(); ++j)
-    if (s.box.axes[j].kind == Axis::Kind::periodic) {
-      const double L = s.box.axes[j].length();
-      Samples B(QA.rows() * 3, QA.cols());
-      B << QA, QA, QA;
-      B.block(QA.rows(), Eigen::Index(j), QA.rows(), 1).array() += L;
-      B.block(2 * QA.rows(), Eigen::Index(j), QA.rows(), 1).array() -= L;
-      std::vector<std::size_t> o = qowner;
-      o.insert(o.end(), qowner.begin(), qowner.end());
-      o.insert(o.end(), qowner.begin(), qowner.end());
-      QA = B; qowner = o;
-    }
-  detail::KdTree tq(QA);
-  double cross = 0, self = 0;
-  std::uint32_t idx;
-  double d2;
-  for (Eigen::Index i = 0; i < s.Z.rows(); ++i) {
-    Eigen::VectorXd z = s.Z.row(i).transpose();
-    for (std::size_t j = 0; j < s.box.dim(); ++j)
-      if (s.box.axes[j].kind == Axis::Kind::periodic) {
-        const auto& a = s.box.axes[j];
-        const double v = z(Eigen::Index(j));
-        if (v < a.lo || v >= a.hi)  // wrap only outside: keeps exact coincidences with q points
-          z(Eigen::Index(j)) = a.lo + std::fmod(std::fmod(v - a.lo, a.length()) + a.length(), a.length());
-      }
-    tq.knn(z.data(), 1, &idx, &d2);
-    // a p point that IS a q point (p pooled into q^cs) sits in a typical, not a size-biased, cell
-    if (d2 == 0) { cross += std::log(double(m0) * vq[qowner[idx]]) + k.C; ++r.coincident; }
-    else cross += std::log(double(m0) * vq[qowner[idx]]) - k.B;
-    self += std::log(double(r.n) * vp[std::size_t(i)]);
-  }
-  r.raw_mean_log = self / double(r.n);
-  r.value = cross / double(r.n) - (r.raw_mean_log + k.C);
+  const std::vector<double> vp = volumes_scaled(mp.Z, mp.box), vq = volumes_scaled(mp.ZY, mp.box);
+  kl_terms(r, mp.Z, mp.box, vp, vq, QLookup(mp.ZY, mp.box), std::size_t(Y.rows()), k);
+  return r;
+}
+
+struct VoronoiReference {
+  BoxMap map;
+  Box box;  // the box as given
+  std::vector<double> vq;
+  std::unique_ptr<QLookup> lookup;
+  std::size_t m0 = 0;
+  int d = 0;
+};
+
+std::shared_ptr<const VoronoiReference> voronoi_reference(const Samples& Y, const Box& box) {
+  const char* who = "Voronoi KL reference q";
+  prepare_checks(Y, box, who);
+  voronoi_constants(int(Y.cols()));
+  check_constrained_inside(Y, box, who);
+  auto ref = std::make_shared<VoronoiReference>();
+  ref->map = build_map(Y, nullptr, box, who);
+  ref->box = box;
+  ref->d = int(Y.cols());
+  ref->m0 = std::size_t(Y.rows());
+  const Samples ZY = apply_map(ref->map, Y, nullptr, nullptr);
+  ref->vq = volumes_scaled(ZY, ref->map.box);
+  ref->lookup = std::make_unique<QLookup>(ZY, ref->map.box);
+  return ref;
+}
+
+VoronoiResult voronoi_kl(const Samples& X, const Samples& Y, const VoronoiReference& q) {
+  const char* who = "Voronoi KL";
+  if (int(X.cols()) != q.d) throw EntropyError("Voronoi KL: p and q have different dimensions");
+  prepare_checks(X, q.box, who);
+  check_constrained_inside(X, q.box, who);
+  bool valid = true;
+  const Samples Z = apply_map(q.map, X, nullptr, &valid);
+  if (!valid) return voronoi_kl(X, Y, q.box);  // p reaches where q's map was not built for
+  VoronoiResult r;
+  r.n = std::size_t(X.rows());
+  r.box = q.map.box;
+  r.map = q.map.map + " (of q^cs)";
+  kl_terms(r, Z, q.map.box, volumes_scaled(Z, q.map.box), q.vq, *q.lookup, q.m0, voronoi_constants(q.d));
   return r;
 }
 

@@ -35,6 +35,8 @@
 // Refuses NaN, N < d + 2, ties, integer data, collinear joints.  Cost: d >= 3 is O(N 2d) points
 // in a dD triangulation: keep N <= ~20000 (3D) / ~4000 (4D).
 #pragma once
+#include <memory>
+
 #include "entropy/common.hpp"
 
 namespace gran::entropy {
@@ -59,5 +61,14 @@ std::vector<double> voronoi_volumes(const Samples& X, const Box& box);
 
 VoronoiResult voronoi_entropy(const Samples& X, const Box& box);
 VoronoiResult voronoi_kl(const Samples& X, const Samples& Y, const Box& box);
+
+// The same KL against a reference prepared once (study mode: one q^cs per quantity, many
+// snapshots): q's cells are computed once under q's OWN map to the box, and p is mapped by it (KL is
+// invariant under a common map; only the clipping of the outer cells differs from p's map). Where
+// p has values that map was not built for (|z| >= 8 under the normal CDF, t >= 30 on a half-bounded
+// axis), it falls back to voronoi_kl(X, Y, box).
+struct VoronoiReference;
+std::shared_ptr<const VoronoiReference> voronoi_reference(const Samples& Y, const Box& box);
+VoronoiResult voronoi_kl(const Samples& X, const Samples& Y, const VoronoiReference& q);
 
 }  // namespace gran::entropy

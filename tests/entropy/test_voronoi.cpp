@@ -114,3 +114,30 @@ TEST_CASE("Voronoi refuses points outside or on the box", "[voronoi][hard]") {
   X(3, 1) = 1.0;
   CHECK_THROWS_WITH(voronoi_entropy(X, unit_box(2)), Catch::Contains("on the face"));
 }
+
+TEST_CASE("Voronoi KL against a prepared q^cs reference (its own map) matches the analytic KL", "[voronoi]") {
+  // 3-D Gaussians: p = N(0, I), q = N(m, 2 I); KL(p||q) analytic; the prepared reference maps with
+  // q's whitening and CDF, the plain call with p's: both estimate the same KL
+  const int d = 3;
+  Eigen::MatrixXd S0 = Eigen::MatrixXd::Identity(d, d), S1 = 2 * S0;
+  Eigen::VectorXd m0 = Eigen::VectorXd::Zero(d), m1 = Eigen::VectorXd::Constant(d, 0.5);
+  const Samples Y = correlated(4000, S1, 71, &m1);
+  const auto ref = voronoi_reference(Y, Box::open(d));
+  const double truth = kl_normal(m0, S0, m1, S1);
+  double sum_ref = 0, sum_plain = 0;
+  for (int rep = 0; rep < 3; ++rep) {
+    const Samples X = correlated(1500, S0, 72 + rep, &m0);
+    const VoronoiResult a = voronoi_kl(X, Y, *ref), b = voronoi_kl(X, Y, Box::open(d));
+    CHECK(a.map.find("of q^cs") != std::string::npos);
+    CHECK(a.value == Approx(truth).margin(0.12));
+    sum_ref += a.value;
+    sum_plain += b.value;
+  }
+  CHECK(sum_ref / 3 == Approx(sum_plain / 3).margin(0.06));
+  // p beyond where q's normal-CDF map was built for (|z| >= 8): falls back to p's own map, exactly
+  Samples X = correlated(1500, S0, 80, &m0);
+  X(0, 0) = 40;
+  const VoronoiResult a = voronoi_kl(X, Y, *ref), b = voronoi_kl(X, Y, Box::open(d));
+  CHECK(a.value == b.value);
+  CHECK(a.map.find("of q^cs") == std::string::npos);
+}

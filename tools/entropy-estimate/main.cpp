@@ -173,6 +173,9 @@ int main(int argc, char** argv) {
         app.add_option("--level", spec.level, "CI level")->check(CLI::Range(0.5, 0.999));
         app.add_option("--seed", seed, "seed of the CIs and of --dequantise");
         app.add_option("--knn-k", spec.knn_k, "k of the kNN estimators")->check(CLI::PositiveNumber);
+        app.add_flag("--voronoi-q-map", spec.voronoi_reuse_reference,
+                     "Voronoi H^cs: map p and q^cs to the box by q^cs's map (its cells prepared once, reused for every "
+                     "snapshot: 1.6x faster study Voronoi) instead of p's; less accurate on heavy tails (ESTIMATORS.md)");
         app.add_option("--pseudo-count", spec.pseudo_count, "stated pseudo-count smoothing q^cs (discrete/binned KL); 0 = flag +inf")
             ->check(CLI::NonNegativeNumber);
         app.add_flag("--kde-ci-reselect", spec.kde_ci_reselect,
