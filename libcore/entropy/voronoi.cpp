@@ -134,47 +134,67 @@ std::vector<double> volumes_2d(const Samples& X, const Box& box) {
   return v;
 }
 
-// (Dimensions 3 and 4 below.)
+// Cell volumes in D = 3, 4 dimensions: CGAL::Delaunay_triangulation with a static dimension,
+// then per full cell the circumcentres of all its faces (each shared by many flags, computed
+// once, in fixed-size arithmetic), then the signed flag sum (v, {v,v1}, ..., cell) for each
+// original vertex. Circumcentres: full cell by the square system (p_i - p_0) . c = |p_i - p_0|^2/2
+// (LU, partial pivoting); a face of m + 1 vertices within its affine hull by the QR factors of
+// A = [p_i - p_0] (c - p_0 = Q R^-T rhs), never the Gram matrix A^T A, which squares the
+// condition number of the flat faces that mirror images make near the box faces.
 template <int D>
-std::vector<double> volumes_fixed(const Samples& A, Eigen::Index n) {
+struct Del {
   using K = CGAL::Epick_d<CGAL::Dimension_tag<D>>;
   using Vb = CGAL::Triangulation_vertex<K, long>;
   using Cb = CGAL::Triangulation_full_cell<K>;
   using Tds = CGAL::Triangulation_data_structure<CGAL::Dimension_tag<D>, Vb, Cb>;
   using DT = CGAL::Delaunay_triangulation<K, Tds>;
   using Vec = Eigen::Matrix<double, D, 1>;
-  std::vector<typename K::Point_d> pts;
-  pts.reserve(std::size_t(A.rows()));
-  for (Eigen::Index r = 0; r < A.rows(); ++r) {
-    double c[D];
-    for (int j = 0; j < D; ++j) c[j] = A(r, j);
-    pts.emplace_back(c, c + D);
-  }
-  DT dt(D);
-  dt.insert(pts.begin(), pts.end());
-  // owner of each vertex: the original row its coordinates are (images: -1), by a sorted lookup
-  std::vector<Eigen::Index> order(static_cast<std::size_t>(n));
-  std::iota(order.begin(), order.end(), Eigen::Index(0));
-  auto row_less = [&](Eigen::Index a, Eigen::Index b) {
-    for (int j = 0; j < D; ++j)
-      if (A(a, j) != A(b, j)) return A(a, j) < A(b, j);
-    return false;
-  };
-  std::sort(order.begin(), order.end(), row_less);
-  for (auto vh = dt.finite_vertices_begin(); vh != dt.finite_vertices_end(); ++vh) {
-    double c[D];
+  using Point = typename K::Point_d;
+  static Point point(const double* c) { return Point(c, c + D); }
+  static Vec vec(const Point& p) {
+    Vec v;
     int j = 0;
-    for (auto it = vh->point().cartesian_begin(); j < D; ++it, ++j) c[j] = *it;
-    auto less_pt = [&](Eigen::Index a, const double* q) {
+    for (auto it = p.cartesian_begin(); j < D; ++it, ++j) v(j) = *it;
+    return v;
+  }
+  // circumcentre of a full cell (square system, LU)
+  static Vec centre(const std::array<Vec, D + 1>& P) {
+    Eigen::Matrix<double, D, D> M;
+    Vec rhs;
+    for (int c = 0; c < D; ++c) {
+      M.row(c) = (P[std::size_t(c + 1)] - P[0]).transpose();
+      rhs(c) = 0.5 * M.row(c).squaredNorm();
+    }
+    return P[0] + M.partialPivLu().solve(rhs);
+  }
+};
+
+// vertex data = the original row (images: -1), by a sorted lookup of the originals' coordinates
+template <int D>
+void assign_owners(typename Del<D>::DT& dt, const Samples& X) {
+  std::vector<Eigen::Index> order(static_cast<std::size_t>(X.rows()));
+  std::iota(order.begin(), order.end(), Eigen::Index(0));
+  std::sort(order.begin(), order.end(), [&](Eigen::Index a, Eigen::Index b) {
+    for (int j = 0; j < D; ++j)
+      if (X(a, j) != X(b, j)) return X(a, j) < X(b, j);
+    return false;
+  });
+  for (auto vh = dt.finite_vertices_begin(); vh != dt.finite_vertices_end(); ++vh) {
+    const typename Del<D>::Vec c = Del<D>::vec(vh->point());
+    auto it = std::lower_bound(order.begin(), order.end(), c, [&](Eigen::Index a, const typename Del<D>::Vec& q) {
       for (int k = 0; k < D; ++k)
-        if (A(a, k) != q[k]) return A(a, k) < q[k];
+        if (X(a, k) != q(k)) return X(a, k) < q(k);
       return false;
-    };
-    auto it = std::lower_bound(order.begin(), order.end(), c, less_pt);
+    });
     bool hit = it != order.end();
-    for (int k = 0; hit && k < D; ++k) hit = A(*it, k) == c[k];
+    for (int k = 0; hit && k < D; ++k) hit = X(*it, k) == c(k);
     vh->data() = hit ? long(*it) : -1L;
   }
+}
+
+template <int D>
+std::vector<double> flag_volumes(const typename Del<D>::DT& dt, Eigen::Index n) {
+  using Vec = typename Del<D>::Vec;
   constexpr int NV = D + 1, NS = 1 << NV;
   std::vector<double> v(std::size_t(n), 0.0);
   double fact = 1;
@@ -189,8 +209,7 @@ std::vector<double> volumes_fixed(const Samples& A, Eigen::Index n) {
       const auto vh = ch->vertex(k);
       own[std::size_t(k)] = vh->data();
       has_orig |= own[std::size_t(k)] >= 0;
-      int j = 0;
-      for (auto it = vh->point().cartesian_begin(); j < D; ++it, ++j) P[std::size_t(k)](j) = *it;
+      P[std::size_t(k)] = Del<D>::vec(vh->point());
     }
     if (!has_orig) continue;
     for (int mask = 1; mask < NS; ++mask) {
@@ -200,25 +219,21 @@ std::vector<double> volumes_fixed(const Samples& A, Eigen::Index n) {
       if (m < 2) continue;
       const Vec& p0 = P[std::size_t(idx[0])];
       if (m == 2) { cc[std::size_t(mask)] = 0.5 * (p0 + P[std::size_t(idx[1])]); continue; }
+      if (m == NV) { cc[std::size_t(mask)] = Del<D>::centre(P); continue; }
       Eigen::Matrix<double, D, Eigen::Dynamic, 0, D, D> Am(D, m - 1);
       Eigen::Matrix<double, Eigen::Dynamic, 1, 0, D, 1> rhs(m - 1);
       for (int c = 1; c < m; ++c) {
         Am.col(c - 1) = P[std::size_t(idx[c])] - p0;
         rhs(c - 1) = 0.5 * Am.col(c - 1).squaredNorm();
       }
-      if (m == NV) {  // full cell: square system
-        const Eigen::Matrix<double, D, D> M = Am.transpose();
-        cc[std::size_t(mask)] = p0 + M.partialPivLu().solve(rhs.template head<D>());
-      } else {
-        const Eigen::HouseholderQR<Eigen::Matrix<double, D, Eigen::Dynamic, 0, D, D>> qr(Am);
-        const auto R = qr.matrixQR().topLeftCorner(m - 1, m - 1).template triangularView<Eigen::Upper>();
-        Eigen::Matrix<double, D, 1> z = Eigen::Matrix<double, D, 1>::Zero();
-        z.head(m - 1) = R.transpose().solve(rhs);
-        cc[std::size_t(mask)] = p0 + qr.householderQ() * z;
-      }
+      const Eigen::HouseholderQR<Eigen::Matrix<double, D, Eigen::Dynamic, 0, D, D>> qr(Am);
+      const auto R = qr.matrixQR().topLeftCorner(m - 1, m - 1).template triangularView<Eigen::Upper>();
+      Vec z = Vec::Zero();
+      z.head(m - 1) = R.transpose().solve(rhs);
+      cc[std::size_t(mask)] = p0 + qr.householderQ() * z;
     }
     // orientation of (P_0..P_D), exact (filtered); moving vertex k to the front takes k swaps
-    std::array<typename K::Point_d, NV> cp;
+    std::array<typename Del<D>::Point, NV> cp;
     for (int k = 0; k < NV; ++k) cp[std::size_t(k)] = ch->vertex(k)->point();
     const int sigma0 = orient(cp.begin(), cp.end()) == CGAL::POSITIVE ? 1 : -1;
     for (int k = 0; k < NV; ++k) {
@@ -248,12 +263,129 @@ std::vector<double> volumes_fixed(const Samples& A, Eigen::Index n) {
   return v;
 }
 
+// All mirror images (the augmented set A, originals first): any box, periodic axes included.
+template <int D>
+std::vector<double> volumes_all_images(const Samples& X, const Samples& A) {
+  std::vector<typename Del<D>::Point> pts;
+  pts.reserve(std::size_t(A.rows()));
+  for (Eigen::Index r = 0; r < A.rows(); ++r) {
+    double c[D];
+    for (int j = 0; j < D; ++j) c[j] = A(r, j);
+    pts.push_back(Del<D>::point(c));
+  }
+  typename Del<D>::DT dt(D);
+  dt.insert(pts.begin(), pts.end());
+  assign_owners<D>(dt, X);
+  return flag_volumes<D>(dt, X.rows());
+}
+
+// Bounded box (no periodic axis): only the mirror images that clip a cell. A point's cell in the
+// augmented set is its cell clipped to the box as soon as its OWN image across every face the
+// cell would cross is present (inside the box no image is nearer than its original, and beyond a
+// face the point's own image across it is nearer than the point), so images are added where the
+// cell still crosses a face - a Voronoi vertex (circumcentre of an incident full cell) beyond it,
+// or an unbounded cell - until none does. Starts from the images of points within one mean
+// spacing of each face; the cells come out as with all 2 D N images (to rounding; tested).
+template <int D>
+std::vector<double> volumes_selective(const Samples& X, const Box& box) {
+  using DT = typename Del<D>::DT;
+  using Vec = typename Del<D>::Vec;
+  const Eigen::Index n = X.rows();
+  double vol = 1;
+  for (const Axis& a : box.axes) vol *= a.hi - a.lo;
+  const double spacing = std::pow(vol / double(n), 1.0 / D);
+  std::vector<unsigned> have(std::size_t(n), 0);  // bit 2 j + s: image across face (j, lo/hi)
+  auto image = [&](Eigen::Index i, int f) {
+    double c[D];
+    for (int j = 0; j < D; ++j) c[j] = X(i, j);
+    const Axis& a = box.axes[std::size_t(f / 2)];
+    c[f / 2] = 2 * (f % 2 ? a.hi : a.lo) - c[f / 2];
+    return Del<D>::point(c);
+  };
+  std::vector<typename Del<D>::Point> pts;
+  pts.reserve(std::size_t(n) * 3);
+  for (Eigen::Index i = 0; i < n; ++i) {
+    double c[D];
+    for (int j = 0; j < D; ++j) c[j] = X(i, j);
+    pts.push_back(Del<D>::point(c));
+  }
+  for (Eigen::Index i = 0; i < n; ++i)
+    for (int f = 0; f < 2 * D; ++f) {
+      const Axis& a = box.axes[std::size_t(f / 2)];
+      const double dist = f % 2 ? a.hi - X(i, f / 2) : X(i, f / 2) - a.lo;
+      if (dist < spacing) { pts.push_back(image(i, f)); have[std::size_t(i)] |= 1u << f; }
+    }
+  DT dt(D);
+  dt.insert(pts.begin(), pts.end());
+  assign_owners<D>(dt, X);
+  std::vector<double> tol(D);
+  for (int j = 0; j < D; ++j) tol[std::size_t(j)] = 1e-12 * (box.axes[std::size_t(j)].hi - box.axes[std::size_t(j)].lo);
+  for (int round = 0; round <= 2 * D + 1; ++round) {
+    std::vector<std::pair<Eigen::Index, int>> need;
+    auto want = [&](long k, unsigned faces) {
+      const unsigned add = faces & ~have[std::size_t(k)];
+      for (int f = 0; f < 2 * D; ++f)
+        if (add >> f & 1) need.emplace_back(Eigen::Index(k), f);
+      have[std::size_t(k)] |= add;
+    };
+    std::array<Vec, D + 1> P;
+    for (auto ch = dt.full_cells_begin(); ch != dt.full_cells_end(); ++ch) {
+      bool infinite = false, has_orig = false;
+      for (int k = 0; k <= D; ++k) {
+        const auto vh = ch->vertex(k);
+        if (dt.is_infinite(vh)) { infinite = true; continue; }
+        has_orig |= vh->data() >= 0;
+      }
+      if (!has_orig) continue;
+      unsigned beyond = (1u << (2 * D)) - 1;  // unbounded cell: every face
+      if (!infinite) {
+        for (int k = 0; k <= D; ++k) P[std::size_t(k)] = Del<D>::vec(ch->vertex(k)->point());
+        const Vec c = Del<D>::centre(P);
+        beyond = 0;
+        for (int j = 0; j < D; ++j) {
+          const Axis& a = box.axes[std::size_t(j)];
+          if (!(c(j) >= a.lo - tol[std::size_t(j)])) beyond |= 1u << (2 * j);
+          if (!(c(j) <= a.hi + tol[std::size_t(j)])) beyond |= 1u << (2 * j + 1);
+        }
+        if (!beyond) continue;
+      }
+      for (int k = 0; k <= D; ++k) {
+        const auto vh = ch->vertex(k);
+        if (!dt.is_infinite(vh) && vh->data() >= 0) want(vh->data(), beyond);
+      }
+    }
+    if (need.empty()) return flag_volumes<D>(dt, n);
+    for (const auto& [i, f] : need) {
+      const auto vh = dt.insert(image(i, f));
+      vh->data() = -1;
+    }
+  }
+  throw EntropyError("Voronoi: clipping did not converge (internal error)");
+}
+
 std::vector<double> volumes_dd(const Samples& X, const Box& box) {
+  bool periodic = false;
+  for (const Axis& a : box.axes) periodic |= a.kind == Axis::Kind::periodic;
+  if (!periodic) {
+    if (X.cols() == 3) return volumes_selective<3>(X, box);
+    if (X.cols() == 4) return volumes_selective<4>(X, box);
+  }
   const Samples A = augmented(X, box);
-  if (X.cols() == 3) return volumes_fixed<3>(A, X.rows());
-  if (X.cols() == 4) return volumes_fixed<4>(A, X.rows());
+  if (X.cols() == 3) return volumes_all_images<3>(X, A);
+  if (X.cols() == 4) return volumes_all_images<4>(X, A);
   throw EntropyError("Voronoi volumes: dimension " + std::to_string(X.cols()) + " not supported (1-4)");
 }
+
+}  // namespace
+
+std::vector<double> detail::voronoi_volumes_all_images(const Samples& X, const Box& box) {
+  const Samples A = augmented(X, box);
+  if (X.cols() == 3) return volumes_all_images<3>(X, A);
+  if (X.cols() == 4) return volumes_all_images<4>(X, A);
+  throw EntropyError("voronoi_volumes_all_images: d = 3 or 4 only");
+}
+
+namespace {
 
 void check_inside(const Samples& X, const Box& box, const char* who) {
   for (Eigen::Index i = 0; i < X.rows(); ++i)

@@ -59,6 +59,12 @@ struct VoronoiResult {
 // Cell volumes (in the input units) of the rows of X, clipped to the (finite) box.
 std::vector<double> voronoi_volumes(const Samples& X, const Box& box);
 
+namespace detail {
+// d = 3, 4: the cells from ALL 2 d N mirror images (what voronoi_volumes gives with a periodic
+// axis); without one, voronoi_volumes adds only the images that clip a cell. For the tests.
+std::vector<double> voronoi_volumes_all_images(const Samples& X, const Box& box);
+}  // namespace detail
+
 VoronoiResult voronoi_entropy(const Samples& X, const Box& box);
 VoronoiResult voronoi_kl(const Samples& X, const Samples& Y, const Box& box);
 

@@ -141,3 +141,24 @@ TEST_CASE("Voronoi KL against a prepared q^cs reference (its own map) matches th
   CHECK(a.value == b.value);
   CHECK(a.map.find("of q^cs") == std::string::npos);
 }
+
+TEST_CASE("Voronoi 3-D/4-D: adding only the clipping mirror images gives the cells of all images", "[voronoi]") {
+  for (int d = 3; d <= 4; ++d) {
+    DYNAMIC_SECTION("d = " << d) {
+      // a Gaussian blob mapped into the box (crowded centre, sparse faces) plus points within
+      // 1e-6 of faces and corners: cells that cross faces far from their point
+      Samples X = normal(d == 4 ? 400 : 1200, std::size_t(d), 90 + d, 0.15);
+      X.array() += 0.5;
+      X = X.cwiseMax(0.001).cwiseMin(0.999);
+      X.row(0).setConstant(1e-6);
+      X(1, 0) = 1 - 1e-6;
+      Box b = unit_box(d);
+      const std::vector<double> v = voronoi_volumes(X, b), w = detail::voronoi_volumes_all_images(X, b);
+      REQUIRE(v.size() == w.size());
+      double worst = 0;
+      for (std::size_t i = 0; i < v.size(); ++i) worst = std::max(worst, std::abs(v[i] - w[i]) / w[i]);
+      CHECK(worst < 1e-9);
+      CHECK(std::accumulate(v.begin(), v.end(), 0.0) == Approx(1.0).epsilon(1e-9));
+    }
+  }
+}
