@@ -86,7 +86,7 @@ int main(int argc, char** argv) {
       argc, argv, "biaxial-load",
       "Quasi-static biaxial compression of a periodic assembly at constant mean stress, then "
       "reversal. Width at constant d(eps11)/dt = I sqrt(p0/rho)/d_mean (compression positive); "
-      "height servo on the mean CONTACT stress p = (s11+s22)/2: L22 = -L11 + G rate (p/p0 - 1). "
+      "height servo on the mean CONTACT stress p = (s11+s22)/2: L22 = -L11 + alpha (p/p0 - 1) / (kappa dt), kappa = kn/p0 (stiffness-scaled, as a PFC wall servo). "
       "Snapshots (full state + movements over d_eps) and a bulk series go to one H5MD "
       "trajectory with an XDMF sidecar; a checkpoint (<output>.ckpt) is written every few minutes "
       "and at phase ends, SIGINT/SIGTERM write it and exit 1; --resume continues exactly.",
