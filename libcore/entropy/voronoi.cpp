@@ -212,7 +212,11 @@ std::vector<double> flag_volumes(const typename Del<D>::DT& dt, Eigen::Index n) 
       P[std::size_t(k)] = Del<D>::vec(vh->point());
     }
     if (!has_orig) continue;
+    int orig_mask = 0;
+    for (int k = 0; k < NV; ++k)
+      if (own[std::size_t(k)] >= 0) orig_mask |= 1 << k;
     for (int mask = 1; mask < NS; ++mask) {
+      if (!(mask & orig_mask)) continue;  // faces of flags start at an original vertex
       int idx[NV], m = 0;
       for (int k = 0; k < NV; ++k)
         if (mask >> k & 1) idx[m++] = k;
@@ -220,17 +224,29 @@ std::vector<double> flag_volumes(const typename Del<D>::DT& dt, Eigen::Index n) 
       const Vec& p0 = P[std::size_t(idx[0])];
       if (m == 2) { cc[std::size_t(mask)] = 0.5 * (p0 + P[std::size_t(idx[1])]); continue; }
       if (m == NV) { cc[std::size_t(mask)] = Del<D>::centre(P); continue; }
-      Eigen::Matrix<double, D, Eigen::Dynamic, 0, D, D> Am(D, m - 1);
-      Eigen::Matrix<double, Eigen::Dynamic, 1, 0, D, 1> rhs(m - 1);
+      // face of m - 1 < D edges a_c = p_c - p_0: orthonormal basis e by modified Gram-Schmidt
+      // (A = E R), then R^T y = rhs, c - p0 = E y (the QR route, in fixed-size loops)
+      Vec e[D];
+      double R[D][D] = {}, rhs[D];
       for (int c = 1; c < m; ++c) {
-        Am.col(c - 1) = P[std::size_t(idx[c])] - p0;
-        rhs(c - 1) = 0.5 * Am.col(c - 1).squaredNorm();
+        Vec a = P[std::size_t(idx[c])] - p0;
+        rhs[c - 1] = 0.5 * a.squaredNorm();
+        for (int k = 0; k < c - 1; ++k) {
+          R[k][c - 1] = e[k].dot(a);
+          a -= R[k][c - 1] * e[k];
+        }
+        R[c - 1][c - 1] = a.norm();
+        e[c - 1] = a / R[c - 1][c - 1];
       }
-      const Eigen::HouseholderQR<Eigen::Matrix<double, D, Eigen::Dynamic, 0, D, D>> qr(Am);
-      const auto R = qr.matrixQR().topLeftCorner(m - 1, m - 1).template triangularView<Eigen::Upper>();
-      Vec z = Vec::Zero();
-      z.head(m - 1) = R.transpose().solve(rhs);
-      cc[std::size_t(mask)] = p0 + qr.householderQ() * z;
+      double y[D];
+      Vec c0 = p0;
+      for (int k = 0; k < m - 1; ++k) {  // forward substitution with R^T (lower triangular)
+        double t = rhs[k];
+        for (int l = 0; l < k; ++l) t -= R[l][k] * y[l];
+        y[k] = t / R[k][k];
+        c0 += y[k] * e[k];
+      }
+      cc[std::size_t(mask)] = c0;
     }
     // orientation of (P_0..P_D), exact (filtered); moving vertex k to the front takes k swaps
     std::array<typename Del<D>::Point, NV> cp;
