@@ -104,13 +104,66 @@ std::vector<double> volumes_1d(const Samples& X, const Axis& a) {
   return v;
 }
 
-std::vector<double> volumes_2d(const Samples& X, const Box& box) {
-  const Samples A = augmented(X, box);
+// 2-D: with a periodic axis all images (translations, then reflections); otherwise only the
+// mirror images that clip a cell, added until no Voronoi vertex of an original point lies beyond a
+// face (the argument of volumes_selective below).
+std::vector<double> volumes_2d(const Samples& X, const Box& box, bool all_images = false) {
   const Eigen::Index n = X.rows();
+  bool periodic = all_images;
+  for (const Axis& a : box.axes) periodic |= a.kind == Axis::Kind::periodic;
   std::vector<std::pair<K2::Point_2, long>> pts;
-  pts.reserve(std::size_t(A.rows()));
-  for (Eigen::Index r = 0; r < A.rows(); ++r) pts.emplace_back(K2::Point_2(A(r, 0), A(r, 1)), r < n ? long(r) : -1L);
-  DT2 dt(pts.begin(), pts.end());
+  DT2 dt;
+  if (periodic) {
+    const Samples A = augmented(X, box);
+    pts.reserve(std::size_t(A.rows()));
+    for (Eigen::Index r = 0; r < A.rows(); ++r) pts.emplace_back(K2::Point_2(A(r, 0), A(r, 1)), r < n ? long(r) : -1L);
+    dt.insert(pts.begin(), pts.end());
+  } else {
+    const double spacing = std::sqrt((box.axes[0].hi - box.axes[0].lo) * (box.axes[1].hi - box.axes[1].lo) / double(n));
+    std::vector<unsigned> have(std::size_t(n), 0);  // bit 2 j + s: image across face (j, lo/hi)
+    auto image = [&](Eigen::Index i, int f) {
+      double c[2] = {X(i, 0), X(i, 1)};
+      const Axis& a = box.axes[std::size_t(f / 2)];
+      c[f / 2] = 2 * (f % 2 ? a.hi : a.lo) - c[f / 2];
+      return K2::Point_2(c[0], c[1]);
+    };
+    for (Eigen::Index i = 0; i < n; ++i) pts.emplace_back(K2::Point_2(X(i, 0), X(i, 1)), long(i));
+    for (Eigen::Index i = 0; i < n; ++i)
+      for (int f = 0; f < 4; ++f) {
+        const Axis& a = box.axes[std::size_t(f / 2)];
+        const double dist = f % 2 ? a.hi - X(i, f / 2) : X(i, f / 2) - a.lo;
+        if (dist < spacing) { pts.emplace_back(image(i, f), -1L); have[std::size_t(i)] |= 1u << f; }
+      }
+    dt.insert(pts.begin(), pts.end());
+    const double tx = 1e-12 * (box.axes[0].hi - box.axes[0].lo), ty = 1e-12 * (box.axes[1].hi - box.axes[1].lo);
+    for (int round = 0;; ++round) {
+      if (round > 5) throw EntropyError("Voronoi: clipping did not converge (internal error)");
+      std::vector<std::pair<Eigen::Index, int>> need;
+      for (auto fc = dt.all_faces_begin(); fc != dt.all_faces_end(); ++fc) {
+        unsigned beyond = 15;  // unbounded cell: every face
+        if (!dt.is_infinite(fc)) {
+          bool has_orig = false;
+          for (int k = 0; k < 3; ++k) has_orig |= fc->vertex(k)->info() >= 0;
+          if (!has_orig) continue;
+          const K2::Point_2 c = dt.circumcenter(fc);
+          beyond = (c.x() < box.axes[0].lo - tx ? 1u : 0u) | (c.x() > box.axes[0].hi + tx ? 2u : 0u) |
+                   (c.y() < box.axes[1].lo - ty ? 4u : 0u) | (c.y() > box.axes[1].hi + ty ? 8u : 0u);
+          if (!beyond) continue;
+        }
+        for (int k = 0; k < 3; ++k) {
+          const auto vh = fc->vertex(k);
+          if (dt.is_infinite(vh) || vh->info() < 0) continue;
+          const long i = vh->info();
+          const unsigned add = beyond & ~have[std::size_t(i)];
+          for (int f = 0; f < 4; ++f)
+            if (add >> f & 1) need.emplace_back(Eigen::Index(i), f);
+          have[std::size_t(i)] |= add;
+        }
+      }
+      if (need.empty()) break;
+      for (const auto& [i, f] : need) dt.insert(image(i, f))->info() = -1L;
+    }
+  }
   std::vector<double> v(std::size_t(n), -1);
   for (auto vh = dt.finite_vertices_begin(); vh != dt.finite_vertices_end(); ++vh) {
     const long i = vh->info();
@@ -395,10 +448,11 @@ std::vector<double> volumes_dd(const Samples& X, const Box& box) {
 }  // namespace
 
 std::vector<double> detail::voronoi_volumes_all_images(const Samples& X, const Box& box) {
+  if (X.cols() == 2) return volumes_2d(X, box, true);
   const Samples A = augmented(X, box);
   if (X.cols() == 3) return volumes_all_images<3>(X, A);
   if (X.cols() == 4) return volumes_all_images<4>(X, A);
-  throw EntropyError("voronoi_volumes_all_images: d = 3 or 4 only");
+  throw EntropyError("voronoi_volumes_all_images: d = 2, 3 or 4 only");
 }
 
 namespace {

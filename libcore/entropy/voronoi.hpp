@@ -60,7 +60,7 @@ struct VoronoiResult {
 std::vector<double> voronoi_volumes(const Samples& X, const Box& box);
 
 namespace detail {
-// d = 3, 4: the cells from ALL 2 d N mirror images (what voronoi_volumes gives with a periodic
+// d = 2, 3, 4: the cells from ALL 2 d N mirror images (what voronoi_volumes gives with a periodic
 // axis); without one, voronoi_volumes adds only the images that clip a cell. For the tests.
 std::vector<double> voronoi_volumes_all_images(const Samples& X, const Box& box);
 }  // namespace detail

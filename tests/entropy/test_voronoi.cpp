@@ -142,12 +142,12 @@ TEST_CASE("Voronoi KL against a prepared q^cs reference (its own map) matches th
   CHECK(a.map.find("of q^cs") == std::string::npos);
 }
 
-TEST_CASE("Voronoi 3-D/4-D: adding only the clipping mirror images gives the cells of all images", "[voronoi]") {
-  for (int d = 3; d <= 4; ++d) {
+TEST_CASE("Voronoi 2-D/3-D/4-D: adding only the clipping mirror images gives the cells of all images", "[voronoi]") {
+  for (int d = 2; d <= 4; ++d) {
     DYNAMIC_SECTION("d = " << d) {
       // a Gaussian blob mapped into the box (crowded centre, sparse faces) plus points within
       // 1e-6 of faces and corners: cells that cross faces far from their point
-      Samples X = normal(d == 4 ? 400 : 1200, std::size_t(d), 90 + d, 0.15);
+      Samples X = normal(d == 4 ? 400 : d == 3 ? 1200 : 3000, std::size_t(d), 90 + d, 0.15);
       X.array() += 0.5;
       X = X.cwiseMax(0.001).cwiseMin(0.999);
       X.row(0).setConstant(1e-6);
