@@ -40,9 +40,9 @@ else ifeq ($(SCALE),small)
   SPECIMENS ?= 2
   N         ?= 676
   INERTIAL  ?= 1e-3
-  # with kernel density: 73 s wall for both densities in parallel (entropy-estimate, 2 cores;
-  # KDE 53 %; measured in libcore/entropy/ESTIMATORS.md "Study mode"); voronoi stays out (25 min)
-  ESTIMATORS ?= plugin,binning,kde,spacing,knn
+  # all six families: 122-133 s wall for both densities in parallel (entropy-estimate, 2 cores;
+  # KDE 36-39 %, Voronoi 31-34 %, kNN 20 %; libcore/entropy/ESTIMATORS.md "Study mode")
+  ESTIMATORS ?= plugin,binning,kde,spacing,voronoi,knn
 else ifeq ($(SCALE),full)
   SPECIMENS ?= 50
   N         ?= 676

@@ -15,10 +15,12 @@
 // Clipping: the points are mirrored across every face of the box (a periodic axis gets
 // translated copies instead); for x inside the box the nearest mirror image is never nearer than
 // its original, so the Voronoi cell of an original point in the augmented set is exactly its cell
-// clipped to the box (periodic axes: the periodic cell).  No cell is dropped.
+// clipped to the box (periodic axes: the periodic cell).  No cell is dropped.  Without a periodic
+// axis only the images that clip some cell are added (a point's own image across each face its
+// cell would cross), iterated until no Voronoi vertex of an original point lies beyond a face.
 // Cell volumes: d = 1 sorted midpoints; d = 2 CGAL::Delaunay_triangulation_2 (Epick), polygon of
 // the circumcentres around each vertex (shoelace); d >= 3 CGAL::Delaunay_triangulation with
-// Epick_d<Dynamic_dimension_tag>, volume as the signed sum over the circumcentric flags
+// Epick_d<Dimension_tag<d>>, volume as the signed sum over the circumcentric flags
 // (v, {v,v1}, ..., full cell) of each incident full cell (the Delaunay dual volume; Hirani,
 // Kalyanaraman & VanderZee 2013), exact for Delaunay.
 // Open axes (unbounded support, whatever their Omega) are whitened and mapped onto (0, 1) by a
@@ -32,8 +34,8 @@
 // ones (standardised by their sd).  Without the map, cells of hull points absorb the empty
 // corners of a bounding box (+0.2 nats in 3-D at N = 1000).  A point outside a bounded axis'
 // range, or on its face (its mirror would coincide), is an error.
-// Refuses NaN, N < d + 2, ties, integer data, collinear joints.  Cost: d >= 3 is O(N 2d) points
-// in a dD triangulation: keep N <= ~20000 (3D) / ~4000 (4D).
+// Refuses NaN, N < d + 2, ties, integer data, collinear joints.  Cost (ESTIMATORS.md): 3-D
+// 72 ms at N = 2000, 4-D 0.36 s at N = 500, 1.6 s at N = 2000.
 #pragma once
 #include <memory>
 
