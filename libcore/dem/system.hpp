@@ -14,6 +14,10 @@
 // non-affine displacement is exactly u dt. The relative velocity of a contact is
 // dv = u_j - u_i + L l (which for an image pair includes dH/dt * shift, since L H k = dH/dt k).
 //
+// Force pass (compute_forces): pass 1 over every listed pair (branch vector, masked contact law,
+// stress sum) in hand-written AVX-512 where the CPU has it, else one `omp simd` loop; pass 2
+// gathers each particle's pair forces through a CSR particle -> pairs table (no scattered writes).
+//
 // Time step: dt = dt_fraction * t_crit with t_crit = 2 / omega_max and omega_max^2 =
 // max(2 kn / m_min, 6 kt / m_min): the normal mode of two smallest disks (reduced mass m/2) and
 // the tangential mode including rotation (1/m_eff = 2 (1/m + r^2/I) = 6/m for solid disks).
