@@ -1,3 +1,6 @@
+// GCC 12 reports -Warray-bounds inside Eigen for CGAL's static-dimension flat orientation
+// (Construct_flat_orientation, Dimension_tag<3>): a false positive on its max-size matrices
+#pragma GCC diagnostic ignored "-Warray-bounds"
 #include "entropy/voronoi.hpp"
 
 #include "entropy/kdtree.hpp"
