@@ -2,6 +2,7 @@
 
 #include "entropy/kdtree.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 
@@ -47,6 +48,29 @@ Box scaled_box(const Box& box, const Whitening& w) {
   return z;
 }
 
+// d = 1: the nearest points of a value by walking outwards from its place in a sorted copy; gives
+// the kd-tree's squared distances, ascending (same arithmetic: the difference, squared)
+struct Sorted1D {
+  std::vector<double> v;
+  explicit Sorted1D(const Samples& A) : v(A.data(), A.data() + A.rows()) { std::sort(v.begin(), v.end()); }
+  // the `count` smallest squared distances from x, ascending, into d2; returns how many there are
+  std::size_t nearest(double x, std::size_t count, double* d2) const {
+    const std::ptrdiff_t N = std::ptrdiff_t(v.size());
+    std::ptrdiff_t r = std::lower_bound(v.begin(), v.end(), x) - v.begin(), l = r - 1;
+    std::size_t got = 0;
+    while (got < count && (l >= 0 || r < N)) {
+      const double dl = l >= 0 ? x - v[std::size_t(l)] : INFINITY, dr = r < N ? v[std::size_t(r)] - x : INFINITY;
+      if (dl <= dr) { d2[got++] = dl * dl; --l; }
+      else { d2[got++] = dr * dr; ++r; }
+    }
+    return got;
+  }
+  std::size_t equal(double x) const {
+    const auto e = std::equal_range(v.begin(), v.end(), x);
+    return std::size_t(e.second - e.first);
+  }
+};
+
 }  // namespace
 
 KnnResult knn_entropy(const Samples& X, const Box& box, const KnnOptions& opt) {
@@ -63,11 +87,25 @@ KnnResult knn_entropy(const Samples& X, const Box& box, const KnnOptions& opt) {
   const Box zbox = scaled_box(box, w);
   std::size_t n0 = 0;
   const Samples A = with_images(Z, zbox, n0);
-  detail::KdTree tree(A);
   const std::size_t k = std::size_t(opt.k);
   std::vector<std::uint32_t> idx(k + 1);
   std::vector<double> d2(k + 1);
   double sum_log = 0;
+  if (d == 1 && !opt.tree_1d) {
+    const Sorted1D s(A);
+    for (std::size_t i = 0; i < n; ++i) {
+      // the first distance is the point's own (0; no ties), the k-th other is next
+      if (s.nearest(A(Eigen::Index(i), 0), k + 1, d2.data()) < k + 1) throw EntropyError("kNN entropy: fewer than k + 1 points");
+      const double dk2 = d2[k];
+      if (!(dk2 > 0)) throw EntropyError("kNN entropy: zero k-NN distance after whitening (near-tied data)");
+      sum_log += 0.5 * std::log(dk2);
+    }
+    KnnResult r;
+    r.n = n; r.k = opt.k;
+    r.value = digamma(double(n)) - digamma(double(k)) + log_unit_ball_volume(d) + d * sum_log / double(n) + w.log_det;
+    return r;
+  }
+  detail::KdTree tree(A);
   for (std::size_t i = 0; i < n; ++i) {
     tree.knn(tree.point(i), k + 1, idx.data(), d2.data());
     // skip self (index i; distance 0)
@@ -103,8 +141,30 @@ KnnResult wkv_kl(const Samples& X, const Samples& Y, const Box& box, const KnnOp
   const Box zbox = scaled_box(box, w);
   std::size_t n0 = 0, m0 = 0;
   const Samples AX = with_images(ZX, zbox, n0), AY = with_images(ZY, zbox, m0);
-  detail::KdTree tx(AX), ty(AY);
   const std::size_t k = std::size_t(opt.k);
+  if (d == 1 && !opt.tree_1d) {
+    const Sorted1D sx(AX), sy(AY);
+    std::vector<double> d2(k + 1);
+    double s = 0, s_logm = 0;
+    KnnResult r;
+    r.n = n; r.m = m; r.k = opt.k;
+    for (std::size_t i = 0; i < n; ++i) {
+      const double x = AX(Eigen::Index(i), 0);
+      sx.nearest(x, k + 1, d2.data());  // d2[0] = 0: the point itself (no ties in p)
+      const double rho2 = d2[k];
+      const std::size_t coinc = sy.equal(x);  // q points that are this p point (p pooled into q^cs)
+      if (coinc + k > std::size_t(AY.rows())) throw EntropyError(std::string(who) + ": q has fewer than k points distinct from p's");
+      if (d2.size() < coinc + k) d2.resize(coinc + k);
+      sy.nearest(x, coinc + k, d2.data());
+      const double nu2 = d2[coinc + k - 1];
+      r.coincident += coinc;
+      s += 0.5 * (std::log(nu2) - std::log(rho2));
+      s_logm += std::log(double(m - coinc));
+    }
+    r.value = d * s / double(n) + s_logm / double(n) - std::log(double(n - 1));
+    return r;
+  }
+  detail::KdTree tx(AX), ty(AY);
   // q neighbours: ask for extra in case of exact coincidences with p points.
   std::size_t kq = std::min<std::size_t>(AY.rows(), k + 8);
   std::vector<std::uint32_t> idx(std::max(kq, k + 1));

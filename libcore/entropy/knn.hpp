@@ -23,6 +23,9 @@ namespace gran::entropy {
 struct KnnOptions {
   int k = 4;
   bool whiten = true;
+  // d = 1 searches a sorted copy (the same distances as the kd-tree, 3-4x faster); true: the
+  // kd-tree there too (tests compare the two)
+  bool tree_1d = false;
 };
 
 struct KnnResult {

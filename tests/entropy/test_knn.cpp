@@ -57,3 +57,31 @@ TEST_CASE("kNN on a periodic axis uses the minimum image", "[knn]") {
   for (Eigen::Index i = 0; i < X.rows(); ++i) Xw(i, 0) = std::fmod(X(i, 0) + 2 * M_PI, M_PI);
   CHECK(knn_entropy(Xw, b).value == Approx(knn_entropy(X, Box::open(1)).value).margin(0.02));
 }
+
+TEST_CASE("kNN in 1-D: the sorted search gives the kd-tree's values exactly", "[knn]") {
+  KnnOptions fast, tree;
+  tree.tree_1d = true;
+  Box per = Box::open(1);
+  per.axes[0] = {0, M_PI, Axis::Kind::periodic};
+  Box half = Box::open(1);
+  half.axes[0] = {0, 20, Axis::Kind::bounded};
+  for (int k : {1, 4, 7}) {
+    fast.k = tree.k = k;
+    const Samples X = normal(2000, 1, 30 + k), Y0 = normal(3000, 1, 40 + k, 1.5);
+    CHECK(knn_entropy(X, Box::open(1), fast).value == knn_entropy(X, Box::open(1), tree).value);
+    CHECK(wkv_kl(X, Y0, Box::open(1), fast).value == wkv_kl(X, Y0, Box::open(1), tree).value);
+    // p pooled into q^cs: coincidences counted the same way
+    Samples Y(5000, 1);
+    Y << X, Y0;
+    const KnnResult a = wkv_kl(X, Y, Box::open(1), fast), b = wkv_kl(X, Y, Box::open(1), tree);
+    CHECK(a.value == b.value);
+    CHECK(a.coincident == 2000);
+    CHECK(b.coincident == 2000);
+    // periodic axis (images at +-period) and a half-bounded one
+    const Samples U = uniform(1500, 1, 50 + k, 0, M_PI), V = uniform(1500, 1, 60 + k, 0, M_PI);
+    CHECK(knn_entropy(U, per, fast).value == knn_entropy(U, per, tree).value);
+    CHECK(wkv_kl(U, V, per, fast).value == wkv_kl(U, V, per, tree).value);
+    const Samples E = X.array().abs() + 0.01;
+    CHECK(knn_entropy(E, half, fast).value == knn_entropy(E, half, tree).value);
+  }
+}
