@@ -1177,45 +1177,61 @@ class ExactDensity {
 // the binning + convolution + interpolation chain does (separable: a product over axes of
 // sum_{b,b'} w_b w_b' g(i0+b, i0+b'), g the 1-D grid kernel with its reflected/periodic images),
 // so that n f - self is exactly the binned density of the other points.
-double binned_self(const Grid& g, const double* z, Eigen::Index stride, double h) {
-  double p = 1;
-  for (int j = 0; j < g.d; ++j) {
-    const std::size_t J = std::size_t(j);
-    const int M = g.M[J];
-    const double dl = g.delta[J];
-    const std::vector<double> wk = grid_kernel(dl, h);
-    const int K = int(wk.size()) - 1;
-    auto w = [&](int o) { return std::abs(o) <= K ? wk[std::size_t(std::abs(o))] : 0.0; };
-    double v = z[j * stride];
-    if (g.periodic[J]) {
-      const double L = dl * M;
-      v = g.origin[J] + std::fmod(std::fmod(v - g.origin[J], L) + L, L);
+// The binned density's own contribution at a point (left out for the leave-one-out sum), with
+// the per-axis grid kernels computed once per (grid, h) rather than once per point, and on
+// periodic axes the kernel weights summed by residue mod M in a table (the same sums, in the
+// same order, as summing over the offsets each time).
+class BinnedSelf {
+ public:
+  BinnedSelf(const Grid& g, double h) : g_(g), wk_(std::size_t(g.d)), wrap_(std::size_t(g.d)) {
+    for (int j = 0; j < g.d; ++j) {
+      const std::size_t J = std::size_t(j);
+      wk_[J] = grid_kernel(g.delta[J], h);
+      if (!g.periodic[J]) continue;
+      const int M = g.M[J], K = int(wk_[J].size()) - 1;
+      wrap_[J].assign(std::size_t(M), 0.0);
+      for (int o = -K; o <= K; ++o) wrap_[J][std::size_t(((o % M) + M) % M)] += wk_[J][std::size_t(std::abs(o))];
     }
-    double t = (v - g.origin[J]) / dl;
-    int i0 = int(std::floor(t));
-    if (!g.periodic[J]) { i0 = std::clamp(i0, 0, M - 2); t = std::clamp(t, 0.0, double(M - 1)); }
-    const double fr = t - i0;
-    auto gk = [&](int k, int l) {
-      if (g.periodic[J]) {
-        k = ((k % M) + M) % M; l = ((l % M) + M) % M;
-        double s = 0;
-        for (int o = -K; o <= K; ++o)
-          if ((((k - l - o) % M) + M) % M == 0) s += w(o);
-        return s;
-      }
-      double s = w(k - l);
-      if (g.refl_lo[J] && k + l <= K) s += w(k + l);
-      if (g.refl_hi[J] && 2 * (M - 1) - l - k <= K) s += w(2 * (M - 1) - l - k);
-      return s;
-    };
-    const double wt[2] = {1 - fr, fr};
-    double sj = 0;
-    for (int b = 0; b < 2; ++b)
-      for (int bb = 0; bb < 2; ++bb) sj += wt[b] * wt[bb] * gk(i0 + b, i0 + bb);
-    p *= sj;
   }
-  return p;
-}
+  double operator()(const double* z, Eigen::Index stride) const {
+    const Grid& g = g_;
+    double p = 1;
+    for (int j = 0; j < g.d; ++j) {
+      const std::size_t J = std::size_t(j);
+      const int M = g.M[J];
+      const double dl = g.delta[J];
+      const std::vector<double>& wk = wk_[J];
+      const int K = int(wk.size()) - 1;
+      auto w = [&](int o) { return std::abs(o) <= K ? wk[std::size_t(std::abs(o))] : 0.0; };
+      double v = z[j * stride];
+      if (g.periodic[J]) {
+        const double L = dl * M;
+        v = g.origin[J] + std::fmod(std::fmod(v - g.origin[J], L) + L, L);
+      }
+      double t = (v - g.origin[J]) / dl;
+      int i0 = int(std::floor(t));
+      if (!g.periodic[J]) { i0 = std::clamp(i0, 0, M - 2); t = std::clamp(t, 0.0, double(M - 1)); }
+      const double fr = t - i0;
+      auto gk = [&](int k, int l) {
+        if (g.periodic[J]) return wrap_[J][std::size_t((((k - l) % M) + M) % M)];
+        double s = w(k - l);
+        if (g.refl_lo[J] && k + l <= K) s += w(k + l);
+        if (g.refl_hi[J] && 2 * (M - 1) - l - k <= K) s += w(2 * (M - 1) - l - k);
+        return s;
+      };
+      const double wt[2] = {1 - fr, fr};
+      double sj = 0;
+      for (int b = 0; b < 2; ++b)
+        for (int bb = 0; bb < 2; ++bb) sj += wt[b] * wt[bb] * gk(i0 + b, i0 + bb);
+      p *= sj;
+    }
+    return p;
+  }
+
+ private:
+  const Grid& g_;
+  std::vector<std::vector<double>> wk_, wrap_;
+};
 
 struct Prepared {
   Whitening w;
@@ -1407,11 +1423,13 @@ double sum_log_loo(const Samples& Z, const std::vector<ZAxis>& ax, double h, con
   std::unique_ptr<ExactDensity> ex;
   Grid g;
   if (binned) choose_grid(Z, Z, ax, h, g);
+  std::unique_ptr<BinnedSelf> self;
+  if (binned) self = std::make_unique<BinnedSelf>(g, h);
   double s = 0;
   for (Eigen::Index i = 0; i < n; ++i) {
     if (binned) {
       const double nf = double(n) * f[std::size_t(i)];
-      const double loo = nf - binned_self(g, &Z(i, 0), Z.outerStride(), h);
+      const double loo = nf - (*self)(&Z(i, 0), Z.outerStride());
       if (loo > 0.1 * nf && nf > 0) { s += std::log(loo / double(n - 1)); continue; }
     }
     if (!ex) ex = std::make_unique<ExactDensity>(Z, ax, h);
@@ -1432,6 +1450,8 @@ double sum_log_cross(const Samples& ZQ, const Samples& ZP, const std::vector<ZAx
   if (opt.eval != KdeOptions::Eval::exact) f = binned_density(ZQ, ZP, ax, h);
   Grid g;
   if (!f.empty()) choose_grid(ZQ, ZP, ax, h, g);
+  std::unique_ptr<BinnedSelf> self;
+  if (!f.empty()) self = std::make_unique<BinnedSelf>(g, h);
   std::unique_ptr<ExactDensity> ex;
   double s = 0;
   const double M = double(ZQ.rows());
@@ -1440,7 +1460,7 @@ double sum_log_cross(const Samples& ZQ, const Samples& ZP, const std::vector<ZAx
     const Eigen::Index me = qself[std::size_t(i)];
     if (!f.empty()) {
       double fi = f[std::size_t(i)];
-      if (me >= 0) fi = (M * fi - binned_self(g, &ZP(i, 0), ZP.outerStride(), h)) / (M - 1);
+      if (me >= 0) fi = (M * fi - (*self)(&ZP(i, 0), ZP.outerStride())) / (M - 1);
       if (fi > floor_f) { s += std::log(fi); continue; }
     }
     if (!ex) ex = std::make_unique<ExactDensity>(ZQ, ax, h);
