@@ -1052,15 +1052,19 @@ std::vector<double> binned_density(const Samples& S, const Samples& Q, const std
 class ExactDensity {
  public:
   ExactDensity(const Samples& S, const std::vector<ZAxis>& ax, double h) : h_(h), d_(int(S.cols())), n_(S.rows()) {
-    std::vector<std::vector<double>> pts;
+    // images of each row (periodic copies, reflections at bounded ends within reach), row-major in
+    // one flat array, in the order of the axis-by-axis product (flat: no allocation per row)
+    const std::size_t D = std::size_t(d_);
+    std::vector<double> pts, imgs, next;
+    std::vector<Eigen::Index> src;
     const double reach = kCut * h;
+    double vals[64];
     for (Eigen::Index i = 0; i < S.rows(); ++i) {
-      std::vector<std::vector<double>> imgs{std::vector<double>(S.row(i).data(), S.row(i).data() + 0)};
-      imgs[0].resize(std::size_t(d_));
-      for (int j = 0; j < d_; ++j) imgs[0][std::size_t(j)] = S(i, j);
+      imgs.assign(D, 0.0);
+      for (int j = 0; j < d_; ++j) imgs[std::size_t(j)] = S(i, j);
       for (int j = 0; j < d_; ++j) {
         const ZAxis& a = ax[std::size_t(j)];
-        std::vector<double> vals;
+        int nv = 0;
         const double v = S(i, j);
         if (a.kind == Axis::Kind::periodic) {
           const double L = a.period();
@@ -1068,36 +1072,48 @@ class ExactDensity {
           const int mmax = int(std::ceil(reach / L)) + 1;
           for (int m = -mmax; m <= mmax; ++m) {
             const double x = w + m * L;
-            if (x > a.lo - reach && x < a.hi + reach) vals.push_back(x);
+            if (x > a.lo - reach && x < a.hi + reach) {
+              if (nv == 64) throw EntropyError("KDE: bandwidth spans more than 64 periods");
+              vals[nv++] = x;
+            }
           }
         } else {
-          vals.push_back(v);
-          if (a.kind == Axis::Kind::bounded && std::isfinite(a.lo) && v - a.lo < reach) vals.push_back(2 * a.lo - v);
-          if (a.kind == Axis::Kind::bounded && std::isfinite(a.hi) && a.hi - v < reach) vals.push_back(2 * a.hi - v);
+          vals[nv++] = v;
+          if (a.kind == Axis::Kind::bounded && std::isfinite(a.lo) && v - a.lo < reach) vals[nv++] = 2 * a.lo - v;
+          if (a.kind == Axis::Kind::bounded && std::isfinite(a.hi) && a.hi - v < reach) vals[nv++] = 2 * a.hi - v;
         }
-        std::vector<std::vector<double>> next;
-        for (const auto& p : imgs)
-          for (double x : vals) { auto q = p; q[std::size_t(j)] = x; next.push_back(q); }
+        next.clear();
+        for (std::size_t p0 = 0; p0 < imgs.size(); p0 += D)
+          for (int t = 0; t < nv; ++t) {
+            next.insert(next.end(), imgs.begin() + std::ptrdiff_t(p0), imgs.begin() + std::ptrdiff_t(p0 + D));
+            next[next.size() - D + std::size_t(j)] = vals[t];
+          }
         imgs.swap(next);
       }
-      for (auto& p : imgs) { pts.push_back(p); owner_.push_back(i); }
+      pts.insert(pts.end(), imgs.begin(), imgs.end());
+      for (std::size_t p0 = 0; p0 < imgs.size(); p0 += D) src.push_back(i);
     }
     // images sorted by their first coordinate: a query scans the slab |x_0 - q_0| <= 7h (at the
     // study's bandwidths the 7h ball holds a large share of the sample, where a sorted scan is
     // several times cheaper than a kd-tree radius search); the kd-tree is built only for the
     // 1-NN guard of isolated points
-    std::vector<std::size_t> order(pts.size());
+    const std::size_t np = src.size();
+    std::vector<std::size_t> order(np);
     std::iota(order.begin(), order.end(), 0);
-    std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return pts[a][0] < pts[b][0]; });
-    xs_.assign(std::size_t(d_), std::vector<double>(pts.size()));
-    std::vector<Eigen::Index> own(pts.size());
-    images_.assign(std::size_t(n_), {});
-    for (std::size_t r = 0; r < pts.size(); ++r) {
-      for (int j = 0; j < d_; ++j) xs_[std::size_t(j)][r] = pts[order[r]][std::size_t(j)];
-      own[r] = owner_[order[r]];
-      images_[std::size_t(own[r])].push_back(r);
+    std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return pts[a * D] < pts[b * D]; });
+    xs_.assign(D, std::vector<double>(np));
+    owner_.resize(np);
+    img_start_.assign(std::size_t(n_) + 1, 0);
+    for (std::size_t r = 0; r < np; ++r) {
+      for (std::size_t j = 0; j < D; ++j) xs_[j][r] = pts[order[r] * D + j];
+      owner_[r] = src[order[r]];
+      ++img_start_[std::size_t(owner_[r]) + 1];
     }
-    owner_ = own;
+    // CSR of each source row's image positions (increasing r, as before)
+    for (std::size_t i = 0; i < std::size_t(n_); ++i) img_start_[i + 1] += img_start_[i];
+    img_pos_.resize(np);
+    std::vector<std::size_t> fill(img_start_.begin(), img_start_.end() - 1);
+    for (std::size_t r = 0; r < np; ++r) img_pos_[fill[std::size_t(owner_[r])]++] = r;
     lognorm_ = -0.5 * d_ * std::log(2 * M_PI) - d_ * std::log(h);
   }
   // ln fhat(q), leaving out all images of source row `self` (-1: none).
@@ -1115,8 +1131,10 @@ class ExactDensity {
       for (std::size_t r = 0; r < hi - lo; ++r) { const double t = xj[r] - qj; d2[r] += t * t; }
     }
     if (self >= 0)
-      for (std::size_t r : images_[std::size_t(self)])
+      for (std::size_t t = img_start_[std::size_t(self)]; t < img_start_[std::size_t(self) + 1]; ++t) {
+        const std::size_t r = img_pos_[t];
         if (r >= lo && r < hi) d2[r - lo] = INFINITY;  // leave-one-out: all images of the point itself
+      }
     // pass 2: masked kernel weights (element-wise, vectorises), then the sums in four fixed lanes
     const std::size_t m = hi - lo;
     std::vector<double>& w = wbuf_;
@@ -1166,7 +1184,7 @@ class ExactDensity {
   Eigen::Index n_;
   std::vector<Eigen::Index> owner_;
   std::vector<std::vector<double>> xs_;           // images by axis, sorted by coordinate 0
-  std::vector<std::vector<std::size_t>> images_;  // positions of each source row's images
+  std::vector<std::size_t> img_start_, img_pos_;  // CSR: positions of each source row's images
   mutable std::vector<double> buf_, wbuf_;        // squared distances and weights of a query's slab
   mutable std::unique_ptr<detail::KdTree> tree_;  // lazily, for the 1-NN guard
   double lognorm_;
