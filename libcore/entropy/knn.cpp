@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <memory>
 #include <sstream>
 
 namespace gran::entropy {
@@ -91,30 +92,25 @@ KnnResult knn_entropy(const Samples& X, const Box& box, const KnnOptions& opt) {
   std::vector<std::uint32_t> idx(k + 1);
   std::vector<double> d2(k + 1);
   double sum_log = 0;
-  if (d == 1 && !opt.tree_1d) {
-    const Sorted1D s(A);
-    for (std::size_t i = 0; i < n; ++i) {
-      // the first distance is the point's own (0; no ties), the k-th other is next
-      if (s.nearest(A(Eigen::Index(i), 0), k + 1, d2.data()) < k + 1) throw EntropyError("kNN entropy: fewer than k + 1 points");
-      const double dk2 = d2[k];
-      if (!(dk2 > 0)) throw EntropyError("kNN entropy: zero k-NN distance after whitening (near-tied data)");
-      sum_log += 0.5 * std::log(dk2);
-    }
-    KnnResult r;
-    r.n = n; r.k = opt.k;
-    r.value = digamma(double(n)) - digamma(double(k)) + log_unit_ball_volume(d) + d * sum_log / double(n) + w.log_det;
-    return r;
-  }
-  detail::KdTree tree(A);
+  const bool sorted = d == 1 && !opt.tree_1d;
+  std::unique_ptr<Sorted1D> s1;
+  std::unique_ptr<detail::KdTree> tree;
+  if (sorted) s1 = std::make_unique<Sorted1D>(A);
+  else tree = std::make_unique<detail::KdTree>(A);
   for (std::size_t i = 0; i < n; ++i) {
-    tree.knn(tree.point(i), k + 1, idx.data(), d2.data());
-    // skip self (index i; distance 0)
-    std::size_t found = 0;
     double dk2 = 0;
-    for (std::size_t q = 0; q < k + 1 && found < k; ++q) {
-      if (idx[q] == i) continue;
-      dk2 = d2[q];
-      ++found;
+    if (sorted) {
+      // the first distance is the point's own (0; no ties), the k-th other is next
+      if (s1->nearest(A(Eigen::Index(i), 0), k + 1, d2.data()) < k + 1) throw EntropyError("kNN entropy: fewer than k + 1 points");
+      dk2 = d2[k];
+    } else {
+      tree->knn(tree->point(i), k + 1, idx.data(), d2.data());
+      std::size_t found = 0;  // skip self (index i; distance 0)
+      for (std::size_t q = 0; q < k + 1 && found < k; ++q) {
+        if (idx[q] == i) continue;
+        dk2 = d2[q];
+        ++found;
+      }
     }
     if (!(dk2 > 0)) throw EntropyError("kNN entropy: zero k-NN distance after whitening (near-tied data)");
     sum_log += 0.5 * std::log(dk2);
@@ -142,30 +138,12 @@ KnnResult wkv_kl(const Samples& X, const Samples& Y, const Box& box, const KnnOp
   std::size_t n0 = 0, m0 = 0;
   const Samples AX = with_images(ZX, zbox, n0), AY = with_images(ZY, zbox, m0);
   const std::size_t k = std::size_t(opt.k);
-  if (d == 1 && !opt.tree_1d) {
-    const Sorted1D sx(AX), sy(AY);
-    std::vector<double> d2(k + 1);
-    double s = 0, s_logm = 0;
-    KnnResult r;
-    r.n = n; r.m = m; r.k = opt.k;
-    for (std::size_t i = 0; i < n; ++i) {
-      const double x = AX(Eigen::Index(i), 0);
-      sx.nearest(x, k + 1, d2.data());  // d2[0] = 0: the point itself (no ties in p)
-      const double rho2 = d2[k];
-      const std::size_t coinc = sy.equal(x);  // q points that are this p point (p pooled into q^cs)
-      if (coinc + k > std::size_t(AY.rows())) throw EntropyError(std::string(who) + ": q has fewer than k points distinct from p's");
-      if (d2.size() < coinc + k) d2.resize(coinc + k);
-      sy.nearest(x, coinc + k, d2.data());
-      const double nu2 = d2[coinc + k - 1];
-      r.coincident += coinc;
-      s += 0.5 * (std::log(nu2) - std::log(rho2));
-      s_logm += std::log(double(m - coinc));
-    }
-    r.value = d * s / double(n) + s_logm / double(n) - std::log(double(n - 1));
-    return r;
-  }
-  detail::KdTree tx(AX), ty(AY);
-  // q neighbours: ask for extra in case of exact coincidences with p points.
+  const bool sorted = d == 1 && !opt.tree_1d;
+  std::unique_ptr<Sorted1D> sx, sy;
+  std::unique_ptr<detail::KdTree> tx, ty;
+  if (sorted) { sx = std::make_unique<Sorted1D>(AX); sy = std::make_unique<Sorted1D>(AY); }
+  else { tx = std::make_unique<detail::KdTree>(AX); ty = std::make_unique<detail::KdTree>(AY); }
+  // q neighbours (tree): ask for extra in case of exact coincidences with p points.
   std::size_t kq = std::min<std::size_t>(AY.rows(), k + 8);
   std::vector<std::uint32_t> idx(std::max(kq, k + 1));
   std::vector<double> d2(idx.size());
@@ -173,26 +151,37 @@ KnnResult wkv_kl(const Samples& X, const Samples& Y, const Box& box, const KnnOp
   KnnResult r;
   r.n = n; r.m = m; r.k = opt.k;
   for (std::size_t i = 0; i < n; ++i) {
-    const double* xi = tx.point(i);
-    tx.knn(xi, k + 1, idx.data(), d2.data());
-    std::size_t found = 0;
-    double rho2 = 0;
-    for (std::size_t q = 0; q < k + 1 && found < k; ++q) {
-      if (idx[q] == i) continue;
-      rho2 = d2[q]; ++found;
-    }
-    std::size_t got = ty.knn(xi, kq, idx.data(), d2.data());
-    std::size_t coinc = 0;
-    while (coinc < got && d2[coinc] == 0) ++coinc;
-    while (coinc + k > got && got < std::size_t(AY.rows())) {  // many coincidences: widen search
-      kq = std::min<std::size_t>(AY.rows(), 2 * kq + k);
-      idx.resize(kq); d2.resize(kq);
-      got = ty.knn(xi, kq, idx.data(), d2.data());
-      coinc = 0;
+    double rho2 = 0, nu2 = 0;
+    std::size_t coinc = 0;  // q points that are this p point (p pooled into q^cs)
+    if (sorted) {
+      const double x = AX(Eigen::Index(i), 0);
+      sx->nearest(x, k + 1, d2.data());  // d2[0] = 0: the point itself (no ties in p)
+      rho2 = d2[k];
+      coinc = sy->equal(x);
+      if (coinc + k > std::size_t(AY.rows())) throw EntropyError(std::string(who) + ": q has fewer than k points distinct from p's");
+      if (d2.size() < coinc + k) d2.resize(coinc + k);
+      sy->nearest(x, coinc + k, d2.data());
+      nu2 = d2[coinc + k - 1];
+    } else {
+      const double* xi = tx->point(i);
+      tx->knn(xi, k + 1, idx.data(), d2.data());
+      std::size_t found = 0;
+      for (std::size_t q = 0; q < k + 1 && found < k; ++q) {
+        if (idx[q] == i) continue;
+        rho2 = d2[q]; ++found;
+      }
+      std::size_t got = ty->knn(xi, kq, idx.data(), d2.data());
       while (coinc < got && d2[coinc] == 0) ++coinc;
+      while (coinc + k > got && got < std::size_t(AY.rows())) {  // many coincidences: widen search
+        kq = std::min<std::size_t>(AY.rows(), 2 * kq + k);
+        idx.resize(kq); d2.resize(kq);
+        got = ty->knn(xi, kq, idx.data(), d2.data());
+        coinc = 0;
+        while (coinc < got && d2[coinc] == 0) ++coinc;
+      }
+      if (coinc + k > got) throw EntropyError(std::string(who) + ": q has fewer than k points distinct from p's");
+      nu2 = d2[coinc + k - 1];
     }
-    if (coinc + k > got) throw EntropyError(std::string(who) + ": q has fewer than k points distinct from p's");
-    const double nu2 = d2[coinc + k - 1];
     r.coincident += coinc;
     s += 0.5 * (std::log(nu2) - std::log(rho2));
     s_logm += std::log(double(m - coinc));
