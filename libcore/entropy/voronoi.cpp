@@ -15,9 +15,9 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
-#include <map>
 #include <numeric>
 #include <sstream>
+#include <utility>
 
 // Poisson-Voronoi constants (d = 2..4), Monte Carlo with tests/bench/entropy_voronoi_constants.cpp
 // (uniform points in [0,1]^d, inner cells only, control variate; d = 1 reproduces the exact
@@ -107,9 +107,68 @@ std::vector<double> volumes_1d(const Samples& X, const Axis& a) {
   return v;
 }
 
+// Bounded box (no periodic axis): only the mirror images that clip a cell. A point's cell in the
+// augmented set is its cell clipped to the box as soon as its OWN image across every face the
+// cell would cross is present (inside the box no image is nearer than its original, and beyond a
+// face the point's own image across it is nearer than the point), so images are added where the
+// cell still crosses a face - a Voronoi vertex (circumcentre of an incident cell) beyond it, or an
+// unbounded cell - until none does. Starts from the images of points within one mean spacing of
+// each face; the cells come out as with all 2 d N images (to rounding; tested). This class is the
+// bookkeeping of that loop, shared by the 2-D and the dD triangulations: image f = 2 j + side of
+// row i is X_i reflected across face (j, lo/hi).
+class ClipImages {
+ public:
+  ClipImages(const Samples& X, const Box& box) : X_(X), box_(box), have_(std::size_t(X.rows()), 0) {
+    const int d = int(X.cols());
+    double vol = 1;
+    for (const Axis& a : box.axes) vol *= a.hi - a.lo;
+    const double spacing = std::pow(vol / double(X.rows()), 1.0 / d);
+    for (const Axis& a : box.axes) tol_.push_back(1e-12 * (a.hi - a.lo));
+    for (Eigen::Index i = 0; i < X.rows(); ++i)
+      for (int f = 0; f < 2 * d; ++f) {
+        const Axis& a = box.axes[std::size_t(f / 2)];
+        const double dist = f % 2 ? a.hi - X(i, f / 2) : X(i, f / 2) - a.lo;
+        if (dist < spacing) { need_.emplace_back(i, f); have_[std::size_t(i)] |= 1u << f; }
+      }
+  }
+  int faces() const { return 2 * int(X_.cols()); }
+  unsigned all() const { return (1u << faces()) - 1; }
+  // the coordinates of image (i, f)
+  void image(Eigen::Index i, int f, double* c) const {
+    for (Eigen::Index j = 0; j < X_.cols(); ++j) c[j] = X_(i, j);
+    const Axis& a = box_.axes[std::size_t(f / 2)];
+    c[f / 2] = 2 * (f % 2 ? a.hi : a.lo) - c[f / 2];
+  }
+  // the faces a Voronoi vertex lies beyond (NaN: all of them)
+  unsigned beyond(const double* c) const {
+    unsigned b = 0;
+    for (std::size_t j = 0; j < box_.dim(); ++j) {
+      if (!(c[j] >= box_.axes[j].lo - tol_[j])) b |= 1u << (2 * j);
+      if (!(c[j] <= box_.axes[j].hi + tol_[j])) b |= 1u << (2 * j + 1);
+    }
+    return b;
+  }
+  // original k's cell crosses `faces`: queue its images across those it lacks
+  void request(long k, unsigned faces) {
+    const unsigned add = faces & ~have_[std::size_t(k)];
+    for (int f = 0; f < this->faces(); ++f)
+      if (add >> f & 1) need_.emplace_back(Eigen::Index(k), f);
+    have_[std::size_t(k)] |= add;
+  }
+  // the images queued (first call: the seeds), and the queue emptied
+  std::vector<std::pair<Eigen::Index, int>> take() { return std::exchange(need_, {}); }
+  int max_rounds() const { return faces() + 1; }
+
+ private:
+  const Samples& X_;
+  const Box& box_;
+  std::vector<unsigned> have_;  // bit f: image f is in the triangulation
+  std::vector<double> tol_;
+  std::vector<std::pair<Eigen::Index, int>> need_;
+};
+
 // 2-D: with a periodic axis all images (translations, then reflections); otherwise only the
-// mirror images that clip a cell, added until no Voronoi vertex of an original point lies beyond a
-// face (the argument of volumes_selective below).
+// mirror images that clip a cell (ClipImages).
 std::vector<double> volumes_2d(const Samples& X, const Box& box, bool all_images = false) {
   const Eigen::Index n = X.rows();
   bool periodic = all_images;
@@ -122,47 +181,33 @@ std::vector<double> volumes_2d(const Samples& X, const Box& box, bool all_images
     for (Eigen::Index r = 0; r < A.rows(); ++r) pts.emplace_back(K2::Point_2(A(r, 0), A(r, 1)), r < n ? long(r) : -1L);
     dt.insert(pts.begin(), pts.end());
   } else {
-    const double spacing = std::sqrt((box.axes[0].hi - box.axes[0].lo) * (box.axes[1].hi - box.axes[1].lo) / double(n));
-    std::vector<unsigned> have(std::size_t(n), 0);  // bit 2 j + s: image across face (j, lo/hi)
+    ClipImages clip(X, box);
     auto image = [&](Eigen::Index i, int f) {
-      double c[2] = {X(i, 0), X(i, 1)};
-      const Axis& a = box.axes[std::size_t(f / 2)];
-      c[f / 2] = 2 * (f % 2 ? a.hi : a.lo) - c[f / 2];
+      double c[2];
+      clip.image(i, f, c);
       return K2::Point_2(c[0], c[1]);
     };
     for (Eigen::Index i = 0; i < n; ++i) pts.emplace_back(K2::Point_2(X(i, 0), X(i, 1)), long(i));
-    for (Eigen::Index i = 0; i < n; ++i)
-      for (int f = 0; f < 4; ++f) {
-        const Axis& a = box.axes[std::size_t(f / 2)];
-        const double dist = f % 2 ? a.hi - X(i, f / 2) : X(i, f / 2) - a.lo;
-        if (dist < spacing) { pts.emplace_back(image(i, f), -1L); have[std::size_t(i)] |= 1u << f; }
-      }
+    for (const auto& [i, f] : clip.take()) pts.emplace_back(image(i, f), -1L);
     dt.insert(pts.begin(), pts.end());
-    const double tx = 1e-12 * (box.axes[0].hi - box.axes[0].lo), ty = 1e-12 * (box.axes[1].hi - box.axes[1].lo);
     for (int round = 0;; ++round) {
-      if (round > 5) throw EntropyError("Voronoi: clipping did not converge (internal error)");
-      std::vector<std::pair<Eigen::Index, int>> need;
+      if (round > clip.max_rounds()) throw EntropyError("Voronoi: clipping did not converge (internal error)");
       for (auto fc = dt.all_faces_begin(); fc != dt.all_faces_end(); ++fc) {
-        unsigned beyond = 15;  // unbounded cell: every face
+        unsigned beyond = clip.all();  // unbounded cell: every face
         if (!dt.is_infinite(fc)) {
           bool has_orig = false;
           for (int k = 0; k < 3; ++k) has_orig |= fc->vertex(k)->info() >= 0;
           if (!has_orig) continue;
           const K2::Point_2 c = dt.circumcenter(fc);
-          beyond = (c.x() < box.axes[0].lo - tx ? 1u : 0u) | (c.x() > box.axes[0].hi + tx ? 2u : 0u) |
-                   (c.y() < box.axes[1].lo - ty ? 4u : 0u) | (c.y() > box.axes[1].hi + ty ? 8u : 0u);
-          if (!beyond) continue;
+          const double cc[2] = {c.x(), c.y()};
+          if (!(beyond = clip.beyond(cc))) continue;
         }
         for (int k = 0; k < 3; ++k) {
           const auto vh = fc->vertex(k);
-          if (dt.is_infinite(vh) || vh->info() < 0) continue;
-          const long i = vh->info();
-          const unsigned add = beyond & ~have[std::size_t(i)];
-          for (int f = 0; f < 4; ++f)
-            if (add >> f & 1) need.emplace_back(Eigen::Index(i), f);
-          have[std::size_t(i)] |= add;
+          if (!dt.is_infinite(vh) && vh->info() >= 0) clip.request(vh->info(), beyond);
         }
       }
+      const auto need = clip.take();
       if (need.empty()) break;
       for (const auto& [i, f] : need) dt.insert(image(i, f))->info() = -1L;
     }
@@ -351,27 +396,15 @@ std::vector<double> volumes_all_images(const Samples& X, const Samples& A) {
   return flag_volumes<D>(dt, X.rows());
 }
 
-// Bounded box (no periodic axis): only the mirror images that clip a cell. A point's cell in the
-// augmented set is its cell clipped to the box as soon as its OWN image across every face the
-// cell would cross is present (inside the box no image is nearer than its original, and beyond a
-// face the point's own image across it is nearer than the point), so images are added where the
-// cell still crosses a face - a Voronoi vertex (circumcentre of an incident full cell) beyond it,
-// or an unbounded cell - until none does. Starts from the images of points within one mean
-// spacing of each face; the cells come out as with all 2 D N images (to rounding; tested).
+// Bounded box (no periodic axis): only the mirror images that clip a cell (ClipImages).
 template <int D>
 std::vector<double> volumes_selective(const Samples& X, const Box& box) {
-  using DT = typename Del<D>::DT;
   using Vec = typename Del<D>::Vec;
   const Eigen::Index n = X.rows();
-  double vol = 1;
-  for (const Axis& a : box.axes) vol *= a.hi - a.lo;
-  const double spacing = std::pow(vol / double(n), 1.0 / D);
-  std::vector<unsigned> have(std::size_t(n), 0);  // bit 2 j + s: image across face (j, lo/hi)
+  ClipImages clip(X, box);
   auto image = [&](Eigen::Index i, int f) {
     double c[D];
-    for (int j = 0; j < D; ++j) c[j] = X(i, j);
-    const Axis& a = box.axes[std::size_t(f / 2)];
-    c[f / 2] = 2 * (f % 2 ? a.hi : a.lo) - c[f / 2];
+    clip.image(i, f, c);
     return Del<D>::point(c);
   };
   std::vector<typename Del<D>::Point> pts;
@@ -381,25 +414,11 @@ std::vector<double> volumes_selective(const Samples& X, const Box& box) {
     for (int j = 0; j < D; ++j) c[j] = X(i, j);
     pts.push_back(Del<D>::point(c));
   }
-  for (Eigen::Index i = 0; i < n; ++i)
-    for (int f = 0; f < 2 * D; ++f) {
-      const Axis& a = box.axes[std::size_t(f / 2)];
-      const double dist = f % 2 ? a.hi - X(i, f / 2) : X(i, f / 2) - a.lo;
-      if (dist < spacing) { pts.push_back(image(i, f)); have[std::size_t(i)] |= 1u << f; }
-    }
-  DT dt(D);
+  for (const auto& [i, f] : clip.take()) pts.push_back(image(i, f));
+  typename Del<D>::DT dt(D);
   dt.insert(pts.begin(), pts.end());
   assign_owners<D>(dt, X);
-  std::vector<double> tol(D);
-  for (int j = 0; j < D; ++j) tol[std::size_t(j)] = 1e-12 * (box.axes[std::size_t(j)].hi - box.axes[std::size_t(j)].lo);
-  for (int round = 0; round <= 2 * D + 1; ++round) {
-    std::vector<std::pair<Eigen::Index, int>> need;
-    auto want = [&](long k, unsigned faces) {
-      const unsigned add = faces & ~have[std::size_t(k)];
-      for (int f = 0; f < 2 * D; ++f)
-        if (add >> f & 1) need.emplace_back(Eigen::Index(k), f);
-      have[std::size_t(k)] |= add;
-    };
+  for (int round = 0; round <= clip.max_rounds(); ++round) {
     std::array<Vec, D + 1> P;
     for (auto ch = dt.full_cells_begin(); ch != dt.full_cells_end(); ++ch) {
       bool infinite = false, has_orig = false;
@@ -409,28 +428,20 @@ std::vector<double> volumes_selective(const Samples& X, const Box& box) {
         has_orig |= vh->data() >= 0;
       }
       if (!has_orig) continue;
-      unsigned beyond = (1u << (2 * D)) - 1;  // unbounded cell: every face
+      unsigned beyond = clip.all();  // unbounded cell: every face
       if (!infinite) {
         for (int k = 0; k <= D; ++k) P[std::size_t(k)] = Del<D>::vec(ch->vertex(k)->point());
         const Vec c = Del<D>::centre(P);
-        beyond = 0;
-        for (int j = 0; j < D; ++j) {
-          const Axis& a = box.axes[std::size_t(j)];
-          if (!(c(j) >= a.lo - tol[std::size_t(j)])) beyond |= 1u << (2 * j);
-          if (!(c(j) <= a.hi + tol[std::size_t(j)])) beyond |= 1u << (2 * j + 1);
-        }
-        if (!beyond) continue;
+        if (!(beyond = clip.beyond(c.data()))) continue;
       }
       for (int k = 0; k <= D; ++k) {
         const auto vh = ch->vertex(k);
-        if (!dt.is_infinite(vh) && vh->data() >= 0) want(vh->data(), beyond);
+        if (!dt.is_infinite(vh) && vh->data() >= 0) clip.request(vh->data(), beyond);
       }
     }
+    const auto need = clip.take();
     if (need.empty()) return flag_volumes<D>(dt, n);
-    for (const auto& [i, f] : need) {
-      const auto vh = dt.insert(image(i, f));
-      vh->data() = -1;
-    }
+    for (const auto& [i, f] : need) dt.insert(image(i, f))->data() = -1;
   }
   throw EntropyError("Voronoi: clipping did not converge (internal error)");
 }
