@@ -339,12 +339,12 @@ bool DemSystem::need_rebuild() const {
 }
 
 #if GRAN_DEM_AVX512
-// The pair pass of compute_forces for pairs [0, 8 floor(np / 8)), eight pairs per iteration, in
-// AVX-512 intrinsics; returns the number of pairs done and adds their stress sums. Same
-// arithmetic as the generic loop (which does the tail and runs on other CPUs) but no gathers:
-// each particle's state is one 64-byte record (sx, sy, ux, uy, w, w, r, r), two aligned loads per
-// pair give r_j - r_i (with w_j, w_i and the radii r_j, r_i kept), and an 8 x 8 transpose turns
-// eight pairs into rows. Gathers of ten particle fields per eight pairs were ~half the cost of the generic loop.
+// The pair pass of compute_forces in AVX-512 intrinsics, eight pairs per iteration (the last group
+// masked); adds the stress sums. Same arithmetic as the generic loop (which runs on other CPUs)
+// but no gathers: each particle's state is one 64-byte record (sx, sy, ux, uy, w, w, r, r), two
+// aligned loads per pair give rec_j - rec_i (with w_j, w_i and the radii r_j, r_i kept), and an
+// 8 x 8 transpose turns eight pairs into rows. Gathers of ten particle fields per eight pairs were
+// ~half the cost of the generic loop.
 // (GCC 12's avx512fintrin.h trips -Wmaybe-uninitialized on its own _mm512_undefined_pd())
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
@@ -376,28 +376,25 @@ double* DemSystem::records() {
 void DemSystem::pack_records() {
   const std::size_t n = r_.size();
   double* R = records();
-  {  // eight particles' fields as rows, transposed into eight records
-    std::size_t k = 0;
-    for (; k + 8 <= n; k += 8) {
-      const __m512d w = _mm512_loadu_pd(w_.data() + k), rad = _mm512_loadu_pd(r_.data() + k);
-      const __m512d rows[8] = {_mm512_loadu_pd(sx_.data() + k), _mm512_loadu_pd(sy_.data() + k),
-                               _mm512_loadu_pd(ux_.data() + k), _mm512_loadu_pd(uy_.data() + k),
-                               w, w, rad, rad};
-      __m512d recs[8];
-      transpose8(rows, recs);
-      for (int l = 0; l < 8; ++l) _mm512_store_pd(R + 8 * (k + l), recs[l]);
-    }
-    for (; k < n; ++k) {
-      double* r = R + 8 * k;
-      r[0] = sx_[k]; r[1] = sy_[k]; r[2] = ux_[k]; r[3] = uy_[k]; r[4] = w_[k]; r[5] = w_[k];
-      r[6] = r_[k]; r[7] = r_[k];
-    }
+  std::size_t k = 0;
+  for (; k + 8 <= n; k += 8) {  // eight particles' fields as rows, transposed into eight records
+    const __m512d w = _mm512_loadu_pd(w_.data() + k), rad = _mm512_loadu_pd(r_.data() + k);
+    const __m512d rows[8] = {_mm512_loadu_pd(sx_.data() + k), _mm512_loadu_pd(sy_.data() + k),
+                             _mm512_loadu_pd(ux_.data() + k), _mm512_loadu_pd(uy_.data() + k),
+                             w, w, rad, rad};
+    __m512d recs[8];
+    transpose8(rows, recs);
+    for (int l = 0; l < 8; ++l) _mm512_store_pd(R + 8 * (k + l), recs[l]);
+  }
+  for (; k < n; ++k) {
+    double* r = R + 8 * k;
+    r[0] = sx_[k]; r[1] = sy_[k]; r[2] = ux_[k]; r[3] = uy_[k]; r[4] = w_[k]; r[5] = w_[k];
+    r[6] = r_[k]; r[7] = r_[k];
   }
 }
 
-// pairs [qa, qb) (qa a multiple of 8; a short last group is masked); acc holds the stress sums
-// as 4 x 8 lanes (accumulated across calls)
-void DemSystem::pair_pass_avx512(std::size_t qa, std::size_t qb, double* acc) {
+// every listed pair; the stress sums l (x) f are added to a11..a22
+void DemSystem::pair_pass_avx512(double& a11, double& a12, double& a21, double& a22) {
   const std::size_t np = pi_.size();
   const double* R = records();
   const ContactLaw law = p_.law;
@@ -420,10 +417,9 @@ void DemSystem::pair_pass_avx512(std::size_t qa, std::size_t qb, double* acc) {
   double* PFYJ = pfy_.data() + np;
   double* PTI = pt_.data();
   double* PTJ = pt_.data() + np;
-  __m512d A11 = _mm512_loadu_pd(acc), A12 = _mm512_loadu_pd(acc + 8);
-  __m512d A21 = _mm512_loadu_pd(acc + 16), A22 = _mm512_loadu_pd(acc + 24);
-  for (std::size_t q = qa; q < qb; q += 8) {
-    const int m = static_cast<int>(std::min<std::size_t>(8, qb - q));  // pairs in this group
+  __m512d A11 = zero, A12 = zero, A21 = zero, A22 = zero;
+  for (std::size_t q = 0; q < np; q += 8) {
+    const int m = static_cast<int>(std::min<std::size_t>(8, np - q));  // pairs in this group
     const __mmask8 valid = static_cast<__mmask8>((1u << m) - 1);
     __m512d v[8];
     for (int l = 0; l < 8; ++l) {  // lanes 0-3: rec_j - rec_i; 4: w_j; 5: w_i; 6: r_j; 7: r_i
@@ -494,10 +490,15 @@ void DemSystem::pair_pass_avx512(std::size_t qa, std::size_t qb, double* acc) {
     A21 = _mm512_fmadd_pd(ly, fx, A21);
     A22 = _mm512_fmadd_pd(ly, fy, A22);
   }
-  _mm512_storeu_pd(acc, A11);
-  _mm512_storeu_pd(acc + 8, A12);
-  _mm512_storeu_pd(acc + 16, A21);
-  _mm512_storeu_pd(acc + 24, A22);
+  // lane sums in a fixed order (as the caller's loop did before)
+  alignas(64) double acc[32];
+  _mm512_store_pd(acc, A11);
+  _mm512_store_pd(acc + 8, A12);
+  _mm512_store_pd(acc + 16, A21);
+  _mm512_store_pd(acc + 24, A22);
+  for (int l = 0; l < 8; ++l) {
+    a11 += acc[l]; a12 += acc[8 + l]; a21 += acc[16 + l]; a22 += acc[24 + l];
+  }
 }
 #pragma GCC diagnostic pop
 #endif
@@ -576,11 +577,7 @@ void DemSystem::compute_forces(double h) {
     // (interleaving passes 1 and 2 in chunks of pairs, to gather pair outputs while in L1, was
     // measured: no gain at 676 or 10,816 disks)
     pack_records();
-    alignas(64) double acc[32] = {};
-    pair_pass_avx512(0, np, acc);
-    for (int l = 0; l < 8; ++l) {
-      a11 += acc[l]; a12 += acc[8 + l]; a21 += acc[16 + l]; a22 += acc[24 + l];
-    }
+    pair_pass_avx512(a11, a12, a21, a22);
   } else
 #endif
   {

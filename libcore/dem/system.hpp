@@ -107,7 +107,7 @@ class DemSystem {
   void compute_forces(double h);
   double* records();
   void pack_records();
-  void pair_pass_avx512(std::size_t qa, std::size_t qb, double* acc);
+  void pair_pass_avx512(double& a11, double& a12, double& a21, double& a22);
   void derive_pair_copies();
   void build_particle_pairs();
   void refresh_active() const;

@@ -15,20 +15,20 @@
 namespace gran::entropy {
 namespace {
 
-std::uint64_t name_hash(const std::string& s) {
-  std::uint64_t h = 1469598103934665603ULL;  // FNV-1a
-  for (unsigned char c : s) { h ^= c; h *= 1099511628211ULL; }
+// FNV-1a over n bytes, continuing from h
+std::uint64_t fnv1a(const void* p, std::size_t n, std::uint64_t h = 1469598103934665603ULL) {
+  const auto* c = static_cast<const unsigned char*>(p);
+  for (std::size_t i = 0; i < n; ++i) { h ^= c[i]; h *= 1099511628211ULL; }
   return h;
 }
+
+std::uint64_t name_hash(const std::string& s) { return fnv1a(s.data(), s.size()); }
 
 // The Voronoi q^cs references of this process, keyed by the sample's bytes and the box (study
 // mode asks for the same q^cs once per snapshot). A few entries: one per quantity in flight.
 std::shared_ptr<const VoronoiReference> cached_voronoi_reference(const Samples& Y, const Box& box) {
-  std::uint64_t h = 1469598103934665603ULL;  // FNV-1a over the doubles and the box
-  auto mix = [&h](const void* p, std::size_t n) {
-    const auto* c = static_cast<const unsigned char*>(p);
-    for (std::size_t i = 0; i < n; ++i) { h ^= c[i]; h *= 1099511628211ULL; }
-  };
+  std::uint64_t h = fnv1a(nullptr, 0);  // over the shape, the doubles and the box
+  auto mix = [&h](const void* p, std::size_t n) { h = fnv1a(p, n, h); };
   const Eigen::Index rows = Y.rows(), cols = Y.cols();
   mix(&rows, sizeof rows);
   mix(&cols, sizeof cols);
