@@ -3,6 +3,8 @@
 #include <Eigen/Cholesky>
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <numeric>
 #include <sstream>
 
@@ -64,6 +66,22 @@ void check_finite(const Samples& X, const char* who, std::size_t min_n) {
 
 TieReport find_ties(const Samples& X) {
   const Eigen::Index n = X.rows(), d = X.cols();
+  TieReport r;
+  if (d == 1) {  // the common case: sort the values themselves (no index indirection)
+    std::vector<double> v(X.data(), X.data() + n);
+    std::sort(v.begin(), v.end());
+    for (Eigen::Index i = 0; i < n;) {
+      Eigen::Index k = i + 1;
+      while (k < n && v[std::size_t(k)] == v[std::size_t(i)]) ++k;
+      const std::size_t g = std::size_t(k - i);
+      if (g > 1) {
+        r.n_tied_rows += g;
+        if (g > r.largest_group) { r.largest_group = g; r.most_common_value = v[std::size_t(i)]; }
+      }
+      i = k;
+    }
+    return r;
+  }
   std::vector<Eigen::Index> idx(n);
   std::iota(idx.begin(), idx.end(), 0);
   auto less = [&](Eigen::Index a, Eigen::Index b) {
@@ -73,7 +91,6 @@ TieReport find_ties(const Samples& X) {
   };
   auto eq = [&](Eigen::Index a, Eigen::Index b) { return !less(a, b) && !less(b, a); };
   std::sort(idx.begin(), idx.end(), less);
-  TieReport r;
   for (Eigen::Index i = 0; i < n;) {
     Eigen::Index k = i + 1;
     while (k < n && eq(idx[i], idx[k])) ++k;
@@ -96,6 +113,36 @@ void refuse_ties(const Samples& X, const char* who) {
     << t.most_common_value << "). A tie is an atom of probability where the differential entropy "
     << "is -infinity; treat the atom as a discrete part (--discrete) or dequantise explicitly";
   throw EntropyError(m.str());
+}
+
+namespace {
+// hash of a row's values, -0 folded onto +0 so that equal rows hash alike
+std::uint64_t row_hash(const Samples& X, Eigen::Index i) {
+  std::uint64_t h = 1469598103934665603ULL;
+  for (Eigen::Index j = 0; j < X.cols(); ++j) {
+    const double v = X(i, j) == 0 ? 0.0 : X(i, j);
+    std::uint64_t b;
+    std::memcpy(&b, &v, sizeof b);
+    h = (h ^ b) * 1099511628211ULL;
+    h ^= h >> 29;
+  }
+  return h;
+}
+}  // namespace
+
+std::vector<Eigen::Index> match_rows(const Samples& X, const Samples& Y) {
+  std::vector<Eigen::Index> m(std::size_t(X.rows()), -1);
+  if (X.cols() != Y.cols() || Y.rows() == 0) return m;
+  std::vector<std::pair<std::uint64_t, Eigen::Index>> hy(std::size_t(Y.rows()));
+  for (Eigen::Index j = 0; j < Y.rows(); ++j) hy[std::size_t(j)] = {row_hash(Y, j), j};
+  std::sort(hy.begin(), hy.end());
+  for (Eigen::Index i = 0; i < X.rows(); ++i) {
+    const std::uint64_t h = row_hash(X, i);
+    auto it = std::lower_bound(hy.begin(), hy.end(), std::make_pair(h, Eigen::Index(-1)));
+    for (; it != hy.end() && it->first == h; ++it)
+      if ((X.row(i).array() == Y.row(it->second).array()).all()) { m[std::size_t(i)] = it->second; break; }
+  }
+  return m;
 }
 
 bool integer_valued(const Samples& X) {

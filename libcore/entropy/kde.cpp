@@ -134,11 +134,13 @@ double bkfe(const std::vector<double>& c, int drv, double h, double a, double b)
   return s / (n * n);
 }
 
-double quantile7(std::vector<double> v, double p) {
-  std::sort(v.begin(), v.end());
+double quantile7(std::vector<double> v, double p) {  // R's type 7; two order statistics, no full sort
   const double h = (double(v.size()) - 1) * p;
-  const std::size_t lo = std::size_t(std::floor(h)), hi = std::min(lo + 1, v.size() - 1);
-  return v[lo] + (h - double(lo)) * (v[hi] - v[lo]);
+  const std::size_t lo = std::size_t(std::floor(h));
+  std::nth_element(v.begin(), v.begin() + std::ptrdiff_t(lo), v.end());
+  const double vlo = v[lo];
+  const double vhi = lo + 1 < v.size() ? *std::min_element(v.begin() + std::ptrdiff_t(lo) + 1, v.end()) : vlo;
+  return vlo + (h - double(lo)) * (vhi - vlo);
 }
 
 // ------------------------------------------------------- d-dim sphered two-stage plug-in
@@ -1098,9 +1100,12 @@ class ExactDensity {
     // several times cheaper than a kd-tree radius search); the kd-tree is built only for the
     // 1-NN guard of isolated points
     const std::size_t np = src.size();
+    // (key, index) pairs: the index breaks ties, so this is the stable order, without indirection
+    std::vector<std::pair<double, std::size_t>> key(np);
+    for (std::size_t r = 0; r < np; ++r) key[r] = {pts[r * D], r};
+    std::sort(key.begin(), key.end());
     std::vector<std::size_t> order(np);
-    std::iota(order.begin(), order.end(), 0);
-    std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return pts[a * D] < pts[b * D]; });
+    for (std::size_t r = 0; r < np; ++r) order[r] = key[r].second;
     xs_.assign(D, std::vector<double>(np));
     owner_.resize(np);
     img_start_.assign(std::size_t(n_) + 1, 0);
@@ -1568,19 +1573,8 @@ KdeResult kde_kl(const Samples& X, const Samples& Y, const Box& box, const KdeOp
   std::size_t fb = 0;
   const double sp = sum_log_loo(fp.Z, fp.ax, 1.0, opt, r.binned, fb, r.isolated_points);
   // p rows that are q rows (exact copies)
-  std::map<std::vector<double>, Eigen::Index> qrow;
-  for (Eigen::Index j = 0; j < Y.rows(); ++j) {
-    std::vector<double> v(std::size_t(Y.cols()));
-    for (Eigen::Index c = 0; c < Y.cols(); ++c) v[std::size_t(c)] = Y(j, c);
-    qrow.emplace(v, j);
-  }
-  std::vector<Eigen::Index> qself(std::size_t(X.rows()), -1);
-  for (Eigen::Index i = 0; i < X.rows(); ++i) {
-    std::vector<double> v(std::size_t(X.cols()));
-    for (Eigen::Index c = 0; c < X.cols(); ++c) v[std::size_t(c)] = X(i, c);
-    auto it = qrow.find(v);
-    if (it != qrow.end()) { qself[std::size_t(i)] = it->second; ++r.coincident; }
-  }
+  const std::vector<Eigen::Index> qself = match_rows(X, Y);
+  for (Eigen::Index m : qself) r.coincident += m >= 0;
   const double sq = sum_log_cross(fq.Z, fqx.Z, fq.ax, 1.0, opt, fb, r.isolated_points, qself);
   r.fallback_points = fb;
   r.value = (sp - sq) / double(X.rows()) - fp.log_det + fq.log_det;

@@ -26,6 +26,33 @@ TEST_CASE("ties: zero velocities of stuck particles are refused with the reason"
   CHECK(std::isfinite(binned_entropy(v, b).value));
 }
 
+TEST_CASE("tie report and p-in-q row matching: 1-D fast path and d-dim path agree with counting", "[hard]") {
+  // 1-D: values 0, 1, 1, 2, 2, 2, -0 (equal to 0): tied rows 2 + 2 + 3 = 7, largest group three 2s
+  Samples x(7, 1);
+  x << 0.0, 1.0, 1.0, 2.0, 2.0, 2.0, -0.0;
+  TieReport t = find_ties(x);
+  CHECK(t.n_tied_rows == 7);
+  CHECK(t.largest_group == 3);
+  CHECK(t.most_common_value == 2.0);
+  // the same as rows of a 2-D sample with a constant second column
+  Samples x2(7, 2);
+  x2.col(0) = x.col(0);
+  x2.col(1).setConstant(5.0);
+  t = find_ties(x2);
+  CHECK(t.n_tied_rows == 7);
+  CHECK(t.largest_group == 3);
+  // matching: a row of X equal to a row of Y (bitwise -0 and +0 count as equal, as ==)
+  Samples y(3, 2), p(4, 2);
+  y << 1, 2, -0.0, 3, 7, 7;
+  p << 7, 7, 0.0, 3, 1, 2.5, 1, 2;
+  const std::vector<Eigen::Index> m = match_rows(p, y);
+  REQUIRE(m.size() == 4);
+  CHECK(m[0] == 2);
+  CHECK(m[1] == 1);
+  CHECK(m[2] == -1);
+  CHECK(m[3] == 0);
+}
+
 TEST_CASE("integer data to a continuous estimator: refused, or dequantised explicitly", "[hard]") {
   Rng rng(3);
   Samples z(5000, 1);
