@@ -19,9 +19,13 @@ Samples resample(const Samples& X, Rng& rng, Resampling method) {
   std::vector<std::size_t> idx(n);
   std::iota(idx.begin(), idx.end(), 0);
   for (std::size_t i = 0; i < b; ++i) std::swap(idx[i], idx[i + rng.below(n - i)]);  // partial Fisher-Yates
-  std::sort(idx.begin(), idx.begin() + Eigen::Index(b));
+  // the chosen rows in their original order (a mark per row: O(n), no sort of the indices)
+  std::vector<char> chosen(n, 0);
+  for (std::size_t i = 0; i < b; ++i) chosen[idx[i]] = 1;
   Samples R(Eigen::Index(b), X.cols());
-  for (std::size_t i = 0; i < b; ++i) R.row(Eigen::Index(i)) = X.row(Eigen::Index(idx[i]));
+  for (Eigen::Index j = 0; j < X.cols(); ++j)
+    for (std::size_t i = 0, r = 0; i < n; ++i)
+      if (chosen[i]) R(Eigen::Index(r++), j) = X(Eigen::Index(i), j);
   return R;
 }
 

@@ -148,6 +148,7 @@ std::vector<EstimateRecord> estimate_all(const Samples& X, const Samples* Y, con
           std::ostringstream note;
           note << k.selector << "; h(whitened) " << k.h << (k.binned ? "; binned" : "; exact")
                << "; isolated " << k.isolated_points;
+          if (k.binned && k.fallback_points) note << "; exact sums at " << k.fallback_points << " sparse points";
           r.note = note.str();
           r.variant = "leave-one-out";
           r.H = ok(k.value);

@@ -1050,6 +1050,17 @@ std::vector<double> binned_density(const Samples& S, const Samples& Q, const std
   return f;
 }
 
+// Heavy-tail guard: at an isolated point (no neighbour within 4h, Gaussian LOO density below the
+// 1-NN density by more than e^10) the 1-NN (Kozachenko-Leonenko) term replaces ln fhat:
+// ln f1 = psi(1) - psi(n) - ln c_d - d ln eps, eps^2 = nn2 the squared distance to the nearest other point.
+double guard_isolated(double log_fk, double nn2, double h, int d, Eigen::Index n, std::size_t& isolated) {
+  if (!(nn2 > 0)) return log_fk;
+  const double log_f1 = digamma(1) - digamma(double(n)) - log_unit_ball_volume(d) - 0.5 * d * std::log(nn2);
+  if (nn2 < 16 * h * h || log_fk >= log_f1 - 10) return log_fk;
+  ++isolated;
+  return log_f1;
+}
+
 // Exact kernel sums with images (reflections, periodic shifts) via a kd-tree.
 class ExactDensity {
  public:
@@ -1170,11 +1181,7 @@ class ExactDensity {
       const std::size_t got = tree_->knn(q, k, idx.data(), dk.data());
       for (std::size_t t = 0; t < got; ++t)
         if (owner_[idx[t]] != self) {
-          if (!(dk[t] > 0)) return log_fk;
-          const double log_f1 = digamma(1) - digamma(double(n_)) - log_unit_ball_volume(d_) - 0.5 * d_ * std::log(dk[t]);
-          if (dk[t] < 16 * h_ * h_ || log_fk >= log_f1 - 10) return log_fk;  // only isolated points
-          ++isolated_;
-          return log_f1;
+          return guard_isolated(log_fk, dk[t], h_, d_, n_, isolated_);
         }
       if (got < k) throw EntropyError("KDE: no other point to evaluate the density from");
       k *= 4;
@@ -1195,6 +1202,67 @@ class ExactDensity {
   double lognorm_;
   mutable std::size_t isolated_ = 0;
 };
+
+// ln fhat(q) by one scan of all rows of S (open axes: no images), leaving out row `self`; the scan
+// also gives the exact nearest neighbour for the guard.  For the few sparse points of a binned
+// estimate this is cheaper than ExactDensity's sorted images and kd-tree (O(N) per query, no set-up).
+class DirectDensity {
+ public:
+  DirectDensity(const Samples& S, double h) : S_(S), h_(h), d2_(std::size_t(S.rows())), w_(std::size_t(S.rows())) {}
+  double log_density(const double* q, Eigen::Index self) {
+    const std::size_t n = std::size_t(S_.rows());
+    std::fill(d2_.begin(), d2_.end(), 0.0);
+    for (Eigen::Index j = 0; j < S_.cols(); ++j) {
+      const double* c = &S_(0, j);
+      const double qj = q[j];
+      for (std::size_t r = 0; r < n; ++r) { const double t = c[r] - qj; d2_[r] += t * t; }
+    }
+    if (self >= 0) d2_[std::size_t(self)] = INFINITY;
+    const double R = kCut * h_;
+    kernel_weights(d2_.data(), w_.data(), n, R * R, 0.5 / (h_ * h_));
+    double sum = 0, near2 = INFINITY;
+    for (std::size_t r = 0; r < n; ++r) { sum += w_[r]; near2 = std::min(near2, d2_[r]); }
+    const int d = int(S_.cols());
+    const double nn = double(self >= 0 ? S_.rows() - 1 : S_.rows());
+    const double log_fk = sum > 0 ? -0.5 * d * std::log(2 * M_PI) - d * std::log(h_) + std::log(sum) - std::log(nn) : -INFINITY;
+    return guard_isolated(log_fk, near2, h_, d, S_.rows(), isolated_);
+  }
+  std::size_t isolated() const { return isolated_; }
+
+ private:
+  const Samples& S_;
+  double h_;
+  std::vector<double> d2_, w_;
+  std::size_t isolated_ = 0;
+};
+
+// The exact densities at the listed query rows of Q, from the rows of S: summed ln fhat, leaving
+// out self(i) of S at query i.  Few queries on open axes scan S directly; otherwise the sorted
+// images of ExactDensity (few: fewer than 2 log2 N, where the sort and the kd-tree cost more than
+// the scans).
+template <class Self>
+double exact_sum(const Samples& S, const Samples& Q, const std::vector<Eigen::Index>& queries, const std::vector<ZAxis>& ax,
+                 double h, Self&& self, std::size_t& isolated) {
+  double s = 0;
+  if (queries.empty()) return s;
+  const bool open = std::all_of(ax.begin(), ax.end(), [](const ZAxis& a) { return a.kind == Axis::Kind::open; });
+  if (open && double(queries.size()) < 2 * std::log2(double(std::max<Eigen::Index>(S.rows(), 2)))) {
+    DirectDensity ex(S, h);
+    for (Eigen::Index i : queries) {
+      const Eigen::VectorXd qi = Q.row(i).transpose();
+      s += ex.log_density(qi.data(), self(i));
+    }
+    isolated += ex.isolated();
+    return s;
+  }
+  const ExactDensity ex(S, ax, h);
+  for (Eigen::Index i : queries) {
+    const Eigen::VectorXd qi = Q.row(i).transpose();
+    s += ex.log_density(qi.data(), self(i));
+  }
+  isolated += ex.isolated();
+  return s;
+}
 
 // Self-contribution of a point to the binned density at its own location, computed exactly as
 // the binning + convolution + interpolation chain does (separable: a product over axes of
@@ -1443,25 +1511,22 @@ double sum_log_loo(const Samples& Z, const std::vector<ZAxis>& ax, double h, con
   if (opt.eval != KdeOptions::Eval::exact) f = binned_density(Z, Z, ax, h);
   if (f.empty() && opt.eval == KdeOptions::Eval::binned) throw EntropyError("KDE: binned grid would be too large");
   binned = !f.empty();
-  std::unique_ptr<ExactDensity> ex;
   Grid g;
   if (binned) choose_grid(Z, Z, ax, h, g);
   std::unique_ptr<BinnedSelf> self;
   if (binned) self = std::make_unique<BinnedSelf>(g, h);
   double s = 0;
+  std::vector<Eigen::Index> sparse;  // exact sums: all points, or those whose own spike dominates the binned value
   for (Eigen::Index i = 0; i < n; ++i) {
     if (binned) {
       const double nf = double(n) * f[std::size_t(i)];
       const double loo = nf - (*self)(&Z(i, 0), Z.outerStride());
       if (loo > 0.1 * nf && nf > 0) { s += std::log(loo / double(n - 1)); continue; }
     }
-    if (!ex) ex = std::make_unique<ExactDensity>(Z, ax, h);
-    if (binned) ++fallback;
-    const Eigen::VectorXd zi = Z.row(i).transpose();
-    s += ex->log_density(zi.data(), i);
+    sparse.push_back(i);
   }
-  if (ex) isolated += ex->isolated();
-  return s;
+  if (binned) fallback += sparse.size();
+  return s + exact_sum(Z, Z, sparse, ax, h, [](Eigen::Index i) { return i; }, isolated);
 }
 
 // qself[i] >= 0: p row i is q row qself[i] (p pooled into q^cs): that copy is left out of qhat
@@ -1475,10 +1540,10 @@ double sum_log_cross(const Samples& ZQ, const Samples& ZP, const std::vector<ZAx
   if (!f.empty()) choose_grid(ZQ, ZP, ax, h, g);
   std::unique_ptr<BinnedSelf> self;
   if (!f.empty()) self = std::make_unique<BinnedSelf>(g, h);
-  std::unique_ptr<ExactDensity> ex;
   double s = 0;
   const double M = double(ZQ.rows());
   const double floor_f = 1e-3 * phi(0) / std::pow(h, double(ZP.cols())) / M;
+  std::vector<Eigen::Index> sparse;  // exact sums: all points, or those where the binned qhat is too small to trust
   for (Eigen::Index i = 0; i < ZP.rows(); ++i) {
     const Eigen::Index me = qself[std::size_t(i)];
     if (!f.empty()) {
@@ -1486,13 +1551,10 @@ double sum_log_cross(const Samples& ZQ, const Samples& ZP, const std::vector<ZAx
       if (me >= 0) fi = (M * fi - (*self)(&ZP(i, 0), ZP.outerStride())) / (M - 1);
       if (fi > floor_f) { s += std::log(fi); continue; }
     }
-    if (!ex) ex = std::make_unique<ExactDensity>(ZQ, ax, h);
-    if (!f.empty()) ++fallback;
-    const Eigen::VectorXd zi = ZP.row(i).transpose();
-    s += ex->log_density(zi.data(), me);
+    sparse.push_back(i);
   }
-  if (ex) isolated += ex->isolated();
-  return s;
+  if (!f.empty()) fallback += sparse.size();
+  return s + exact_sum(ZQ, ZP, sparse, ax, h, [&qself](Eigen::Index i) { return qself[std::size_t(i)]; }, isolated);
 }
 
 }  // namespace

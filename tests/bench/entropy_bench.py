@@ -291,6 +291,86 @@ def tabulate(work):
         print(f"| {name} | {n} | {R} | {fl:.4f} | {g[1]} {g[0]:.4f}, {g[2]:.1f} | {p[1]} {p[0]:.4f}, {p[2]:.1f} | {ratio:.2f} [{ci[0]:.2f}, {ci[1]:.2f}] | {ptxt} |")
     print(f"\n# best gran <= best peer RMSE in {ok} of {len(summary)} (case, N) cells ({ok_part} also <= every partial-success peer);"
           f" of the {len(summary) - ok} others, {noise} have a ratio CI reaching 1")
+    equal_time(summary, agg, stats, truth_of)
+    family_vs_peer(order, agg, stats, truth_of, expected)
+
+# "No slower" below means a median time at most the peer's, or both under this (timer and call
+# overhead: the peers' times include the Python/R call, ours the in-process call).
+FAST_MS = 0.1
+
+def paired_rmse(gv, pv, truth):
+    """RMSEs of two methods over the replicates both succeeded on (a partial peer is compared on
+    its successes only), with the paired-bootstrap ratio CI."""
+    ge = {r: e - truth for e, _, r in gv}; pe = {r: e - truth for e, _, r in pv}
+    reps = [r for r in sorted(set(ge) & set(pe)) if np.isfinite(ge[r]) and np.isfinite(pe[r])]
+    if not reps: return None
+    g = np.array([ge[r] for r in reps]); q = np.array([pe[r] for r in reps])
+    return float(np.sqrt((g ** 2).mean())), float(np.sqrt((q ** 2).mean())), len(reps), ratio_ci(gv, pv, truth)
+
+def equal_time(summary, agg, stats, truth_of):
+    """Accuracy at equal time: per cell, gran's best method that is no slower than the best peer."""
+    print("\nAt equal time: gran's lowest-RMSE method (all replicates succeeded) whose median time is at most the best"
+          f" peer's (or both < {FAST_MS} ms), against the best peer of the cell\n")
+    print("| case | N | best peer (RMSE, ms) | best gran no slower (RMSE, ms) | RMSE ratio [95% CI] |")
+    print("|---|---:|---|---|---:|")
+    ok = noise = 0
+    for name, n, R, g, p, ci, pp in summary:
+        pms = p[2]
+        cand = [(stats[k][0], k) for k in stats if k[0] == name and k[1] == n and k[2] == "gran"
+                and stats[k][2] == R and stats[k][1] <= max(pms, FAST_MS)]
+        if not cand:
+            print(f"| {name} | {n} | {p[1]} {p[0]:.4f}, {pms:.1f} | none | - |"); continue
+        rm, k = min(cand)
+        ratio = rm / p[0] if p[0] > 0 else float("nan")
+        c = ratio_ci(agg[k], agg[p[3]], truth_of[name])
+        ok += ratio <= 1.0; noise += ratio > 1.0 and c[0] <= 1.0
+        print(f"| {name} | {n} | {p[1]} {p[0]:.4f}, {pms:.1f} | {k[3]} {rm:.4f}, {stats[k][1]:.1f} | {ratio:.2f} [{c[0]:.2f}, {c[1]:.2f}] |")
+    print(f"\n# at equal time: gran <= best peer RMSE in {ok} of {len(summary)} cells; of the others {noise} have a ratio CI reaching 1")
+
+# each gran family against the peer running the same family (same k for the kNN pairs)
+FAMILY_PEERS = [
+    ("kde", [("gran", "kde_loo_plugin")], [("ks", "kde_loo_hpi")]),
+    ("spacing", [("gran", "m_spacing")], [("scipy", "vasicek"), ("scipy", "ebrahimi"), ("scipy", "correa")]),
+    ("knn k=1", [("gran", "knn_kl_k1"), ("gran", "knn_wkv_k1")], [("FNN", "entropy_k1"), ("FNN", "KL.divergence_k1")]),
+    ("knn k=4", [("gran", "knn_kl_k4"), ("gran", "knn_wkv_k4")], [("FNN", "entropy_k4"), ("FNN", "KL.divergence_k4")]),
+    ("plug-in", [("gran", "plugin")], [("scipy", "plugin")]),
+]
+
+def family_vs_peer(order, agg, stats, truth_of, expected):
+    """Family by family: our estimator against the peer implementation of the same family (the best
+    scipy spacing variant of the cell for m-spacing), RMSE ratio on the common replicates and
+    median-time ratio."""
+    print("\nFamily against its peer implementation: RMSE ratio gran/peer [95% CI] on the replicates both succeeded on,"
+          " and time ratio gran/peer (median ms); '-' = not run\n")
+    names = [f for f, _, _ in FAMILY_PEERS]
+    print("| case | N | " + " | ".join(names) + " |")
+    print("|---|---:|" + "---|" * len(names))
+    tally = {f: [0, 0, 0, 0] for f in names}  # cells, rmse <= 1 (or CI reaching 1), time no slower, both
+    for name, n in order:
+        cells = []
+        for fam, gk, pk in FAMILY_PEERS:
+            g = next((k for k in ((name, n) + m for m in gk) if k in agg), None)
+            peers = [k for k in ((name, n) + m for m in pk) if k in agg and stats[k][2] > 0]
+            if g is None or not peers or stats[g][2] == 0: cells.append("-"); continue
+            pr = min(peers, key=lambda k: stats[k][0] if stats[k][2] == stats[k][3] else float("inf"))
+            pr_ = paired_rmse(agg[g], agg[pr], truth_of[name])
+            if pr_ is None: cells.append("-"); continue
+            rg, rp, nrep, c = pr_
+            ratio = rg / rp if rp > 0 else (1.0 if rg == 0 else float("inf"))
+            gms, pms = stats[g][1], stats[pr][1]
+            tr = gms / pms if pms > 0 else float("inf")
+            fast = gms <= max(pms, FAST_MS)
+            good = ratio <= 1.0 or (np.isfinite(c[0]) and c[0] <= 1.0)
+            t = tally[fam]; t[0] += 1; t[1] += good; t[2] += fast; t[3] += good and fast
+            part = f" ({nrep}/{stats[g][3]})" if nrep < stats[g][3] else ""
+            cis = f" [{c[0]:.2f}, {c[1]:.2f}]" if np.isfinite(c[0]) else ""
+            cells.append(f"{ratio:.2f}{cis}, {tr:.2f}x{part}")
+        if any(c != "-" for c in cells):
+            print(f"| {name} | {n} | " + " | ".join(cells) + " |")
+    print()
+    for fam in names:
+        c, g, f, b = tally[fam]
+        if c: print(f"# {fam}: {c} cells; RMSE ratio <= 1 or its CI reaching 1 in {g}; no slower in {f}; both in {b}")
 
 if __name__ == "__main__":
     main()

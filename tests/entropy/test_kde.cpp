@@ -72,6 +72,23 @@ TEST_CASE("KDE binned evaluation agrees with the exact kd-tree sum", "[kde]") {
   CHECK(vb == Approx(std::log(M_PI) + 1.0).margin(0.05));
 }
 
+TEST_CASE("KDE sparse points of a binned estimate: direct scan and sorted images agree with the exact path", "[kde][hard]") {
+  // outliers far in the tails: their binned LOO value is their own spike, so they get exact sums
+  // (and the 1-NN guard); 3 outliers take the direct scan, 40 the sorted images + kd-tree
+  for (int n_out : {3, 40}) {
+    Samples X = normal(3000, 1, 77);
+    for (int k = 0; k < n_out; ++k) X(k, 0) = (k % 2 ? -1.0 : 1.0) * (9.0 + 3.0 * k);
+    KdeOptions b, x;
+    x.eval = KdeOptions::Eval::exact;
+    const auto rb = kde_entropy(X, Box::open(1), b), rx = kde_entropy(X, Box::open(1), x);
+    REQUIRE(rb.binned);
+    CHECK(rb.fallback_points >= std::size_t(n_out));  // plus a natural tail point or two
+    CHECK(rb.isolated_points == std::size_t(n_out));
+    CHECK(rx.isolated_points == std::size_t(n_out));
+    CHECK(rb.value == Approx(rx.value).margin(2e-4));
+  }
+}
+
 TEST_CASE("KDE wrapped kernel on a periodic axis (orientation mod pi)", "[kde]") {
   Box b = Box::open(1);
   b.axes[0] = {0, M_PI, Axis::Kind::periodic};
