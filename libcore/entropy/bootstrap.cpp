@@ -1,5 +1,7 @@
 #include "entropy/bootstrap.hpp"
 
+#include <boost/math/distributions/students_t.hpp>
+
 #include <algorithm>
 #include <cmath>
 #include <numeric>
@@ -37,12 +39,13 @@ double quantile(std::vector<double> v, double p) {
 }
 
 Interval finish(std::vector<double>& reps, int failed, double estimate, std::size_t n, int B,
-                Resampling method, double level) {
+                Resampling method, double level, CiKind kind) {
   Interval ci;
   ci.replicates = int(reps.size());
   ci.failed = failed;
   ci.level = level;
   ci.method = method;
+  ci.kind = kind;
   if (failed > B / 10 || reps.size() < 2) {
     std::ostringstream m;
     m << "confidence interval: " << failed << " of " << B << " replicates failed";
@@ -51,21 +54,28 @@ Interval finish(std::vector<double>& reps, int failed, double estimate, std::siz
   const double a = (1 - level) / 2;
   double mean = std::accumulate(reps.begin(), reps.end(), 0.0) / double(reps.size()), ss = 0;
   for (double r : reps) ss += (r - mean) * (r - mean);
-  double sd = std::sqrt(ss / double(reps.size() - 1));
-  if (method == Resampling::bootstrap) {
+  const double sd = std::sqrt(ss / double(reps.size() - 1));
+  // subsampling: finite-population correction, Var(theta_b - theta_N) = sigma^2 (1/b - 1/N) for a mean
+  const double b = double(n / 2), rn = std::sqrt(double(n));
+  const double tau_b = std::sqrt(b / (1 - b / double(n)));
+  ci.se = method == Resampling::bootstrap ? sd : sd * tau_b / rn;
+  if (kind == CiKind::normal) {
+    const double t = boost::math::quantile(boost::math::students_t(double(reps.size() - 1)), 1 - a);
+    // centred on the estimate: the reported estimators are bias-corrected already (Chao-Shen,
+    // Miller-Madow); the bootstrap's own bias on with-replacement resamples (duplicated rows,
+    // fewer occupied bins) is not theirs, and subtracting it shifted binned 2-D intervals off
+    // their target (coverage 56 %; ESTIMATORS.md, "Confidence intervals")
+    ci.lo = estimate - t * ci.se;
+    ci.hi = estimate + t * ci.se;
+  } else if (method == Resampling::bootstrap) {
     // basic (reflected) bootstrap: the replicates' bias relative to the estimate mirrors the
     // estimate's bias relative to the truth (plug-in entropies are biased down)
     ci.lo = 2 * estimate - quantile(reps, 1 - a);
     ci.hi = 2 * estimate - quantile(reps, a);
-    ci.se = sd;
   } else {
-    // finite-population correction: Var(theta_b - theta_N) = sigma^2 (1/b - 1/N) for a mean
-    const double b = double(n / 2), rn = std::sqrt(double(n));
-    const double tau_b = std::sqrt(b / (1 - b / double(n)));
     for (double& r : reps) r = tau_b * (r - estimate);
     ci.lo = estimate - quantile(reps, 1 - a) / rn;
     ci.hi = estimate - quantile(reps, a) / rn;
-    ci.se = sd * tau_b / rn;
   }
   return ci;
 }
@@ -73,7 +83,7 @@ Interval finish(std::vector<double>& reps, int failed, double estimate, std::siz
 }  // namespace
 
 Interval confidence_interval(const Samples& X, const Estimator1& f, double estimate, int B,
-                             std::uint64_t seed, Resampling method, double level) {
+                             std::uint64_t seed, Resampling method, double level, CiKind kind) {
   if (B < 2) throw EntropyError("confidence interval: need >= 2 replicates");
   std::vector<double> reps;
   int failed = 0;
@@ -86,11 +96,11 @@ Interval confidence_interval(const Samples& X, const Estimator1& f, double estim
       ++failed;
     }
   }
-  return finish(reps, failed, estimate, std::size_t(X.rows()), B, method, level);
+  return finish(reps, failed, estimate, std::size_t(X.rows()), B, method, level, kind);
 }
 
 Interval confidence_interval(const Samples& X, const Samples& Y, const Estimator2& f, double estimate,
-                             int B, std::uint64_t seed, Resampling method, double level) {
+                             int B, std::uint64_t seed, Resampling method, double level, CiKind kind) {
   if (B < 2) throw EntropyError("confidence interval: need >= 2 replicates");
   std::vector<double> reps;
   int failed = 0;
@@ -105,7 +115,7 @@ Interval confidence_interval(const Samples& X, const Samples& Y, const Estimator
       ++failed;
     }
   }
-  return finish(reps, failed, estimate, std::size_t(X.rows()), B, method, level);
+  return finish(reps, failed, estimate, std::size_t(X.rows()), B, method, level, kind);
 }
 
 }  // namespace gran::entropy

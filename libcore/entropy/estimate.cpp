@@ -243,12 +243,15 @@ std::vector<EstimateRecord> estimate_all(const Samples& X, const Samples* Y, con
       if (costly && spec.bootstrap > 0) r.note += "; CI skipped (dD Voronoi cost; use kNN/KDE CIs)";
       if (spec.bootstrap > 0 && !costly) try {
         const std::uint64_t seed = spec.seed ^ name_hash(name);
-        const Interval ci = confidence_interval(X, f.h, r.H.v, spec.bootstrap, seed, f.resampling, spec.level);
+        const Interval ci = confidence_interval(X, f.h, r.H.v, spec.bootstrap, seed, f.resampling, spec.level, spec.ci_kind);
         r.ci_lo = ci.lo; r.ci_hi = ci.hi; r.has_ci = true;
-        r.ci_method = f.resampling == Resampling::bootstrap ? "basic bootstrap" : "subsampling b=N/2";
+        if (spec.ci_kind == CiKind::normal)
+          r.ci_method = f.resampling == Resampling::bootstrap ? "bootstrap, normal (t)" : "subsampling b=N/2, normal (t)";
+        else
+          r.ci_method = f.resampling == Resampling::bootstrap ? "basic bootstrap" : "subsampling b=N/2";
         if (Y && f.kl && r.Hcs.ok) {
           auto neg = [&f](const Samples& P, const Samples& Q) { return -f.kl(P, Q); };
-          const Interval c2 = confidence_interval(X, *Y, neg, r.Hcs.v, spec.bootstrap, seed + 1, f.resampling, spec.level);
+          const Interval c2 = confidence_interval(X, *Y, neg, r.Hcs.v, spec.bootstrap, seed + 1, f.resampling, spec.level, spec.ci_kind);
           r.cs_ci_lo = c2.lo; r.cs_ci_hi = c2.hi; r.has_cs_ci = true;
         }
       } catch (const EntropyError& e) {

@@ -12,6 +12,7 @@
 // Omega: H^u needs a finite box; rows outside Omega make KL(p||q^u) = +inf: H^u is then flagged
 // (finite = false) and the count reported, never dropped.
 #pragma once
+#include "entropy/bootstrap.hpp"
 #include "entropy/common.hpp"
 
 #include <string>
@@ -35,6 +36,9 @@ struct EstimateSpec {
   // Voronoi H^cs: prepare each q^cs once (its cells under its own map) and reuse it for every p
   // given the same q (study mode: one q^cs per quantity, 43 snapshots); see voronoi_reference
   bool voronoi_reuse_reference = false;
+  // CI from the replicates: normal (bias-corrected, Student t on the replicates' sd) or quantile
+  // (basic bootstrap / subsampling quantiles); bootstrap.hpp
+  CiKind ci_kind = CiKind::normal;
 };
 
 struct Value {

@@ -15,3 +15,5 @@ add_executable(entropy_bench_run ${PROJECT_SOURCE_DIR}/tests/bench/entropy_bench
 target_link_libraries(entropy_bench_run PRIVATE gran::entropy)
 add_executable(voronoi_kl_map ${PROJECT_SOURCE_DIR}/tests/bench/voronoi_kl_map.cpp)
 target_link_libraries(voronoi_kl_map PRIVATE gran::entropy)
+add_executable(ci_coverage ${PROJECT_SOURCE_DIR}/tests/bench/ci_coverage.cpp)
+target_link_libraries(ci_coverage PRIVATE gran::entropy)

@@ -137,7 +137,7 @@ int main(int argc, char** argv) {
   std::string samples, reference, out = "-", csv;
   std::vector<std::string> study, boxes, quantities;
   std::string estimators = "plugin,binning,kde,spacing,voronoi,knn", periodic, bounded, snapshots;
-  std::string cs_forward = "25:30", cs_reverse = "1:5", dequantise;
+  std::string cs_forward = "25:30", cs_reverse = "1:5", dequantise, ci_kind = "normal";
   bool discrete = false, no_joints = false, timings = false;
   gran::entropy::EstimateSpec spec;
   spec.bootstrap = 20;
@@ -171,6 +171,11 @@ int main(int argc, char** argv) {
         app.add_option("--dequantise", dequantise, "plain: add U(-w/2,w/2) noise (w per column, comma list) to integer data, seeded");
         app.add_option("--bootstrap", spec.bootstrap, "CI replicates (0 = none)")->check(CLI::NonNegativeNumber);
         app.add_option("--level", spec.level, "CI level")->check(CLI::Range(0.5, 0.999));
+        app.add_option("--ci", ci_kind,
+                       "CI from the replicates: normal = estimate +- Student-t quantile x the replicates' sd "
+                       "(holds its level with the default 20 replicates); quantile = basic-bootstrap / "
+                       "subsampling quantiles (needs a few hundred replicates); ESTIMATORS.md")
+            ->check(CLI::IsMember({"normal", "quantile"}));
         app.add_option("--seed", seed, "seed of the CIs and of --dequantise");
         app.add_option("--knn-k", spec.knn_k, "k of the kNN estimators")->check(CLI::PositiveNumber);
         app.add_flag("--voronoi-q-map", spec.voronoi_reuse_reference,
@@ -192,6 +197,7 @@ int main(int argc, char** argv) {
       },
       [&](gran::cli::Context& ctx) {
         spec.seed = seed;
+        spec.ci_kind = ci_kind == "quantile" ? gran::entropy::CiKind::quantile : gran::entropy::CiKind::normal;
         ctx.set_seed(seed);
         spec.estimators = split(estimators, ',');
         if (spec.estimators.empty()) throw UsageError("--estimators: empty list");
