@@ -47,21 +47,53 @@ Histogram count_states(const Samples& X) {
   check_finite(X, "discrete entropy", 1);
   Histogram h;
   h.dim = std::size_t(X.cols());
-  State s(h.dim);
-  for (Eigen::Index i = 0; i < X.rows(); ++i) {
-    for (Eigen::Index j = 0; j < X.cols(); ++j) {
-      const double v = X(i, j);
-      if (v != std::round(v) || std::fabs(v) > 9e15) {
+  const Eigen::Index n = X.rows(), d = X.cols();
+  std::vector<long long> lo(h.dim), hi(h.dim), v(std::size_t(n * d));  // v: the states, row-major
+  for (Eigen::Index i = 0; i < n; ++i)  // row by row: the error names the first bad value of the file
+    for (Eigen::Index j = 0; j < d; ++j) {
+      const double x = X(i, j);
+      const long long s = std::fabs(x) <= 9e15 ? static_cast<long long>(x) : 0;
+      if (double(s) != x) {
         std::ostringstream m;
-        m << "discrete entropy: value " << v << " at row " << i << ", column " << j
+        m << "discrete entropy: value " << x << " at row " << i << ", column " << j
           << " is not an integer; bin continuous data with a continuous estimator instead";
         throw EntropyError(m.str());
       }
-      s[j] = static_cast<long long>(v);
+      v[std::size_t(i * d + j)] = s;
+      if (i == 0 || s < lo[std::size_t(j)]) lo[std::size_t(j)] = s;
+      if (i == 0 || s > hi[std::size_t(j)]) hi[std::size_t(j)] = s;
     }
+  h.n = double(n);
+  // a small lattice box (coordination, valence, journal): count in a flat array indexed
+  // lexicographically (column 0 most significant, the map's order), then fill the map in order
+  double cells = 1;
+  for (std::size_t j = 0; j < h.dim; ++j) cells *= double(hi[j] - lo[j] + 1);
+  if (cells <= std::max(4096.0, 4.0 * double(n))) {
+    std::vector<double> c(std::size_t(cells), 0.0);
+    for (Eigen::Index i = 0; i < n; ++i) {
+      std::size_t idx = 0;
+      for (std::size_t j = 0; j < h.dim; ++j)
+        idx = idx * std::size_t(hi[j] - lo[j] + 1) + std::size_t(v[std::size_t(i * d) + j] - lo[j]);
+      c[idx] += 1;
+    }
+    State s(h.dim);
+    for (std::size_t idx = 0; idx < c.size(); ++idx) {
+      if (c[idx] == 0) continue;
+      std::size_t r = idx;
+      for (std::size_t j = h.dim; j-- > 0;) {
+        const std::size_t w = std::size_t(hi[j] - lo[j] + 1);
+        s[j] = lo[j] + static_cast<long long>(r % w);
+        r /= w;
+      }
+      h.counts.emplace_hint(h.counts.end(), s, c[idx]);
+    }
+    return h;
+  }
+  State s(h.dim);
+  for (Eigen::Index i = 0; i < n; ++i) {
+    for (Eigen::Index j = 0; j < d; ++j) s[std::size_t(j)] = v[std::size_t(i * d + j)];
     h.counts[s] += 1;
   }
-  h.n = double(X.rows());
   return h;
 }
 

@@ -286,3 +286,24 @@ TEST_CASE("NSB alphabet: |Omega| when every state is inside, else the observed r
   J << 0, 1, 2, 1, 1, 4;
   CHECK(nsb_alphabet(count_states(J), nullptr).K == 3 * 4);
 }
+
+TEST_CASE("count_states: the lattice-array and the map paths give the same ordered histogram", "[discrete]") {
+  // 2-D states with negatives; the same states shifted far apart force the map path
+  Samples a(6, 2), b(6, 2);
+  a << 3, -1, 2, 5, 3, -1, 2, 5, 2, 4, 3, -1;
+  b = a;
+  b.col(1) *= 1e9;  // range 6e9 per column: no flat array
+  const Histogram ha = count_states(a), hb = count_states(b);
+  REQUIRE(ha.counts.size() == 3);
+  REQUIRE(hb.counts.size() == 3);
+  auto ia = ha.counts.begin(), ib = hb.counts.begin();
+  const std::vector<State> want{{2, 4}, {2, 5}, {3, -1}};
+  const std::vector<double> count{1, 2, 3};
+  for (std::size_t k = 0; k < 3; ++k, ++ia, ++ib) {
+    CHECK(ia->first == want[k]);
+    CHECK(ia->second == count[k]);
+    CHECK(ib->first == State{want[k][0], want[k][1] * 1000000000LL});
+    CHECK(ib->second == count[k]);
+  }
+  CHECK(ha.n == 6);
+}
