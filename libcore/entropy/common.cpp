@@ -64,44 +64,92 @@ void check_finite(const Samples& X, const char* who, std::size_t min_n) {
   }
 }
 
+namespace {
+
+// hash of a row's values, -0 folded onto +0 so that equal rows (==) hash alike; splitmix64's
+// finaliser per value (all bits mixed: table slots are the low bits)
+std::uint64_t row_hash(const Samples& X, Eigen::Index i) {
+  std::uint64_t h = 0x9e3779b97f4a7c15ULL;
+  for (Eigen::Index j = 0; j < X.cols(); ++j) {
+    const double v = X(i, j) == 0 ? 0.0 : X(i, j);
+    std::uint64_t z;
+    std::memcpy(&z, &v, sizeof z);
+    z += h;
+    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
+    z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
+    h = z ^ (z >> 31);
+  }
+  return h;
+}
+
+bool rows_equal(const Samples& A, Eigen::Index i, const Samples& B, Eigen::Index j) {
+  for (Eigen::Index c = 0; c < A.cols(); ++c)
+    if (A(i, c) != B(j, c)) return false;
+  return true;
+}
+
+// Open-addressing table of the distinct rows of X (linear probing, load <= 1/2): O(N) expected,
+// where sorting the rows cost O(N log N) in every continuous estimator's tie check.
+class RowTable {
+ public:
+  explicit RowTable(const Samples& X) : X_(X) {
+    std::size_t cap = 16;
+    while (cap < 2 * std::size_t(X.rows())) cap *= 2;
+    mask_ = cap - 1;
+    e_.assign(cap, Entry{});
+    for (Eigen::Index i = 0; i < X.rows(); ++i) {
+      const std::uint64_t h = row_hash(X, i);
+      std::size_t p = h & mask_;
+      while (e_[p].row >= 0 && !(e_[p].hash == h && rows_equal(X, e_[p].row, X, i))) p = (p + 1) & mask_;
+      if (e_[p].row < 0) { e_[p].row = i; e_[p].hash = h; }
+      ++e_[p].count;
+    }
+  }
+  // the first row of X equal to row i of Y, or -1
+  Eigen::Index find(const Samples& Y, Eigen::Index i) const {
+    const std::uint64_t h = row_hash(Y, i);
+    for (std::size_t p = h & mask_; e_[p].row >= 0; p = (p + 1) & mask_)
+      if (e_[p].hash == h && rows_equal(X_, e_[p].row, Y, i)) return e_[p].row;
+    return -1;
+  }
+  template <class F> void each_group(F&& f) const {  // (first row, count) of every distinct row
+    for (const Entry& e : e_)
+      if (e.row >= 0) f(e.row, e.count);
+  }
+
+ private:
+  struct Entry { std::uint64_t hash = 0; Eigen::Index row = -1; std::size_t count = 0; };
+  const Samples& X_;
+  std::size_t mask_ = 0;
+  std::vector<Entry> e_;
+};
+
+bool row_less(const Samples& X, Eigen::Index a, Eigen::Index b) {
+  for (Eigen::Index j = 0; j < X.cols(); ++j)
+    if (X(a, j) != X(b, j)) return X(a, j) < X(b, j);
+  return false;
+}
+
+}  // namespace
+
 TieReport find_ties(const Samples& X) {
-  const Eigen::Index n = X.rows(), d = X.cols();
   TieReport r;
-  if (d == 1) {  // the common case: sort the values themselves (no index indirection)
-    std::vector<double> v(X.data(), X.data() + n);
-    std::sort(v.begin(), v.end());
-    for (Eigen::Index i = 0; i < n;) {
-      Eigen::Index k = i + 1;
-      while (k < n && v[std::size_t(k)] == v[std::size_t(i)]) ++k;
-      const std::size_t g = std::size_t(k - i);
-      if (g > 1) {
-        r.n_tied_rows += g;
-        if (g > r.largest_group) { r.largest_group = g; r.most_common_value = v[std::size_t(i)]; }
-      }
-      i = k;
-    }
-    return r;
-  }
-  std::vector<Eigen::Index> idx(n);
-  std::iota(idx.begin(), idx.end(), 0);
-  auto less = [&](Eigen::Index a, Eigen::Index b) {
-    for (Eigen::Index j = 0; j < d; ++j)
-      if (X(a, j) != X(b, j)) return X(a, j) < X(b, j);
-    return false;
-  };
-  auto eq = [&](Eigen::Index a, Eigen::Index b) { return !less(a, b) && !less(b, a); };
-  std::sort(idx.begin(), idx.end(), less);
-  for (Eigen::Index i = 0; i < n;) {
-    Eigen::Index k = i + 1;
-    while (k < n && eq(idx[i], idx[k])) ++k;
-    const std::size_t g = std::size_t(k - i);
-    if (g > 1) {
-      r.n_tied_rows += g;
-      if (g > r.largest_group) { r.largest_group = g; r.most_common_value = X(idx[i], 0); }
-    }
-    i = k;
-  }
+  Eigen::Index most = -1;  // first row of the largest group (lexicographically smallest among equals)
+  RowTable(X).each_group([&](Eigen::Index row, std::size_t g) {
+    if (g < 2) return;
+    r.n_tied_rows += g;
+    if (g > r.largest_group || (g == r.largest_group && row_less(X, row, most))) { r.largest_group = g; most = row; }
+  });
+  if (most >= 0) r.most_common_value = X(most, 0);
   return r;
+}
+
+std::vector<Eigen::Index> match_rows(const Samples& X, const Samples& Y) {
+  std::vector<Eigen::Index> m(std::size_t(X.rows()), -1);
+  if (X.cols() != Y.cols() || Y.rows() == 0) return m;
+  const RowTable t(Y);
+  for (Eigen::Index i = 0; i < X.rows(); ++i) m[std::size_t(i)] = t.find(X, i);
+  return m;
 }
 
 void refuse_ties(const Samples& X, const char* who) {
@@ -113,36 +161,6 @@ void refuse_ties(const Samples& X, const char* who) {
     << t.most_common_value << "). A tie is an atom of probability where the differential entropy "
     << "is -infinity; treat the atom as a discrete part (--discrete) or dequantise explicitly";
   throw EntropyError(m.str());
-}
-
-namespace {
-// hash of a row's values, -0 folded onto +0 so that equal rows hash alike
-std::uint64_t row_hash(const Samples& X, Eigen::Index i) {
-  std::uint64_t h = 1469598103934665603ULL;
-  for (Eigen::Index j = 0; j < X.cols(); ++j) {
-    const double v = X(i, j) == 0 ? 0.0 : X(i, j);
-    std::uint64_t b;
-    std::memcpy(&b, &v, sizeof b);
-    h = (h ^ b) * 1099511628211ULL;
-    h ^= h >> 29;
-  }
-  return h;
-}
-}  // namespace
-
-std::vector<Eigen::Index> match_rows(const Samples& X, const Samples& Y) {
-  std::vector<Eigen::Index> m(std::size_t(X.rows()), -1);
-  if (X.cols() != Y.cols() || Y.rows() == 0) return m;
-  std::vector<std::pair<std::uint64_t, Eigen::Index>> hy(std::size_t(Y.rows()));
-  for (Eigen::Index j = 0; j < Y.rows(); ++j) hy[std::size_t(j)] = {row_hash(Y, j), j};
-  std::sort(hy.begin(), hy.end());
-  for (Eigen::Index i = 0; i < X.rows(); ++i) {
-    const std::uint64_t h = row_hash(X, i);
-    auto it = std::lower_bound(hy.begin(), hy.end(), std::make_pair(h, Eigen::Index(-1)));
-    for (; it != hy.end() && it->first == h; ++it)
-      if ((X.row(i).array() == Y.row(it->second).array()).all()) { m[std::size_t(i)] = it->second; break; }
-  }
-  return m;
 }
 
 bool integer_valued(const Samples& X) {
