@@ -108,7 +108,8 @@ test: build
 
 bench: build
 	@scripts/deps.sh bench
-	@for b in tests/bench/*.sh; do echo "== $$b"; bash "$$b" "$(BIN)"; done
+	@# every benchmark takes the build directory; study_timed_run.sh is study_bench.sh's RUN prefix, not a benchmark
+	@for b in tests/bench/*.sh; do [ "$$(basename $$b)" = study_timed_run.sh ] && continue; echo "== $$b"; bash "$$b" "$(BUILD)"; done
 
 # Binaries are remade by `build`; the empty recipe lets make re-read their timestamps, so results
 # are redone only when a tool really changed.
