@@ -40,8 +40,8 @@ else ifeq ($(SCALE),small)
   SPECIMENS ?= 2
   N         ?= 676
   INERTIAL  ?= 1e-3
-  # all six families: 100-103 s wall for both densities in parallel (entropy-estimate, 2 cores;
-  # Voronoi 36-41 %, KDE 31-34 %, kNN 17 %; libcore/entropy/ESTIMATORS.md "Study mode")
+  # all six families: 87 s wall for both densities in parallel (entropy-estimate, 2 cores;
+  # Voronoi 40-43 %, KDE 26-28 %, kNN 18 %; libcore/entropy/ESTIMATORS.md "Study mode")
   ESTIMATORS ?= plugin,binning,kde,spacing,voronoi,knn
 else ifeq ($(SCALE),full)
   SPECIMENS ?= 50
