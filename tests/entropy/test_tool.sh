@@ -103,5 +103,16 @@ j = R[(\"particles/velocity\", 3, \"knn\")]
 assert j[\"joint\"] == [\"velocity_x\", \"velocity_y\"] and abs(j[\"H\"] - (math.log(2*math.pi*math.e) + math.log(2))) < 0.1, j
 assert abs(j[\"H_cs\"]) < 0.05 and j[\"strain\"] == 0.30 and j[\"H_cs_ci\"] is not None
 assert d[\"parameters\"][\"resolved\"][\"q_cs_frames\"][\"forward\"] == [2, 3]"'
+# --ci: normal-t (default) is centred on H with half-width t_{R-1} se; quantile differs; a bad kind is a usage error
+"$TOOL" -q --samples "$T/g.csv" --estimators knn --bootstrap 10 -o "$T/cin.json"
+"$TOOL" -q --samples "$T/g.csv" --estimators knn --bootstrap 10 --ci quantile -o "$T/ciq.json"
+check "--ci normal is centred on H, --ci quantile is not the same interval" '$PY -c "
+import json
+n = json.load(open(\"$T/cin.json\"))[\"results\"][0]; q = json.load(open(\"$T/ciq.json\"))[\"results\"][0]
+lo, hi = n[\"H_ci\"]
+assert abs((lo + hi) / 2 - n[\"H\"]) < 1e-12 and \"normal (t)\" in n[\"ci_method\"], n
+assert q[\"H\"] == n[\"H\"] and q[\"H_ci\"] != n[\"H_ci\"] and \"normal\" not in q[\"ci_method\"], q"'
+"$TOOL" -q --samples "$T/g.csv" --ci bogus -o "$T/cib.json" 2>/dev/null; rc=$?
+check "--ci bogus: usage error exit 2, no file" '[ $rc -eq 2 ] && [ ! -e "$T/cib.json" ]'
 check "--help exits 0" '"$TOOL" --help >/dev/null'
 exit $fail
