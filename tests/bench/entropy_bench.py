@@ -323,7 +323,7 @@ def equal_time(summary, agg, stats, truth_of):
         rm, k = min(cand)
         ratio = rm / p[0] if p[0] > 0 else float("nan")
         c = ratio_ci(agg[k], agg[p[3]], truth_of[name])
-        ok += ratio <= 1.0; noise += ratio > 1.0 and c[0] <= 1.0
+        ok += ratio <= 1.0 + 1e-6; noise += ratio > 1.0 + 1e-6 and c[0] <= 1.0 + 1e-6
         print(f"| {name} | {n} | {p[1]} {p[0]:.4f}, {pms:.1f} | {k[3]} {rm:.4f}, {stats[k][1]:.1f} | {ratio:.2f} [{c[0]:.2f}, {c[1]:.2f}] |")
     print(f"\n# at equal time: gran <= best peer RMSE in {ok} of {len(summary)} cells; of the others {noise} have a ratio CI reaching 1")
 
@@ -360,7 +360,7 @@ def family_vs_peer(order, agg, stats, truth_of, expected):
             gms, pms = stats[g][1], stats[pr][1]
             tr = gms / pms if pms > 0 else float("inf")
             fast = gms <= max(pms, FAST_MS)
-            good = ratio <= 1.0 or (np.isfinite(c[0]) and c[0] <= 1.0)
+            good = ratio <= 1.0 + 1e-6 or (np.isfinite(c[0]) and c[0] <= 1.0 + 1e-6)  # same estimator: equal to rounding
             t = tally[fam]; t[0] += 1; t[1] += good; t[2] += fast; t[3] += good and fast
             part = f" ({nrep}/{stats[g][3]})" if nrep < stats[g][3] else ""
             cis = f" [{c[0]:.2f}, {c[1]:.2f}]" if np.isfinite(c[0]) else ""
