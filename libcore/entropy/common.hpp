@@ -63,7 +63,7 @@ TieReport find_ties(const Samples& X);
 void refuse_ties(const Samples& X, const char* who);
 
 // For each row of X the index of an equal row of Y (the lowest), or -1: p points that are q^cs
-// points (a p frame pooled into q^cs).  Hash-sorted, O((N + M) log M).
+// points (a p frame pooled into q^cs).  A hash table of Y's rows, O(N + M) expected.
 std::vector<Eigen::Index> match_rows(const Samples& X, const Samples& Y);
 
 // True if every value of column j is an integer (integer-valued data given to a continuous

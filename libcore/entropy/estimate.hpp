@@ -36,7 +36,7 @@ struct EstimateSpec {
   // Voronoi H^cs: prepare each q^cs once (its cells under its own map) and reuse it for every p
   // given the same q (study mode: one q^cs per quantity, 43 snapshots); see voronoi_reference
   bool voronoi_reuse_reference = false;
-  // CI from the replicates: normal (bias-corrected, Student t on the replicates' sd) or quantile
+  // CI from the replicates: normal (estimate +- Student t x the replicates' sd) or quantile
   // (basic bootstrap / subsampling quantiles); bootstrap.hpp
   CiKind ci_kind = CiKind::normal;
 };

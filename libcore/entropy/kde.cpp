@@ -1032,9 +1032,9 @@ bool choose_grid(const Samples& S, const Samples& Q, const std::vector<ZAxis>& a
   return false;
 }
 
-// f at the query rows from the src rows (normalised by n_src), binned.  Empty if grid too big.
-std::vector<double> binned_density(const Samples& S, const Samples& Q, const std::vector<ZAxis>& ax, double h) {
-  Grid g;
+// f at the query rows from the src rows (normalised by n_src), binned on the grid g (returned
+// for the self terms).  Empty if the grid would be too big.
+std::vector<double> binned_density(const Samples& S, const Samples& Q, const std::vector<ZAxis>& ax, double h, Grid& g) {
   if (!choose_grid(S, Q, ax, h, g)) return {};
   std::vector<double> data(g.cells, 0.0);
   for (Eigen::Index i = 0; i < S.rows(); ++i)
@@ -1061,7 +1061,24 @@ double guard_isolated(double log_fk, double nn2, double h, int d, Eigen::Index n
   return log_f1;
 }
 
-// Exact kernel sums with images (reflections, periodic shifts) via a kd-tree.
+// Kernel sum over m squared distances (weights within the 7h cutoff R2 into w, summed in four
+// fixed lanes: vectorises, same order every call) and the smallest of them.
+void kernel_sum_nearest(const double* d2, double* w, std::size_t m, double R2, double inv2h2, double& sum, double& near2) {
+  kernel_weights(d2, w, m, R2, inv2h2);
+  double sl[4] = {0, 0, 0, 0}, nl[4] = {INFINITY, INFINITY, INFINITY, INFINITY};
+  std::size_t r = 0;
+  for (; r + 4 <= m; r += 4)
+    for (int l = 0; l < 4; ++l) { sl[l] += w[r + std::size_t(l)]; nl[l] = std::min(nl[l], d2[r + std::size_t(l)]); }
+  for (; r < m; ++r) { sl[0] += w[r]; nl[0] = std::min(nl[0], d2[r]); }
+  sum = (sl[0] + sl[1]) + (sl[2] + sl[3]);
+  near2 = std::min(std::min(nl[0], nl[1]), std::min(nl[2], nl[3]));
+}
+
+// ln of the Gaussian kernel normalisation (2 pi)^{-d/2} h^{-d}
+double kernel_lognorm(int d, double h) { return -0.5 * d * std::log(2 * M_PI) - d * std::log(h); }
+
+// Exact kernel sums with images (reflections, periodic shifts): sorted slab scans, a kd-tree for
+// the 1-NN guard.
 class ExactDensity {
  public:
   ExactDensity(const Samples& S, const std::vector<ZAxis>& ax, double h) : h_(h), d_(int(S.cols())), n_(S.rows()) {
@@ -1130,7 +1147,7 @@ class ExactDensity {
     img_pos_.resize(np);
     std::vector<std::size_t> fill(img_start_.begin(), img_start_.end() - 1);
     for (std::size_t r = 0; r < np; ++r) img_pos_[fill[std::size_t(owner_[r])]++] = r;
-    lognorm_ = -0.5 * d_ * std::log(2 * M_PI) - d_ * std::log(h);
+    lognorm_ = kernel_lognorm(d_, h);
   }
   // ln fhat(q), leaving out all images of source row `self` (-1: none).
   double log_density(const double* q, Eigen::Index self) const {
@@ -1151,18 +1168,12 @@ class ExactDensity {
         const std::size_t r = img_pos_[t];
         if (r >= lo && r < hi) d2[r - lo] = INFINITY;  // leave-one-out: all images of the point itself
       }
-    // pass 2: masked kernel weights (element-wise, vectorises), then the sums in four fixed lanes
+    // pass 2: masked kernel weights and their sum
     const std::size_t m = hi - lo;
     std::vector<double>& w = wbuf_;
     w.resize(m);
-    kernel_weights(d2.data(), w.data(), m, R2, inv2h2);
-    double sl[4] = {0, 0, 0, 0}, nl[4] = {INFINITY, INFINITY, INFINITY, INFINITY};
-    std::size_t r = 0;
-    for (; r + 4 <= m; r += 4)
-      for (int l = 0; l < 4; ++l) { sl[l] += w[r + std::size_t(l)]; nl[l] = std::min(nl[l], d2[r + std::size_t(l)]); }
-    for (; r < m; ++r) { sl[0] += w[r]; nl[0] = std::min(nl[0], d2[r]); }
-    const double s = (sl[0] + sl[1]) + (sl[2] + sl[3]);
-    const double near2 = std::min(std::min(nl[0], nl[1]), std::min(nl[2], nl[3]));
+    double s, near2;
+    kernel_sum_nearest(d2.data(), w.data(), m, R2, inv2h2, s, near2);
     const double nn = double(self >= 0 ? n_ - 1 : n_);
     const double log_fk = s > 0 ? lognorm_ + std::log(s) - std::log(nn) : -INFINITY;
     if (near2 < 16 * h_ * h_) return log_fk;  // a neighbour within 4h: not isolated (the test below)
@@ -1208,7 +1219,8 @@ class ExactDensity {
 // estimate this is cheaper than ExactDensity's sorted images and kd-tree (O(N) per query, no set-up).
 class DirectDensity {
  public:
-  DirectDensity(const Samples& S, double h) : S_(S), h_(h), d2_(std::size_t(S.rows())), w_(std::size_t(S.rows())) {}
+  DirectDensity(const Samples& S, double h)
+      : S_(S), h_(h), lognorm_(kernel_lognorm(int(S.cols()), h)), d2_(std::size_t(S.rows())), w_(std::size_t(S.rows())) {}
   double log_density(const double* q, Eigen::Index self) {
     const std::size_t n = std::size_t(S_.rows());
     std::fill(d2_.begin(), d2_.end(), 0.0);
@@ -1219,19 +1231,17 @@ class DirectDensity {
     }
     if (self >= 0) d2_[std::size_t(self)] = INFINITY;
     const double R = kCut * h_;
-    kernel_weights(d2_.data(), w_.data(), n, R * R, 0.5 / (h_ * h_));
-    double sum = 0, near2 = INFINITY;
-    for (std::size_t r = 0; r < n; ++r) { sum += w_[r]; near2 = std::min(near2, d2_[r]); }
-    const int d = int(S_.cols());
+    double sum, near2;
+    kernel_sum_nearest(d2_.data(), w_.data(), n, R * R, 0.5 / (h_ * h_), sum, near2);
     const double nn = double(self >= 0 ? S_.rows() - 1 : S_.rows());
-    const double log_fk = sum > 0 ? -0.5 * d * std::log(2 * M_PI) - d * std::log(h_) + std::log(sum) - std::log(nn) : -INFINITY;
-    return guard_isolated(log_fk, near2, h_, d, S_.rows(), isolated_);
+    const double log_fk = sum > 0 ? lognorm_ + std::log(sum) - std::log(nn) : -INFINITY;
+    return guard_isolated(log_fk, near2, h_, int(S_.cols()), S_.rows(), isolated_);
   }
   std::size_t isolated() const { return isolated_; }
 
  private:
   const Samples& S_;
-  double h_;
+  double h_, lognorm_;
   std::vector<double> d2_, w_;
   std::size_t isolated_ = 0;
 };
@@ -1243,25 +1253,23 @@ class DirectDensity {
 template <class Self>
 double exact_sum(const Samples& S, const Samples& Q, const std::vector<Eigen::Index>& queries, const std::vector<ZAxis>& ax,
                  double h, Self&& self, std::size_t& isolated) {
-  double s = 0;
-  if (queries.empty()) return s;
-  const bool open = std::all_of(ax.begin(), ax.end(), [](const ZAxis& a) { return a.kind == Axis::Kind::open; });
-  if (open && double(queries.size()) < 2 * std::log2(double(std::max<Eigen::Index>(S.rows(), 2)))) {
-    DirectDensity ex(S, h);
+  if (queries.empty()) return 0;
+  auto sum = [&](auto& ex) {
+    double s = 0;
     for (Eigen::Index i : queries) {
       const Eigen::VectorXd qi = Q.row(i).transpose();
       s += ex.log_density(qi.data(), self(i));
     }
     isolated += ex.isolated();
     return s;
+  };
+  const bool open = std::all_of(ax.begin(), ax.end(), [](const ZAxis& a) { return a.kind == Axis::Kind::open; });
+  if (open && double(queries.size()) < 2 * std::log2(double(std::max<Eigen::Index>(S.rows(), 2)))) {
+    DirectDensity ex(S, h);
+    return sum(ex);
   }
   const ExactDensity ex(S, ax, h);
-  for (Eigen::Index i : queries) {
-    const Eigen::VectorXd qi = Q.row(i).transpose();
-    s += ex.log_density(qi.data(), self(i));
-  }
-  isolated += ex.isolated();
-  return s;
+  return sum(ex);
 }
 
 // Self-contribution of a point to the binned density at its own location, computed exactly as
@@ -1508,11 +1516,10 @@ double sum_log_loo(const Samples& Z, const std::vector<ZAxis>& ax, double h, con
                    std::size_t& fallback, std::size_t& isolated) {
   const Eigen::Index n = Z.rows();
   std::vector<double> f;
-  if (opt.eval != KdeOptions::Eval::exact) f = binned_density(Z, Z, ax, h);
+  Grid g;
+  if (opt.eval != KdeOptions::Eval::exact) f = binned_density(Z, Z, ax, h, g);
   if (f.empty() && opt.eval == KdeOptions::Eval::binned) throw EntropyError("KDE: binned grid would be too large");
   binned = !f.empty();
-  Grid g;
-  if (binned) choose_grid(Z, Z, ax, h, g);
   std::unique_ptr<BinnedSelf> self;
   if (binned) self = std::make_unique<BinnedSelf>(g, h);
   double s = 0;
@@ -1535,9 +1542,8 @@ double sum_log_cross(const Samples& ZQ, const Samples& ZP, const std::vector<ZAx
                      const KdeOptions& opt, std::size_t& fallback, std::size_t& isolated,
                      const std::vector<Eigen::Index>& qself) {
   std::vector<double> f;
-  if (opt.eval != KdeOptions::Eval::exact) f = binned_density(ZQ, ZP, ax, h);
   Grid g;
-  if (!f.empty()) choose_grid(ZQ, ZP, ax, h, g);
+  if (opt.eval != KdeOptions::Eval::exact) f = binned_density(ZQ, ZP, ax, h, g);
   std::unique_ptr<BinnedSelf> self;
   if (!f.empty()) self = std::make_unique<BinnedSelf>(g, h);
   double s = 0;
