@@ -72,6 +72,40 @@ struct Sorted1D {
   }
 };
 
+// Squared distance from row i of A to its k-th nearest other row (the row itself left out), by the
+// sorted copy (d = 1) or a kd-tree: the rho_k of both estimators.
+class KthOther {
+ public:
+  KthOther(const Samples& A, std::size_t k, bool sorted) : k_(k), idx_(k + 1), d2_(k + 1) {
+    if (sorted) s1_ = std::make_unique<Sorted1D>(A);
+    else tree_ = std::make_unique<detail::KdTree>(A);
+  }
+  double operator()(const Samples& A, std::size_t i) {
+    if (s1_) {
+      // the first distance is the point's own (0; no ties), the k-th other is next
+      if (s1_->nearest(A(Eigen::Index(i), 0), k_ + 1, d2_.data()) < k_ + 1) throw EntropyError("kNN: fewer than k + 1 points");
+      return d2_[k_];
+    }
+    tree_->knn(tree_->point(i), k_ + 1, idx_.data(), d2_.data());
+    double dk2 = 0;
+    std::size_t found = 0;  // skip self (index i; distance 0)
+    for (std::size_t q = 0; q < k_ + 1 && found < k_; ++q) {
+      if (idx_[q] == i) continue;
+      dk2 = d2_[q];
+      ++found;
+    }
+    return dk2;
+  }
+  const double* point(std::size_t i) const { return tree_->point(i); }
+
+ private:
+  std::size_t k_;
+  std::unique_ptr<Sorted1D> s1_;
+  std::unique_ptr<detail::KdTree> tree_;
+  std::vector<std::uint32_t> idx_;
+  std::vector<double> d2_;
+};
+
 }  // namespace
 
 KnnResult knn_entropy(const Samples& X, const Box& box, const KnnOptions& opt) {
@@ -89,29 +123,10 @@ KnnResult knn_entropy(const Samples& X, const Box& box, const KnnOptions& opt) {
   std::size_t n0 = 0;
   const Samples A = with_images(Z, zbox, n0);
   const std::size_t k = std::size_t(opt.k);
-  std::vector<std::uint32_t> idx(k + 1);
-  std::vector<double> d2(k + 1);
   double sum_log = 0;
-  const bool sorted = d == 1 && !opt.tree_1d;
-  std::unique_ptr<Sorted1D> s1;
-  std::unique_ptr<detail::KdTree> tree;
-  if (sorted) s1 = std::make_unique<Sorted1D>(A);
-  else tree = std::make_unique<detail::KdTree>(A);
+  KthOther kth(A, k, d == 1 && !opt.tree_1d);
   for (std::size_t i = 0; i < n; ++i) {
-    double dk2 = 0;
-    if (sorted) {
-      // the first distance is the point's own (0; no ties), the k-th other is next
-      if (s1->nearest(A(Eigen::Index(i), 0), k + 1, d2.data()) < k + 1) throw EntropyError("kNN entropy: fewer than k + 1 points");
-      dk2 = d2[k];
-    } else {
-      tree->knn(tree->point(i), k + 1, idx.data(), d2.data());
-      std::size_t found = 0;  // skip self (index i; distance 0)
-      for (std::size_t q = 0; q < k + 1 && found < k; ++q) {
-        if (idx[q] == i) continue;
-        dk2 = d2[q];
-        ++found;
-      }
-    }
+    const double dk2 = kth(A, i);
     if (!(dk2 > 0)) throw EntropyError("kNN entropy: zero k-NN distance after whitening (near-tied data)");
     sum_log += 0.5 * std::log(dk2);
   }
@@ -139,10 +154,11 @@ KnnResult wkv_kl(const Samples& X, const Samples& Y, const Box& box, const KnnOp
   const Samples AX = with_images(ZX, zbox, n0), AY = with_images(ZY, zbox, m0);
   const std::size_t k = std::size_t(opt.k);
   const bool sorted = d == 1 && !opt.tree_1d;
-  std::unique_ptr<Sorted1D> sx, sy;
-  std::unique_ptr<detail::KdTree> tx, ty;
-  if (sorted) { sx = std::make_unique<Sorted1D>(AX); sy = std::make_unique<Sorted1D>(AY); }
-  else { tx = std::make_unique<detail::KdTree>(AX); ty = std::make_unique<detail::KdTree>(AY); }
+  KthOther rho(AX, k, sorted);  // p's own k-th neighbour
+  std::unique_ptr<Sorted1D> sy;
+  std::unique_ptr<detail::KdTree> ty;
+  if (sorted) sy = std::make_unique<Sorted1D>(AY);
+  else ty = std::make_unique<detail::KdTree>(AY);
   // q neighbours (tree): ask for extra in case of exact coincidences with p points.
   std::size_t kq = std::min<std::size_t>(AY.rows(), k + 8);
   std::vector<std::uint32_t> idx(std::max(kq, k + 1));
@@ -151,25 +167,18 @@ KnnResult wkv_kl(const Samples& X, const Samples& Y, const Box& box, const KnnOp
   KnnResult r;
   r.n = n; r.m = m; r.k = opt.k;
   for (std::size_t i = 0; i < n; ++i) {
-    double rho2 = 0, nu2 = 0;
+    const double rho2 = rho(AX, i);
+    double nu2 = 0;
     std::size_t coinc = 0;  // q points that are this p point (p pooled into q^cs)
     if (sorted) {
       const double x = AX(Eigen::Index(i), 0);
-      sx->nearest(x, k + 1, d2.data());  // d2[0] = 0: the point itself (no ties in p)
-      rho2 = d2[k];
       coinc = sy->equal(x);
       if (coinc + k > std::size_t(AY.rows())) throw EntropyError(std::string(who) + ": q has fewer than k points distinct from p's");
       if (d2.size() < coinc + k) d2.resize(coinc + k);
       sy->nearest(x, coinc + k, d2.data());
       nu2 = d2[coinc + k - 1];
     } else {
-      const double* xi = tx->point(i);
-      tx->knn(xi, k + 1, idx.data(), d2.data());
-      std::size_t found = 0;
-      for (std::size_t q = 0; q < k + 1 && found < k; ++q) {
-        if (idx[q] == i) continue;
-        rho2 = d2[q]; ++found;
-      }
+      const double* xi = rho.point(i);
       std::size_t got = ty->knn(xi, kq, idx.data(), d2.data());
       while (coinc < got && d2[coinc] == 0) ++coinc;
       while (coinc + k > got && got < std::size_t(AY.rows())) {  // many coincidences: widen search
