@@ -104,6 +104,7 @@ build: deps
 	@cmake --build $(BUILD) -j $(JOBS) -- --no-print-directory | grep -v -e '^\[ *[0-9]*%\] Built target' || true
 
 test: build
+	@scripts/deps.sh test
 	@cd $(BUILD) && ctest --output-on-failure -j $(JOBS) --timeout 900
 
 bench: build

@@ -1,19 +1,22 @@
 #!/usr/bin/env bash
 # Install the Debian (bookworm) packages the toolkit needs, only those missing.
-# Usage: scripts/deps.sh [build|study|bench]   (default: build)
-#   build: compiler, CMake and the libraries;  study: + plotting;  bench: + peers (LAMMPS, scipy, R ks).
+# Usage: scripts/deps.sh [build|study|test|bench]   (default: build)
+#   build: compiler, CMake and the libraries;  study: + plotting and the SVG -> PNG converter;
+#   test: + what the test scripts import (numpy, h5py);  bench: + peers (LAMMPS, scipy, R ks).
 set -euo pipefail
 level=${1:-build}
 build=(g++ cmake make pkg-config git libeigen3-dev libcgal-dev libhdf5-dev hdf5-tools libcli11-dev
        nlohmann-json3-dev catch2 libnanoflann-dev libboost-dev python3)
-study=(gnuplot-nox)
+study=(gnuplot-nox librsvg2-bin)
+test=(python3-numpy python3-h5py)
 bench=(lammps python3-scipy python3-h5py r-cran-ks r-cran-fnn valgrind time bc)
 want=("${build[@]}")
 case "$level" in
   build) ;;
   study) want+=("${study[@]}") ;;
-  bench) want+=("${study[@]}" "${bench[@]}") ;;
-  *) echo "deps.sh: unknown level '$level' (build, study or bench)" >&2; exit 2 ;;
+  test)  want+=("${study[@]}" "${test[@]}") ;;
+  bench) want+=("${study[@]}" "${test[@]}" "${bench[@]}") ;;
+  *) echo "deps.sh: unknown level '$level' (build, study, test or bench)" >&2; exit 2 ;;
 esac
 missing=()
 for p in "${want[@]}"; do
