@@ -91,14 +91,46 @@ TEST_CASE("tangential spring in the engine: ft = -kt * (slip over the step), Cou
   // after one step the slip is vt_half * dt with vt_half ~ 0.1 (force still tiny)
   CHECK(cs[0].ut == Approx(0.1 * 1e-4).epsilon(1e-3));
   CHECK(cs[0].ft == Approx(-kn * cs[0].ut));
-  // drive steadily: the cap mu fn must bind, never exceeded
-  for (int k = 0; k < 3000; ++k) {
-    s.step();
-    for (const auto& c : s.contacts()) CHECK(std::abs(c.ft) <= 0.5 * c.fn * (1 + 1e-12));
+}
+
+TEST_CASE("Coulomb cap in the engine: |ft| = -kt ut below mu fn, sliding at |ft| = mu fn") {
+  // Two disks r = 0.5 overlapping by 0.01 along x, j moving up at 0.1 without spin; masses and
+  // inertias 1e12 so the contact forces leave the motion unchanged (steady driving, no
+  // separation). With kn = kt = 1e4, mu = 0.5, dt = 1e-4: fn = kn delta ~ 100, cap mu fn ~ 50;
+  // the spring grows by vt dt ~ 1e-5 per step (vt = dv.t = 0.1 * 0.99/|l|), so
+  // ft ~ -0.1 * k (k steps) until |ft| reaches the cap after about 500 steps (|l| barely
+  // changes: the y offset is 1e-5 k, delta = 1 - sqrt(0.99^2 + (1e-5 k)^2)). From then on the
+  // contact slides with ft = -mu fn exactly. Both kernels of the pair pass.
+  for (const bool generic : {true, false}) {
+    INFO("generic pair pass: " << generic);
+    dem::set_generic_pair_pass(generic);
+    const double kn = 1e4, mu = 0.5, dt = 1e-4;
+    Assembly a = make_assembly(diag(10, 10), {Vec2(4.5, 5), Vec2(5.49, 5)}, {0.5, 0.5});
+    a.mass = {1e12, 1e12};
+    a.inertia = {1e12, 1e12};
+    a.velocity = {Vec2(0, 0), Vec2(0, 0.1)};
+    DemParams p = params(kn, mu, 0.02);
+    p.dt = dt;
+    DemSystem s(a, p);
+    auto expected_delta = [&]() { return 1.0 - std::hypot(0.99, 0.1 * s.time()); };
+    for (int k = 1; k <= 1000; ++k) {
+      s.step();
+      const auto cs = s.contacts();
+      REQUIRE(cs.size() == 1);
+      const Contact& c = cs[0];
+      CHECK(c.fn == Approx(kn * expected_delta()).epsilon(1e-6));
+      if (k <= 480) {  // below the cap: elastic spring, ft = -0.1 k within 1e-4
+        CHECK_FALSE(c.sliding);
+        CHECK(c.ft == Approx(-0.1 * k).epsilon(1e-4));
+        CHECK(std::abs(c.ft) < mu * c.fn);
+      } else if (k >= 520) {  // cap reached: sliding at the Coulomb limit
+        CHECK(c.sliding);
+        CHECK(c.ft == Approx(-mu * c.fn).epsilon(1e-12));
+        CHECK(c.ut == Approx(mu * c.fn / kn).epsilon(1e-12));  // spring reset to the cap
+      }
+    }
+    dem::set_generic_pair_pass(false);
   }
-  bool slid = false;
-  for (const auto& c : s.contacts()) slid = slid || c.sliding;
-  (void)slid;
 }
 
 TEST_CASE("energy is conserved without damping and friction (frictionless gas, 1e-3)") {

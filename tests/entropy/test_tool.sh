@@ -40,8 +40,10 @@ same() {
   SOURCE_DATE_EPOCH=1700000000 "$TOOL" -q --samples "$T/g.csv" --reference "$T/q.txt" --box=-20:20 --bootstrap 10 \
     --estimators binning,kde,spacing,knn -o "$T/s.json" --csv "$T/s.csv" "$@"
 }
-same && mv "$T/s.json" "$T/s1.json" && mv "$T/s.csv" "$T/s1.csv" && same
-check "same seed -> same bytes (JSON and CSV, two runs)" 'cmp -s "$T/s.json" "$T/s1.json" && cmp -s "$T/s.csv" "$T/s1.csv"'
+same; rc1=$?
+[ $rc1 -eq 0 ] && mv "$T/s.json" "$T/s1.json" && mv "$T/s.csv" "$T/s1.csv"
+same; rc2=$?
+check "same seed -> same bytes (JSON and CSV, two runs, both exit 0)" '[ $rc1 -eq 0 ] && [ $rc2 -eq 0 ] && cmp -s "$T/s.json" "$T/s1.json" && cmp -s "$T/s.csv" "$T/s1.csv"'
 check "default output has no time_s (JSON key, CSV column)" '! grep -q time_s "$T/s.json" && ! head -1 "$T/s.csv" | grep -q time_s'
 same --timings
 check "--timings adds time_s (JSON number >= 0, CSV column before flag)" '$PY -c "

@@ -44,10 +44,7 @@ TEST_CASE("affine motion: every void rate equals the imposed L", "[micro]") {
     CHECK(m.particles.velocity_x[p] == Approx(0).margin(1e-12));
     CHECK(m.particles.velocity_y[p] == Approx(0).margin(1e-12));
   }
-  for (std::size_t k = 0; k < m.contacts.contact.size(); ++k) {
-    // Affine field: relative velocity L l; w_rig = t.L.n.
-    CHECK(std::isfinite(m.contacts.slip_rate[k]));
-  }
+  // (the contact rates of this field are pinned in test_contact_rates.cpp)
   CHECK(m.bulk.velocity_gradient.isApprox(L, 1e-12));
 }
 

@@ -20,6 +20,18 @@ all_equal() {  # all_equal FILE DATASET VALUE [FROM TO] (1-based rows)
   n=$(values "$1" "$2" | sed -n "${4:-1},${5:-\$}p" | awk -v v="$3" '{ r++; d = $1 - v; if (d < 0) d = -d; if (d > 1e-9) c++ } END { print (r ? c + 0 : -1) }')
   if [ "$n" -eq 0 ]; then ok "$2 == $3 (rows ${4:-1}..${5:-end})"; else bad "$2: $n rows differ from $3"; fi
 }
+# contact_rates FILE DATASET "V0 V60 V120" "V0 V60 V120": each row of the 72-link frames 0 and 1
+# equals the hand value for its link direction theta = 0, 60, 120 degrees (from contacts/orientation).
+contact_rates() {
+  local n
+  values "$1" /micro/contacts/orientation >"$W/theta"  # (values shares one scratch file: one at a time)
+  n=$(values "$1" "$2" | paste -d' ' "$W/theta" - |
+      awk -v f0="$3" -v f1="$4" 'BEGIN { split(f0, a, " "); split(f1, b, " ") }
+        { r++; k = int($1 / (atan2(0, -1) / 3) + 0.5) % 3; want = (r <= 72 ? a[k + 1] : b[k + 1]);
+          d = $2 - want; if (d < 0) d = -d; if (d > 1e-6) c++ }
+        END { print (r == 144 ? c + 0 : -1) }')
+  if [ "$n" -eq 0 ]; then ok "$2: hand values per link direction (both frames)"; else bad "$2: $n of 144 rows differ from the hand values"; fi
+}
 grep_err() { if grep -q "$1" "$W/err"; then ok "message mentions '$1'"; else bad "message lacks '$1':"; cat "$W/err"; fi; }
 
 cd "$W"
@@ -40,7 +52,7 @@ all_equal tri.voids.h5 /voids/links/journal 3
 
 # Same input -> same bytes.
 cp tri.voids.h5 tri.voids.first.h5
-"$TV" -q tri.h5 -o tri.voids.h5
+expect_rc 0 "topo-voids rerun" "$TV" -q tri.h5 -o tri.voids.h5
 cmp -s tri.voids.h5 tri.voids.first.h5 && ok "topo-voids output byte-identical on rerun" || bad "topo-voids rerun differs"
 
 # Affine movements: every void rate is the imposed L (frame 0: L = [[-1, .2], [.1, .5]],
@@ -55,11 +67,19 @@ all_equal tri.micro.h5 /micro/voids/compression -2 49 96
 all_equal tri.micro.h5 /micro/particles/velocity_x 0
 all_equal tri.micro.h5 /micro/particles/coordination 6
 all_equal tri.micro.h5 /micro/has_movements 1
+# Contact rates of the affine field (19 of the 72 links per frame cross the boundary; d_mean = |l|
+# = 1): normal n.L.n, slip = rigid rotation t.L.n, rolling 0. Frame 0 at theta = 0, 60, 120 deg:
+# n.L.n = -1, -1/4 + 0.3 sqrt(3)/4 + 3/8, -1/4 - 0.3 sqrt(3)/4 + 3/8; t.L.n = 0.1,
+# 1.5 sqrt(3)/4 - 1/8, -1.5 sqrt(3)/4 - 1/8. Frame 1: n.L.n = -cos 2theta, t.L.n = sin 2theta.
+contact_rates tri.micro.h5 /micro/contacts/normal_rate "-1 0.2549038 -0.0049038" "-1 0.5 0.5"
+contact_rates tri.micro.h5 /micro/contacts/slip_rate "0.1 0.5245191 -0.7745191" "0 0.8660254 -0.8660254"
+contact_rates tri.micro.h5 /micro/contacts/rigid_rotation_rate "0.1 0.5245191 -0.7745191" "0 0.8660254 -0.8660254"
+contact_rates tri.micro.h5 /micro/contacts/rolling_rate "0 0 0" "0 0 0"
 h5dump -a /micro/voids/dilation/unit tri.micro.h5 >/dev/null 2>&1 && ok "unit attribute present" || bad "unit attribute"
 h5dump -a /micro/contacts/normal_force/normalisation tri.micro.h5 | grep -q "p d_mean" && ok "normalisation attribute" || bad "normalisation attribute"
 h5dump -a /micro/joints tri.micro.h5 | grep -q "particles/velocity" && ok "joints attribute" || bad "joints attribute"
 cp tri.micro.h5 tri.micro.first.h5
-"$EM" -q tri.h5 tri.voids.h5 -o tri.micro.h5
+expect_rc 0 "extract-micro rerun" "$EM" -q tri.h5 tri.voids.h5 -o tri.micro.h5
 cmp -s tri.micro.h5 tri.micro.first.h5 && ok "extract-micro output byte-identical on rerun" || bad "extract-micro rerun differs"
 
 # A very loose graph whose faces wrap the torus: flagged, excluded, counted; not an error.
