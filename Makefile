@@ -141,14 +141,20 @@ $(OUT)/$(1)/voids-%.h5: $(OUT)/$(1)/traj-%.h5 $(BIN)/topo-voids
 $(OUT)/$(1)/micro-%.h5: $(OUT)/$(1)/traj-%.h5 $(OUT)/$(1)/voids-%.h5 $(BIN)/extract-micro
 	$(RUN) $(BIN)/extract-micro -q $$< $$(word 2,$$^) -o $$@
 
-# entropies pooled over all specimens of the density (study.md 5)
-$(OUT)/$(1)/entropy.json: $(foreach k,$(IDS),$(OUT)/$(1)/micro-$(k).h5) $(BIN)/entropy-estimate
+# entropies pooled over all specimens of the density (study.md 5), in the study's shared boxes;
+# CIs resample whole specimens (>= 6; fewer: rows, flagged), ESTIMATORS.md "Study mode"
+$(OUT)/$(1)/entropy.json: $(foreach k,$(IDS),$(OUT)/$(1)/micro-$(k).h5) $(OUT)/boxes.json $(BIN)/entropy-estimate
 	$(RUN) $(BIN)/entropy-estimate -q --study $$(filter %.h5,$$^) --estimators $(ESTIMATORS) \
-	  --cs-forward $(CS_FORWARD) --cs-reverse $(CS_REVERSE) -o $$@ --csv $(OUT)/$(1)/entropy.csv
+	  --boxes $(OUT)/boxes.json --cs-forward $(CS_FORWARD) --cs-reverse $(CS_REVERSE) -o $$@ --csv $(OUT)/$(1)/entropy.csv
 endef
 $(foreach d,$(DENSITIES),$(eval $(call density_rules,$(d))))
 
 TRAJ = $(foreach k,$(IDS),$(OUT)/$(1)/traj-$(k).h5)
+
+# each quantity's phase-space box Omega, chosen once from all snapshots of both densities and
+# fixed for the whole study, so H^u is defined and comparable along the path (ESTIMATORS.md)
+$(OUT)/boxes.json: $(SPECIMEN_FILES) $(BIN)/entropy-estimate
+	$(RUN) $(BIN)/entropy-estimate -q --boxes-from $(SPECIMEN_FILES) -o $@
 
 # stationarity, ergodicity, convergence (study.md 6)
 $(OUT)/stationarity.json: $(call TRAJ,dense) $(call TRAJ,loose) $(OUT)/dense/entropy.json $(OUT)/loose/entropy.json $(BIN)/stationarity-test

@@ -10,12 +10,28 @@
 //   CI = [theta_N - c_{1-a/2}/sqrt(N), theta_N - c_{a/2}/sqrt(N)].
 //   Needed for spacing / kNN / Voronoi estimators: a with-replacement resample contains ties,
 //   whose zero distances make ln(volume) = -inf.  Assumes root-N convergence.
+// Resampling unit.  Rows (default): the N rows are taken as independent draws.  Clusters: each
+//   row carries the label of the independent unit it comes from (in the study: the specimen);
+//   whole clusters are resampled, the same draw for p and q^cs (a p snapshot and the q^cs
+//   snapshots of one specimen are dependent, so the pair is kept together), and a replicate
+//   pools the chosen clusters' rows.  Rows of one snapshot are not independent (contacts share
+//   particles, voids share contacts, all share the specimen's fabric), so row resampling makes
+//   intervals too narrow (issue 16: 6-7 of 40 null H^cs intervals excluded 0).  Cluster
+//   bootstrap: G clusters with replacement, se = sd sqrt(G/(G-1)) (the plug-in variance of G
+//   units is biased by (G-1)/G); cluster subsampling: b = floor(G/2) without replacement,
+//   se = sd sqrt(b/(G-b)) (finite-population factor, exact for a mean of cluster means).  The
+//   normal interval then uses t with min(R, G) - 1 degrees of freedom: the se rests on G units
+//   (Cameron & Miller 2015, "A practitioner's guide to cluster-robust inference", s. VI: t_{G-1}).
+//   Fewer than kMinClusters clusters: too few distinct resamples (G = 2: 3 bootstrap multisets,
+//   2 half-subsamples) for an se, so rows are resampled and Interval::fallback says so.
 // Seeds: replicate r uses Rng(seed + r) so results do not depend on thread order; the same
 // seed gives the same bytes.  Replicates that throw are counted; > 10 % failed -> EntropyError.
 #pragma once
 #include "entropy/common.hpp"
 
+#include <cstdint>
 #include <functional>
+#include <vector>
 
 namespace gran::entropy {
 
@@ -34,6 +50,15 @@ enum class Resampling { bootstrap, subsampling };
 //     needs a few hundred replicates to hold its level).
 enum class CiKind { normal, quantile };
 
+// Cluster label of every row of X (and of Y for two-sample intervals), 0 .. count-1.
+struct Clusters {
+  std::vector<std::uint32_t> x, y;
+  std::size_t count = 0;
+};
+// Smallest number of clusters resampled as clusters (6: C(6,3) = 20 distinct half-subsamples,
+// t_5 = 2.57); below it the rows are resampled (Interval::fallback).
+inline constexpr std::size_t kMinClusters = 6;
+
 struct Interval {
   double lo = 0, hi = 0;   // CI bounds
   double se = 0;           // replicate standard deviation (rescaled to N for subsampling)
@@ -41,17 +66,22 @@ struct Interval {
   double level = 0.95;
   Resampling method = Resampling::bootstrap;
   CiKind kind = CiKind::normal;
+  std::size_t clusters = 0;  // > 0: clusters resampled (their number); 0: rows
+  bool fallback = false;     // clusters were given but fewer than kMinClusters: rows resampled
+  double df = 0;             // degrees of freedom of the normal (t) interval
 };
 
 using Estimator1 = std::function<double(const Samples&)>;
 using Estimator2 = std::function<double(const Samples&, const Samples&)>;
 
+// clusters: nullptr = rows; else the label of each row of X (clusters->x).
 Interval confidence_interval(const Samples& X, const Estimator1& f, double estimate, int B,
                              std::uint64_t seed, Resampling method, double level = 0.95,
-                             CiKind kind = CiKind::normal);
-// Two-sample (KL): p and q resampled independently.
+                             CiKind kind = CiKind::normal, const Clusters* clusters = nullptr);
+// Two-sample (KL): rows of p and q resampled independently; clusters: one draw of clusters for
+// both (clusters->x labels X's rows, clusters->y Y's).
 Interval confidence_interval(const Samples& X, const Samples& Y, const Estimator2& f, double estimate,
                              int B, std::uint64_t seed, Resampling method, double level = 0.95,
-                             CiKind kind = CiKind::normal);
+                             CiKind kind = CiKind::normal, const Clusters* clusters = nullptr);
 
 }  // namespace gran::entropy

@@ -44,6 +44,16 @@ std::shared_ptr<const VoronoiReference> cached_voronoi_reference(const Samples& 
   return ref;
 }
 
+// "specimen subsampling 4 of 8, normal (t), 7 df", "bootstrap, normal (t), 19 df", "subsampling b=N/2"
+std::string ci_description(const Interval& ci) {
+  std::ostringstream m;
+  const bool boot = ci.method == Resampling::bootstrap;
+  if (ci.clusters > 0) m << "specimen " << (boot ? "bootstrap " : "subsampling ") << (boot ? ci.clusters : ci.clusters / 2) << " of " << ci.clusters;
+  else m << (boot ? (ci.kind == CiKind::normal ? "bootstrap" : "basic bootstrap") : "subsampling b=N/2");
+  if (ci.kind == CiKind::normal) m << ", normal (t), " << ci.df << " df";
+  return m.str();
+}
+
 Value ok(double v) {
   Value x;
   x.v = v;
@@ -61,7 +71,7 @@ struct Family {
 }  // namespace
 
 std::vector<EstimateRecord> estimate_all(const Samples& X, const Samples* Y, const Box& box,
-                                         const EstimateSpec& spec) {
+                                         const EstimateSpec& spec, const Clusters* clusters) {
   if (box.dim() != std::size_t(X.cols())) throw EntropyError("estimate: box and sample dimensions differ");
   if (Y && Y->cols() != X.cols()) throw EntropyError("estimate: p and q^cs have different dimensions");
   const bool integer = integer_valued(X);
@@ -243,15 +253,16 @@ std::vector<EstimateRecord> estimate_all(const Samples& X, const Samples* Y, con
       if (costly && spec.bootstrap > 0) r.note += "; CI skipped (dD Voronoi cost; use kNN/KDE CIs)";
       if (spec.bootstrap > 0 && !costly) try {
         const std::uint64_t seed = spec.seed ^ name_hash(name);
-        const Interval ci = confidence_interval(X, f.h, r.H.v, spec.bootstrap, seed, f.resampling, spec.level, spec.ci_kind);
+        const Interval ci = confidence_interval(X, f.h, r.H.v, spec.bootstrap, seed, f.resampling, spec.level, spec.ci_kind, clusters);
         r.ci_lo = ci.lo; r.ci_hi = ci.hi; r.has_ci = true;
-        if (spec.ci_kind == CiKind::normal)
-          r.ci_method = f.resampling == Resampling::bootstrap ? "bootstrap, normal (t)" : "subsampling b=N/2, normal (t)";
-        else
-          r.ci_method = f.resampling == Resampling::bootstrap ? "basic bootstrap" : "subsampling b=N/2";
+        r.ci_method = ci_description(ci);
+        if (ci.fallback)
+          r.ci_flag = "rows resampled: " + std::to_string(clusters->count) + " specimens < " +
+                      std::to_string(kMinClusters) + " (too few for a specimen bootstrap); rows of a snapshot are "
+                      "dependent, so the intervals are too narrow";
         if (Y && f.kl && r.Hcs.ok) {
           auto neg = [&f](const Samples& P, const Samples& Q) { return -f.kl(P, Q); };
-          const Interval c2 = confidence_interval(X, *Y, neg, r.Hcs.v, spec.bootstrap, seed + 1, f.resampling, spec.level, spec.ci_kind);
+          const Interval c2 = confidence_interval(X, *Y, neg, r.Hcs.v, spec.bootstrap, seed + 1, f.resampling, spec.level, spec.ci_kind, clusters);
           r.cs_ci_lo = c2.lo; r.cs_ci_hi = c2.hi; r.has_cs_ci = true;
         }
       } catch (const EntropyError& e) {

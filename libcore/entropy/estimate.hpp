@@ -56,13 +56,16 @@ struct EstimateRecord {
   double ci_lo = 0, ci_hi = 0, cs_ci_lo = 0, cs_ci_hi = 0;
   bool has_ci = false, has_cs_ci = false;
   std::string ci_method;
+  std::string ci_flag;           // non-empty: why the intervals fall back to row resampling
   double seconds = 0;
   std::string note;              // extra info (bandwidth, bin widths, plug-in/MM values)
   std::string error;             // non-empty: the estimator refused (message), H not ok
 };
 
 // X: p sample; Y: q^cs reference (nullptr: no H^cs); box: Omega and axis kinds.
+// clusters: nullptr = CIs resample rows; else the independent unit (specimen) of every row of X
+// and Y, resampled as whole clusters (bootstrap.hpp; rows if fewer than kMinClusters, flagged).
 std::vector<EstimateRecord> estimate_all(const Samples& X, const Samples* Y, const Box& box,
-                                         const EstimateSpec& spec);
+                                         const EstimateSpec& spec, const Clusters* clusters = nullptr);
 
 }  // namespace gran::entropy

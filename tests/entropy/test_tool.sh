@@ -104,7 +104,77 @@ assert abs(o[\"H_u\"]) < 0.03, o
 j = R[(\"particles/velocity\", 3, \"knn\")]
 assert j[\"joint\"] == [\"velocity_x\", \"velocity_y\"] and abs(j[\"H\"] - (math.log(2*math.pi*math.e) + math.log(2))) < 0.1, j
 assert abs(j[\"H_cs\"]) < 0.05 and j[\"strain\"] == 0.30 and j[\"H_cs_ci\"] is not None
-assert d[\"parameters\"][\"resolved\"][\"q_cs_frames\"][\"forward\"] == [2, 3]"'
+fw = d[\"parameters\"][\"resolved\"][\"q_cs_frames\"][\"forward\"]
+assert [(f[\"specimen\"], f[\"frame\"]) for f in fw[\"frames\"]] == [(s, k) for s in range(3) for k in (2, 3)], fw
+assert \"rows (fallback)\" == d[\"parameters\"][\"resolved\"][\"ci_resampling\"][\"unit\"]
+assert \"specimens < 6\" in j[\"flags\"][\"ci\"], j"'
+# q^cs windows by nominal strain, specimen CIs, boxes from the data: 6 specimens whose snapshots
+# overshoot their requests as biaxial-load's do (30 % recorded as 30.00003 %, 1 % as 0.99994 %)
+$PY - "$T" <<'PYEOF'
+import sys, json, numpy as np, h5py
+T = sys.argv[1]
+for s in range(6):
+    r = np.random.default_rng(200 + s)
+    with h5py.File(f"{T}/cs-{s}.h5", "w") as f:
+        g = f.create_group("micro")
+        g["phase"] = np.array([1, 1, 1, 1, 2, 2, 2], dtype=np.int32)
+        g["strain"] = np.array([[0.0, 0], [0.2000002, 0], [0.2500003, 0], [0.3000003, 0], [0.0800000, 0], [0.0499996, 0], [0.0099994, 0]])
+        g["has_movements"] = np.array([1, 1, 1, 1, 1, 1, 0], dtype=np.int32)
+        n = 300
+        g["particles/offset"] = np.arange(8, dtype=np.int64) * n
+        spin = r.standard_normal(7 * n) * 50
+        spin[3 * n + 5] = 400.0 + s  # beyond the stated +-100
+        spin[6 * n:] = np.nan         # no movements in the last frame
+        g["particles/spin"] = spin
+        g["particles/coordination"] = r.integers(3, 7, 7 * n).astype(np.int32)
+PYEOF
+CS="$T/cs-0.h5 $T/cs-1.h5 $T/cs-2.h5 $T/cs-3.h5 $T/cs-4.h5 $T/cs-5.h5"
+"$TOOL" -q --boxes-from $CS -o "$T/boxes.json"
+check "--boxes-from: exit 0, spin box = pooled range padded by 5 %, coordination stated box kept" '$PY -c "
+import json, h5py, numpy as np
+b = json.load(open(\"$T/boxes.json\")); assert b[\"schema\"] == \"entropy-boxes/1\"
+v = np.concatenate([h5py.File(\"$T/cs-%d.h5\" % s)[\"micro/particles/spin\"][:1800] for s in range(6)])
+lo, hi = v.min(), v.max(); w = hi - lo
+a = b[\"results\"][\"boxes\"][\"particles/spin\"][0]
+assert a[\"kind\"] == \"open\" and abs(a[\"lo\"] - (lo - 0.05 * w)) < 1e-9 and abs(a[\"hi\"] - (hi + 0.05 * w)) < 1e-9, a
+assert a[\"data_max\"] == 405.0 and a[\"n\"] == 6 * 1800, a
+c = b[\"results\"][\"boxes\"][\"particles/coordination\"][0]
+assert (c[\"lo\"], c[\"hi\"], c[\"kind\"]) == (2, 12, \"bounded\"), c"'
+"$TOOL" -q --study $CS --quantities particles/spin,particles/coordination --estimators plugin,knn --bootstrap 8 \
+  --boxes "$T/boxes.json" -o "$T/cs.json" 2>"$T/cs.err"
+check "q^cs by nominal strain: 25 and 30.00003 (forward), 5 and 0.99994 (reverse) of every specimen; no warning" '$PY -c "
+import json; d = json.load(open(\"$T/cs.json\")); q = d[\"parameters\"][\"resolved\"][\"q_cs_frames\"]
+f = q[\"forward\"][\"frames\"]; r = q[\"reverse\"][\"frames\"]
+assert [(x[\"specimen\"], x[\"frame\"]) for x in f] == [(s, k) for s in range(6) for k in (2, 3)], f
+assert [x[\"nominal_strain_pct\"] for x in f[:2]] == [25.0, 30.0] and abs(f[1][\"recorded_strain_pct\"] - 30.00003) < 1e-9, f
+assert [(x[\"frame\"], x[\"nominal_strain_pct\"]) for x in r[:2]] == [(5, 5.0), (6, 1.0)], r
+assert \"warning\" not in q[\"forward\"] and \"warning\" not in q[\"reverse\"]"' 
+check "no warning on stderr for two-snapshot windows" '! grep -q warning "$T/cs.err"'
+check "study CIs resample specimens (6), boxes recorded, spin H^u defined with the data box" '$PY -c "
+import json; d = json.load(open(\"$T/cs.json\")); res = d[\"parameters\"][\"resolved\"]
+assert res[\"ci_resampling\"][\"unit\"] == \"specimens\" and res[\"ci_resampling\"][\"specimens\"] == 6
+assert res[\"boxes\"][\"source\"].endswith(\"boxes.json\") and res[\"boxes\"][\"omega\"][\"particles/spin\"][0][\"kind\"] == \"open\"
+R = [r for r in d[\"results\"] if r[\"quantity\"] == \"particles/spin\"]
+assert all(r[\"H_u\"] is not None and r[\"outside_omega\"] == 0 for r in R), R
+assert all(\"specimen subsampling 3 of 6\" in r[\"ci_method\"] and \"5 df\" in r[\"ci_method\"] for r in R if r[\"H_ci\"]), R
+assert all(r[\"snapshot\"] != 6 for r in R)  # no movements there
+c = [r for r in d[\"results\"] if r[\"quantity\"] == \"particles/coordination\"]
+assert all(\"specimen bootstrap 6 of 6\" in r[\"ci_method\"] for r in c), c[0]"'
+"$TOOL" -q --study $CS --quantities particles/spin --estimators knn --bootstrap 0 -o "$T/cs0.json"
+check "without --boxes the stated +-100 leaves spin rows outside Omega (H^u null)" '$PY -c "
+import json; R = [r for r in json.load(open(\"$T/cs0.json\"))[\"results\"] if r[\"snapshot\"] == 3]
+assert R[0][\"H_u\"] is None and R[0][\"outside_omega\"] >= 6, R"'
+"$TOOL" -q --study $CS --quantities particles/coordination --estimators plugin --bootstrap 8 --ci-resampling rows \
+  --cs-forward 30:30 -o "$T/cs1.json" 2>"$T/cs1.err"; rc=$?
+check "a one-snapshot window warns (stderr, even with -q; and in the JSON); --ci-resampling rows" '[ $rc -eq 0 ] && grep -q "warning: --cs-forward 30:30 selects 1 snapshot" "$T/cs1.err" && $PY -c "
+import json; d = json.load(open(\"$T/cs1.json\")); q = d[\"parameters\"][\"resolved\"]
+assert \"selects 1 snapshot\" in q[\"q_cs_frames\"][\"forward\"][\"warning\"] and q[\"ci_resampling\"][\"unit\"] == \"rows\"
+assert all(\"specimen\" not in r[\"ci_method\"] and \"ci\" not in r[\"flags\"] for r in d[\"results\"])"'
+echo '{"schema": "entropy-boxes/1", "results": {"boxes": {"particles/spin": [{"lo": 1, "hi": 0, "kind": "open"}]}}}' > "$T/badbox.json"
+"$TOOL" -q --study $CS --quantities particles/spin --estimators knn --boxes "$T/badbox.json" -o "$T/bb.json" 2>"$T/bb.err"; rc=$?
+check "bad boxes file: exit 1, names the file, no output" '[ $rc -eq 1 ] && grep -q "badbox.json" "$T/bb.err" && [ ! -e "$T/bb.json" ]'
+"$TOOL" -q --study $CS --boxes-from $CS -o "$T/two.json" 2>/dev/null; rc=$?
+check "--study with --boxes-from: usage error exit 2" '[ $rc -eq 2 ] && [ ! -e "$T/two.json" ]'
 # --ci: normal-t (default) is centred on H with half-width t_{R-1} se; quantile differs; a bad kind is a usage error
 "$TOOL" -q --samples "$T/g.csv" --estimators knn --bootstrap 10 -o "$T/cin.json"
 "$TOOL" -q --samples "$T/g.csv" --estimators knn --bootstrap 10 --ci quantile -o "$T/ciq.json"

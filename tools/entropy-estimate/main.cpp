@@ -4,7 +4,9 @@
 // Two modes: plain samples (--samples, text or HDF5 dataset) or the study (--study micro files of
 // one density, pooled per snapshot, q^cs pooled over the critical-state windows).
 // parse -> read -> gran::entropy::estimate_all -> JSON + CSV (atomic).
+#include <algorithm>
 #include <chrono>
+#include <iostream>
 #include <cmath>
 #include <iomanip>
 #include <sstream>
@@ -15,6 +17,7 @@
 #include "io/h5.hpp"
 #include "micro/quantities.hpp"
 #include "samples_io.hpp"
+#include "study.hpp"
 
 using gran::cli::DataError;
 using gran::cli::UsageError;
@@ -57,26 +60,79 @@ std::pair<double, double> parse_range(const std::string& s, const std::string& w
   }
 }
 
-// Documented default Omega and axis kind of each micro quantity (override: --box NAME=LO:HI).
-struct Default { double lo, hi; Axis::Kind kind; bool discrete; };
-Default default_omega(const std::string& q) {
-  using K = Axis::Kind;
-  if (q == "particles/coordination") return {2, 12, K::bounded, true};
-  if (q == "voids/valence") return {3, 40, K::bounded, true};
-  if (q == "contacts/journal") return {0, 40, K::bounded, true};
-  if (q == "contacts/orientation") return {0, M_PI, K::periodic, false};
-  if (q == "voids/void_ratio") return {0, 20, K::bounded, false};
-  if (q == "particles/stress_pressure" || q == "contacts/normal_force") return {0, 20, K::bounded, false};
-  if (q == "particles/stress_deviator" || q == "particles/stress_shear" || q == "contacts/tangential_force")
-    return {-20, 20, K::open, false};
-  return {-100, 100, K::open, false};  // movements (per unit strain, / d_mean)
-}
-
 // The file behind a sample spec ("FILE.h5:/dataset" -> FILE.h5).
 std::string file_of(const std::string& spec) {
   const auto c = spec.rfind(':');
   if (c != std::string::npos && c > 0 && gran::io::is_hdf5(spec.substr(0, c))) return spec.substr(0, c);
   return spec;
+}
+
+// The quantities of a study run: the twenty (non-auxiliary) and the joints, or the --quantities
+// list; each with its joint members (empty = a single quantity).
+std::vector<std::pair<std::string, std::vector<std::string>>> study_selection(
+    const gran::entropy_tool::MicroFile& f, const std::vector<std::string>& quantities, bool no_joints) {
+  std::vector<std::pair<std::string, std::vector<std::string>>> sel;
+  if (quantities.empty()) {
+    for (const auto& q : gran::micro::kQuantities)
+      if (q.kind != "auxiliary") sel.push_back({std::string(q.group) + "/" + std::string(q.name), {}});
+    if (!no_joints)
+      for (const auto& [name, mem] : f.joints) sel.push_back({name, mem});
+  } else {
+    for (const auto& q : quantities) {
+      auto it = f.joints.find(q);
+      if (it != f.joints.end()) sel.push_back({q, it->second});
+      else sel.push_back({q, {}});
+    }
+  }
+  return sel;
+}
+
+// --boxes-from: each quantity's Omega from the pooled range of all frames of all files (study.hpp,
+// choose_axis), written as a boxes file for --boxes.
+int write_boxes(gran::cli::Context& ctx, const std::vector<std::string>& paths, const std::string& out) {
+  using gran::entropy_tool::DataRange;
+  std::vector<gran::entropy_tool::MicroFile> files;
+  for (const auto& p : paths) { ctx.add_input(p); files.push_back(gran::entropy_tool::open_micro(p)); }
+  json boxes = json::object();
+  for (const auto& q : gran::micro::kQuantities) {
+    if (q.kind == "auxiliary") continue;
+    const std::string name = std::string(q.group) + "/" + std::string(q.name);
+    const auto st = gran::entropy_tool::stated_omega(name);
+    std::vector<DataRange> range;
+    bool present = false;
+    for (const auto& f : files) {
+      if (!gran::io::H5Reader(f.path).exists("/micro/" + name)) continue;
+      present = true;
+      for (std::size_t k = 0; k < f.phase.size(); ++k) {
+        if (q.kind == "movement" && !f.has_movements[k]) continue;
+        const Samples X = gran::entropy_tool::micro_frame(f, name, k);
+        if (range.size() < std::size_t(X.cols())) range.resize(std::size_t(X.cols()));
+        for (Eigen::Index j = 0; j < X.cols(); ++j)
+          for (Eigen::Index i = 0; i < X.rows(); ++i) range[std::size_t(j)].add(X(i, j));
+      }
+    }
+    if (!present) continue;
+    json axes = json::array();
+    for (const auto& r : range) {
+      json a = gran::entropy_tool::axis_json(gran::entropy_tool::choose_axis(st, r, gran::entropy_tool::kBoxPad));
+      a["data_min"] = r.n ? json(r.min) : json(nullptr);
+      a["data_max"] = r.n ? json(r.max) : json(nullptr);
+      a["n"] = r.n;
+      a["stated"] = gran::entropy_tool::axis_json(st.axis);
+      axes.push_back(a);
+    }
+    if (!axes.empty()) boxes[name] = axes;
+  }
+  if (boxes.empty()) throw DataError(paths[0], "no micro quantity found in the --boxes-from files");
+  const std::string rule =
+      "open axes: pooled range of all frames of all files, padded by pad x width each side; bounded axes: "
+      "stated lower end, upper end max(stated, padded data max); discrete: stated integer box widened to the "
+      "observed states; periodic: the period";
+  json doc = {{"schema", "entropy-boxes/1"}, {"provenance", ctx.provenance()}, {"parameters", ctx.options()},
+              {"results", {{"pad", gran::entropy_tool::kBoxPad}, {"rule", rule}, {"files", paths.size()}, {"boxes", boxes}}}};
+  gran::io::write_text_atomic(out, doc.dump(1) + "\n");
+  ctx.progress("wrote " + out + " (" + std::to_string(boxes.size()) + " quantities)");
+  return 0;
 }
 
 json num(const gran::entropy::Value& v) { return v.ok ? json(v.v) : json(nullptr); }
@@ -97,6 +153,7 @@ json to_json(const Row& w, bool timings) {
   if (!r.H.ok && !r.H.flag.empty()) flags["H"] = r.H.flag;
   if (!r.Hu.ok && !r.Hu.flag.empty()) flags["H_u"] = r.Hu.flag;
   if (!r.Hcs.ok && !r.Hcs.flag.empty()) flags["H_cs"] = r.Hcs.flag;
+  if (!r.ci_flag.empty()) flags["ci"] = r.ci_flag;
   json j = {{"quantity", w.quantity}, {"joint", w.joint},
             {"snapshot", w.snapshot < 0 ? json(nullptr) : json(w.snapshot)},
             {"phase", w.phase < 0 ? json(nullptr) : json(w.phase)},
@@ -135,7 +192,8 @@ std::string csv_text(std::string s) {
 
 int main(int argc, char** argv) {
   std::string samples, reference, out = "-", csv;
-  std::vector<std::string> study, boxes, quantities;
+  std::vector<std::string> study, boxes, quantities, boxes_from;
+  std::string boxes_file, ci_resampling = "specimens";
   std::string estimators = "plugin,binning,kde,spacing,voronoi,knn", periodic, bounded, snapshots;
   std::string cs_forward = "25:30", cs_reverse = "1:5", dequantise, ci_kind = "normal";
   bool discrete = false, no_joints = false, timings = false;
@@ -157,8 +215,20 @@ int main(int argc, char** argv) {
         app.add_option("--quantities", quantities, "study: quantities/joints (group/name); default the twenty and the joints")->delimiter(',');
         app.add_flag("--no-joints", no_joints, "study: skip the joint quantities");
         app.add_option("--snapshots", snapshots, "study: frame indices (comma list, A-B ranges); default all");
-        app.add_option("--cs-forward", cs_forward, "study: q^cs of forward frames (phase 1) pooled over eps11 in LO:HI percent");
-        app.add_option("--cs-reverse", cs_reverse, "study: q^cs of reverse frames (phase 2) pooled over eps11 in LO:HI percent");
+        app.add_option("--cs-forward", cs_forward,
+                       "study: q^cs of forward frames (phase 1) pooled over eps11 in LO:HI percent (comma list of "
+                       "windows allowed; a snapshot matches by its nominal strain: tolerance a tenth of the snapshot spacing)");
+        app.add_option("--cs-reverse", cs_reverse, "study: q^cs of reverse frames (phase 2), as --cs-forward");
+        app.add_option("--ci-resampling", ci_resampling,
+                       "study: CI resampling unit: specimens = whole specimens (p and q^cs together; rows of one "
+                       "snapshot are dependent), rows = rows as independent (the plain-sample scheme); specimens "
+                       "needs >= 6 specimens, else rows with a flag")
+            ->check(CLI::IsMember({"specimens", "rows"}));
+        app.add_option("--boxes", boxes_file, "study: Omega of every quantity from a boxes file (--boxes-from); --box wins");
+        app.add_option("--boxes-from", boxes_from,
+                       "mode: choose each quantity's Omega from these micro files (all snapshots of both densities): "
+                       "open axes the pooled range padded by 5 % each side, bounded/discrete axes widened to the data; "
+                       "writes a boxes file (-o) for --boxes");
         app.add_option("--estimators", estimators, "comma list of plugin, binning, kde, spacing, voronoi, knn");
         app.add_option("--box", boxes,
                        "Omega: plain mode LO:HI[,LO:HI...] (one per column); study NAME=LO:HI[,...]. Study defaults: "
@@ -201,10 +271,13 @@ int main(int argc, char** argv) {
         ctx.set_seed(seed);
         spec.estimators = split(estimators, ',');
         if (spec.estimators.empty()) throw UsageError("--estimators: empty list");
-        if (samples.empty() == study.empty()) throw UsageError("give exactly one of --samples or --study");
+        if (int(!samples.empty()) + int(!study.empty()) + int(!boxes_from.empty()) != 1)
+          throw UsageError("give exactly one of --samples, --study or --boxes-from");
+        if (!boxes_from.empty()) return write_boxes(ctx, boxes_from, out);
         std::vector<Row> rows;
-        auto run_one = [&](const Samples& X, const Samples* Y, const Box& box, Row base) {
-          for (auto& r : gran::entropy::estimate_all(X, Y, box, spec)) {
+        auto run_one = [&](const Samples& X, const Samples* Y, const Box& box, Row base,
+                           const gran::entropy::Clusters* clusters = nullptr) {
+          for (auto& r : gran::entropy::estimate_all(X, Y, box, spec, clusters)) {
             Row w = base;
             w.r = r;
             if (!r.error.empty()) ctx.debug(w.quantity + " " + r.estimator + ": " + r.error);
@@ -268,20 +341,7 @@ int main(int argc, char** argv) {
               if (std::fabs(f.eps11[k] - files[0].eps11[k]) > 1e-6 || f.phase[k] != files[0].phase[k])
                 ctx.progress(f.path + ": frame " + std::to_string(k) + " strain/phase differs from " + files[0].path + " (pooled by frame index)");
           }
-          // selection
-          std::vector<std::pair<std::string, std::vector<std::string>>> sel;  // name, members (empty = single)
-          if (quantities.empty()) {
-            for (const auto& q : gran::micro::kQuantities)
-              if (q.kind != "auxiliary") sel.push_back({std::string(q.group) + "/" + std::string(q.name), {}});
-            if (!no_joints)
-              for (const auto& [name, mem] : files[0].joints) sel.push_back({name, mem});
-          } else {
-            for (const auto& q : quantities) {
-              auto it = files[0].joints.find(q);
-              if (it != files[0].joints.end()) sel.push_back({q, it->second});
-              else sel.push_back({q, {}});
-            }
-          }
+          const auto sel = study_selection(files[0], quantities, no_joints);
           std::vector<std::size_t> frames;
           if (snapshots.empty()) { for (std::size_t k = 0; k < T; ++k) frames.push_back(k); }
           else for (const auto& t : split(snapshots, ',')) {
@@ -294,18 +354,53 @@ int main(int argc, char** argv) {
               }
             } catch (const std::invalid_argument&) { throw UsageError("--snapshots: bad item '" + t + "'"); }
           }
-          const auto [fwd_lo, fwd_hi] = parse_range(cs_forward, "--cs-forward");
-          const auto [rev_lo, rev_hi] = parse_range(cs_reverse, "--cs-reverse");
-          std::vector<std::size_t> cs_frames[3];
-          for (std::size_t k = 0; k < T; ++k) {
-            const double e = 100 * files[0].eps11[k];
-            if (files[0].phase[k] == 1 && e >= fwd_lo - 1e-9 && e <= fwd_hi + 1e-9) cs_frames[1].push_back(k);
-            if (files[0].phase[k] == 2 && e >= rev_lo - 1e-9 && e <= rev_hi + 1e-9) cs_frames[2].push_back(k);
+          // q^cs: each specimen's own frames in the windows, matched by nominal strain (study.hpp)
+          const std::string window_text[3] = {"", cs_forward, cs_reverse};
+          const std::vector<gran::entropy_tool::StrainWindow> windows[3] = {
+              {}, gran::entropy_tool::parse_windows(cs_forward, "--cs-forward"),
+              gran::entropy_tool::parse_windows(cs_reverse, "--cs-reverse")};
+          std::vector<std::vector<std::size_t>> cs_frames[3];  // [phase][file] -> frames
+          json cs_json = json::object();
+          for (int ph = 1; ph <= 2; ++ph) {
+            json list = json::array();
+            double tol = 0;
+            std::size_t fewest = T, in_phase = 0;
+            for (std::size_t i = 0; i < files.size(); ++i) {
+              in_phase += std::size_t(std::count(files[i].phase.begin(), files[i].phase.end(), ph));
+              const auto w = gran::entropy_tool::select_window(files[i].eps11, files[i].phase, ph, windows[ph], &tol);
+              std::vector<std::size_t> ks;
+              for (const auto& m : w) {
+                ks.push_back(m.frame);
+                list.push_back({{"specimen", i}, {"file", files[i].path}, {"frame", m.frame},
+                                {"nominal_strain_pct", m.nominal}, {"recorded_strain_pct", m.recorded}});
+              }
+              fewest = std::min(fewest, ks.size());
+              cs_frames[ph].push_back(ks);
+            }
+            const char* key = ph == 1 ? "forward" : "reverse";
+            json rec = {{"window_pct", window_text[ph]}, {"tolerance_pct", tol}, {"frames", list}};
+            if (fewest < 2 && in_phase > 0) {
+              const std::string msg = std::string("--cs-") + key + " " + window_text[ph] + " selects " +
+                                      std::to_string(fewest) + " snapshot" + (fewest == 1 ? "" : "s") +
+                                      " of some specimen (q^cs needs >= 2 to pool the critical state)";
+              rec["warning"] = msg;
+              std::cerr << "entropy-estimate: warning: " << msg << "\n";  // shown even with -q
+            }
+            cs_json[key] = rec;
           }
           cs_frames[0] = cs_frames[1];  // preparation frames compare with the forward critical state
-          json cs_json = {{"forward", cs_frames[1]}, {"reverse", cs_frames[2]}};
           ctx.extra_parameters()["q_cs_frames"] = cs_json;
-          // boxes
+          // CI resampling unit: whole specimens (the independent units) unless asked for rows
+          const bool by_specimen = ci_resampling == "specimens";
+          ctx.extra_parameters()["ci_resampling"] = {
+              {"unit", by_specimen ? (files.size() >= gran::entropy::kMinClusters ? "specimens" : "rows (fallback)") : "rows"},
+              {"specimens", files.size()}, {"min_specimens", gran::entropy::kMinClusters}};
+          if (by_specimen && files.size() < gran::entropy::kMinClusters)
+            ctx.progress("CIs resample rows: " + std::to_string(files.size()) + " specimens < " +
+                         std::to_string(gran::entropy::kMinClusters) + " (flagged 'ci' in every record)");
+          // boxes: a boxes file (--boxes-from) or the stated defaults; --box NAME=LO:HI wins
+          std::map<std::string, std::vector<Axis>> box_file;
+          if (!boxes_file.empty()) { ctx.add_input(boxes_file); box_file = gran::entropy_tool::read_boxes(boxes_file); }
           std::map<std::string, std::vector<std::pair<double, double>>> box_over;
           for (const auto& b : boxes) {
             const auto eq = b.find('=');
@@ -313,11 +408,15 @@ int main(int argc, char** argv) {
             auto& v = box_over[b.substr(0, eq)];
             for (const auto& p : split(b.substr(eq + 1), ',')) v.push_back(parse_range(p, "--box " + b));
           }
-          auto pooled = [&](const std::vector<std::string>& cols, const std::vector<std::size_t>& ks, bool movement) {
+          json boxes_json = json::object();
+          // rows of the given frames of each file, pooled; label = the file (specimen) of each row
+          auto pooled = [&](const std::vector<std::string>& cols, const std::vector<std::vector<std::size_t>>& ks,
+                            bool movement, std::vector<std::uint32_t>* label) {
             std::vector<Samples> parts;
             Eigen::Index n = 0, d = 0;
-            for (const auto& f : files)
-              for (std::size_t k : ks) {
+            for (std::size_t i = 0; i < files.size(); ++i)
+              for (std::size_t k : ks[i]) {
+                const auto& f = files[i];
                 if (movement && !f.has_movements[k]) continue;
                 Samples P;
                 for (std::size_t c = 0; c < cols.size(); ++c) {
@@ -331,6 +430,7 @@ int main(int argc, char** argv) {
                   }
                 }
                 n += P.rows(); d = P.cols();
+                if (label) label->insert(label->end(), std::size_t(P.rows()), std::uint32_t(i));
                 parts.push_back(P);
               }
             Samples X(n, d);
@@ -350,26 +450,38 @@ int main(int argc, char** argv) {
             for (const auto& c : cols) {
               const auto* info = gran::micro::find_quantity(group, c.substr(c.find('/') + 1));
               if (info && info->kind == "movement") movement = true;
-              const Default df = default_omega(c);
-              disc &= df.discrete;
+              const auto st = gran::entropy_tool::stated_omega(c);
+              disc &= st.discrete;
               const std::size_t ncol = c == "contacts/journal" ? 2 : 1;
-              for (std::size_t j = 0; j < ncol; ++j) { Axis a; a.lo = df.lo; a.hi = df.hi; a.kind = df.kind; box.axes.push_back(a); }
+              if (!boxes_file.empty()) {
+                auto it = box_file.find(c);
+                if (it == box_file.end() || it->second.size() != ncol)
+                  throw DataError(boxes_file, "no box (of " + std::to_string(ncol) + " axes) for " + c);
+                for (const auto& a : it->second) box.axes.push_back(a);
+              } else
+                for (std::size_t j = 0; j < ncol; ++j) box.axes.push_back(st.axis);
             }
             auto ov = box_over.find(name);
             if (ov != box_over.end()) {
               if (ov->second.size() != box.dim()) throw UsageError("--box " + name + ": need " + std::to_string(box.dim()) + " ranges");
               for (std::size_t j = 0; j < box.dim(); ++j) { box.axes[j].lo = ov->second[j].first; box.axes[j].hi = ov->second[j].second; }
             }
+            json bj = json::array();
+            for (const auto& a : box.axes) bj.push_back(gran::entropy_tool::axis_json(a));
+            boxes_json[name] = bj;
             gran::entropy::EstimateSpec s2 = spec;
             s2.estimators.clear();
             for (const auto& e : spec.estimators)
               if ((e == "plugin") == disc) s2.estimators.push_back(e);
             if (s2.estimators.empty()) continue;
             Samples Q[3];
+            std::vector<std::uint32_t> q_label[3];
             bool have_q[3] = {false, false, false};
-            for (int ph = 1; ph <= 2; ++ph)
-              if (!cs_frames[ph].empty()) { Q[ph] = pooled(cols, cs_frames[ph], movement); have_q[ph] = Q[ph].rows() > 0; }
-            Q[0] = Q[1]; have_q[0] = have_q[1];
+            for (int ph = 1; ph <= 2; ++ph) {
+              Q[ph] = pooled(cols, cs_frames[ph], movement, &q_label[ph]);
+              have_q[ph] = Q[ph].rows() > 0;
+            }
+            Q[0] = Q[1]; q_label[0] = q_label[1]; have_q[0] = have_q[1];
             for (std::size_t k : frames) {
               Row base;
               base.quantity = name;
@@ -378,11 +490,14 @@ int main(int argc, char** argv) {
               base.phase = files[0].phase[k];
               base.strain = files[0].eps11[k];
               const int ph = std::clamp(base.phase, 0, 2);
-              const Samples X = pooled(cols, {k}, movement);
+              gran::entropy::Clusters cl;
+              const Samples X = pooled(cols, std::vector<std::vector<std::size_t>>(files.size(), {k}), movement, &cl.x);
               if (X.rows() == 0) continue;
+              cl.y = q_label[ph];
+              cl.count = files.size();
               std::swap(spec, s2);
               try {
-                run_one(X, have_q[ph] ? &Q[ph] : nullptr, box, base);
+                run_one(X, have_q[ph] ? &Q[ph] : nullptr, box, base, by_specimen ? &cl : nullptr);
               } catch (const gran::entropy::EntropyError& e) {
                 std::swap(spec, s2);
                 throw DataError(name + " frame " + std::to_string(k), e.what());
@@ -395,6 +510,8 @@ int main(int argc, char** argv) {
               ctx.status(st.str());
             }
           }
+          ctx.extra_parameters()["boxes"] = {{"source", boxes_file.empty() ? json("stated defaults") : json(boxes_file)},
+                                             {"omega", boxes_json}};
           ctx.end_status();
         }
         std::size_t okc = 0;
