@@ -159,7 +159,7 @@ $(OUT)/boxes.json: $(SPECIMEN_FILES) $(BIN)/entropy-estimate
 # stationarity, ergodicity, convergence (study.md 6)
 $(OUT)/stationarity.json: $(call TRAJ,dense) $(call TRAJ,loose) $(OUT)/dense/entropy.json $(OUT)/loose/entropy.json $(BIN)/stationarity-test
 	$(BIN)/stationarity-test -q --dense $(call TRAJ,dense) --loose $(call TRAJ,loose) \
-	  --entropy $(OUT)/dense/entropy.json $(OUT)/loose/entropy.json \
+	  --entropy dense=$(OUT)/dense/entropy.json loose=$(OUT)/loose/entropy.json \
 	  --intervals $(INTERVALS) --ensemble-strain $(ENSEMBLE_STRAIN) --time-window $(TIME_WINDOW) \
 	  --forward-window $(CS_FORWARD) --reverse-window $(CS_REVERSE) -o $@
 

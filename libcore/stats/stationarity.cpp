@@ -5,20 +5,38 @@
 #include <numeric>
 #include <stdexcept>
 
+#include <boost/math/distributions/students_t.hpp>
+
+#include "stats/rng.hpp"
 #include "stats/stats.hpp"
 
 namespace gran::stats {
 namespace {
 using json = nlohmann::json;
+using Windows = std::vector<Sample>;  // one window of samples per specimen
+
+double mean_of(const Sample& x) { return std::accumulate(x.begin(), x.end(), 0.0) / static_cast<double>(x.size()); }
+double var_of(const Sample& x) {
+  double m = mean_of(x), s = 0;
+  for (double v : x) s += (v - m) * (v - m);
+  return s / static_cast<double>(x.size() - 1);
+}
+json fin(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
 
 json summary_json(const Summary& s) {
   return {{"n", s.n}, {"n_eff", s.n_eff}, {"mean", s.mean}, {"mean_ci", {s.mean_lo, s.mean_hi}},
           {"variance", s.variance}, {"variance_ci", {s.var_lo, s.var_hi}}};
 }
 json test_json(const TestResult& t) {
-  auto fin = [](double v) { return std::isfinite(v) ? json(v) : json(nullptr); };
   return {{"test", t.test}, {"statistic", fin(t.statistic)}, {"df1", t.df1}, {"df2", t.df2},
           {"p_value", t.p_value}, {"alpha", t.alpha}, {"equal", t.equal}};
+}
+// A rejection fraction over `tests` tests with its Wilson 95 % interval (Wilson 1927).
+json fraction_json(int rejected, int tests) {
+  if (tests == 0) return {{"tests", 0}, {"rejected", 0}, {"fraction", nullptr}, {"fraction_ci", nullptr}};
+  const double n = tests, p = rejected / n, z = 1.959963984540054, d = 1 + z * z / n;
+  const double c = (p + z * z / (2 * n)) / d, h = z * std::sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / d;
+  return {{"tests", tests}, {"rejected", rejected}, {"fraction", p}, {"fraction_ci", {std::max(0.0, c - h), std::min(1.0, c + h)}}};
 }
 
 // Values of `v` for samples in phase `ph` with strain in [a, b).
@@ -30,6 +48,21 @@ Sample window(const SpecimenSeries& s, const std::vector<double>& v, int ph, dou
   }
   return out;
 }
+Windows windows_of(const std::vector<SpecimenSeries>& sp, double a, double b) {
+  Windows w;
+  for (auto& s : sp) {
+    w.push_back(window(s, s.stress_ratio, 1, a, b));
+    if (w.back().size() < 2)
+      throw std::invalid_argument(s.name + ": fewer than 2 bulk samples of q/p in eps11 [" + std::to_string(a) + ", " +
+                                  std::to_string(b) + ")");
+  }
+  return w;
+}
+Sample means_of(const Windows& w) {
+  Sample m;
+  for (auto& x : w) m.push_back(mean_of(x));
+  return m;
+}
 
 Sample thin(const Sample& x) {
   if (x.size() < 4) return x;
@@ -38,6 +71,171 @@ Sample thin(const Sample& x) {
   Sample t;
   for (std::size_t i = 0; i < x.size(); i += stride) t.push_back(x[i]);
   return t;
+}
+
+// The former test: every sample of every specimen pooled, n replaced by the sum of Sokal's n/tau_int.
+double sokal_welch_p(const std::vector<const Sample*>& a, const std::vector<const Sample*>& b, double alpha) {
+  auto pool = [](const std::vector<const Sample*>& w, Sample& all) {
+    double neff = 0;
+    for (auto* x : w) { all.insert(all.end(), x->begin(), x->end()); neff += effective_sample_size(*x); }
+    return neff;
+  };
+  Sample pa, pb;
+  double na = pool(a, pa), nb = pool(b, pb);
+  return welch_t(pa, pb, alpha, na, nb).p_value;
+}
+std::vector<const Sample*> ptrs(const Windows& w) {
+  std::vector<const Sample*> p;
+  for (auto& x : w) p.push_back(&x);
+  return p;
+}
+
+// Interval summary on specimens, with the within-specimen estimates beside it.
+json interval_json(const Windows& w, double a, double b, const StationarityOptions& o) {
+  const Sample m = means_of(w);
+  Sample all;
+  double neff_sokal = 0, bm_sum = 0;
+  bool bm_ok = true;
+  for (auto& x : w) {
+    all.insert(all.end(), x.begin(), x.end());
+    neff_sokal += effective_sample_size(x);
+    if (x.size() >= 2 * static_cast<std::size_t>(o.batches)) bm_sum += batch_means_variance(x, o.batches);
+    else bm_ok = false;
+  }
+  const double k = static_cast<double>(w.size());
+  const double pooled_var = var_of(all), var_m = var_of(m);
+  const auto sm = summarize(m, o.level);  // Student t over specimens
+  const double se2 = var_m / k;
+  json j;
+  j["interval"] = {a, b};
+  j["n"] = all.size();
+  j["specimens"] = w.size();
+  j["mean"] = sm.mean;
+  j["mean_ci"] = {sm.mean_lo, sm.mean_hi};
+  j["mean_ci_method"] = "student_t_over_specimen_means";
+  auto bmean = bootstrap_mean(m, o.level, o.bootstrap_reps, o.seed);
+  j["mean_bootstrap_ci"] = {bmean.lo, bmean.hi};
+  // effective sizes: what the spread of the specimen means implies, and the within-specimen estimates
+  j["n_eff"] = se2 > 0 ? json(pooled_var / se2) : json(nullptr);
+  j["n_eff_sokal"] = neff_sokal;
+  const double se2_bm = bm_sum / (k * k);  // var of the mean of k specimen means, from within each
+  j["n_eff_batch_means"] = bm_ok && se2_bm > 0 ? json(pooled_var / se2_bm) : json(nullptr);
+  j["between_over_batch_means"] = bm_ok && bm_sum > 0 ? json(var_m / (bm_sum / k)) : json(nullptr);
+  j["variance"] = pooled_var;
+  auto bv = bootstrap_pooled_variance(w, o.level, o.bootstrap_reps, o.seed);
+  j["variance_ci"] = {bv.lo, bv.hi};
+  j["variance_ci_method"] = "bootstrap_over_specimens";
+  j["specimen_means"] = m;
+  return j;
+}
+
+// Size on the study's own data: every balanced split of the specimens (or max_splits random
+// ones), one Welch test of the two halves' specimen means per split and interval; and each
+// interval cut at its midpoint, paired over specimens.
+json split_data_size(const std::vector<SpecimenSeries>& sp, const StationarityOptions& o) {
+  const std::size_t n = sp.size(), h = n / 2;
+  json out;
+  // specimen halves
+  std::vector<std::vector<int>> splits;  // membership of half A
+  if (h >= 2) {
+    // all h-subsets, in lexicographic order; for even n keep those containing specimen 0 (the
+    // other half is the mirror image of the same split)
+    std::vector<int> pick(n, 0);
+    std::fill(pick.end() - static_cast<std::ptrdiff_t>(h), pick.end(), 1);
+    double count = 1;
+    for (std::size_t i = 0; i < h; ++i) count = count * static_cast<double>(n - i) / static_cast<double>(i + 1);
+    if (count / (n % 2 == 0 ? 2 : 1) <= o.max_splits) {
+      do {
+        if (n % 2 == 1 || pick[0] == 1) splits.push_back(pick);
+      } while (std::next_permutation(pick.begin(), pick.end()));
+    } else {
+      SplitMix64 rng{o.seed ^ 0x5eed5eedULL};
+      std::vector<int> base(n, 0);
+      std::fill(base.begin(), base.begin() + static_cast<std::ptrdiff_t>(h), 1);
+      for (int s = 0; s < o.max_splits; ++s) {
+        auto p = base;
+        for (std::size_t i = n - 1; i > 0; --i) std::swap(p[i], p[rng.below(i + 1)]);  // Fisher-Yates
+        splits.push_back(p);
+      }
+    }
+  }
+  int tests = 0, rej = 0, rej_old = 0;
+  for (auto [a, b] : o.intervals) {
+    Windows w = windows_of(sp, a, b);
+    Sample m = means_of(w);
+    for (auto& s : splits) {
+      Sample ma, mb;
+      std::vector<const Sample*> wa, wb;
+      for (std::size_t i = 0; i < n; ++i) {
+        (s[i] ? ma : mb).push_back(m[i]);
+        (s[i] ? wa : wb).push_back(&w[i]);
+      }
+      ++tests;
+      rej += !welch_t(ma, mb, o.alpha).equal;
+      rej_old += sokal_welch_p(wa, wb, o.alpha) < o.alpha;
+    }
+  }
+  json sh = fraction_json(rej, tests);
+  sh["splits"] = splits.size();
+  sh["test"] = "welch_t_over_specimen_means";
+  sh["sokal_welch"] = fraction_json(rej_old, tests);
+  if (h < 2) sh["note"] = "needs at least 4 specimens";
+  out["specimen_halves"] = sh;
+  // strain halves
+  tests = rej = rej_old = 0;
+  for (auto [a, b] : o.intervals) {
+    const double mid = 0.5 * (a + b);
+    auto c = compare_windows(windows_of(sp, a, mid), windows_of(sp, mid, b), o.alpha);
+    ++tests;
+    rej += !c.paired.equal;
+    rej_old += c.p_sokal_welch < o.alpha;
+  }
+  json st = fraction_json(rej, tests);
+  st["test"] = "paired_t_over_specimens";
+  st["sokal_welch"] = fraction_json(rej_old, tests);
+  out["strain_halves"] = st;
+  return out;
+}
+
+// Synthetic size with the autocorrelation and between-specimen spread measured on [a, b) U [c, d).
+json synthetic_size_json(const std::vector<SpecimenSeries>& sp, std::pair<double, double> A, std::pair<double, double> B,
+                         const StationarityOptions& o) {
+  const double lo = std::min(A.first, B.first), hi = std::max(A.second, B.second);
+  Windows span = windows_of(sp, lo, hi);
+  double tau = 0, var_w = 0, var_mean_within = 0, na = 0, nb = 0;
+  for (std::size_t i = 0; i < sp.size(); ++i) {
+    const double t = integrated_autocorrelation_time(span[i]), v = var_of(span[i]);
+    tau += t;
+    var_w += v;
+    var_mean_within += v * t / static_cast<double>(span[i].size());
+    na += static_cast<double>(window(sp[i], sp[i].stress_ratio, 1, A.first, A.second).size());
+    nb += static_cast<double>(window(sp[i], sp[i].stress_ratio, 1, B.first, B.second).size());
+  }
+  const double k = static_cast<double>(sp.size());
+  SizeModel m;
+  m.specimens = sp.size();
+  m.tau = tau / k;
+  m.var_within = var_w / k;
+  // one-way random effects: spread of the specimen means minus what the within-specimen noise explains
+  m.var_between = std::max(0.0, var_of(means_of(span)) - var_mean_within / k);
+  m.n_a = static_cast<std::size_t>(std::lround(na / k));
+  m.n_b = static_cast<std::size_t>(std::lround(nb / k));
+  json j;
+  j["model"] = {{"tau_int", m.tau}, {"phi", (m.tau - 1) / (m.tau + 1)}, {"var_within", m.var_within},
+                {"var_between", m.var_between}, {"samples_per_window", {m.n_a, m.n_b}}, {"specimens", m.specimens},
+                {"measured_on", {lo, hi}}};
+  for (int with_offset : {1, 0}) {
+    SizeModel mm = m;
+    if (!with_offset) mm.var_between = 0;
+    auto r = synthetic_size(mm, o.alpha, o.size_reps, o.seed);
+    const int reps = r.reps;
+    json x = fraction_json(static_cast<int>(std::lround(r.rejected_paired * reps)), reps);
+    x["sokal_welch"] = fraction_json(static_cast<int>(std::lround(r.rejected_sokal_welch * reps)), reps);
+    x["mean_ci_miss"] = fraction_json(static_cast<int>(std::lround(r.ci_miss_specimens * reps)), reps);
+    x["mean_ci_miss_sokal"] = fraction_json(static_cast<int>(std::lround(r.ci_miss_sokal * reps)), reps);
+    j[with_offset ? "ar1_plus_specimen_offset" : "ar1_only"] = x;
+  }
+  return j;
 }
 
 // q/p at a given forward strain by linear interpolation between series samples.
@@ -53,53 +251,97 @@ double at_strain(const SpecimenSeries& s, double e) {
   throw std::invalid_argument(s.name + ": forward phase does not reach eps11 = " + std::to_string(e));
 }
 
-json interval_name(double a, double b) {
-  return json::array({a, b});
-}
+json interval_name(double a, double b) { return json::array({a, b}); }
 
 }  // namespace
 
+WindowComparison compare_windows(const Windows& a, const Windows& b, double alpha) {
+  if (a.size() != b.size() || a.size() < 2) throw std::invalid_argument("window comparison: needs the same >= 2 specimens on both sides");
+  WindowComparison c;
+  c.paired = paired_t(means_of(a), means_of(b), alpha);
+  c.p_sokal_welch = sokal_welch_p(ptrs(a), ptrs(b), alpha);
+  return c;
+}
+
+SizeResult synthetic_size(const SizeModel& m, double alpha, int reps, unsigned long long seed) {
+  if (m.specimens < 2 || m.n_a < 2 || m.n_b < 2 || !(m.tau >= 1) || !(m.var_within > 0) || !(m.var_between >= 0))
+    throw std::invalid_argument("synthetic size: needs >= 2 specimens, >= 2 samples per window, tau >= 1, variances >= 0");
+  SplitMix64 rng{seed};
+  const double phi = (m.tau - 1) / (m.tau + 1), sd = std::sqrt(m.var_within), sd_b = std::sqrt(m.var_between);
+  const double innov = sd * std::sqrt(1 - phi * phi);
+  SizeResult r;
+  int rp = 0, ro = 0, cp = 0, co = 0;
+  Windows A(m.specimens, Sample(m.n_a)), B(m.specimens, Sample(m.n_b));
+  for (int k = 0; k < reps; ++k) {
+    for (std::size_t i = 0; i < m.specimens; ++i) {
+      const double u = sd_b * rng.normal();
+      double y = sd * rng.normal();  // stationary start
+      for (auto& v : A[i]) { v = u + y; y = phi * y + innov * rng.normal(); }
+      for (auto& v : B[i]) { v = u + y; y = phi * y + innov * rng.normal(); }
+    }
+    auto c = compare_windows(A, B, alpha);
+    rp += !c.paired.equal;
+    ro += c.p_sokal_welch < alpha;
+    // does the (1 - alpha) CI of window a's mean miss the true mean 0?
+    const auto sm = summarize(means_of(A), 1 - alpha);
+    cp += sm.mean_lo > 0 || sm.mean_hi < 0;
+    Sample all;
+    double neff = 0;
+    for (auto& x : A) { all.insert(all.end(), x.begin(), x.end()); neff += effective_sample_size(x); }
+    const auto so = summarize(all, 1 - alpha, neff);
+    co += so.mean_lo > 0 || so.mean_hi < 0;
+  }
+  r.reps = reps;
+  if (reps > 0) {
+    r.rejected_paired = static_cast<double>(rp) / reps;
+    r.rejected_sokal_welch = static_cast<double>(ro) / reps;
+    r.ci_miss_specimens = static_cast<double>(cp) / reps;
+    r.ci_miss_sokal = static_cast<double>(co) / reps;
+  }
+  return r;
+}
+
 json stationarity_and_ergodicity(const std::vector<SpecimenSeries>& sp, const StationarityOptions& o) {
-  if (sp.empty()) throw std::invalid_argument("no specimens");
+  if (sp.size() < 2)
+    throw std::invalid_argument("stationarity rests on the specimens (the independent units): needs at least 2 specimens per density, got " +
+                                std::to_string(sp.size()));
   json out;
   // ---- stationarity across strain intervals
   json ints = json::array();
-  std::vector<Sample> pooled, thinned;
-  std::vector<double> neffs;
+  std::vector<Windows> W;
   for (auto [a, b] : o.intervals) {
-    Sample all, th;
-    double neff = 0;
-    for (auto& s : sp) {
-      Sample w = window(s, s.stress_ratio, 1, a, b);
-      if (w.size() < 2) throw std::invalid_argument(s.name + ": fewer than 2 bulk samples of q/p in eps11 [" +
-                                                    std::to_string(a) + ", " + std::to_string(b) + ")");
-      neff += effective_sample_size(w);
-      all.insert(all.end(), w.begin(), w.end());
-      Sample t = thin(w);
-      th.insert(th.end(), t.begin(), t.end());
-    }
-    auto s = summarize(all, o.level, neff);
-    json j = summary_json(s);
-    j["interval"] = interval_name(a, b);
-    auto bm = bootstrap_mean(th, o.level, o.bootstrap_reps, o.seed);
-    j["mean_bootstrap_ci"] = {bm.lo, bm.hi};
-    ints.push_back(j);
-    pooled.push_back(all);
-    thinned.push_back(th);
-    neffs.push_back(neff);
+    W.push_back(windows_of(sp, a, b));
+    ints.push_back(interval_json(W.back(), a, b, o));
   }
   out["stationarity"]["quantity"] = "q/p";
+  out["stationarity"]["independent_unit"] = "specimen";
   out["stationarity"]["intervals"] = ints;
   json tests = json::array();
-  for (std::size_t i = 0; i + 1 < pooled.size(); ++i) {
+  for (std::size_t i = 0; i + 1 < W.size(); ++i) {
     json t;
     t["intervals"] = {interval_name(o.intervals[i].first, o.intervals[i].second),
                       interval_name(o.intervals[i + 1].first, o.intervals[i + 1].second)};
-    t["mean"] = test_json(welch_t(pooled[i], pooled[i + 1], o.alpha, neffs[i], neffs[i + 1]));
-    t["variance"] = test_json(brown_forsythe({thinned[i], thinned[i + 1]}, o.alpha));
+    auto c = compare_windows(W[i], W[i + 1], o.alpha);
+    t["mean"] = test_json(c.paired);
+    t["mean_p_sokal_welch"] = c.p_sokal_welch;  // the former, too narrow test, for comparison
+    Sample la, lb;
+    for (std::size_t s = 0; s < sp.size(); ++s) {
+      la.push_back(std::log(var_of(W[i][s])));
+      lb.push_back(std::log(var_of(W[i + 1][s])));
+    }
+    if (std::all_of(la.begin(), la.end(), [](double v) { return std::isfinite(v); }) &&
+        std::all_of(lb.begin(), lb.end(), [](double v) { return std::isfinite(v); })) {
+      t["variance"] = test_json(paired_t(la, lb, o.alpha));
+      t["variance"]["test"] = "paired_t_log_within_variance";
+    } else {
+      t["variance"] = nullptr;  // a constant window (zero variance) has no log variance
+    }
+    if (o.size_reps > 0)
+      t["size_synthetic"] = synthetic_size_json(sp, o.intervals[i], o.intervals[i + 1], o);
     tests.push_back(t);
   }
   out["stationarity"]["tests"] = tests;
+  out["stationarity"]["size_split_data"] = split_data_size(sp, o);
 
   // ---- ergodicity: ensemble at one strain vs time statistics of each specimen
   Sample ens;
@@ -107,20 +349,23 @@ json stationarity_and_ergodicity(const std::vector<SpecimenSeries>& sp, const St
   json erg;
   erg["ensemble_strain"] = o.ensemble_strain;
   erg["time_window"] = interval_name(o.time_window.first, o.time_window.second);
-  if (ens.size() >= 2) erg["ensemble"] = summary_json(summarize(ens, o.level));
-  else erg["ensemble"] = {{"n", 1}, {"mean", ens[0]}};
+  const auto es = summarize(ens, o.level);
+  erg["ensemble"] = summary_json(es);
   json per = json::array();
   Sample time_pooled, time_means;
   int equal = 0, tested = 0;
+  const double k = static_cast<double>(ens.size());
   for (auto& s : sp) {
     Sample w = window(s, s.stress_ratio, 1, o.time_window.first, o.time_window.second);
     if (w.size() < 2) throw std::invalid_argument(s.name + ": fewer than 2 samples in the ergodicity time window");
-    double neff = effective_sample_size(w);
-    auto sm = summarize(w, o.level, neff);
+    const double neff = effective_sample_size(w);
+    const auto sm = summarize(w, o.level, neff);
     json j = summary_json(sm);
     j["specimen"] = s.name;
-    if (ens.size() >= 2) {
-      auto t = welch_t(ens, w, o.alpha, 0, neff);
+    if (w.size() >= 2 * static_cast<std::size_t>(o.batches)) {
+      const double bm = batch_means_variance(w, o.batches);
+      j["n_eff_batch_means"] = bm > 0 ? json(sm.variance / bm) : json(nullptr);
+      auto t = welch_t_moments(es.mean, es.variance / k, k - 1, sm.mean, bm, o.batches - 1, o.alpha);
       j["mean_equals_ensemble"] = test_json(t);
       equal += t.equal;
       ++tested;
@@ -131,13 +376,13 @@ json stationarity_and_ergodicity(const std::vector<SpecimenSeries>& sp, const St
     time_means.push_back(sm.mean);
   }
   erg["time"] = per;
-  if (tested > 0) erg["fraction_time_mean_equal"] = static_cast<double>(equal) / tested;
-  if (time_means.size() >= 2) erg["mean_of_time_means"] = summary_json(summarize(time_means, o.level));
-  if (ens.size() >= 2 && time_pooled.size() >= 2) {
-    double ve = summarize(ens).variance, vt = summarize(time_pooled).variance;
+  erg["fraction_time_mean_equal"] = tested > 0 ? json(static_cast<double>(equal) / tested) : json(nullptr);
+  erg["mean_of_time_means"] = summary_json(summarize(time_means, o.level));
+  erg["mean_equal"] = test_json(paired_t(ens, time_means, o.alpha));
+  if (time_pooled.size() >= 2) {
+    double ve = es.variance, vt = summarize(time_pooled).variance;
     erg["variance_ratio_ensemble_over_time"] = vt > 0 ? json(ve / vt) : json(nullptr);
     erg["variance_equal"] = test_json(brown_forsythe({ens, time_pooled}, o.alpha));
-    erg["mean_equal"] = test_json(welch_t(ens, time_pooled, o.alpha));
   }
   out["ergodicity"] = erg;
   return out;
@@ -186,15 +431,58 @@ json convergence(const std::vector<SpecimenSeries>& dense, const std::vector<Spe
   return out;
 }
 
-json strain_reaching_zero(const std::vector<double>& strain, const std::vector<double>& lo,
-                          const std::vector<double>& hi) {
-  std::size_t n = std::min({strain.size(), lo.size(), hi.size()});
+ZeroReach reach_zero(const std::vector<double>& strain, const std::vector<double>& lo, const std::vector<double>& hi) {
+  const std::size_t n = std::min({strain.size(), lo.size(), hi.size()});
+  ZeroReach z;
+  z.snapshots = n;
+  auto covers = [&](std::size_t k) { return lo[k] <= 0 && hi[k] >= 0; };
+  for (std::size_t k = 0; k < n; ++k)
+    if (covers(k)) { z.first_touch = strain[k]; break; }
   std::size_t first = n;
   for (std::size_t k = n; k-- > 0;) {
-    if (lo[k] <= 0 && hi[k] >= 0) first = k;
+    if (covers(k)) first = k;
     else break;
   }
-  return first < n ? json(strain[first]) : json(nullptr);
+  if (first < n) {
+    z.reached = true;
+    z.strain = strain[first];
+    z.covering_run = n - first;
+    if (first > 0) z.last_excluding = strain[first - 1];
+  }
+  return z;
+}
+
+json zero_reach_json(const ZeroReach& z) {
+  return {{"strain", z.reached ? json(z.strain) : json(nullptr)},
+          {"bracket", z.reached ? json::array({fin(z.last_excluding), z.strain}) : json(nullptr)},
+          {"first_touch", fin(z.first_touch)}, {"covering_snapshots", z.covering_run}, {"snapshots", z.snapshots}};
+}
+
+json family_agreement(const std::vector<std::pair<std::string, ZeroReach>>& fam, bool decreasing) {
+  // path coordinate t increases along the loading path; a bracket is the half-open (t_excl, t_reach]
+  const double sgn = decreasing ? -1 : 1;
+  double lo = -INFINITY, hi = INFINITY, smin = INFINITY, smax = -INFINITY;
+  int reached = 0;
+  json not_reached = json::array();
+  for (auto& [name, z] : fam) {
+    if (!z.reached) { not_reached.push_back(name); continue; }
+    ++reached;
+    lo = std::max(lo, std::isfinite(z.last_excluding) ? sgn * z.last_excluding : -INFINITY);
+    hi = std::min(hi, sgn * z.strain);
+    smin = std::min(smin, z.strain);
+    smax = std::max(smax, z.strain);
+  }
+  json j;
+  j["families"] = fam.size();
+  j["reached"] = reached;
+  j["not_reached"] = not_reached;
+  const bool overlap = reached > 0 && lo < hi;
+  if (fam.size() < 2) j["agree"] = nullptr;
+  else j["agree"] = reached == 0 || (reached == static_cast<int>(fam.size()) && overlap);
+  j["strain_range"] = reached > 0 ? json::array({smin, smax}) : json(nullptr);
+  // the common bracket in eps11, in path order (null end: from the first snapshot on)
+  j["common_bracket"] = overlap ? json::array({std::isfinite(lo) ? json(sgn * lo) : json(nullptr), sgn * hi}) : json(nullptr);
+  return j;
 }
 
 }  // namespace gran::stats

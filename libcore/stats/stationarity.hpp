@@ -1,19 +1,31 @@
 // Bulk stationarity, ergodicity and dense-vs-loose convergence (study.md section 6) on plain
 // per-specimen series. Strains are fractions (0.25 = 25 %), compression positive.
 //
-// Definitions (stated here because the spec leaves them open):
-//  - Stationarity: for each strain interval [a, b) of the forward phase, the ensemble sample is
-//    every bulk-series value of q/p of every specimen inside it. Mean and variance carry CIs with
-//    n replaced by the effective sample size (sum over specimens of Sokal's n/tau_int), since
-//    consecutive samples of one specimen are correlated. Equality of means between intervals:
-//    Welch t on those effective sizes; of variances: Brown-Forsythe on the samples thinned to one
-//    per autocorrelation time.
+// Definitions (stated here because the spec leaves them open). The independent units are the
+// specimens: consecutive bulk samples of one specimen are correlated over a good part of a 5 %
+// window, and specimens differ by more than their own fluctuations imply, so every interval and
+// test below rests on one value per specimen (README, "Stationarity and ergodicity").
+//  - Stationarity: for each strain interval [a, b) of the forward phase, each specimen's window
+//    mean of q/p. Interval mean = mean of the specimen means, CI by Student t over specimens
+//    (n_specimens - 1 dof); variance = variance of all samples pooled, CI by resampling whole
+//    specimens. Equality of means between intervals: paired t over specimens of the window means;
+//    of variances: paired t over specimens of log(within-window variance). Cross-checks reported
+//    next to them: the effective sample size that the spread of the specimen means implies
+//    (pooled variance / squared standard error), Sokal's sum of n/tau_int and batch means
+//    (o.batches batches per specimen window); a ratio of the between-specimen variance of the
+//    window means to what the batch means predict from within each specimen.
+//  - Size of the equal-means test, measured two ways: on the study's data split into halves
+//    (every balanced split of the specimens, one test per split and interval; each interval cut
+//    at its midpoint) and on synthetic stationary series with the measured autocorrelation
+//    (AR(1) of the measured tau_int and variance plus a specimen offset of the measured
+//    between-specimen variance). The former test (Welch on all samples, n = sum of n/tau_int)
+//    is run on the same data for comparison.
 //  - Ergodicity: the ensemble statistic is q/p of each specimen at eps11 = ensemble_strain
 //    (linear interpolation in the series), one value per specimen; the time statistics are the
-//    mean and variance of each specimen's own series over time_window. Tests: Welch t of the
-//    ensemble values against each specimen's thinned time series (fraction of specimens whose
-//    time mean equals the ensemble mean) and Brown-Forsythe of the ensemble values against the
-//    pooled thinned time series.
+//    mean and variance of each specimen's own series over time_window. Tests: paired t over
+//    specimens of time mean vs ensemble value; per specimen, Welch t of the ensemble mean
+//    against that specimen's time mean with a batch-means variance; Brown-Forsythe of the
+//    ensemble values against the pooled time series thinned to one sample per tau_int.
 //  - Convergence: per specimen, the time mean over the critical-state window (forward: 25-30 %;
 //    reverse: the final window, e.g. eps11 in [1, 5] % of phase 2) of q/p, e, fabric
 //    anisotropy F11-F22 and coordination; dense vs loose by Welch t and a bootstrap CI of each
@@ -21,9 +33,13 @@
 #pragma once
 #include <nlohmann/json.hpp>
 
+#include <cmath>
+
 #include <string>
 #include <utility>
 #include <vector>
+
+#include "stats/stats.hpp"
 
 namespace gran::stats {
 
@@ -47,7 +63,36 @@ struct StationarityOptions {
   double level = 0.95;
   int bootstrap_reps = 2000;
   unsigned long long seed = 1;
+  int batches = 5;         // batch-means cross-check: batches per specimen window
+  int size_reps = 1000;    // synthetic replicates of the size check (0 = skip it)
+  int max_splits = 500;    // specimen-halves splits: all balanced splits if fewer, else this many at random
 };
+
+// Equal window means between two strain windows of the same specimens (a[i], b[i]: specimen i).
+struct WindowComparison {
+  TestResult paired;         // paired t over specimens of the window means: the verdict
+  double p_sokal_welch = 1;  // the former test (Welch, all samples, n = sum of n/tau_int): comparison only
+};
+WindowComparison compare_windows(const std::vector<std::vector<double>>& a, const std::vector<std::vector<double>>& b,
+                                 double alpha);
+
+// Synthetic stationary specimens: x_ij = u_i + y_ij, u_i ~ N(0, var_between) one offset per
+// specimen, y an AR(1) series of marginal variance var_within and phi = (tau - 1)/(tau + 1)
+// (so tau_int = tau), started in its stationary law; window a = the first n_a samples, window b
+// the next n_b. The rejection fractions of compare_windows at alpha over `reps` replicates, and
+// how often the (1 - alpha) CI of window a's mean misses the true mean: Student t over specimen
+// means (as stationarity_and_ergodicity reports it) and the former one on Sokal's sizes.
+struct SizeModel {
+  std::size_t specimens = 0, n_a = 0, n_b = 0;
+  double tau = 1, var_within = 1, var_between = 0;
+};
+struct SizeResult {
+  int reps = 0;
+  double rejected_paired = 0, rejected_sokal_welch = 0;  // fractions of replicates rejected
+  double ci_miss_specimens = 0, ci_miss_sokal = 0;       // fractions of CIs missing the true mean
+};
+SizeResult synthetic_size(const SizeModel& m, double alpha, int reps, unsigned long long seed);
+
 
 // One density's specimens -> {"stationarity": ..., "ergodicity": ...}.
 nlohmann::json stationarity_and_ergodicity(const std::vector<SpecimenSeries>& specimens,
@@ -56,9 +101,25 @@ nlohmann::json stationarity_and_ergodicity(const std::vector<SpecimenSeries>& sp
 nlohmann::json convergence(const std::vector<SpecimenSeries>& dense, const std::vector<SpecimenSeries>& loose,
                            const StationarityOptions& o);
 
-// Strain at which a H^cs curve reaches zero within its CI: the first strain (in the given order)
-// from which on every later CI contains 0 (hi >= 0 >= lo). null if never.
-nlohmann::json strain_reaching_zero(const std::vector<double>& strain, const std::vector<double>& lo,
-                                    const std::vector<double>& hi);
+// Strain at which a H^cs curve reaches zero within its CI, snapshots in path order (forward:
+// increasing eps11; reverse: decreasing). Reached at the first snapshot from which every later
+// CI covers 0 (lo <= 0 <= hi): a single touch followed by an excluding snapshot does not count.
+// Its uncertainty is the bracket (last excluding snapshot, first covering one]: the curve
+// reached zero somewhere in it, at the resolution of the snapshots.
+struct ZeroReach {
+  bool reached = false;
+  double strain = NAN;           // first snapshot of the final covering run
+  double last_excluding = NAN;   // the snapshot before it; NaN: covered from the first snapshot on
+  double first_touch = NAN;      // first snapshot whose CI covers 0 at all
+  std::size_t covering_run = 0;  // snapshots in the final covering run
+  std::size_t snapshots = 0;
+};
+ZeroReach reach_zero(const std::vector<double>& strain, const std::vector<double>& lo, const std::vector<double>& hi);
+nlohmann::json zero_reach_json(const ZeroReach& z);
+// Agreement between estimator families on one curve (same quantity, density, phase): they agree
+// when their brackets (last_excluding, strain] have a common point along the path (decreasing:
+// the path runs to smaller eps11), or when none reaches zero. {"families", "reached", "agree"
+// (null with fewer than 2 families), "common_bracket", "strain_range", "not_reached"}.
+nlohmann::json family_agreement(const std::vector<std::pair<std::string, ZeroReach>>& families, bool decreasing);
 
 }  // namespace gran::stats

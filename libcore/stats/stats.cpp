@@ -8,6 +8,8 @@
 #include <numeric>
 #include <stdexcept>
 
+#include "stats/rng.hpp"
+
 namespace gran::stats {
 namespace {
 
@@ -22,18 +24,6 @@ double median_of(Sample x) {
   std::size_t n = x.size();
   return n % 2 ? x[n / 2] : 0.5 * (x[n / 2 - 1] + x[n / 2]);
 }
-
-// SplitMix64: a tiny portable generator, so bootstrap resamples are the same on every platform.
-struct SplitMix64 {
-  std::uint64_t s;
-  std::uint64_t next() {
-    std::uint64_t z = (s += 0x9e3779b97f4a7c15ULL);
-    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
-    z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
-    return z ^ (z >> 31);
-  }
-  std::size_t below(std::size_t n) { return static_cast<std::size_t>(next() % n); }
-};
 
 double quantile_sorted(const Sample& s, double q) {  // linear interpolation (type 7)
   double h = (static_cast<double>(s.size()) - 1) * q;
@@ -85,28 +75,54 @@ Summary summarize(const Sample& x, double level, double n_eff) {
   return s;
 }
 
-TestResult welch_t(const Sample& a, const Sample& b, double alpha, double neff_a, double neff_b) {
-  require_finite(a, 2, "Welch t, first sample");
-  require_finite(b, 2, "Welch t, second sample");
-  double na = neff_a > 0 ? neff_a : static_cast<double>(a.size());
-  double nb = neff_b > 0 ? neff_b : static_cast<double>(b.size());
-  double ma = mean_of(a), mb = mean_of(b);
-  double va = var_of(a, ma) / na, vb = var_of(b, mb) / nb;
+TestResult welch_t_moments(double ma, double va, double dfa, double mb, double vb, double dfb, double alpha) {
   TestResult r;
   r.test = "welch_t";
   r.alpha = alpha;
   if (va + vb == 0) {  // two constant samples: equal iff identical means
     r.statistic = ma == mb ? 0 : INFINITY;
     r.p_value = ma == mb ? 1 : 0;
-    r.df1 = na + nb - 2;
+    r.df1 = dfa + dfb;
     r.equal = ma == mb;
     return r;
   }
   r.statistic = (ma - mb) / std::sqrt(va + vb);
   // Welch-Satterthwaite degrees of freedom
-  r.df1 = (va + vb) * (va + vb) / (va * va / std::max(1.0, na - 1) + vb * vb / std::max(1.0, nb - 1));
+  r.df1 = (va + vb) * (va + vb) / (va * va / std::max(1.0, dfa) + vb * vb / std::max(1.0, dfb));
   boost::math::students_t t(r.df1);
   r.p_value = 2 * boost::math::cdf(boost::math::complement(t, std::abs(r.statistic)));
+  r.equal = r.p_value >= alpha;
+  return r;
+}
+
+TestResult welch_t(const Sample& a, const Sample& b, double alpha, double neff_a, double neff_b) {
+  require_finite(a, 2, "Welch t, first sample");
+  require_finite(b, 2, "Welch t, second sample");
+  double na = neff_a > 0 ? neff_a : static_cast<double>(a.size());
+  double nb = neff_b > 0 ? neff_b : static_cast<double>(b.size());
+  double ma = mean_of(a), mb = mean_of(b);
+  return welch_t_moments(ma, var_of(a, ma) / na, na - 1, mb, var_of(b, mb) / nb, nb - 1, alpha);
+}
+
+TestResult paired_t(const Sample& a, const Sample& b, double alpha) {
+  if (a.size() != b.size()) throw std::invalid_argument("paired t: samples of different sizes");
+  require_finite(a, 2, "paired t, first sample");
+  require_finite(b, 2, "paired t, second sample");
+  Sample d(a.size());
+  for (std::size_t i = 0; i < a.size(); ++i) d[i] = b[i] - a[i];
+  const double n = static_cast<double>(d.size()), m = mean_of(d), v = var_of(d, m);
+  TestResult r;
+  r.test = "paired_t";
+  r.alpha = alpha;
+  r.df1 = n - 1;
+  if (v == 0) {  // identical differences: equal iff they are all zero
+    r.statistic = m == 0 ? 0 : INFINITY;
+    r.p_value = m == 0 ? 1 : 0;
+  } else {
+    r.statistic = m / std::sqrt(v / n);
+    boost::math::students_t t(r.df1);
+    r.p_value = 2 * boost::math::cdf(boost::math::complement(t, std::abs(r.statistic)));
+  }
   r.equal = r.p_value >= alpha;
   return r;
 }
@@ -157,12 +173,33 @@ Interval bootstrap_variance(const Sample& x, double level, int reps, std::uint64
   return bootstrap(x, level, reps, seed, [](const Sample& s) { return var_of(s, mean_of(s)); });
 }
 
-double effective_sample_size(const Sample& x) {
-  require_finite(x, 2, "effective sample size");
+Interval bootstrap_pooled_variance(const std::vector<Sample>& groups, double level, int reps, std::uint64_t seed) {
+  if (groups.size() < 2) throw std::invalid_argument("group bootstrap: needs at least 2 groups");
+  auto pooled_var = [](const std::vector<const Sample*>& gs) {
+    Sample all;
+    for (auto* g : gs) all.insert(all.end(), g->begin(), g->end());
+    return var_of(all, mean_of(all));
+  };
+  std::vector<const Sample*> orig;
+  for (auto& g : groups) { require_finite(g, 1, "group bootstrap group"); orig.push_back(&g); }
+  SplitMix64 rng{seed};
+  Sample draws(static_cast<std::size_t>(reps));
+  std::vector<const Sample*> r(groups.size());
+  for (auto& d : draws) {
+    for (auto& g : r) g = &groups[rng.below(groups.size())];
+    d = pooled_var(r);
+  }
+  std::sort(draws.begin(), draws.end());
+  double a = 0.5 * (1 - level);
+  return {pooled_var(orig), quantile_sorted(draws, a), quantile_sorted(draws, 1 - a)};
+}
+
+double integrated_autocorrelation_time(const Sample& x) {
+  require_finite(x, 2, "autocorrelation time");
   const std::size_t n = x.size();
   double m = mean_of(x), c0 = 0;
   for (double v : x) c0 += (v - m) * (v - m);
-  if (c0 == 0) return static_cast<double>(n);
+  if (c0 == 0) return 1;
   // tau = 1 + 2 sum_{t=1}^{W} rho(t), W = smallest t with t >= 5 tau(t)  (Sokal 1997)
   double tau = 1;
   for (std::size_t lag = 1; lag < n; ++lag) {
@@ -171,8 +208,23 @@ double effective_sample_size(const Sample& x) {
     tau += 2 * c / c0;
     if (static_cast<double>(lag) >= 5 * tau) break;
   }
-  tau = std::max(tau, 1.0);
-  return static_cast<double>(n) / tau;
+  return std::max(tau, 1.0);
+}
+
+double effective_sample_size(const Sample& x) {
+  return static_cast<double>(x.size()) / integrated_autocorrelation_time(x);
+}
+
+double batch_means_variance(const Sample& x, int batches) {
+  if (batches < 2) throw std::invalid_argument("batch means: needs at least 2 batches");
+  const auto b = static_cast<std::size_t>(batches);
+  require_finite(x, 2 * b, "batch means");
+  const std::size_t len = x.size() / b;
+  Sample means(b);
+  for (std::size_t k = 0; k < b; ++k)
+    means[k] = std::accumulate(x.begin() + static_cast<std::ptrdiff_t>(k * len),
+                               x.begin() + static_cast<std::ptrdiff_t>((k + 1) * len), 0.0) / static_cast<double>(len);
+  return var_of(means, mean_of(means)) / static_cast<double>(b);
 }
 
 }  // namespace gran::stats

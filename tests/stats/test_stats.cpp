@@ -73,6 +73,59 @@ TEST_CASE("effective sample size: white noise ~ n, AR(1) ~ n (1-phi)/(1+phi)") {
   CHECK(effective_sample_size(ar) / 20000 == Approx(0.2 / 1.8).epsilon(0.25));
 }
 
+#include "stats/rng.hpp"
+
+namespace {
+// Gaussian AR(1) started in its stationary law (unit marginal variance).
+Sample ar1(std::size_t n, double phi, SplitMix64& rng) {
+  Sample x(n);
+  double y = rng.normal();
+  for (auto& v : x) { v = y; y = phi * y + std::sqrt(1 - phi * phi) * rng.normal(); }
+  return x;
+}
+}  // namespace
+
+TEST_CASE("tau_int of AR(1) series: analytic (1 + phi) / (1 - phi)") {
+  SplitMix64 rng{7};
+  for (double phi : {0.0, 0.5, 0.8}) {
+    const double tau = (1 + phi) / (1 - phi);
+    // Sokal's estimate has relative sd ~ sqrt(2 (2W + 1) / n), W ~ 5 tau: <= 4 % here; 12 % is 3 sd
+    auto x = ar1(200000, phi, rng);
+    CHECK(integrated_autocorrelation_time(x) == Approx(tau).epsilon(0.12));
+    CHECK(effective_sample_size(x) == Approx(200000 / tau).epsilon(0.12));
+  }
+}
+
+TEST_CASE("batch means: variance of the mean of AR(1) against the exact value") {
+  // Var(mean) = (1/n) [1 + 2 sum_{k=1}^{n-1} (1 - k/n) phi^k] for unit marginal variance
+  const double phi = 0.8;
+  const std::size_t n = 4000;
+  double exact = 1;
+  for (std::size_t k = 1; k < n; ++k) exact += 2 * (1 - static_cast<double>(k) / n) * std::pow(phi, static_cast<double>(k));
+  exact /= n;
+  SplitMix64 rng{11};
+  double sum = 0;
+  const int reps = 400;
+  for (int r = 0; r < reps; ++r) sum += batch_means_variance(ar1(n, phi, rng), 20);  // batches of 200 = 22 tau
+  // one estimate has relative sd sqrt(2/19) = 0.32; the mean of 400: 0.016 (+ a -5 % bias of batch length 22 tau)
+  CHECK(sum / reps == Approx(exact).epsilon(0.10));
+  CHECK_THROWS_WITH(batch_means_variance({1, 2, 3}, 2), Catch::Contains("at least 4"));
+  CHECK_THROWS_AS(batch_means_variance({1, 2, 3, 4}, 1), std::invalid_argument);
+}
+
+TEST_CASE("paired t: hand-computed t = sqrt(5), 4 dof") {
+  // differences 1 0 2 0 2: mean 1, sd 1, t = 1 / (1 / sqrt 5); two-sided p from the closed-form
+  // t(4) CDF, F(t) = 1/2 + (3/8) x (1 - x^2 / 12), x = t / sqrt(1 + t^2 / 4)
+  auto r = paired_t({1, 2, 3, 4, 5}, {2, 2, 5, 4, 7});
+  CHECK(r.statistic == Approx(std::sqrt(5.0)));
+  CHECK(r.df1 == 4);
+  CHECK(r.p_value == Approx(0.0890093425).epsilon(1e-8));
+  CHECK(r.equal);
+  CHECK(paired_t({1, 2, 3}, {2, 3, 4}).p_value == 0);  // identical nonzero differences
+  CHECK(paired_t({1, 2, 3}, {1, 2, 3}).p_value == 1);
+  CHECK_THROWS_WITH(paired_t({1, 2}, {1, 2, 3}), Catch::Contains("different sizes"));
+}
+
 #include "stats/stationarity.hpp"
 
 namespace {
@@ -100,6 +153,7 @@ SpecimenSeries synthetic(std::uint64_t seed, double level, double slope, double 
 TEST_CASE("stationarity: a stationary ensemble passes, a trending one is rejected") {
   StationarityOptions o;
   o.bootstrap_reps = 200;
+  o.size_reps = 50;
   std::vector<SpecimenSeries> flat, trend;
   for (std::uint64_t k = 1; k <= 6; ++k) {
     flat.push_back(synthetic(k, 0.5, 0.0, 0.05));
@@ -128,11 +182,163 @@ TEST_CASE("convergence: equal critical states compare equal, shifted ones do not
   CHECK(convergence(d, l, o)["reverse"].is_null());  // no reversal in the data
 }
 
-TEST_CASE("strain at which H^cs reaches zero within its CI") {
-  std::vector<double> e{0.01, 0.05, 0.1, 0.2, 0.3}, lo{-2, -1, -0.1, -0.05, -0.02}, hi{-1.5, -0.5, 0.02, 0.01, 0.03};
-  CHECK(strain_reaching_zero(e, lo, hi).get<double>() == 0.1);
-  std::vector<double> hi2{-1.5, -0.5, 0.02, -0.01, 0.03};  // leaves zero again at 0.2
-  CHECK(strain_reaching_zero(e, lo, hi2).get<double>() == 0.3);
-  std::vector<double> hi3{-1, -1, -1, -1, -1};
-  CHECK(strain_reaching_zero(e, lo, hi3).is_null());
+TEST_CASE("size of the equal-means test on synthetic dependent series") {
+  // 8 specimens, windows of 100 samples, tau_int = 10: a window mean carries ~10 independent samples
+  SizeModel m;
+  m.specimens = 8;
+  m.n_a = m.n_b = 100;
+  m.tau = 10;
+  m.var_within = 1;
+  auto a = synthetic_size(m, 0.05, 600, 3);
+  // binomial sd of a fraction near 0.05 at 600 replicates: 0.009; bounds are 3 sd
+  CHECK(a.rejected_paired == Approx(0.05).margin(0.027));
+  CHECK(a.ci_miss_specimens == Approx(0.05).margin(0.027));
+  // the former test: Sokal's tau_int on a window only 10 tau long is biased low (the mean is
+  // estimated from the same samples), so its sizes are too large and it rejects ~20 %
+  CHECK(a.rejected_sokal_welch > 0.12);
+  // a specimen offset (variance twice that of a window mean) cancels in the paired test; the
+  // specimen-based CI of a window mean still covers, the former one misses far more often
+  m.var_between = 0.2;
+  auto b = synthetic_size(m, 0.05, 600, 3);
+  CHECK(b.rejected_paired == Approx(0.05).margin(0.027));
+  CHECK(b.ci_miss_specimens == Approx(0.05).margin(0.027));
+  CHECK(b.ci_miss_sokal > 0.3);
+  CHECK_THROWS_AS(synthetic_size(SizeModel{}, 0.05, 10, 1), std::invalid_argument);
+}
+
+TEST_CASE("window comparison: paired over specimens, offsets cancel") {
+  SplitMix64 rng{5};
+  std::vector<Sample> A, B, Bs;
+  for (int i = 0; i < 8; ++i) {
+    const double u = 0.5 * rng.normal();  // specimen level, far larger than the within noise of a mean
+    auto x = ar1(200, 0.8, rng);
+    A.emplace_back(x.begin(), x.begin() + 100);
+    B.emplace_back(x.begin() + 100, x.end());
+    for (auto& v : A.back()) v += u;
+    for (auto& v : B.back()) v += u;
+    Bs.push_back(B.back());
+    for (auto& v : Bs.back()) v += 1.0;  // a real change between the windows
+  }
+  auto same = compare_windows(A, B, 0.05);
+  CHECK(same.paired.test == "paired_t");
+  CHECK(same.paired.df1 == 7);
+  auto shifted = compare_windows(A, Bs, 0.05);
+  CHECK_FALSE(shifted.paired.equal);
+  CHECK(shifted.paired.p_value < 1e-4);
+  CHECK_THROWS_AS(compare_windows({A[0]}, {B[0]}, 0.05), std::invalid_argument);
+}
+
+namespace {
+// Specimen with a level offset: forward 0 -> 30 %, q/p = level + AR(1) noise, 3001 samples.
+SpecimenSeries offset_specimen(std::uint64_t seed, double level, double noise, double phi) {
+  SpecimenSeries s;
+  s.name = "o" + std::to_string(seed);
+  SplitMix64 rng{seed};
+  auto x = ar1(3001, phi, rng);
+  for (int k = 0; k <= 3000; ++k) {
+    s.strain.push_back(0.3 * k / 3000.0);
+    s.phase.push_back(1);
+    s.stress_ratio.push_back(level + noise * x[static_cast<std::size_t>(k)]);
+    s.void_ratio.push_back(0.2);
+    s.fabric_anisotropy.push_back(0.1);
+    s.coordination.push_back(3.6);
+  }
+  return s;
+}
+}  // namespace
+
+TEST_CASE("stationarity on specimens: offsets between specimens do not make a stationary state reject") {
+  StationarityOptions o;
+  o.bootstrap_reps = 200;
+  o.size_reps = 200;
+  std::vector<SpecimenSeries> sp;
+  SplitMix64 lv{99};
+  for (std::uint64_t k = 1; k <= 8; ++k) sp.push_back(offset_specimen(k, 0.5 + 0.05 * lv.normal(), 0.05, 0.95));
+  auto r = stationarity_and_ergodicity(sp, o)["stationarity"];
+  auto& i0 = r["intervals"][0];
+  CHECK(i0["specimens"] == 8);
+  CHECK(i0["n"] == 4000);
+  // the specimen means spread more than the within-specimen noise implies: n_eff from the
+  // specimens is far below Sokal's and the batch-means estimate
+  CHECK(i0["n_eff"].get<double>() < 0.25 * i0["n_eff_sokal"].get<double>());
+  CHECK(i0["between_over_batch_means"].get<double>() > 4);
+  // the CI of the mean is the t interval of the 8 specimen means
+  Sample m = i0["specimen_means"];
+  auto sm = summarize(m);
+  CHECK(i0["mean_ci"][0].get<double>() == Approx(sm.mean_lo));
+  CHECK(i0["mean"].get<double>() == Approx(sm.mean));
+  CHECK(r["tests"][0]["mean"]["test"] == "paired_t");
+  // the synthetic check measured the offset and found the paired test near 5 %, the former not
+  auto& z = r["tests"][0]["size_synthetic"];
+  CHECK(z["model"]["var_between"].get<double>() > 0);
+  CHECK(z["model"]["tau_int"].get<double>() > 10);
+  CHECK(z["ar1_plus_specimen_offset"]["fraction"].get<double>() < 0.12);
+  CHECK(z["ar1_plus_specimen_offset"]["mean_ci_miss"]["fraction"].get<double>() < 0.12);
+  CHECK(z["ar1_plus_specimen_offset"]["mean_ci_miss_sokal"]["fraction"].get<double>() > 0.3);
+  // split data: 35 balanced splits of 8 specimens, 2 intervals
+  auto& sh = r["size_split_data"]["specimen_halves"];
+  CHECK(sh["splits"] == 35);
+  CHECK(sh["tests"] == 70);
+  CHECK(r["size_split_data"]["strain_halves"]["tests"] == 2);
+  // fewer than 2 specimens: a clear error
+  CHECK_THROWS_WITH(stationarity_and_ergodicity({sp[0]}, o), Catch::Contains("at least 2 specimens"));
+}
+
+TEST_CASE("H^cs reaches zero: first strain of the final covering run, with its bracket") {
+  // hand-made forward curve: excluded, a single touch at 0.05, excluded again, covered from 0.15 on
+  std::vector<double> e{0.01, 0.05, 0.10, 0.15, 0.20, 0.25, 0.30};
+  std::vector<double> lo{-2.0, -0.30, -0.40, -0.10, -0.05, -0.02, -0.01};
+  std::vector<double> hi{-1.5, 0.01, -0.05, 0.02, 0.03, 0.01, 0.02};
+  auto z = reach_zero(e, lo, hi);
+  CHECK(z.reached);
+  CHECK(z.strain == 0.15);          // not the touch at 0.05
+  CHECK(z.last_excluding == 0.10);  // bracket (0.10, 0.15]
+  CHECK(z.first_touch == 0.05);
+  CHECK(z.covering_run == 4);
+  auto j = zero_reach_json(z);
+  CHECK(j["bracket"][0] == 0.10);
+  CHECK(j["bracket"][1] == 0.15);
+  // the last snapshot excludes 0: not reached, however often it touched before
+  auto hi2 = hi;
+  hi2.back() = -0.001;
+  auto n = reach_zero(e, lo, hi2);
+  CHECK_FALSE(n.reached);
+  CHECK(zero_reach_json(n)["strain"].is_null());
+  CHECK(zero_reach_json(n)["bracket"].is_null());
+  // covered from the first snapshot on: the lower end of the bracket is open (null)
+  std::vector<double> lo3(e.size(), -1), hi3(e.size(), 1);
+  auto f = reach_zero(e, lo3, hi3);
+  CHECK(f.strain == 0.01);
+  CHECK(zero_reach_json(f)["bracket"][0].is_null());
+  CHECK(reach_zero({}, {}, {}).reached == false);
+}
+
+TEST_CASE("H^cs reaches zero: agreement between families") {
+  ZeroReach a, b, c, none;
+  a.reached = b.reached = c.reached = true;
+  a.last_excluding = 0.10; a.strain = 0.15;
+  b.last_excluding = 0.10; b.strain = 0.15;
+  c.last_excluding = 0.20; c.strain = 0.25;  // reaches zero two snapshots later
+  auto same = family_agreement({{"knn", a}, {"binning", b}}, false);
+  CHECK(same["agree"] == true);
+  CHECK(same["common_bracket"][0] == 0.10);
+  CHECK(same["common_bracket"][1] == 0.15);
+  auto differ = family_agreement({{"knn", a}, {"binning", c}}, false);
+  CHECK(differ["agree"] == false);
+  CHECK(differ["strain_range"][0] == 0.15);
+  CHECK(differ["strain_range"][1] == 0.25);
+  auto partial = family_agreement({{"knn", a}, {"plugin", none}}, false);
+  CHECK(partial["agree"] == false);
+  CHECK(partial["not_reached"][0] == "plugin");
+  CHECK(family_agreement({{"knn", none}, {"plugin", none}}, false)["agree"] == true);
+  CHECK(family_agreement({{"knn", a}}, false)["agree"].is_null());
+  // reverse path (decreasing eps11): brackets (5 %, 4 %] and (4.5 %, 3 %] share (4.5 %, 4 %]
+  ZeroReach r1, r2;
+  r1.reached = r2.reached = true;
+  r1.last_excluding = 0.05; r1.strain = 0.04;
+  r2.last_excluding = 0.045; r2.strain = 0.03;
+  auto rev = family_agreement({{"knn", r1}, {"kde", r2}}, true);
+  CHECK(rev["agree"] == true);
+  CHECK(rev["common_bracket"][0] == 0.045);
+  CHECK(rev["common_bracket"][1] == 0.04);
 }

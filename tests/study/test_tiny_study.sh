@@ -31,7 +31,7 @@ def finite(x, where):
     if isinstance(x, dict): [finite(v, where) for v in x.values()]
     if isinstance(x, list): [finite(v, where) for v in x]
 st = json.load(open(f"{out}/stationarity.json"))
-assert st["schema"] == "stationarity-test/1", st["schema"]
+assert st["schema"] == "stationarity-test/2", st["schema"]
 finite(st, "stationarity.json")
 for d in ("dense", "loose"):
     assert d in st["results"], d

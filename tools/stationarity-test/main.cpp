@@ -2,6 +2,8 @@
 // state (study.md section 6) from the bulk series of biaxial-load trajectories, plus the strain
 // at which each micro quantity's H^cs reaches zero (from entropy-estimate JSON). Verdicts are
 // data (exit 0); --fail-on-reject turns a rejected equality into exit 3.
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <iomanip>
 #include <map>
@@ -50,34 +52,56 @@ gran::stats::SpecimenSeries load_series(const std::string& path) {
   return s;
 }
 
-// Entropy tables: rows with quantity, estimator, phase, strain, H_cs and its CI -> strain of zero.
-json entropy_zero_strains(const std::vector<std::string>& files) {
+// Entropy tables: rows with quantity, estimator, phase, strain, H_cs and its CI -> the strain at
+// which H^cs reaches 0 (with its bracket) per curve, and the agreement between families per
+// quantity and phase. An --entropy argument LABEL=FILE names the density (default: the file).
+json entropy_zero_strains(const std::vector<std::string>& args, json& agreement) {
   json out = json::array();
-  for (auto& f : files) {
+  agreement = json::array();
+  for (auto& arg : args) {
+    const auto eq = arg.find('=');
+    const std::string label = eq == std::string::npos ? arg : arg.substr(0, eq);
+    const std::string f = eq == std::string::npos ? arg : arg.substr(eq + 1);
     json j = json::parse(gran::io::read_text(f), nullptr, false);
-    if (j.is_discarded() || !j.is_object() || !j.contains("results"))
+    if (j.is_discarded() || !j.is_object() || !j.contains("results") || !j["results"].is_array())
       throw DataError(f, "not an entropy-estimate JSON file (no results)");
-    std::map<std::tuple<std::string, std::string, int>, std::vector<std::array<double, 3>>> curves;
+    // (quantity, phase) -> estimator -> rows (strain, lo, hi)
+    std::map<std::pair<std::string, int>, std::map<std::string, std::vector<std::array<double, 3>>>> curves;
     for (auto& r : j["results"]) {
       if (!r.is_object() || !r.contains("H_cs") || r["H_cs"].is_null()) continue;
+      if (!r.contains("phase") || !r["phase"].is_number_integer()) continue;
       std::string q = r.value("quantity", "?"), est = r.value("estimator", "?");
-      int ph = r.value("phase", 1);
-      double e = r.value("strain", NAN);
+      int ph = r["phase"];
+      if (ph != 1 && ph != 2) continue;  // preparation frames are not on the loading path
+      double e = r.contains("strain") && r["strain"].is_number() ? r["strain"].get<double>() : NAN;
       double lo = NAN, hi = NAN;
       if (r.contains("H_cs_ci") && r["H_cs_ci"].is_array() && r["H_cs_ci"].size() == 2 &&
           r["H_cs_ci"][0].is_number() && r["H_cs_ci"][1].is_number()) {
         lo = r["H_cs_ci"][0]; hi = r["H_cs_ci"][1];
       }
-      if (std::isfinite(e) && std::isfinite(lo)) curves[{q, est, ph}].push_back({e, lo, hi});
+      if (std::isfinite(e) && std::isfinite(lo) && std::isfinite(hi)) curves[{q, ph}][est].push_back({e, lo, hi});
     }
-    for (auto& [key, rows] : curves) {
-      auto [q, est, ph] = key;
-      // order along the loading path: forward by increasing eps11, reverse by decreasing eps11
-      std::sort(rows.begin(), rows.end(), [ph = ph](auto& a, auto& b) { return ph == 2 ? a[0] > b[0] : a[0] < b[0]; });
-      std::vector<double> e, lo, hi;
-      for (auto& r : rows) { e.push_back(r[0]); lo.push_back(r[1]); hi.push_back(r[2]); }
-      out.push_back({{"file", f}, {"quantity", q}, {"estimator", est}, {"phase", ph},
-                     {"strain_H_cs_zero", gran::stats::strain_reaching_zero(e, lo, hi)}});
+    for (auto& [key, by_est] : curves) {
+      auto [q, ph] = key;
+      std::vector<std::pair<std::string, gran::stats::ZeroReach>> fam;
+      for (auto& [est, rows] : by_est) {
+        // order along the loading path: forward by increasing eps11, reverse by decreasing eps11
+        std::sort(rows.begin(), rows.end(), [ph = ph](auto& a, auto& b) { return ph == 2 ? a[0] > b[0] : a[0] < b[0]; });
+        std::vector<double> e, lo, hi;
+        for (auto& r : rows) { e.push_back(r[0]); lo.push_back(r[1]); hi.push_back(r[2]); }
+        auto z = gran::stats::reach_zero(e, lo, hi);
+        fam.emplace_back(est, z);
+        json row = {{"file", f}, {"density", label}, {"quantity", q}, {"estimator", est}, {"phase", ph}};
+        row["strain_H_cs_zero"] = z.reached ? json(z.strain) : json(nullptr);
+        row["reach"] = gran::stats::zero_reach_json(z);
+        out.push_back(row);
+      }
+      json a = gran::stats::family_agreement(fam, ph == 2);
+      a["density"] = label;
+      a["file"] = f;
+      a["quantity"] = q;
+      a["phase"] = ph;
+      agreement.push_back(a);
     }
   }
   return out;
@@ -106,7 +130,7 @@ int main(int argc, char** argv) {
       [&](CLI::App& app) {
         app.add_option("--dense", dense, "biaxial-load trajectories of the dense specimens");
         app.add_option("--loose", loose, "biaxial-load trajectories of the loose specimens");
-        app.add_option("--entropy", entropy, "entropy-estimate JSON files: strain where H^cs reaches 0 within its CI");
+        app.add_option("--entropy", entropy, "entropy-estimate JSON files ([LABEL=]FILE): strain where H^cs reaches 0 within its CI");
         app.add_option("-o,--output", out, "output JSON ('-' = stdout)");
         app.add_option("--intervals", intervals, "forward strain intervals LO:HI (%) compared for stationarity");
         app.add_option("--ensemble-strain", ens_pct, "eps11 (%) of the ensemble statistics (ergodicity)");
@@ -116,7 +140,12 @@ int main(int argc, char** argv) {
         app.add_option("--alpha", o.alpha, "significance level of the equality tests")->check(CLI::Range(1e-6, 0.5));
         app.add_option("--level", o.level, "confidence level of intervals")->check(CLI::Range(0.5, 0.9999));
         app.add_option("--bootstrap", o.bootstrap_reps, "bootstrap resamples")->check(CLI::Range(100, 1000000));
-        app.add_option("--seed", o.seed, "bootstrap seed");
+        app.add_option("--seed", o.seed, "bootstrap and synthetic-series seed");
+        app.add_option("--batches", o.batches, "batches per specimen window of the batch-means cross-check")->check(CLI::Range(2, 1000));
+        app.add_option("--size-reps", o.size_reps, "replicates of the synthetic size check of the equal-means test (0 = skip)")
+            ->check(CLI::Range(0, 1000000));
+        app.add_option("--max-splits", o.max_splits, "specimen-halves splits of the size check on the data (all if fewer)")
+            ->check(CLI::Range(1, 1000000));
         app.add_flag("--fail-on-reject", fail_on_reject, "exit 3 when any equality test rejects at alpha");
       },
       [&](gran::cli::Context& ctx) {
@@ -132,7 +161,7 @@ int main(int argc, char** argv) {
         std::vector<gran::stats::SpecimenSeries> D, L;
         for (auto& f : dense) { ctx.add_input(f); D.push_back(load_series(f)); }
         for (auto& f : loose) { ctx.add_input(f); L.push_back(load_series(f)); }
-        for (auto& f : entropy) ctx.add_input(f);
+        for (auto& f : entropy) ctx.add_input(f.find('=') == std::string::npos ? f : f.substr(f.find('=') + 1));
         try {
           if (!D.empty()) results["dense"] = gran::stats::stationarity_and_ergodicity(D, o);
           if (!L.empty()) results["loose"] = gran::stats::stationarity_and_ergodicity(L, o);
@@ -140,11 +169,15 @@ int main(int argc, char** argv) {
         } catch (const std::invalid_argument& e) {
           throw DataError(e.what());
         }
-        if (!entropy.empty()) results["entropy_zero"] = entropy_zero_strains(entropy);
+        if (!entropy.empty()) {
+          json agreement;
+          results["entropy_zero"] = entropy_zero_strains(entropy, agreement);
+          results["entropy_zero_agreement"] = agreement;
+        }
         std::vector<std::string> rejected;
         collect_rejections(results, rejected, "");
         results["rejected"] = rejected;
-        json doc = {{"schema", "stationarity-test/1"},
+        json doc = {{"schema", "stationarity-test/2"},
                     {"provenance", ctx.provenance()},
                     {"parameters", ctx.options()},
                     {"units", "strains are fractions of eps11 (compression positive); q/p dimensionless; "

@@ -37,6 +37,51 @@ json read_json(const std::string& f) {
   return j;
 }
 
+std::string pct(const json& v) { return v.is_number() ? fmt(100 * v.get<double>()) : std::string("n/a"); }
+
+std::string fraction(const json& f) {
+  if (!f.is_object() || f["fraction"].is_null()) return "n/a";
+  return std::to_string(f["rejected"].get<int>()) + "/" + std::to_string(f["tests"].get<int>()) + " = " + fmt(f["fraction"], 3);
+}
+
+// The reaches-zero table: one row per density, quantity and phase; one column per family with
+// the strain and its bracket (last excluding snapshot, first covering one], then the agreement.
+std::string reaches_zero_section(const json& r) {
+  std::ostringstream o;
+  std::vector<std::string> fams;
+  for (auto& z : r["entropy_zero"]) {
+    auto e = z["estimator"].get<std::string>();
+    if (std::find(fams.begin(), fams.end(), e) == fams.end()) fams.push_back(e);
+  }
+  o << "\n### Strain at which H^cs reaches 0\n\nFirst snapshot from which every later 95 % CI of H^cs covers 0, in eps11 % "
+       "along the path (forward: increasing; reverse: decreasing eps11), with its bracket (last excluding snapshot, first "
+       "covering one]; '<=' = covered from the first snapshot on; 'not reached' = the last snapshot's CI excludes 0. "
+       "Families agree when their brackets share a point (or none reaches 0).\n\n| density | quantity | phase |";
+  for (auto& f : fams) o << " " << f << " |";
+  o << " agree |\n|---|---|---|";
+  for (std::size_t i = 0; i < fams.size(); ++i) o << "---|";
+  o << "---|\n";
+  const json& agree = r.value("entropy_zero_agreement", json::array());
+  for (auto& a : agree) {
+    o << "| " << a["density"].get<std::string>() << " | " << a["quantity"].get<std::string>() << " | "
+      << (a["phase"] == 2 ? "reverse" : "forward") << " |";
+    for (auto& f : fams) {
+      std::string cell = " |";
+      for (auto& z : r["entropy_zero"])
+        if (z["density"] == a["density"] && z["file"] == a["file"] && z["quantity"] == a["quantity"] && z["phase"] == a["phase"] &&
+            z["estimator"] == f) {
+          const json& b = z["reach"];
+          if (b["strain"].is_null()) cell = " not reached |";
+          else if (b["bracket"][0].is_null()) cell = " <= " + pct(b["strain"]) + " |";
+          else cell = " " + pct(b["strain"]) + " (" + pct(b["bracket"][0]) + ", " + pct(b["bracket"][1]) + "] |";
+        }
+      o << cell;
+    }
+    o << " " << (a["agree"].is_null() ? std::string("n/a") : fmt(a["agree"])) << " |\n";
+  }
+  return o.str();
+}
+
 std::string stationarity_section(const json& st) {
   std::ostringstream o;
   const json& r = st["results"];
@@ -44,18 +89,42 @@ std::string stationarity_section(const json& st) {
     if (!r.contains(d)) continue;
     const json& s = r[d]["stationarity"];
     o << "\n### " << d << ": stationarity of q/p (forward phase)\n\n"
-      << "| eps11 interval (%) | samples | n_eff | mean | 95% CI | variance | 95% CI |\n|---|---|---|---|---|---|---|\n";
+      << "Intervals and tests rest on one window mean per specimen (the independent unit); n_eff = the effective sample "
+         "size the spread of the specimen means implies, beside the within-specimen estimates (Sokal, batch means).\n\n"
+      << "| eps11 interval (%) | specimens | samples | n_eff (specimens) | n_eff (Sokal) | n_eff (batch means) | mean | 95% CI | variance | 95% CI |\n"
+         "|---|---|---|---|---|---|---|---|---|---|\n";
     for (auto& i : s["intervals"])
-      o << "| " << 100 * i["interval"][0].get<double>() << "-" << 100 * i["interval"][1].get<double>() << " | " << i["n"] << " | "
-        << fmt(i["n_eff"], 3) << " | " << fmt(i["mean"]) << " | " << fmt(i["mean_ci"]) << " | " << fmt(i["variance"]) << " | "
-        << fmt(i["variance_ci"]) << " |\n";
-    for (auto& t : s["tests"])
-      o << "\nEqual means (Welch t on effective sizes): p = " << fmt(t["mean"]["p_value"]) << " -> " << fmt(t["mean"]["equal"])
-        << "; equal variances (Brown-Forsythe): p = " << fmt(t["variance"]["p_value"]) << " -> " << fmt(t["variance"]["equal"]) << ".\n";
+      o << "| " << 100 * i["interval"][0].get<double>() << "-" << 100 * i["interval"][1].get<double>() << " | "
+        << i.value("specimens", json()) << " | " << i["n"] << " | " << fmt(i["n_eff"], 3) << " | "
+        << fmt(i.value("n_eff_sokal", json()), 3) << " | " << fmt(i.value("n_eff_batch_means", json()), 3) << " | " << fmt(i["mean"])
+        << " | " << fmt(i["mean_ci"]) << " | " << fmt(i["variance"]) << " | " << fmt(i["variance_ci"]) << " |\n";
+    for (auto& t : s["tests"]) {
+      o << "\nEqual means (paired t over specimens): p = " << fmt(t["mean"]["p_value"]) << " -> " << fmt(t["mean"]["equal"])
+        << " (the former Welch test on Sokal sizes: p = " << fmt(t.value("mean_p_sokal_welch", json())) << ")";
+      if (!t["variance"].is_null())
+        o << "; equal within-specimen variances (paired t on log variance): p = " << fmt(t["variance"]["p_value"]) << " -> "
+          << fmt(t["variance"]["equal"]);
+      o << ".\n";
+      if (t.contains("size_synthetic")) {
+        const json& z = t["size_synthetic"];
+        o << "Size of the " << fmt(t["mean"]["alpha"]) << " test on synthetic stationary series (AR(1), tau_int = "
+          << fmt(z["model"]["tau_int"], 3) << ", plus a specimen offset of variance " << fmt(z["model"]["var_between"], 3)
+          << "): " << fraction(z["ar1_plus_specimen_offset"]) << " (former test: " << fraction(z["ar1_plus_specimen_offset"]["sokal_welch"])
+          << "); without the offset " << fraction(z["ar1_only"]) << " (former: " << fraction(z["ar1_only"]["sokal_welch"]) << ").\n";
+      }
+    }
+    if (s.contains("size_split_data")) {
+      const json& z = s["size_split_data"];
+      o << "Size on the data split into halves: specimen halves " << fraction(z["specimen_halves"]) << " (former test: "
+        << fraction(z["specimen_halves"]["sokal_welch"]) << "); each interval cut at its midpoint " << fraction(z["strain_halves"])
+        << " (former: " << fraction(z["strain_halves"]["sokal_welch"]) << ").\n";
+    }
     const json& e = r[d]["ergodicity"];
     o << "\n**Ergodicity** (ensemble at eps11 = " << 100 * e["ensemble_strain"].get<double>() << " % vs each specimen over "
       << 100 * e["time_window"][0].get<double>() << "-" << 100 * e["time_window"][1].get<double>() << " %): ensemble mean "
-      << fmt(e["ensemble"]["mean"]) << "; fraction of specimens whose time mean equals it: " << fmt(e.value("fraction_time_mean_equal", json()))
+      << fmt(e["ensemble"]["mean"]) << "; paired t of time means vs ensemble values: p = "
+      << (e.contains("mean_equal") ? fmt(e["mean_equal"]["p_value"]) : "n/a")
+      << "; fraction of specimens whose time mean equals the ensemble mean: " << fmt(e.value("fraction_time_mean_equal", json()))
       << "; variance ratio ensemble/time: " << fmt(e.value("variance_ratio_ensemble_over_time", json())) << ".\n";
   }
   if (r.contains("convergence")) {
@@ -73,12 +142,7 @@ std::string stationarity_section(const json& st) {
       }
     }
   }
-  if (r.contains("entropy_zero") && !r["entropy_zero"].empty()) {
-    o << "\n### Strain at which H^cs reaches 0 within its CI\n\n| density file | quantity | estimator | phase | eps11 (%) |\n|---|---|---|---|---|\n";
-    for (auto& z : r["entropy_zero"])
-      o << "| " << z["file"].get<std::string>() << " | " << z["quantity"].get<std::string>() << " | " << z["estimator"].get<std::string>()
-        << " | " << z["phase"] << " | " << (z["strain_H_cs_zero"].is_null() ? std::string("not reached") : fmt(100 * z["strain_H_cs_zero"].get<double>())) << " |\n";
-  }
+  if (r.contains("entropy_zero") && !r["entropy_zero"].empty()) o << reaches_zero_section(r);
   return o.str();
 }
 
