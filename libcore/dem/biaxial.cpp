@@ -27,6 +27,14 @@ std::vector<double> default_reverse_snapshots() {
   return v;
 }
 
+namespace {
+double d_min(const Assembly& a) {
+  double r = INFINITY;
+  for (double x : a.radius) r = std::min(r, x);
+  return 2 * r;
+}
+}  // namespace
+
 BiaxialRun::BiaxialRun(const Assembly& a, const std::vector<Contact>& history, const BiaxialParams& p)
     : p_(p) {
   if (!(p.inertial_number > 0) || !(p.kappa > 0) || !(p.p0 > 0))
@@ -34,6 +42,10 @@ BiaxialRun::BiaxialRun(const Assembly& a, const std::vector<Contact>& history, c
   if (!(p.eps_max > 0 && p.eps_max < 0.9)) throw std::invalid_argument("eps_max must be in (0, 0.9)");
   if (p.reverse && !(p.eps_end < p.eps_max)) throw std::invalid_argument("eps_end must be < eps_max");
   if (!(p.movement_increment >= 0)) throw std::invalid_argument("movement increment must be >= 0");
+  if (p.reverse && !std::isfinite(p.eps_end)) throw std::invalid_argument("eps_end must be finite");
+  for (const auto* list : {&p.snapshots_forward, &p.snapshots_reverse})
+    for (double e : *list)
+      if (!std::isfinite(e)) throw std::invalid_argument("snapshot strains must be finite");
   if (std::abs(a.cell.H(0, 1)) > 0 || std::abs(a.cell.H(1, 0)) > 0)
     throw std::invalid_argument("biaxial loading needs a rectangular cell");
   DemParams dp;
@@ -47,6 +59,9 @@ BiaxialRun::BiaxialRun(const Assembly& a, const std::vector<Contact>& history, c
   dp.skin = p.skin;
   // the assembly's velocities are total; it is at rest or nearly (relaxed), L = 0 initially
   sys_ = DemSystem(a, dp, Mat2::Zero(), history);
+  input_overlaps_ = sys_.overlaps_above(p.max_overlap);
+  if (input_overlaps_.count > 0 && !(input_overlaps_.closest > 1e-12 * d_min(a)))
+    throw std::invalid_argument("two disks have the same centre (no contact normal between them)");
   // pre-settling at p0 with this contact law (see header)
   auto settled = [&] {
     return std::abs(sys_.mean_stress() / p.p0 - 1) < p.presettle_tolerance &&
@@ -204,10 +219,12 @@ void BiaxialRun::advance(long max_steps) {
     const double e = eps11();
     if (phase_ == kForward) {
       while (next_fwd_ < p_.snapshots_forward.size() && e >= p_.snapshots_forward[next_fwd_] - 1e-12) {
+        check_guards();
         take_snapshot(kForward);
         ++next_fwd_;
       }
       if (e >= p_.eps_max) {
+        check_guards();
         next_fwd_ = p_.snapshots_forward.size();
         phase_ = p_.reverse ? kReverse : kDone;
         if (phase_ == kReverse) {
@@ -218,10 +235,12 @@ void BiaxialRun::advance(long max_steps) {
       }
     } else {
       while (next_rev_ < p_.snapshots_reverse.size() && e <= p_.snapshots_reverse[next_rev_] + 1e-12) {
+        check_guards();
         take_snapshot(kReverse);
         ++next_rev_;
       }
       if (e <= p_.eps_end) {
+        check_guards();
         phase_ = kDone;
         return;
       }
@@ -234,7 +253,7 @@ void BiaxialRun::advance(long max_steps) {
     st.sum_abs += err;
     st.max_abs = std::max(st.max_abs, err);
     ++st.count;
-    if (sys_.step_count() % p_.check_every == 0) check_guards();
+    if (!(err <= p_.servo_runaway) || sys_.step_count() % p_.check_every == 0) check_guards();
   }
 }
 
@@ -276,7 +295,7 @@ void get_contacts(const std::vector<char>& b, std::size_t& off, std::vector<Cont
 }  // namespace
 
 void BiaxialRun::serialize(std::vector<char>& o) const {
-  put<std::uint32_t>(o, 0x42495831u);  // "BIX1"
+  put<std::uint32_t>(o, 0x42495832u);  // "BIX2"
   // parameters (scalars, then the snapshot lists)
   put(o, p_.p0); put(o, p_.kappa); put(o, p_.kt_ratio); put(o, p_.mu); put(o, p_.inertial_number);
   put(o, p_.eps_max); put(o, p_.eps_end); put<std::uint8_t>(o, p_.reverse); put(o, p_.servo_alpha);
@@ -288,6 +307,8 @@ void BiaxialRun::serialize(std::vector<char>& o) const {
   put(o, phase_); put(o, L10_); put(o, L20_); put(o, rate_); put(o, d_mean_);
   put<std::uint64_t>(o, next_fwd_); put<std::uint64_t>(o, next_rev_); put(o, presettle_steps_);
   put(o, fwd_); put(o, rev_);
+  put<std::uint64_t>(o, input_overlaps_.count); put(o, input_overlaps_.worst); put(o, input_overlaps_.i);
+  put(o, input_overlaps_.j); put(o, input_overlaps_.closest);
   put<std::uint64_t>(o, frames_.size());
   for (const Snapshot& f : frames_) {
     put(o, f.step); put(o, f.time); put(o, f.phase);
@@ -309,7 +330,7 @@ void BiaxialRun::serialize(std::vector<char>& o) const {
 void BiaxialRun::deserialize(const std::vector<char>& b, std::size_t& off) {
   std::uint32_t magic = 0;
   get(b, off, magic);
-  if (magic != 0x42495831u) throw std::runtime_error("not a biaxial checkpoint");
+  if (magic != 0x42495832u) throw std::runtime_error("not a biaxial state block (or one of an older version)");
   std::uint8_t rev = 0;
   get(b, off, p_.p0); get(b, off, p_.kappa); get(b, off, p_.kt_ratio); get(b, off, p_.mu);
   get(b, off, p_.inertial_number); get(b, off, p_.eps_max); get(b, off, p_.eps_end); get(b, off, rev);
@@ -326,6 +347,10 @@ void BiaxialRun::deserialize(const std::vector<char>& b, std::size_t& off) {
   next_fwd_ = nf;
   next_rev_ = nr;
   get(b, off, fwd_); get(b, off, rev_);
+  std::uint64_t no = 0;
+  get(b, off, no); get(b, off, input_overlaps_.worst); get(b, off, input_overlaps_.i);
+  get(b, off, input_overlaps_.j); get(b, off, input_overlaps_.closest);
+  input_overlaps_.count = no;
   std::uint64_t n = 0;
   get(b, off, n);
   if (n > b.size()) throw std::runtime_error("checkpoint truncated");

@@ -20,9 +20,14 @@
 // and the copy is loaded further (same phase direction, same servo) until |d eps11| >= d_eps;
 // displacement (unwrapped, total), rotation and dH are divided by the achieved d eps11. The main
 // run is not affected by taking a snapshot. Bulk series every `series_every` steps.
-// Guards (checked every `check_every` steps): non-finite state, overlap above max_overlap x the
-// smaller radius, kinetic energy per particle above ke_limit p0 d_mean^2, |p/p0 - 1| above
-// servo_runaway: std::runtime_error naming step, eps11 and cause.
+// Guards: non-finite state, overlap above max_overlap x the smaller radius, kinetic energy per
+// particle above ke_limit p0 d_mean^2, |p/p0 - 1| above servo_runaway: std::runtime_error naming
+// step, eps11 and cause. Checked every `check_every` steps, at every snapshot and at each phase
+// end, so that a run shorter than check_every is checked too; the servo error (computed every
+// step for the servo statistics anyway) every step.
+// Input: overlaps deeper than max_overlap in the given assembly are counted (input_overlaps(),
+// for the caller to warn about: the pre-settling pushes them apart); coincident centres (no
+// contact normal) are refused.
 #pragma once
 #include <functional>
 #include <string>
@@ -104,6 +109,8 @@ class BiaxialRun {
   const ServoStats& servo_stats(int phase) const { return phase == kForward ? fwd_ : rev_; }
   Vec2 initial_edges() const { return Vec2(L10_, L20_); }
   long presettle_steps() const { return presettle_steps_; }
+  // Overlaps of the input assembly deeper than max_overlap (DemSystem::overlaps_above).
+  const DemSystem::OverlapCensus& input_overlaps() const { return input_overlaps_; }
 
   void serialize(std::vector<char>& out) const;
   void deserialize(const std::vector<char>& buf, std::size_t& off);
@@ -121,6 +128,7 @@ class BiaxialRun {
   double L10_ = 0, L20_ = 0, rate_ = 0, d_mean_ = 0;
   std::size_t next_fwd_ = 0, next_rev_ = 0;
   long presettle_steps_ = 0;
+  DemSystem::OverlapCensus input_overlaps_;
   ServoStats fwd_, rev_;
   std::vector<Snapshot> frames_;
   std::vector<BulkSample> series_;

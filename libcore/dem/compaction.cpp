@@ -38,6 +38,10 @@ Assembly granular_gas(const CompactionParams& p) {
   if (p.n_small < 0 || p.n_large < 0 || p.n_small + p.n_large < 2)
     throw std::invalid_argument("need at least 2 disks");
   if (!(p.d_small > 0) || !(p.d_large > 0)) throw std::invalid_argument("diameters must be > 0");
+  // inf or overflowing sizes made the cell side inf and the bin count undefined (a crash)
+  if (!(p.d_large / p.d_small >= 0.01 && p.d_large / p.d_small <= 100) || !std::isfinite(p.d_small) ||
+      !std::isfinite(p.d_large) || !std::isfinite(p.d_large * p.d_large * (p.n_small + p.n_large)))
+    throw std::invalid_argument("diameters must be finite, with d_large / d_small in [0.01, 100]");
   if (!(p.gas_fraction > 0 && p.gas_fraction < 0.5))
     throw std::invalid_argument("gas fraction must be in (0, 0.5)");
   const int n = p.n_small + p.n_large;
@@ -114,6 +118,9 @@ CompactionResult compact(const CompactionParams& p,
   if (!(p.kappa > 0) || !(p.p0 > 0) || !(p.shrink_rate > 0))
     throw std::invalid_argument("kappa, p0 and shrink rate must be > 0");
   if (p.mu_compaction < 0 || p.mu_load < 0) throw std::invalid_argument("friction must be >= 0");
+  for (double x : {p.p0, p.kappa, p.kt_ratio, p.mu_compaction, p.mu_load, p.gas_speed, p.shrink_rate, p.damping,
+                   p.seize_damping, p.relax_damping, p.dt_fraction, p.skin})
+    if (!std::isfinite(x)) throw std::invalid_argument("compaction parameters must be finite");
   const Assembly gas = granular_gas(p);
   DemParams dp;
   dp.law.kn = p.kappa * p.p0;  // 2D: kn [force/length / length] = kappa p0

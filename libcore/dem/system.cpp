@@ -751,18 +751,23 @@ double DemSystem::unbalanced_force() const {
   return (fnet / static_cast<double>(r_.size())) / (fc / static_cast<double>(m));
 }
 
-double DemSystem::max_overlap_ratio() const {
-  double worst = 0;
+double DemSystem::max_overlap_ratio() const { return overlaps_above(INFINITY).worst; }
+
+DemSystem::OverlapCensus DemSystem::overlaps_above(double ratio) const {
+  OverlapCensus c;
   refresh_active();
   for (std::size_t k = 0; k < na_; ++k) {
     const int q = act_[k];
     const int i = pi_[q], j = pj_[q];
     const double dx = sx_[j] + pkx_[q] - sx_[i], dy = sy_[j] + pky_[q] - sy_[i];
     const Vec2 l = H_ * Vec2(dx, dy);
-    const double delta = r_[i] + r_[j] - l.norm();
-    worst = std::max(worst, delta / std::min(r_[i], r_[j]));
+    const double d = l.norm();
+    const double x = (r_[i] + r_[j] - d) / std::min(r_[i], r_[j]);
+    c.closest = std::min(c.closest, d);
+    if (x > ratio) ++c.count;
+    if (x > c.worst) { c.worst = x; c.i = ext_[i]; c.j = ext_[j]; }
   }
-  return worst;
+  return c;
 }
 
 bool DemSystem::finite() const {

@@ -22,6 +22,7 @@
 // max(2 kn / m_min, 6 kt / m_min): the normal mode of two smallest disks (reduced mass m/2) and
 // the tangential mode including rotation (1/m_eff = 2 (1/m + r^2/I) = 6/m for solid disks).
 #pragma once
+#include <cmath>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -82,6 +83,16 @@ class DemSystem {
   std::size_t contact_count() const;   // active contacts (overlap > 0)
   double unbalanced_force() const;  // mean |net contact force| / mean |contact force|
   double max_overlap_ratio() const; // max delta / min(r_i, r_j) over contacts
+  // Contacts with delta / min(r_i, r_j) > ratio: their number, the deepest ratio (2 = coincident
+  // centres, or the smaller disk inside the larger) and its pair (assembly ids); the smallest
+  // centre distance of a touching pair.
+  struct OverlapCensus {
+    std::size_t count = 0;
+    double worst = 0;
+    int i = -1, j = -1;
+    double closest = INFINITY;
+  };
+  OverlapCensus overlaps_above(double ratio) const;
   bool finite() const;              // all positions, velocities and forces finite
   long rebuilds() const { return rebuilds_; }
   std::size_t pair_count() const { return pi_.size(); }

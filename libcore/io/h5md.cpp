@@ -232,6 +232,11 @@ void check_granular_file(const std::string& path) {
   H5Reader r(path);
   if (!r.exists("/h5md") || !r.has_attr("/h5md", "version"))
     throw DataError(path, "not an H5MD file (no /h5md group)");
+  const auto hv = r.attr_ints("/h5md", "version");  // H5MD 1.x only: 2.0 may change the layout
+  if (hv.size() != 2 || hv[0] != 1)
+    throw DataError(path, "H5MD version " + (hv.empty() ? std::string("?") : std::to_string(hv[0]) +
+                                             (hv.size() > 1 ? "." + std::to_string(hv[1]) : std::string())) +
+                              " is not supported (this reader understands H5MD 1.x)");
   if (!r.exists("/h5md/modules/granular") || !r.has_attr("/h5md/modules/granular", "version"))
     throw DataError(path, "H5MD file without the granular module (not written by this toolkit?)");
   auto v = r.attr_ints("/h5md/modules/granular", "version");

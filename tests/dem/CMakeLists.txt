@@ -2,6 +2,10 @@ add_executable(test_dem test_contact_law.cpp test_system.cpp test_biaxial.cpp)
 target_link_libraries(test_dem PRIVATE gran::dem Catch2::Catch2WithMain)
 gran_warnings(test_dem)
 catch_discover_tests(test_dem TEST_PREFIX "dem: ")
+add_executable(test_checkpoint test_checkpoint.cpp)
+target_link_libraries(test_checkpoint PRIVATE gran_biaxial_checkpoint Catch2::Catch2WithMain)
+gran_warnings(test_checkpoint)
+catch_discover_tests(test_checkpoint TEST_PREFIX "dem: checkpoint: ")
 
 # Benchmark helpers (sources in tests/bench/dem_*; built here, not registered with ctest).
 add_executable(dem_compaction_probe ${PROJECT_SOURCE_DIR}/tests/bench/dem_compaction_probe.cpp)
@@ -16,3 +20,7 @@ add_executable(dem_throughput ${PROJECT_SOURCE_DIR}/tests/bench/dem_throughput.c
 target_link_libraries(dem_throughput PRIVATE gran::dem gran::io)
 add_executable(dem_series_stats ${PROJECT_SOURCE_DIR}/tests/bench/dem_series_stats.cpp)
 target_link_libraries(dem_series_stats PRIVATE gran::io)
+add_test(NAME dem_biaxial_checkpoint_binding COMMAND bash
+         ${CMAKE_CURRENT_SOURCE_DIR}/biaxial_checkpoint_binding.sh $<TARGET_FILE:gen-assembly> $<TARGET_FILE:biaxial-load>)
+add_test(NAME dem_biaxial_kill_storm COMMAND bash
+         ${CMAKE_CURRENT_SOURCE_DIR}/biaxial_kill_storm.sh $<TARGET_FILE:gen-assembly> $<TARGET_FILE:biaxial-load>)

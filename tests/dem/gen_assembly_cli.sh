@@ -29,6 +29,21 @@ expect_fail 2 --d-small -1
 expect_fail 2 -n 100 --count-small 50
 expect_fail 2 --preset medium
 expect_fail 2 --gas-fraction 0.7
+# NaN, inf and huge values (--d-large inf and 1e300 crashed the gas placement), the diameter
+# ratio, negative and oversized seeds (-1 wrapped to 2^64-1), octal-looking and non-integer counts
+for bad in "--d-large inf" "--d-small inf" "--d-large nan" "--d-small NaN" "--d-large 1e300" "--d-large 1.8e308" \
+           "--d-large 200" "--kappa inf" "--p0 nan" "--mu -inf" "--gas-speed 1e999" "--seed -1" \
+           "--seed 18446744073709551615" "--seed 1e3" "--count-small 010" "--max-steps 2.5"; do
+  # shellcheck disable=SC2086
+  expect_fail 2 -n 50 $bad
+done
+rc=0
+(cd "$W" && "$GEN" -q -n 50 --d-large 1e300 -o bad.h5 2> err.txt) || rc=$?
+grep -qx "gen-assembly: --d-large: must be a finite number in \[0.001, 1000\], got 1e+300" "$W/err.txt" \
+  || { echo "FAIL: range message"; cat "$W/err.txt"; exit 1; }
+(cd "$W" && "$GEN" -q -n 50 --seed -1 -o bad.h5 2> err.txt) || rc=$?
+grep -q "gen-assembly: --seed: must be an integer in \[0, 9223372036854775807\], got -1" "$W/err.txt" \
+  || { echo "FAIL: seed message"; cat "$W/err.txt"; exit 1; }
 # biaxial-load on bad inputs: missing file, text file, truncated HDF5 -> exit 1, no output
 for bad in missing.h5 text.h5 trunc.h5; do
   echo "not hdf5" > "$W/text.h5"

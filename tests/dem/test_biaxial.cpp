@@ -171,3 +171,113 @@ TEST_CASE("guards stop a run with step, strain and cause") {
     CHECK(m.find("kinetic energy") != std::string::npos);
   }
 }
+
+TEST_CASE("guards are checked at the phase end of a run shorter than check_every") {
+  const auto& l = specimen("loose");
+  BiaxialParams p = fast_params();
+  p.snapshots_forward = {0};
+  p.reverse = false;
+  p.movement_increment = 0;
+  p.inertial_number = 1e-2;
+  p.eps_max = 0.0005;           // a few dozen steps
+  p.check_every = 1'000'000;    // the periodic check never comes
+  p.ke_limit = 0;               // any motion exceeds it: only a guard check can notice
+  BiaxialRun run(l.assembly, l.contacts, p);
+  CHECK(run.total_steps_estimate() < 100);
+  try {
+    while (!run.finished()) run.advance(2000);
+    FAIL("the phase end did not check the guards");
+  } catch (const std::runtime_error& e) {
+    CHECK(std::string(e.what()).find("kinetic energy") != std::string::npos);
+  }
+  // the same run with the guard at its default completes (the check itself is sound)
+  p.ke_limit = BiaxialParams().ke_limit;
+  BiaxialRun ok(l.assembly, l.contacts, p);
+  while (!ok.finished()) ok.advance(2000);
+  CHECK(ok.frames().size() == 1);
+}
+
+TEST_CASE("guards are checked at every snapshot") {
+  const auto& l = specimen("loose");
+  BiaxialParams p = fast_params();
+  p.snapshots_forward = {0};   // the start state, before any step
+  p.check_every = 1'000'000;
+  p.ke_limit = -1;             // fires on any state
+  BiaxialRun run(l.assembly, l.contacts, p);
+  try {
+    run.advance(1);
+    FAIL("the snapshot did not check the guards");
+  } catch (const std::runtime_error& e) {
+    CHECK(std::string(e.what()).find("kinetic energy") != std::string::npos);
+  }
+  CHECK(run.frames().empty());  // refused before the frame was recorded
+}
+
+TEST_CASE("the servo runaway guard is checked every step") {
+  const auto& l = specimen("loose");
+  BiaxialParams p = fast_params();
+  p.snapshots_forward = {0};
+  p.reverse = false;
+  p.movement_increment = 0;
+  p.inertial_number = 1.0;      // the case: |p/p0 - 1| far above 0.5 within 57 steps
+  p.eps_max = 0.025;
+  p.check_every = 1'000'000;
+  p.ke_limit = 1e9;             // only the servo guard can fire
+  p.max_overlap = 1e9;
+  BiaxialRun run(l.assembly, l.contacts, p);
+  try {
+    while (!run.finished()) run.advance(2000);
+    FAIL("no guard fired");
+  } catch (const std::runtime_error& e) {
+    CHECK(std::string(e.what()).find("servo runaway") != std::string::npos);
+  }
+  CHECK(run.phase() == gran::kForward);  // stopped before the phase end
+}
+
+TEST_CASE("input overlaps deeper than max_overlap are counted, coincident centres refused") {
+  const auto& l = specimen("loose");
+  BiaxialParams p = fast_params();
+  p.presettle_tolerance = 1e9;    // skip the pre-settling: only the census is tested here
+  p.presettle_unbalanced = 1e9;
+  {
+    BiaxialRun clean(l.assembly, l.contacts, p);
+    CHECK(clean.input_overlaps().count == 0);
+  }
+  Assembly a = l.assembly;
+  a.position[1] = a.position[0] + Vec2(0.1 * a.radius[0], 0);  // nearly coincident with disk 0
+  BiaxialRun run(a, {}, p);
+  CHECK(run.input_overlaps().count >= 1);
+  CHECK(run.input_overlaps().worst > 1.5);
+  CHECK(std::min(run.input_overlaps().i, run.input_overlaps().j) == 0);
+  CHECK(std::max(run.input_overlaps().i, run.input_overlaps().j) == 1);
+  // the census survives a checkpoint
+  std::vector<char> b;
+  run.serialize(b);
+  BiaxialRun back;
+  std::size_t off = 0;
+  back.deserialize(b, off);
+  CHECK(back.input_overlaps().count == run.input_overlaps().count);
+  a.position[1] = a.position[0];
+  CHECK_THROWS_AS(BiaxialRun(a, {}, p), std::invalid_argument);
+}
+
+TEST_CASE("compaction refuses non-finite and extreme parameters instead of crashing") {
+  dem::CompactionParams c = dem::compaction_preset("loose");
+  c.n_small = 30;
+  c.n_large = 20;
+  for (double dl : std::vector<double>{INFINITY, NAN, 1e300, 1e3})  // inf and 1e300 crashed the gas placement
+  {
+    dem::CompactionParams q = c;
+    q.d_large = dl;
+    CHECK_THROWS_AS(dem::granular_gas(q), std::invalid_argument);
+  }
+  dem::CompactionParams q = c;
+  q.d_small = INFINITY;
+  CHECK_THROWS_AS(dem::granular_gas(q), std::invalid_argument);
+  q = c;
+  q.gas_speed = NAN;
+  CHECK_THROWS_AS(dem::compact(q), std::invalid_argument);
+  q = c;
+  q.d_large = 100.0;  // the largest ratio accepted
+  CHECK(dem::granular_gas(q).size() == 50);
+}

@@ -344,3 +344,25 @@ TEST_CASE("AVX-512 pair pass agrees with the generic loop (positions, forces, sl
   CHECK((g.stress() - v.stress()).norm() <= 1e-9 * g.stress().norm());
   CHECK(std::abs(g.kinetic_energy() - v.kinetic_energy()) <= 1e-9 * g.kinetic_energy());
 }
+
+TEST_CASE("overlap census: count, deepest ratio and pair, closest centres (hand-computed)") {
+  // disks 0,1 (r 0.5 and 0.5) at distance 0.6: delta 0.4 = 0.8 of the smaller radius;
+  // disks 2,3 (r 0.5 and 1.0) at distance 1.4: delta 0.1 = 0.2 of the smaller radius;
+  // disk 4 alone
+  const Assembly a = make_assembly(diag(20, 20),
+                                   {Vec2(2, 2), Vec2(2.6, 2), Vec2(10, 10), Vec2(11.4, 10), Vec2(5, 15)},
+                                   {0.5, 0.5, 0.5, 1.0, 0.5});
+  DemSystem s(a, params(1e3, 0.5, 0.1));
+  const auto c = s.overlaps_above(0.25);
+  CHECK(c.count == 1);
+  CHECK(c.worst == Approx(0.8));
+  CHECK(std::min(c.i, c.j) == 0);
+  CHECK(std::max(c.i, c.j) == 1);
+  CHECK(c.closest == Approx(0.6));
+  CHECK(s.overlaps_above(0.1).count == 2);
+  CHECK(s.overlaps_above(0.9).count == 0);
+  CHECK(s.max_overlap_ratio() == Approx(0.8));
+  // a small disk inside a large one: ratio >= 2
+  const Assembly b = make_assembly(diag(20, 20), {Vec2(5, 5), Vec2(5.2, 5)}, {1.0, 0.5});
+  CHECK(DemSystem(b, params(1e3, 0.5, 0.1)).overlaps_above(0.25).worst == Approx((1.5 - 0.2) / 0.5));
+}

@@ -204,3 +204,20 @@ TEST_CASE("provenance time honours SOURCE_DATE_EPOCH") {
   io::merge_chain(chain, nlohmann::json::array({{{"tool", "a"}}, {{"tool", "b"}}}));
   CHECK(chain.size() == 2);
 }
+
+TEST_CASE("an H5MD version other than 1.x is refused") {
+  for (const auto& [v, name] : std::vector<std::pair<std::vector<std::int32_t>, std::string>>{
+           {{2, 0}, "h5md2.h5"}, {{0, 9}, "h5md0.h5"}, {{1}, "h5md1.h5"}}) {
+    io::H5Writer w(name);
+    w.attr("/h5md", "version", v);
+    w.attr("/h5md/modules/granular", "version", std::vector<std::int32_t>{1, 0});
+    w.commit();
+  }
+  CHECK_THROWS_WITH(io::read_trajectory("h5md2.h5"),
+                    "h5md2.h5: H5MD version 2.0 is not supported (this reader understands H5MD 1.x)");
+  CHECK_THROWS_WITH(io::check_granular_file("h5md0.h5"), Catch::Contains("H5MD version 0.9 is not supported"));
+  CHECK_THROWS_WITH(io::read_frame("h5md1.h5", -1), Catch::Contains("H5MD version 1 is not supported"));
+  // our own files (H5MD 1.1) pass
+  io::write_trajectory("h5md11.h5", small_trajectory(), "probe");
+  CHECK_NOTHROW(io::check_granular_file("h5md11.h5"));
+}

@@ -4,67 +4,57 @@
 #include <chrono>
 #include <cstdio>
 #include <fstream>
+#include <iostream>
 #include <iterator>
 #include <sstream>
 #include <sys/stat.h>
 
+#include "checkpoint.hpp"
 #include "cli/runner.hpp"
+#include "cli/validators.hpp"
 #include "dem/biaxial.hpp"
 #include "io/atomic_file.hpp"
 #include "io/h5md.hpp"
 #include "io/lammps_data.hpp"
+#include "io/sha256.hpp"
 
 namespace {
 
-constexpr char kMagic[8] = {'G', 'R', 'B', 'X', 'C', 'K', 'P', '1'};
+namespace ckpt_io = gran::biaxial_checkpoint;
 
 bool exists(const std::string& p) {
   struct stat st;
   return ::stat(p.c_str(), &st) == 0;
 }
 
-// checkpoint = magic | u64 len | options JSON | u64 len | provenance JSON | BiaxialRun bytes
-void write_checkpoint(const std::string& path, const nlohmann::json& opts, const nlohmann::json& prov,
+void write_checkpoint(const std::string& path, const ckpt_io::Binding& binding, const nlohmann::json& prov,
                       const gran::dem::BiaxialRun& run) {
-  std::vector<char> b(kMagic, kMagic + 8);
-  auto put_str = [&](const std::string& s) {
-    const std::uint64_t n = s.size();
-    const char* p = reinterpret_cast<const char*>(&n);
-    b.insert(b.end(), p, p + 8);
-    b.insert(b.end(), s.begin(), s.end());
-  };
-  put_str(opts.dump());
-  put_str(prov.dump());
-  run.serialize(b);
-  gran::io::write_text_atomic(path, std::string(b.begin(), b.end()));
+  std::vector<char> state;
+  run.serialize(state);
+  gran::io::write_text_atomic(path, ckpt_io::encode(binding, prov, state));
 }
 
-void read_checkpoint(const std::string& path, nlohmann::json& opts, nlohmann::json& prov,
-                     gran::dem::BiaxialRun& run) {
-  const std::string s = gran::io::read_text(path);
-  std::vector<char> b(s.begin(), s.end());
-  if (b.size() < 8 || !std::equal(kMagic, kMagic + 8, b.begin()))
-    throw gran::cli::DataError(path, "not a biaxial-load checkpoint");
-  std::size_t off = 8;
-  auto get_str = [&]() {
-    std::uint64_t n = 0;
-    if (off + 8 > b.size()) throw gran::cli::DataError(path, "checkpoint truncated");
-    std::memcpy(&n, b.data() + off, 8);
-    off += 8;
-    if (n > b.size() - off) throw gran::cli::DataError(path, "checkpoint truncated");
-    std::string r(b.data() + off, n);
-    off += n;
-    return r;
-  };
+// The run of a checkpoint that belongs to `now`; refuses (usage error, naming every difference)
+// one of another input, options or version, and a corrupt one (data error).
+gran::dem::BiaxialRun resume_from(const std::string& path, const ckpt_io::Binding& now, const std::string& input,
+                                  nlohmann::json& prov) {
+  const ckpt_io::Contents c = ckpt_io::decode(gran::io::read_text(path), path);
+  const std::vector<std::string> diff = ckpt_io::differences(c.binding, now, input);
+  if (!diff.empty()) {
+    std::string m = "checkpoint belongs to another run, not resumed: ";
+    for (std::size_t k = 0; k < diff.size(); ++k) m += (k ? "; " : "") + diff[k];
+    throw gran::cli::UsageError(path + ": " + m + " (--restart discards it and starts afresh)");
+  }
+  gran::dem::BiaxialRun run;
+  std::size_t off = 0;
   try {
-    opts = nlohmann::json::parse(get_str());
-    prov = nlohmann::json::parse(get_str());
-    run.deserialize(b, off);
-  } catch (const gran::cli::DataError&) {
-    throw;
+    run.deserialize(c.state, off);
   } catch (const std::exception& e) {
     throw gran::cli::DataError(path, std::string("corrupt checkpoint: ") + e.what());
   }
+  if (off != c.state.size()) throw gran::cli::DataError(path, "corrupt checkpoint: trailing bytes after the state");
+  prov = c.provenance;
+  return run;
 }
 
 std::vector<double> percent_to_strain(const std::vector<double>& v) {
@@ -76,10 +66,13 @@ std::vector<double> percent_to_strain(const std::vector<double>& v) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  using gran::cli::Integer;
+  using gran::cli::Real;
+  using gran::cli::kOpenLow;
   std::string in, out;
   gran::dem::BiaxialParams p;
   double eps_max_pct = 30, eps_end_pct = 1, ckpt_minutes = 5;
-  bool no_reverse = false, resume = false;
+  bool no_reverse = false, resume = false, restart = false;
   std::vector<double> snaps_f, snaps_r;
   CLI::Option* opt_kappa = nullptr;
   return gran::cli::run(
@@ -89,40 +82,51 @@ int main(int argc, char** argv) {
       "height servo on the mean CONTACT stress p = (s11+s22)/2: L22 = -L11 + alpha (p/p0 - 1) / (kappa dt), kappa = kn/p0 (stiffness-scaled, as a PFC wall servo). "
       "Snapshots (full state + movements over d_eps) and a bulk series go to one H5MD "
       "trajectory with an XDMF sidecar; a checkpoint (<output>.ckpt) is written every few minutes "
-      "and at phase ends, SIGINT/SIGTERM write it and exit 1; --resume continues exactly.",
+      "and at phase ends, SIGINT/SIGTERM write it and exit 1; --resume continues exactly. "
+      "A checkpoint resumes only its own run: same input file (SHA-256), same resolved options, "
+      "same toolkit version, intact checksum; otherwise --resume refuses, naming what differs, and "
+      "--restart discards it. Guards (non-finite state, overlap, kinetic energy, servo runaway) "
+      "are checked every 100 steps, at every snapshot and at each phase end.",
       [&](CLI::App& app) {
         app.add_option("input", in, "assembly: H5MD from gen-assembly (last frame used) or a LAMMPS data file (*.data)")->required();
         app.add_option("-o,--output", out, "trajectory (H5MD) to write; sidecar <output>.xdmf")->required();
         app.add_option("-I,--inertial-number", p.inertial_number, "inertial number I of the width strain rate")
-            ->check(CLI::Range(1e-7, 1.0))->default_val(1e-3);
+            ->check(Real(1e-7, 1.0))->default_val(1e-3);
         opt_kappa = app.add_option("--kappa", p.kappa, "kn / p0 (default: the assembly's, else 1e4)")
-                        ->check(CLI::PositiveNumber);
-        app.add_option("--kt-ratio", p.kt_ratio, "kt / kn")->check(CLI::NonNegativeNumber)->default_val(1.0);
-        app.add_option("--mu", p.mu, "friction coefficient")->check(CLI::NonNegativeNumber)->default_val(0.5);
-        app.add_option("--p0", p.p0, "mean stress held by the servo")->check(CLI::PositiveNumber)->default_val(1.0);
-        app.add_option("--servo-alpha", p.servo_alpha, "servo gain alpha: L22 = -L11 + alpha (p/p0 - 1) / (kappa dt)")->check(CLI::PositiveNumber)->default_val(1.0);
+                        ->check(Real(0, 1e9, kOpenLow));
+        app.add_option("--kt-ratio", p.kt_ratio, "kt / kn")->check(Real(0, 100))->default_val(1.0);
+        app.add_option("--mu", p.mu, "friction coefficient")->check(Real(0, 1e6))->default_val(0.5);
+        app.add_option("--p0", p.p0, "mean stress held by the servo")->check(Real(0, 1e6, kOpenLow))->default_val(1.0);
+        app.add_option("--servo-alpha", p.servo_alpha, "servo gain alpha: L22 = -L11 + alpha (p/p0 - 1) / (kappa dt)")
+            ->check(Real(0, 100, kOpenLow))->default_val(1.0);
         app.add_option("--damping", p.damping, "viscous damping of fluctuating velocities, 1/time")
-            ->check(CLI::NonNegativeNumber)->default_val(0.1);
+            ->check(Real(0, 1e3))->default_val(0.1);
         app.add_option("--normal-damping-ratio", p.normal_damping_ratio, "normal dashpot, fraction of critical")
-            ->check(CLI::Range(0.0, 1.0))->default_val(0.0);
-        app.add_option("--dt-fraction", p.dt_fraction, "time step / critical step")->check(CLI::Range(1e-4, 0.5))->default_val(0.1);
+            ->check(Real(0.0, 1.0))->default_val(0.0);
+        app.add_option("--dt-fraction", p.dt_fraction, "time step / critical step")->check(Real(1e-4, 0.5))->default_val(0.1);
         app.add_option("--skin", p.skin, "Verlet list skin, d_small units (speed only: the list is exact at any skin)")
-            ->check(CLI::Range(1e-3, 1.0))->default_val(p.skin);
+            ->check(Real(1e-3, 1.0))->default_val(p.skin);
         app.add_option("--eps-max", eps_max_pct, "eps11 at the end of the forward phase, percent")
-            ->check(CLI::Range(0.001, 90.0))->default_val(30.0);
-        app.add_option("--eps-end", eps_end_pct, "eps11 at the end of the reverse phase, percent")->default_val(1.0);
+            ->check(Real(0.001, 90.0))->default_val(30.0);
+        app.add_option("--eps-end", eps_end_pct, "eps11 at the end of the reverse phase, percent (below --eps-max)")
+            ->check(Real(-90.0, 90.0))->default_val(1.0);
         app.add_flag("--no-reverse", no_reverse, "stop after the forward phase");
-        app.add_option("--snapshots-forward", snaps_f, "snapshot strains of the forward phase, percent (default: study's 22)")
-            ->delimiter(',');
-        app.add_option("--snapshots-reverse", snaps_r, "snapshot strains of the reverse phase, percent (default: study's 21)")
-            ->delimiter(',');
+        app.add_option("--snapshots-forward", snaps_f,
+                       "snapshot strains of the forward phase, percent, within [0, --eps-max] (default: study's 22)")
+            ->delimiter(',')->check(Real(0.0, 90.0));
+        app.add_option("--snapshots-reverse", snaps_r,
+                       "snapshot strains of the reverse phase, percent, within [--eps-end, --eps-max] (default: study's 21)")
+            ->delimiter(',')->check(Real(-90.0, 90.0));
         app.add_option("--movement-increment", p.movement_increment, "d_eps of the movements (0 = none)")
-            ->check(CLI::NonNegativeNumber)->default_val(1e-4);
-        app.add_option("--series-every", p.series_every, "steps between bulk samples")->check(CLI::PositiveNumber)->default_val(1000);
-        app.add_option("--max-overlap", p.max_overlap, "guard: overlap / smaller radius")->check(CLI::PositiveNumber)->default_val(0.25);
+            ->check(Real(0, 0.1))->default_val(1e-4);
+        app.add_option("--series-every", p.series_every, "steps between bulk samples")->check(Integer(1, 1'000'000'000))->default_val(1000);
+        app.add_option("--max-overlap", p.max_overlap, "guard: overlap / smaller radius")->check(Real(0, 1, kOpenLow))->default_val(0.25);
         app.add_option("--checkpoint-minutes", ckpt_minutes, "wall-time minutes between checkpoints")
-            ->check(CLI::PositiveNumber)->default_val(5.0);
-        app.add_flag("--resume", resume, "continue from <output>.ckpt if present");
+            ->check(Real(0, 1e6, kOpenLow))->default_val(5.0);
+        auto* o_resume = app.add_flag("--resume", resume,
+                                      "continue from <output>.ckpt if present; refused if it belongs to another input "
+                                      "file (SHA-256), other options or another toolkit version, or is corrupt");
+        app.add_flag("--restart", restart, "discard <output>.ckpt if present and start afresh")->excludes(o_resume);
       },
       [&](gran::cli::Context& ctx) {
         const std::string ckpt = out + ".ckpt";
@@ -130,49 +134,77 @@ int main(int argc, char** argv) {
         ctx.enable_graceful_interrupt();
         nlohmann::json opts = ctx.options();
         opts.erase("resume");
+        opts.erase("restart");
         opts.erase("checkpoint-minutes");
+        // everything below is resolved exactly as a fresh start would, so that a resume can be
+        // compared with the run it continues
+        gran::io::Trajectory a;
+        if (in.size() > 5 && in.compare(in.size() - 5, 5, ".data") == 0) {
+          // LAMMPS data file (atom_style sphere, 2D): no contact history, LAMMPS's 2D density quirk
+          // handled by the reader
+          a.frames.emplace_back();
+          a.frames.back().assembly = gran::io::read_lammps_data(in);
+        } else {
+          a = gran::io::read_frame(in, -1);
+        }
+        if (a.frames.empty()) throw gran::cli::DataError(in, "no frame in the assembly file");
+        if (!*opt_kappa) {
+          p.kappa = 1e4;
+          if (a.parameters.contains("gen-assembly") && a.parameters["gen-assembly"].contains("kappa") &&
+              a.parameters["gen-assembly"]["kappa"].is_number())
+            p.kappa = a.parameters["gen-assembly"]["kappa"].get<double>();
+          if (!(p.kappa > 0 && p.kappa <= 1e9))
+            throw gran::cli::DataError(in, "gen-assembly kappa " + gran::cli::format_number(p.kappa) + " is not in (0, 1e9]: give --kappa");
+        }
+        p.eps_max = eps_max_pct / 100;
+        p.eps_end = eps_end_pct / 100;
+        p.reverse = !no_reverse;
+        if (p.reverse && !(p.eps_end < p.eps_max)) throw gran::cli::UsageError("--eps-end must be below --eps-max");
+        for (double e : snaps_f)
+          if (e > eps_max_pct)
+            throw gran::cli::UsageError("--snapshots-forward: " + gran::cli::format_number(e) + " lies beyond --eps-max " +
+                                        gran::cli::format_number(eps_max_pct) + " (never reached)");
+        if (p.reverse)
+          for (double e : snaps_r)
+            if (e > eps_max_pct || e < eps_end_pct)
+              throw gran::cli::UsageError("--snapshots-reverse: " + gran::cli::format_number(e) + " lies outside [--eps-end " +
+                                          gran::cli::format_number(eps_end_pct) + ", --eps-max " +
+                                          gran::cli::format_number(eps_max_pct) + "] (never reached)");
+        if (!snaps_f.empty()) p.snapshots_forward = percent_to_strain(snaps_f);
+        if (!snaps_r.empty()) p.snapshots_reverse = percent_to_strain(snaps_r);
+        opts["kappa"] = p.kappa;
+        nlohmann::json bound = opts;  // paths out: the input is bound by content, the output by the checkpoint's path
+        bound.erase("input");
+        bound.erase("output");
+        const gran::biaxial_checkpoint::Binding binding{gran::cli::toolkit_version(), gran::io::sha256_file(in), bound};
+
         nlohmann::json prov;
         gran::dem::BiaxialRun run;
-        if (resume && exists(ckpt)) {
-          nlohmann::json old_opts;
-          read_checkpoint(ckpt, old_opts, prov, run);
-          if (!*opt_kappa && old_opts.contains("kappa")) opts["kappa"] = old_opts["kappa"];  // resolved then
-          if (old_opts != opts)
-            throw gran::cli::UsageError("options differ from those of the checkpoint " + ckpt +
-                                        " (remove it to start afresh)");
+        const bool have_ckpt = exists(ckpt);
+        if (have_ckpt && !resume && !restart)
+          throw gran::cli::UsageError(ckpt + ": a checkpoint of an interrupted run exists: --resume continues it, "
+                                      "--restart discards it");
+        if (have_ckpt && resume) {
+          run = resume_from(ckpt, binding, in, prov);
           ctx.progress("resuming from " + ckpt + " at step " + std::to_string(run.step()));
         } else {
-          gran::io::Trajectory a;
-          if (in.size() > 5 && in.compare(in.size() - 5, 5, ".data") == 0) {
-            // LAMMPS data file (atom_style sphere, 2D): no contact history, LAMMPS's 2D density quirk
-            // handled by the reader
-            a.frames.emplace_back();
-            a.frames.back().assembly = gran::io::read_lammps_data(in);
-          } else {
-            a = gran::io::read_frame(in, -1);
+          if (have_ckpt) {  // --restart
+            if (std::remove(ckpt.c_str()) != 0) throw gran::cli::DataError(ckpt, "cannot remove the old checkpoint");
+            ctx.progress("discarded " + ckpt + " (--restart)");
           }
-          if (a.frames.empty()) throw gran::cli::DataError(in, "no frame in the assembly file");
           const gran::Snapshot& s = a.frames.back();
-          if (!*opt_kappa) {
-            p.kappa = 1e4;
-            if (a.parameters.contains("gen-assembly") && a.parameters["gen-assembly"].contains("kappa") &&
-                a.parameters["gen-assembly"]["kappa"].is_number())
-              p.kappa = a.parameters["gen-assembly"]["kappa"].get<double>();
-          }
-          p.eps_max = eps_max_pct / 100;
-          p.eps_end = eps_end_pct / 100;
-          p.reverse = !no_reverse;
-          if (!snaps_f.empty()) p.snapshots_forward = percent_to_strain(snaps_f);
-          if (!snaps_r.empty()) p.snapshots_reverse = percent_to_strain(snaps_r);
-          if (p.reverse && !(p.eps_end < p.eps_max)) throw gran::cli::UsageError("--eps-end must be below --eps-max");
           try {
             run = gran::dem::BiaxialRun(s.assembly, s.contacts, p);
           } catch (const std::invalid_argument& e) {
             throw gran::cli::DataError(in, e.what());
           }
-          opts["kappa"] = p.kappa;
           prov = ctx.provenance();
         }
+        if (run.input_overlaps().count > 0)  // a warning, not progress: printed even with -q
+          std::cerr << "biaxial-load: warning: " << in << ": " << run.input_overlaps().count
+                    << " pair(s) of disks overlap by more than --max-overlap " << gran::cli::format_number(p.max_overlap)
+                    << " of the smaller radius, the deepest by " << gran::cli::format_number(run.input_overlaps().worst)
+                    << " (near 2 or more: nearly coincident disks); the pre-settling pushes them apart before loading\n";
         const auto t0 = std::chrono::steady_clock::now();
         auto last_ckpt = t0;
         const long s0 = run.step();
@@ -200,13 +232,13 @@ int main(int argc, char** argv) {
           last_phase = run.phase();
           if (gran::cli::interrupt_requested()) {
             ctx.end_status();
-            write_checkpoint(ckpt, opts, prov, run);
+            write_checkpoint(ckpt, binding, prov, run);
             throw gran::cli::DataError(out, "interrupted by signal " + std::to_string(gran::cli::interrupt_signal()) +
                                                 "; checkpoint written to " + ckpt + " (rerun with --resume)");
           }
           if (!run.finished() &&
               (phase_end || std::chrono::duration<double>(now - last_ckpt).count() > 60.0 * ckpt_minutes)) {
-            write_checkpoint(ckpt, opts, prov, run);
+            write_checkpoint(ckpt, binding, prov, run);
             last_ckpt = now;
           }
         }
@@ -230,9 +262,11 @@ int main(int argc, char** argv) {
         par["steps"] = run.step();
         par["presettle_steps"] = run.presettle_steps();
         par["presettle"] = "isotropic barostat to |p/p0-1| < 2e-3 and unbalanced < 1e-3 with this contact law before loading (skipped when already so)";
+        par["input_overlaps_above_guard"] = run.input_overlaps().count;
         par["guards"] = {{"max_overlap_over_radius", run.params().max_overlap},
                          {"ke_per_particle_over_p0_d2", run.params().ke_limit},
-                         {"servo_runaway_abs", run.params().servo_runaway}};
+                         {"servo_runaway_abs", run.params().servo_runaway},
+                         {"checked", "every " + std::to_string(run.params().check_every) + " steps, at every snapshot and at each phase end; servo runaway every step"}};
         t.parameters["biaxial-load"] = par;
         t.provenance = prov;
         gran::io::write_trajectory(out, t, "biaxial-load");

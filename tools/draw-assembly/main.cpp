@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "cli/runner.hpp"
+#include "cli/validators.hpp"
 #include "io/atomic_file.hpp"
 #include "io/h5md.hpp"
 #include "picture/picture.hpp"
@@ -37,14 +38,14 @@ int main(int argc, char** argv) {
       [&](CLI::App& app) {
         app.add_option("input", in, "trajectory or assembly (H5MD)")->required();
         app.add_option("-o,--output", out, "SVG file to write ('-' = stdout)")->required();
-        app.add_option("--frame", frame, "frame index (negative counts from the end)");
+        app.add_option("--frame", frame, "frame index (negative counts from the end)")->check(gran::cli::Integer(-1000000000, 1000000000));
         app.add_option("--voids", voids, "voids file of the trajectory (topo-voids): shade voids by valence");
         app.add_option("--png", png, "also write a PNG (needs rsvg-convert or ImageMagick convert)");
-        app.add_option("--width", st.width_px, "picture width in pixels")->check(CLI::PositiveNumber);
+        app.add_option("--width", st.width_px, "picture width in pixels")->check(gran::cli::Real(1, 100000));
         app.add_option("--chain-threshold", st.chain_threshold,
-                       "draw force chains for f_n >= threshold * mean f_n")->check(CLI::NonNegativeNumber);
+                       "draw force chains for f_n >= threshold * mean f_n")->check(gran::cli::Real(0, 1e6));
         app.add_option("--chain-width", st.chain_width,
-                       "chain line width for the mean f_n, in mean diameters")->check(CLI::PositiveNumber);
+                       "chain line width for the mean f_n, in mean diameters")->check(gran::cli::Real(0, 100, gran::cli::kOpenLow));
         app.add_option("--title", st.title, "caption under the picture");
         app.add_flag("--no-contacts", no_contacts, "omit the contact network");
         app.add_flag("--no-chains", no_chains, "omit the force chains");

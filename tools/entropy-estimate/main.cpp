@@ -12,6 +12,7 @@
 #include <sstream>
 
 #include "cli/runner.hpp"
+#include "cli/validators.hpp"
 #include "entropy/estimate.hpp"
 #include "io/atomic_file.hpp"
 #include "io/h5.hpp"
@@ -239,20 +240,20 @@ int main(int argc, char** argv) {
         app.add_option("--bounded", bounded, "plain: comma list of bounded columns (support = box, KDE reflects)");
         app.add_flag("--discrete", discrete, "plain: integer data; only the plugin estimator");
         app.add_option("--dequantise", dequantise, "plain: add U(-w/2,w/2) noise (w per column, comma list) to integer data, seeded");
-        app.add_option("--bootstrap", spec.bootstrap, "CI replicates (0 = none)")->check(CLI::NonNegativeNumber);
-        app.add_option("--level", spec.level, "CI level")->check(CLI::Range(0.5, 0.999));
+        app.add_option("--bootstrap", spec.bootstrap, "CI replicates (0 = none)")->check(gran::cli::Integer(0, 1000000));
+        app.add_option("--level", spec.level, "CI level")->check(gran::cli::Real(0.5, 0.999));
         app.add_option("--ci", ci_kind,
                        "CI from the replicates: normal = estimate +- Student-t quantile x the replicates' sd "
                        "(holds its level with the default 20 replicates); quantile = basic-bootstrap / "
                        "subsampling quantiles (needs a few hundred replicates); ESTIMATORS.md")
             ->check(CLI::IsMember({"normal", "quantile"}));
-        app.add_option("--seed", seed, "seed of the CIs and of --dequantise");
-        app.add_option("--knn-k", spec.knn_k, "k of the kNN estimators")->check(CLI::PositiveNumber);
+        app.add_option("--seed", seed, "seed of the CIs and of --dequantise, 0 .. 2^63-1")->check(gran::cli::Seed());
+        app.add_option("--knn-k", spec.knn_k, "k of the kNN estimators")->check(gran::cli::Integer(1, 1000000));
         app.add_flag("--voronoi-q-map", spec.voronoi_reuse_reference,
                      "Voronoi H^cs: map p and q^cs to the box by q^cs's map (its cells prepared once, reused for every "
                      "snapshot: 1.6x faster study Voronoi) instead of p's; less accurate on heavy tails (ESTIMATORS.md)");
         app.add_option("--pseudo-count", spec.pseudo_count, "stated pseudo-count smoothing q^cs (discrete/binned KL); 0 = flag +inf")
-            ->check(CLI::NonNegativeNumber);
+            ->check(gran::cli::Real(0, 1e6));
         app.add_flag("--kde-ci-reselect", spec.kde_ci_reselect,
                      "KDE CIs: re-select the plug-in bandwidth on every replicate (default: the full-sample "
                      "bandwidths rescaled by (b/N)^(-1/(d+4)); ESTIMATORS.md)");
@@ -318,7 +319,7 @@ int main(int argc, char** argv) {
           if (discrete) spec.estimators = {"plugin"};
           if (!dequantise.empty()) {
             std::vector<double> w;
-            for (const auto& t : split(dequantise, ',')) w.push_back(std::stod(t));
+            for (const auto& t : split(dequantise, ',')) w.push_back(gran::cli::parse_real("--dequantise", t, 0, 1e6, gran::cli::kOpenLow));
             if (w.size() == 1) w.assign(d, w[0]);
             if (w.size() != d) throw UsageError("--dequantise: one width or one per column");
             X = gran::entropy::dequantise(X, w, seed);
@@ -344,16 +345,7 @@ int main(int argc, char** argv) {
           const auto sel = study_selection(files[0], quantities, no_joints);
           std::vector<std::size_t> frames;
           if (snapshots.empty()) { for (std::size_t k = 0; k < T; ++k) frames.push_back(k); }
-          else for (const auto& t : split(snapshots, ',')) {
-            const auto dash = t.find('-');
-            try {
-              const std::size_t a = std::stoul(t.substr(0, dash)), b = dash == std::string::npos ? a : std::stoul(t.substr(dash + 1));
-              for (std::size_t k = a; k <= b; ++k) {
-                if (k >= T) throw UsageError("--snapshots: frame " + std::to_string(k) + " >= " + std::to_string(T));
-                frames.push_back(k);
-              }
-            } catch (const std::invalid_argument&) { throw UsageError("--snapshots: bad item '" + t + "'"); }
-          }
+          else frames = gran::cli::parse_index_list("--snapshots", snapshots, T);
           // q^cs: each specimen's own frames in the windows, matched by nominal strain (study.hpp)
           const std::string window_text[3] = {"", cs_forward, cs_reverse};
           const std::vector<gran::entropy_tool::StrainWindow> windows[3] = {

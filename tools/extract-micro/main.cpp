@@ -4,6 +4,7 @@
 #include <sstream>
 
 #include "cli/runner.hpp"
+#include "cli/validators.hpp"
 #include "io/h5md.hpp"
 #include "micro/micro.hpp"
 #include "micro_file.hpp"
@@ -28,7 +29,7 @@ int main(int argc, char** argv) {
             ->check(CLI::IsMember({"require", "velocity", "skip"}));
         app.add_option("--identity-tol", identity_tol,
                        "relative tolerance of the exact identities (error beyond it)")
-            ->check(CLI::PositiveNumber);
+            ->check(gran::cli::Real(0, 1, gran::cli::kOpenLow));
       },
       [&](gran::cli::Context& ctx) {
         ctx.add_input(in);

@@ -4,12 +4,16 @@
 #include <sstream>
 
 #include "cli/runner.hpp"
+#include "cli/validators.hpp"
 #include "dem/compaction.hpp"
 #include "geometry/bulk.hpp"
 #include "io/h5md.hpp"
 #include "io/lammps_data.hpp"
 
 int main(int argc, char** argv) {
+  using gran::cli::Integer;
+  using gran::cli::Real;
+  using gran::cli::kOpenLow;
   std::string preset = "dense", out, lammps_out;
   gran::dem::CompactionParams p;
   double mu_c = -1;
@@ -29,29 +33,32 @@ int main(int argc, char** argv) {
       [&](CLI::App& app) {
         app.add_option("--preset", preset, "dense or loose")->check(CLI::IsMember({"dense", "loose"}));
         app.add_option("--mu-compaction", mu_c, "compaction friction mu_c (overrides the preset)")
-            ->check(CLI::NonNegativeNumber);
+            ->check(Real(0, 1e6));
         app.add_option("--mu", p.mu_load, "friction for loading and the final relaxation")
-            ->check(CLI::NonNegativeNumber)->default_val(0.5);
-        app.add_option("-n,--count", n_total, "total disks, split 468:208 (default 676)")->check(CLI::Range(2, 100000000));
-        app.add_option("--count-small", n_small, "number of small disks (default 468)")->check(CLI::NonNegativeNumber);
-        app.add_option("--count-large", n_large, "number of large disks (default 208)")->check(CLI::NonNegativeNumber);
-        app.add_option("--d-small", p.d_small, "small diameter")->default_val(1.0);
-        app.add_option("--d-large", p.d_large, "large diameter")->default_val(1.5);
-        app.add_option("--seed", seed, "random seed (gas positions and velocities)")->default_val(1);
-        app.add_option("--kappa", p.kappa, "normal stiffness kn / p0 (2D)")->check(CLI::PositiveNumber)->default_val(1e4);
-        app.add_option("--kt-ratio", p.kt_ratio, "kt / kn")->check(CLI::NonNegativeNumber)->default_val(1.0);
-        app.add_option("--p0", p.p0, "target mean stress")->check(CLI::PositiveNumber)->default_val(1.0);
+            ->check(Real(0, 1e6))->default_val(0.5);
+        app.add_option("-n,--count", n_total, "total disks, split 468:208 (default 676)")->check(Integer(2, 100000000));
+        app.add_option("--count-small", n_small, "number of small disks (default 468)")->check(Integer(0, 100000000));
+        app.add_option("--count-large", n_large, "number of large disks (default 208)")->check(Integer(0, 100000000));
+        app.add_option("--d-small", p.d_small, "small diameter (d_large / d_small within [0.01, 100])")
+            ->check(Real(1e-3, 1e3))->default_val(1.0);
+        app.add_option("--d-large", p.d_large, "large diameter")->check(Real(1e-3, 1e3))->default_val(1.5);
+        app.add_option("--seed", seed, "random seed (gas positions and velocities), 0 .. 2^63-1")->check(gran::cli::Seed())->default_val(1);
+        app.add_option("--kappa", p.kappa, "normal stiffness kn / p0 (2D)")->check(Real(0, 1e9, kOpenLow))->default_val(1e4);
+        app.add_option("--kt-ratio", p.kt_ratio, "kt / kn")->check(Real(0, 100))->default_val(1.0);
+        app.add_option("--p0", p.p0, "target mean stress")->check(Real(0, 1e6, kOpenLow))->default_val(1.0);
         opt_rate = app.add_option("--shrink-rate", p.shrink_rate, "max isotropic strain rate of the barostat, 1/time (preset: dense 1e-2, loose 1e-3)")
-                       ->check(CLI::PositiveNumber)->default_str("preset");
+                       ->check(Real(0, 1, kOpenLow))->default_str("preset");
         opt_damp = app.add_option("--damping", p.damping, "viscous damping of fluctuations during compaction, 1/time (preset: dense 0.003, loose 0.04)")
-                       ->check(CLI::NonNegativeNumber)->default_str("preset");
-        app.add_option("--gas-fraction", p.gas_fraction, "solid fraction of the initial gas")->default_val(0.4);
+                       ->check(Real(0, 1e3))->default_str("preset");
+        app.add_option("--gas-fraction", p.gas_fraction, "solid fraction of the initial gas")
+            ->check(Real(0, 0.5, gran::cli::kOpen))->default_val(0.4);
         opt_speed = app.add_option("--gas-speed", p.gas_speed, "rms velocity per component of the gas (preset: dense 2, loose 1)")
-                        ->check(CLI::NonNegativeNumber)->default_str("preset");
-        app.add_option("--dt-fraction", p.dt_fraction, "time step / critical step")->check(CLI::Range(1e-4, 0.5))->default_val(0.1);
+                        ->check(Real(0, 1e3))->default_str("preset");
+        app.add_option("--dt-fraction", p.dt_fraction, "time step / critical step")->check(Real(1e-4, 0.5))->default_val(0.1);
         app.add_option("--relax-unbalanced", p.relax_unbalanced, "unbalanced-force ratio ending the relaxation")
-            ->check(CLI::PositiveNumber)->default_val(1e-3);
-        app.add_option("--max-steps", p.max_steps, "give up after this many steps")->default_val(20000000);
+            ->check(Real(0, 1, kOpenLow))->default_val(1e-3);
+        app.add_option("--max-steps", p.max_steps, "give up after this many steps")
+            ->check(Integer(1, 1'000'000'000'000))->default_val(20000000);
         app.add_option("-o,--output", out, "assembly file (H5MD) to write")->required();
         app.add_option("--lammps-data", lammps_out,
                        "also write the assembly as a LAMMPS data file (atom_style sphere, 2D; LAMMPS 2D density convention)");
@@ -84,6 +91,9 @@ int main(int argc, char** argv) {
         if (n_large >= 0) q.n_large = n_large;
         if (q.n_small + q.n_large < 2) throw gran::cli::UsageError("need at least 2 disks (N < 2)");
         if (!(q.d_small > 0) || !(q.d_large > 0)) throw gran::cli::UsageError("diameters must be > 0");
+        if (!(q.d_large / q.d_small >= 0.01 && q.d_large / q.d_small <= 100))
+          throw gran::cli::UsageError("--d-large / --d-small = " + gran::cli::format_number(q.d_large / q.d_small) +
+                                      " is not in [0.01, 100]");
         if (!(q.gas_fraction > 0 && q.gas_fraction < 0.5))
           throw gran::cli::UsageError("--gas-fraction must be in (0, 0.5)");
         q.seed = seed;

@@ -11,6 +11,7 @@
 #include <sstream>
 
 #include "cli/runner.hpp"
+#include "cli/validators.hpp"
 #include "geometry/bulk.hpp"
 #include "io/atomic_file.hpp"
 #include "io/h5md.hpp"
@@ -27,7 +28,7 @@ std::pair<double, double> parse_window(const std::string& s, const std::string& 
   try {
     if (k == std::string::npos) throw std::invalid_argument("");
     double a = std::stod(s.substr(0, k)), b = std::stod(s.substr(k + 1));
-    if (!(b > a)) throw std::invalid_argument("");
+    if (!(b > a) || !std::isfinite(a) || !std::isfinite(b)) throw std::invalid_argument("");
     return {a / 100, b / 100};
   } catch (const std::exception&) {
     throw UsageError(opt + ": expected LO:HI in percent with LO < HI, got '" + s + "'");
@@ -133,19 +134,19 @@ int main(int argc, char** argv) {
         app.add_option("--entropy", entropy, "entropy-estimate JSON files ([LABEL=]FILE): strain where H^cs reaches 0 within its CI");
         app.add_option("-o,--output", out, "output JSON ('-' = stdout)");
         app.add_option("--intervals", intervals, "forward strain intervals LO:HI (%) compared for stationarity");
-        app.add_option("--ensemble-strain", ens_pct, "eps11 (%) of the ensemble statistics (ergodicity)");
+        app.add_option("--ensemble-strain", ens_pct, "eps11 (%) of the ensemble statistics (ergodicity)")->check(gran::cli::Real(-90, 90));
         app.add_option("--time-window", time_window, "eps11 window LO:HI (%) of the time statistics (ergodicity)");
         app.add_option("--forward-window", fwd, "forward critical-state window LO:HI (%) for dense vs loose");
         app.add_option("--reverse-window", rev, "critical-state window LO:HI (%) at the end of the reversal");
-        app.add_option("--alpha", o.alpha, "significance level of the equality tests")->check(CLI::Range(1e-6, 0.5));
-        app.add_option("--level", o.level, "confidence level of intervals")->check(CLI::Range(0.5, 0.9999));
-        app.add_option("--bootstrap", o.bootstrap_reps, "bootstrap resamples")->check(CLI::Range(100, 1000000));
-        app.add_option("--seed", o.seed, "bootstrap and synthetic-series seed");
-        app.add_option("--batches", o.batches, "batches per specimen window of the batch-means cross-check")->check(CLI::Range(2, 1000));
+        app.add_option("--alpha", o.alpha, "significance level of the equality tests")->check(gran::cli::Real(1e-6, 0.5));
+        app.add_option("--level", o.level, "confidence level of intervals")->check(gran::cli::Real(0.5, 0.9999));
+        app.add_option("--bootstrap", o.bootstrap_reps, "bootstrap resamples")->check(gran::cli::Integer(100, 1000000));
+        app.add_option("--seed", o.seed, "bootstrap and synthetic-series seed, 0 .. 2^63-1")->check(gran::cli::Seed());
+        app.add_option("--batches", o.batches, "batches per specimen window of the batch-means cross-check")->check(gran::cli::Integer(2, 1000));
         app.add_option("--size-reps", o.size_reps, "replicates of the synthetic size check of the equal-means test (0 = skip)")
-            ->check(CLI::Range(0, 1000000));
+            ->check(gran::cli::Integer(0, 1000000));
         app.add_option("--max-splits", o.max_splits, "specimen-halves splits of the size check on the data (all if fewer)")
-            ->check(CLI::Range(1, 1000000));
+            ->check(gran::cli::Integer(1, 1000000));
         app.add_flag("--fail-on-reject", fail_on_reject, "exit 3 when any equality test rejects at alpha");
       },
       [&](gran::cli::Context& ctx) {

@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "cli/runner.hpp"
+#include "cli/validators.hpp"
 #include "io/atomic_file.hpp"
 #include "io/h5.hpp"
 #include "io/h5md.hpp"
@@ -162,8 +163,8 @@ int main(int argc, char** argv) {
         app.add_option("--loose-micro", loose_micro, "loose micro files (extract-micro), for density plots");
         app.add_option("--entropy", entropy, "entropy-estimate JSON files");
         app.add_option("--stationarity", stationarity, "stationarity-test JSON");
-        app.add_option("--bin", bin, "eps11 bin width (%) of the mean curves")->check(CLI::Range(0.01, 10.0));
-        app.add_option("--density-strains", density_strains, "forward eps11 (%) of the density plots");
+        app.add_option("--bin", bin, "eps11 bin width (%) of the mean curves")->check(gran::cli::Real(0.01, 10.0));
+        app.add_option("--density-strains", density_strains, "forward eps11 (%) of the density plots")->check(gran::cli::Real(-90, 90));
         app.add_option("--out-dir", out_dir, "study output folder (writes tables/ and report.md)")->required();
       },
       [&](gran::cli::Context& ctx) {

@@ -3,6 +3,7 @@
 #include <sstream>
 
 #include "cli/runner.hpp"
+#include "cli/validators.hpp"
 #include "io/h5md.hpp"
 #include "topology/topology.hpp"
 #include "voids_file.hpp"
@@ -19,7 +20,7 @@ int main(int argc, char** argv) {
         app.add_option("input", in, "trajectory (H5MD, from biaxial-load or gen-assembly)")->required();
         app.add_option("-o,--output", out, "voids file (HDF5) to write")->required();
         app.add_option("--area-tol", area_tol, "relative tolerance of sum A_v = cell area")
-            ->check(CLI::PositiveNumber);
+            ->check(gran::cli::Real(0, 1, gran::cli::kOpenLow));
       },
       [&](gran::cli::Context& ctx) {
         ctx.add_input(in);
