@@ -68,6 +68,7 @@ json entropy_zero_strains(const std::vector<std::string>& args, json& agreement)
       throw DataError(f, "not an entropy-estimate JSON file (no results)");
     // (quantity, phase) -> estimator -> rows (strain, lo, hi)
     std::map<std::pair<std::string, int>, std::map<std::string, std::vector<std::array<double, 3>>>> curves;
+    std::map<std::tuple<std::string, int, std::string>, int> without_ci;
     for (auto& r : j["results"]) {
       if (!r.is_object() || !r.contains("H_cs") || r["H_cs"].is_null()) continue;
       if (!r.contains("phase") || !r["phase"].is_number_integer()) continue;
@@ -80,7 +81,9 @@ json entropy_zero_strains(const std::vector<std::string>& args, json& agreement)
           r["H_cs_ci"][0].is_number() && r["H_cs_ci"][1].is_number()) {
         lo = r["H_cs_ci"][0]; hi = r["H_cs_ci"][1];
       }
-      if (std::isfinite(e) && std::isfinite(lo) && std::isfinite(hi)) curves[{q, ph}][est].push_back({e, lo, hi});
+      if (!std::isfinite(e)) continue;
+      if (std::isfinite(lo) && std::isfinite(hi)) curves[{q, ph}][est].push_back({e, lo, hi});
+      else ++without_ci[{q, ph, est}];  // skipped: a snapshot without a CI cannot say whether it covers 0
     }
     for (auto& [key, by_est] : curves) {
       auto [q, ph] = key;
@@ -95,6 +98,7 @@ json entropy_zero_strains(const std::vector<std::string>& args, json& agreement)
         json row = {{"file", f}, {"density", label}, {"quantity", q}, {"estimator", est}, {"phase", ph}};
         row["strain_H_cs_zero"] = z.reached ? json(z.strain) : json(nullptr);
         row["reach"] = gran::stats::zero_reach_json(z);
+        row["reach"]["snapshots_without_ci"] = without_ci[{q, ph, est}];
         out.push_back(row);
       }
       json a = gran::stats::family_agreement(fam, ph == 2);
@@ -150,7 +154,8 @@ int main(int argc, char** argv) {
         app.add_flag("--fail-on-reject", fail_on_reject, "exit 3 when any equality test rejects at alpha");
       },
       [&](gran::cli::Context& ctx) {
-        if (dense.empty() && loose.empty()) throw UsageError("give trajectories with --dense and/or --loose");
+        if (dense.empty() && loose.empty() && entropy.empty())
+          throw UsageError("give trajectories with --dense and/or --loose (and/or entropy tables with --entropy)");
         o.intervals.clear();
         for (auto& s : intervals) o.intervals.push_back(parse_window(s, "--intervals"));
         o.time_window = parse_window(time_window, "--time-window");
@@ -166,7 +171,7 @@ int main(int argc, char** argv) {
         try {
           if (!D.empty()) results["dense"] = gran::stats::stationarity_and_ergodicity(D, o);
           if (!L.empty()) results["loose"] = gran::stats::stationarity_and_ergodicity(L, o);
-          results["convergence"] = gran::stats::convergence(D, L, o);
+          if (!D.empty() || !L.empty()) results["convergence"] = gran::stats::convergence(D, L, o);
         } catch (const std::invalid_argument& e) {
           throw DataError(e.what());
         }

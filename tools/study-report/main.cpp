@@ -56,7 +56,8 @@ std::string reaches_zero_section(const json& r) {
   }
   o << "\n### Strain at which H^cs reaches 0\n\nFirst snapshot from which every later 95 % CI of H^cs covers 0, in eps11 % "
        "along the path (forward: increasing; reverse: decreasing eps11), with its bracket (last excluding snapshot, first "
-       "covering one]; '<=' = covered from the first snapshot on; 'not reached' = the last snapshot's CI excludes 0. "
+       "covering one]; '<=' = covered from the first snapshot on; 'not reached' = the last snapshot's CI excludes 0; "
+       "'w/o CI' = snapshots skipped for want of a CI. "
        "Families agree when their brackets share a point (or none reaches 0).\n\n| density | quantity | phase |";
   for (auto& f : fams) o << " " << f << " |";
   o << " agree |\n|---|---|---|";
@@ -75,6 +76,8 @@ std::string reaches_zero_section(const json& r) {
           if (b["strain"].is_null()) cell = " not reached |";
           else if (b["bracket"][0].is_null()) cell = " <= " + pct(b["strain"]) + " |";
           else cell = " " + pct(b["strain"]) + " (" + pct(b["bracket"][0]) + ", " + pct(b["bracket"][1]) + "] |";
+          if (b.value("snapshots_without_ci", 0) > 0)
+            cell.insert(cell.size() - 2, " (" + std::to_string(b["snapshots_without_ci"].get<int>()) + " w/o CI)");
         }
       o << cell;
     }

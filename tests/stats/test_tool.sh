@@ -1,0 +1,61 @@
+#!/usr/bin/env bash
+# stationarity-test on hand-made entropy tables: the strain at which H^cs reaches 0 (final
+# covering run, bracket, snapshots without a CI), the agreement between families, bad input.
+set -euo pipefail
+tool=$1
+tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
+fail() { echo "FAIL: $*"; exit 1; }
+python3 - "$tmp/e.json" <<'PY'
+import json, sys
+rows = []
+def curve(q, est, ph, pts):
+    for e, lo, hi in pts:
+        rows.append({"quantity": q, "estimator": est, "phase": ph, "strain": e, "H_cs": 0.5 * (lo + hi) if lo is not None else -1.0,
+                     "H_cs_ci": None if lo is None else [lo, hi]})
+fw = [0.01, 0.05, 0.10, 0.15, 0.20, 0.25]
+# knn: single touch at 5 %, excluded at 10 %, covered from 15 % on -> 0.15, bracket (0.10, 0.15]
+curve("contacts/force", "knn", 1, zip(fw, [-2, -0.3, -0.4, -0.1, -0.05, -0.02], [-1, 0.01, -0.05, 0.02, 0.03, 0.01]))
+# binning: covered from 10 % on -> 0.10, bracket (0.05, 0.10]: shares no point with knn's
+curve("contacts/force", "binning", 1, zip(fw, [-2, -0.3, -0.1, -0.1, -0.05, -0.02], [-1, -0.01, 0.05, 0.02, 0.03, 0.01]))
+# reverse path (decreasing eps11): covered from 3 % on; the 4 % snapshot has no CI (skipped)
+rv = [0.05, 0.04, 0.03, 0.02, 0.01]
+curve("contacts/force", "knn", 2, zip(rv, [-1, None, -0.1, -0.1, -0.1], [-0.5, None, 0.1, 0.1, 0.1]))
+curve("contacts/force", "binning", 2, zip(rv, [-1, -0.2, -0.1, -0.1, -0.1], [-0.5, 0.1, 0.1, 0.1, 0.1]))
+# never reached: the last snapshot excludes 0
+curve("voids/rotation", "knn", 1, zip(fw, [-1, -0.1, -0.1, -0.1, -0.1, -0.2], [-0.5, 0.1, 0.1, 0.1, 0.1, -0.1]))
+json.dump({"schema": "entropy-estimate/1", "results": rows}, open(sys.argv[1], "w"))
+PY
+"$tool" -q --entropy "dense=$tmp/e.json" -o "$tmp/st.json" || fail "exit $? on a valid entropy table"
+python3 - "$tmp/st.json" <<'PY'
+import json, sys
+r = json.load(open(sys.argv[1]))["results"]
+z = {(x["quantity"], x["estimator"], x["phase"]): x for x in r["entropy_zero"]}
+k = z[("contacts/force", "knn", 1)]
+assert k["density"] == "dense", k
+assert k["strain_H_cs_zero"] == 0.15 and k["reach"]["bracket"] == [0.10, 0.15], k
+assert k["reach"]["first_touch"] == 0.05 and k["reach"]["covering_snapshots"] == 3, k
+assert z[("contacts/force", "binning", 1)]["reach"]["bracket"] == [0.05, 0.10]
+kr = z[("contacts/force", "knn", 2)]["reach"]
+assert kr["strain"] == 0.03 and kr["bracket"] == [0.05, 0.03] and kr["snapshots_without_ci"] == 1, kr
+assert z[("contacts/force", "binning", 2)]["reach"]["bracket"] == [0.05, 0.04]
+assert z[("voids/rotation", "knn", 1)]["strain_H_cs_zero"] is None
+a = {(x["quantity"], x["phase"]): x for x in r["entropy_zero_agreement"]}
+assert a[("contacts/force", 1)]["agree"] is False and a[("contacts/force", 1)]["strain_range"] == [0.10, 0.15]
+# reverse: brackets (5, 3] and (5, 4] share (5, 4]
+assert a[("contacts/force", 2)]["agree"] is True and a[("contacts/force", 2)]["common_bracket"] == [0.05, 0.04]
+assert a[("voids/rotation", 1)]["agree"] is None  # one family only
+assert "convergence" not in r and "dense" not in r
+PY
+# bad input: a clear error naming the file, exit 1, no output file
+echo '{"results": 3}' > "$tmp/bad.json"
+set +e
+"$tool" -q --entropy "$tmp/bad.json" -o "$tmp/out.json" 2> "$tmp/err"; rc=$?
+set -e
+[ "$rc" -eq 1 ] || fail "bad entropy table: exit $rc, expected 1"
+grep -q "bad.json: not an entropy-estimate JSON" "$tmp/err" || fail "unclear error: $(cat "$tmp/err")"
+[ ! -e "$tmp/out.json" ] || fail "a failed run left an output file"
+set +e
+"$tool" -q -o "$tmp/out.json" 2> "$tmp/err"; rc=$?
+set -e
+[ "$rc" -eq 2 ] || fail "no inputs: exit $rc, expected 2"
+echo "stationarity-test tool: all checks passed"
