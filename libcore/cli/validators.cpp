@@ -97,14 +97,16 @@ double parse_real(const std::string& option, const std::string& text, double lo,
 std::vector<std::size_t> parse_index_list(const std::string& option, const std::string& text, std::size_t count) {
   std::vector<std::size_t> out;
   const std::string range = count ? "0.." + std::to_string(count - 1) : "none";
-  auto index = [&](const std::string& item, const std::string& t) -> std::size_t {
+  auto index = [&](const std::string& item, const std::string& t) -> unsigned long long {
     const std::string c = decimal_integer(trimmed(t));
     if (c.empty() || c[0] == '-')
       throw UsageError(option + ": '" + item + "' is not a frame index or A-B range of indices (>= 0)");
     errno = 0;
     const unsigned long long v = std::strtoull(c.c_str(), nullptr, 10);
-    if (errno == ERANGE || v >= count)
-      throw UsageError(option + ": frame " + trimmed(t) + " does not exist (frames " + range + ")");
+    return errno == ERANGE ? ~0ULL : v;
+  };
+  auto existing = [&](unsigned long long v, const std::string& t) {
+    if (v >= count) throw UsageError(option + ": frame " + trimmed(t) + " does not exist (frames " + range + ")");
     return static_cast<std::size_t>(v);
   };
   std::size_t start = 0;
@@ -114,11 +116,13 @@ std::vector<std::size_t> parse_index_list(const std::string& option, const std::
     if (trimmed(item).empty()) throw UsageError(option + ": empty item in '" + text + "'");
     const std::size_t dash = item.find('-', item.find_first_not_of(" \t") + 1);  // a leading '-' is a sign
     if (dash == std::string::npos) {
-      out.push_back(index(item, item));
+      out.push_back(existing(index(item, item), item));
     } else {
-      const std::size_t a = index(item, item.substr(0, dash)), b = index(item, item.substr(dash + 1));
+      const std::string ta = item.substr(0, dash), tb = item.substr(dash + 1);
+      const unsigned long long a = index(item, ta), b = index(item, tb);
       if (a > b) throw UsageError(option + ": range " + trimmed(item) + " runs backwards (write the smaller index first)");
-      for (std::size_t k = a; k <= b; ++k) out.push_back(k);
+      existing(b, tb);
+      for (std::size_t k = static_cast<std::size_t>(a); k <= static_cast<std::size_t>(b); ++k) out.push_back(k);
     }
     if (comma == std::string::npos) break;
     start = comma + 1;

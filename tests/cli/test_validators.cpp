@@ -117,6 +117,9 @@ TEST_CASE("parse_real and parse_index_list throw usage errors") {
   CHECK_THROWS_WITH(parse_index_list("--snapshots", "5-2", 10),
                     "--snapshots: range 5-2 runs backwards (write the smaller index first)");
   CHECK_THROWS_WITH(parse_index_list("--snapshots", "7", 5), "--snapshots: frame 7 does not exist (frames 0..4)");
+  CHECK_THROWS_WITH(parse_index_list("--snapshots", "3-7", 5), "--snapshots: frame 7 does not exist (frames 0..4)");
+  CHECK_THROWS_WITH(parse_index_list("--snapshots", "9-7", 5),  // backwards is said first
+                    "--snapshots: range 9-7 runs backwards (write the smaller index first)");
   CHECK_THROWS_WITH(parse_index_list("--snapshots", "-1", 5),
                     "--snapshots: '-1' is not a frame index or A-B range of indices (>= 0)");
   CHECK_THROWS_WITH(parse_index_list("--snapshots", "1,,2", 5), "--snapshots: empty item in '1,,2'");
