@@ -81,15 +81,16 @@ Histogram bin_counts(const Samples& X, const BinGrid& g) {
   return h;
 }
 
-static void check(const Samples& X, const Box& box, const char* who) {
+static void check(const Samples& X, const Box& box, const char* who, const BinningOptions& opt) {
   check_finite(X, who, 2);
   if (box.dim() != std::size_t(X.cols())) throw EntropyError(std::string(who) + ": box and sample dimensions differ");
   refuse_integer(X, who);
+  if (opt.refuse_degenerate) refuse_degenerate(X, who);
 }
 
 BinnedEntropy binned_entropy(const Samples& X, const Box& box, const BinningOptions& opt) {
   const char* who = "binned entropy";
-  check(X, box, who);
+  check(X, box, who, opt);
   BinGrid g = make_grid(X, box, opt.rule);
   const Histogram h = bin_counts(X, g);
   const DiscreteEntropy de = discrete_entropy(h);
@@ -105,7 +106,7 @@ BinnedEntropy binned_entropy(const Samples& X, const Box& box, const BinningOpti
 
 KLResult binned_kl(const Samples& X, const Samples& Y, const Box& box, const BinningOptions& opt) {
   const char* who = "binned KL";
-  check(X, box, who);
+  check(X, box, who, opt);
   check_finite(Y, "binned KL reference q", 2);
   if (X.cols() != Y.cols()) throw EntropyError("binned KL: p and q have different dimensions");
   const BinGrid g = make_grid(X, box, opt.rule);  // origin on p's grid; cells extend over q

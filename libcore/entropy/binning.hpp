@@ -11,6 +11,7 @@
 // periodic) the bins tile [lo, hi] exactly (w adjusted down to L / ceil(L / w)) and periodic
 // values are wrapped; on open axes they tile [min, max].  Sparse (map of occupied cells), so any d.
 // KL(p||q) on one common grid (p's rule, extended over q's range); the bin volume cancels.
+// Refuses what the other continuous families refuse (ties, constant or collinear columns).
 // Empty q bins under p mass -> KL = +inf, flagged (discrete_kl), or a stated pseudo-count.
 #pragma once
 #include "entropy/common.hpp"
@@ -25,6 +26,11 @@ struct BinningOptions {
   BinRule rule = BinRule::freedman_diaconis;
   bool miller_madow = true;
   double pseudo_count = 0;  // KL only
+  // refuse ties, constant columns and collinear joints (refuse_degenerate), as every continuous
+  // family does: the histogram of an atom or of a line is finite, its differential entropy is
+  // -infinity.  false only for bootstrap resamples of a sample already checked (their
+  // with-replacement duplicates are not atoms of the data).
+  bool refuse_degenerate = true;
 };
 
 struct BinGrid {

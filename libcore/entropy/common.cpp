@@ -159,8 +159,17 @@ void refuse_ties(const Samples& X, const char* who) {
   m << who << ": " << t.n_tied_rows << " of " << X.rows()
     << " observations are tied (largest group: " << t.largest_group << " copies, first coordinate "
     << t.most_common_value << "). A tie is an atom of probability where the differential entropy "
-    << "is -infinity; treat the atom as a discrete part (--discrete) or dequantise explicitly";
+    << "is -infinity. Integer (lattice) data: --discrete, or --dequantise W. An atom in continuous "
+    << "data (e.g. stuck particles): estimate the tied rows as atoms of mass w_a and the remaining "
+    << "rows with a continuous family (h_c, mass w_c); the entropy of the mixture relative to "
+    << "counting + Lebesgue measure is H = -sum w_a ln w_a - w_c ln w_c + w_c h_c (ESTIMATORS.md, "
+    << "\"Degenerate samples\")";
   throw EntropyError(m.str());
+}
+
+void refuse_degenerate(const Samples& X, const char* who) {
+  refuse_ties(X, who);
+  if (X.cols() > 1) whitening(X, true, who);  // throws on a constant column or collinear joint
 }
 
 bool integer_valued(const Samples& X) {
@@ -218,6 +227,7 @@ Whitening whitening(const Samples& X, bool full, const char* who) {
     Eigen::MatrixXd Lr = llt.matrixL();
     double minpiv = 1;
     for (Eigen::Index j = 0; j < d; ++j) minpiv = std::min(minpiv, Lr(j, j));
+    if (llt.info() != Eigen::Success || !std::isfinite(minpiv)) minpiv = 0;  // not positive definite
     if (llt.info() != Eigen::Success || !(minpiv > 1e-6)) {
       std::ostringstream m;
       m << who << ": the " << d << "-D joint sample is (numerically) collinear: the correlation "

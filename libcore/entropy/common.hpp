@@ -61,6 +61,10 @@ struct TieReport {
 TieReport find_ties(const Samples& X);
 // Throws EntropyError naming the tie if any (used by kNN, spacings, Voronoi, KDE-LOO).
 void refuse_ties(const Samples& X, const char* who);
+// The checks every continuous family applies to the sample it estimates (not to its resamples):
+// no ties (atoms), no constant column, no collinear joint (singular correlation matrix), whatever
+// the axis kinds.  Throws EntropyError with the reason.
+void refuse_degenerate(const Samples& X, const char* who);
 
 // For each row of X the index of an equal row of Y (the lowest), or -1: p points that are q^cs
 // points (a p frame pooled into q^cs).  A hash table of Y's rows, O(N + M) expected.

@@ -314,7 +314,7 @@ double mass_outside(const Histogram& h, const Box& box) {
   return out / h.n;
 }
 
-KLResult discrete_kl(const Histogram& p, const Histogram& q, double alpha, const Box* omega) {
+KLResult discrete_kl(const Histogram& p, const Histogram& q, double alpha, const Box* omega, UnseenStates unseen) {
   if (!(p.n > 0) || !(q.n > 0)) throw EntropyError("discrete KL: empty histogram");
   if (p.dim != q.dim) throw EntropyError("discrete KL: p and q have different dimensions");
   if (alpha < 0 || !std::isfinite(alpha)) throw EntropyError("discrete KL: pseudo-count must be >= 0");
@@ -330,40 +330,73 @@ KLResult discrete_kl(const Histogram& p, const Histogram& q, double alpha, const
     for (const auto& kv : q.counts) u.insert(kv.first);
     K = double(u.size());
   }
+  const bool common = alpha == 0 && unseen == UnseenStates::common_support;
+  // p's count on the states q saw (common support) or all of p; q's count
+  double np = p.n;
+  const double mq = q.n;
+  double n_out = 0;  // p rows on states q never saw
+  for (const auto& [s, c] : p.counts) {
+    auto it = q.counts.find(s);
+    if (c > 0 && (it == q.counts.end() || it->second <= 0)) {
+      n_out += c;
+      ++r.states_unsupported;
+    }
+  }
+  r.p_mass_unsupported = n_out / p.n;
+  if (common) {
+    np = p.n - n_out;  // p conditioned on supp q; q itself is not renormalised
+    if (!(np > 0)) {
+      r.finite = false;
+      r.kl = r.kl_bias_corrected = std::numeric_limits<double>::infinity();
+      r.note = "p and q have no state in common: KL = +inf (H^cs = -inf)";
+      return r;
+    }
+  }
   double kl = 0, bias = 0, kp = 0;
   for (const auto& [s, c] : p.counts) {
     if (c <= 0) continue;
-    const double ps = c / p.n;
-    kp += 1;
     auto it = q.counts.find(s);
     const double m = it == q.counts.end() ? 0 : it->second;
-    if (m <= 0) {
-      r.p_mass_unsupported += ps;
-      ++r.states_unsupported;
-    }
-    const double qs = (m + alpha) / (q.n + alpha * K);
+    if (common && m <= 0) continue;
+    const double ps = c / np;
+    kp += 1;
+    const double qs = common ? m / mq : (m + alpha) / (q.n + alpha * K);
     if (qs > 0) {
       kl += ps * std::log(ps / qs);
-      bias += ps * (1 - qs) / (2 * q.n * qs);
+      bias += ps * (1 - qs) / (2 * mq * qs);
     }
   }
-  bias += (kp - 1) / (2 * p.n);
-  if (r.states_unsupported > 0 && alpha == 0) {
+  bias += (kp - 1) / (2 * np);
+  std::ostringstream m;
+  if (r.states_unsupported > 0 && alpha == 0 && !common) {
     r.finite = false;
     r.kl = r.kl_bias_corrected = std::numeric_limits<double>::infinity();
-    std::ostringstream m;
     m << "p has mass " << r.p_mass_unsupported << " on " << r.states_unsupported
       << " state(s) where q has none: KL = +inf (H^cs = -inf); give a pseudo-count to smooth q";
     r.note = m.str();
-  } else {
-    r.kl = kl;
-    r.kl_bias_corrected = kl - bias;
-    if (r.states_unsupported > 0) {
-      std::ostringstream m;
-      m << "p has mass " << r.p_mass_unsupported << " on " << r.states_unsupported
-        << " state(s) unseen in q; q smoothed with pseudo-count " << alpha << " over K = " << K << " states";
+    return r;
+  }
+  r.kl = kl;
+  r.kl_bias_corrected = kl - bias;
+  if (common) {
+    double f1 = 0;
+    for (const auto& kv : q.counts) f1 += kv.second == 1;
+    r.q_missing_mass = (f1 + 1) / (q.n + 1);
+    if (n_out > 0) {
+      // upper tail P(Poisson(lambda) >= n_out) by summing the lower terms in logs
+      const double lambda = p.n * r.q_missing_mass;
+      double lower = 0;
+      for (double k = 0; k < n_out; ++k) lower += std::exp(k * std::log(lambda) - lambda - std::lgamma(k + 1));
+      r.excess_unsupported = 1 - lower < 1e-3;
+      m << "KL on the common support; p mass outside it " << r.p_mass_unsupported << " on "
+        << r.states_unsupported << " state(s) unseen in q (Good-Turing missing mass of q " << r.q_missing_mass << ")";
+      if (r.excess_unsupported) m << ": more than sampling q explains (Poisson tail < 0.001), the divergence outside the common support is not in KL";
       r.note = m.str();
     }
+  } else if (r.states_unsupported > 0) {
+    m << "p has mass " << r.p_mass_unsupported << " on " << r.states_unsupported
+      << " state(s) unseen in q; q smoothed with pseudo-count " << alpha << " over K = " << K << " states";
+    r.note = m.str();
   }
   return r;
 }

@@ -11,8 +11,10 @@
 //   check: 1..10, all 7s -> -ln 10 = -2.303; half 6s half 8s -> ln 2 - ln 10 = -1.609).
 //   KL(p||q) = sum_s p_s ln(p_s / q_s); H^cs = -KL(p||q^cs).  If p has mass on a state where
 //   q^cs has none, KL = +infinity: returned as kl = +inf with finite = false and the unsupported
-//   mass and state count, never NaN; optionally a stated pseudo-count alpha (additive smoothing
-//   of q: q_s = (m_s + alpha) / (M + alpha K), K = states in the union of supports or |Omega|).
+//   mass and state count, never NaN; or KL on the common support with the mass outside it
+//   reported (UnseenStates::common_support, the study default for discrete quantities); or a
+//   stated pseudo-count alpha (additive smoothing of q: q_s = (m_s + alpha) / (M + alpha K),
+//   K = states in the union of supports or |Omega|).
 //
 //   NSB (Nemenman, Shafee & Bialek 2002, "Entropy and inference, revisited", NIPS 14; numerics
 //   as in Archer, Park & Pillow 2014, Entropy 16, sec. 4.2): the posterior mean of H under the
@@ -85,16 +87,35 @@ double log_lattice_size(const Box& box);
 double mass_outside(const Histogram& h, const Box& box);
 
 struct KLResult {
-  double kl = 0;               // KL(p||q) (plug-in, or with pseudo-count), +inf if unsupported
+  double kl = 0;               // KL(p||q) (plug-in, common support, or with pseudo-count), +inf if unsupported
   double kl_bias_corrected = 0;  // minus first-order bias (K_p-1)/(2N) + sum p(1-q)/(2Mq)
   bool finite = true;
   double p_mass_unsupported = 0;     // p mass on states with q = 0 (before pseudo-count)
   std::size_t states_unsupported = 0;
   double pseudo_count = 0;
+  // common support only: Good-Turing missing mass of q, (f1_q + 1)/(M + 1), and whether the p
+  // mass outside q's support exceeds what sampling q explains (Poisson tail < 0.001)
+  double q_missing_mass = 0;
+  bool excess_unsupported = false;
   std::string note;
 };
+
+// What to do with p states that q never saw (pseudo-count 0).
+//   infinite: KL = +inf, finite = false (the plug-in answer).
+//   common_support: KL of p conditioned on the support of q against q itself,
+//     S = {s: n_s > 0, m_s > 0},  KL_S = sum_S p~_s ln(p~_s / q_s),  p~_s = n_s / N_S (N_S = p's
+//     count on S), q_s = m_s / M (not renormalised: q's mass off S counts against p, as in KL),
+//     bias-corrected by (K_S - 1)/(2 N_S) + sum_S p~ (1 - q)/(2 M q); the p mass outside S is
+//     reported (p_mass_unsupported).  KL_S >= -ln Q(S) >= 0 (Gibbs), KL_S = 0 iff p~ = q, and
+//     KL_S = KL(p||q) when p has no unseen state: the divergence on the states q saw.  Under p = q the
+//     p mass outside supp q is sampling: its expectation is q's missing mass, estimated by Good-
+//     Turing (f1_q/M, Good 1953; here (f1 + 1)/(M + 1) so that it is never 0); if the count of p
+//     rows outside S is improbable under Poisson(N x that mass) (upper tail < 0.001) the result
+//     sets excess_unsupported (a real divergence KL_S cannot see) and the note says so.
+enum class UnseenStates { infinite, common_support };
+
 // alpha > 0: additive smoothing of q over K states; box (optional) fixes K = |Omega|.
 KLResult discrete_kl(const Histogram& p, const Histogram& q, double pseudo_count = 0,
-                     const Box* omega = nullptr);
+                     const Box* omega = nullptr, UnseenStates unseen = UnseenStates::infinite);
 
 }  // namespace gran::entropy

@@ -8,6 +8,7 @@
 #include "entropy/spacing.hpp"
 #include "entropy/voronoi.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <sstream>
@@ -70,6 +71,16 @@ struct Family {
 
 }  // namespace
 
+void check_estimator_names(const std::vector<std::string>& names) {
+  const auto& f = estimator_families();
+  for (const std::string& n : names)
+    if (std::find(f.begin(), f.end(), n) == f.end()) {
+      std::string valid;
+      for (const auto& v : f) valid += (valid.empty() ? "" : ", ") + v;
+      throw EntropyError("unknown estimator '" + n + "' (valid: " + valid + ")");
+    }
+}
+
 std::vector<EstimateRecord> estimate_all(const Samples& X, const Samples* Y, const Box& box,
                                          const EstimateSpec& spec, const Clusters* clusters) {
   if (box.dim() != std::size_t(X.cols())) throw EntropyError("estimate: box and sample dimensions differ");
@@ -77,6 +88,7 @@ std::vector<EstimateRecord> estimate_all(const Samples& X, const Samples* Y, con
   const bool integer = integer_valued(X);
   const int d = int(X.cols());
   const std::size_t outside = count_outside(X, box);
+  check_estimator_names(spec.estimators);
   std::vector<EstimateRecord> out;
   for (const std::string& name : spec.estimators) {
     EstimateRecord r;
@@ -114,17 +126,22 @@ std::vector<EstimateRecord> estimate_all(const Samples& X, const Samples* Y, con
         }
         f.h = [](const Samples& S) { return discrete_entropy(count_states(S)).chao_shen; };
         const double pc = spec.pseudo_count;
-        f.kl = [pc](const Samples& P, const Samples& Q) {
-          const KLResult k = discrete_kl(count_states(P), count_states(Q), pc);
+        // unseen states (pseudo-count 0): KL on the common support, the mass outside reported
+        // (discrete.hpp, UnseenStates; ESTIMATORS.md "Discrete H^cs with unseen states")
+        const UnseenStates unseen = UnseenStates::common_support;
+        f.kl = [pc, unseen](const Samples& P, const Samples& Q) {
+          const KLResult k = discrete_kl(count_states(P), count_states(Q), pc, nullptr, unseen);
           return k.finite ? k.kl_bias_corrected : std::numeric_limits<double>::infinity();
         };
         f.resampling = Resampling::bootstrap;
         r.H = ok(de.chao_shen);
         if (Y) {
-          const KLResult k = discrete_kl(count_states(X), count_states(*Y), spec.pseudo_count);
+          const KLResult k = discrete_kl(count_states(X), count_states(*Y), spec.pseudo_count, nullptr, unseen);
           if (k.finite) r.Hcs = ok(-k.kl_bias_corrected);
           else { r.Hcs.v = -std::numeric_limits<double>::infinity(); r.Hcs.flag = k.note; }
           if (!k.note.empty() && k.finite) r.note += "; " + k.note;
+          if (spec.pseudo_count == 0) r.cs_unsupported_mass = k.p_mass_unsupported;
+          if (k.excess_unsupported) r.Hcs.flag = k.note;
         }
       } else {
         if (integer) throw EntropyError("integer-valued data: continuous estimator refused (use plugin, or dequantise)");
@@ -140,9 +157,11 @@ std::vector<EstimateRecord> estimate_all(const Samples& X, const Samples* Y, con
           r.note = note.str();
           r.variant = "miller-madow";
           r.H = ok(b.value);
-          f.h = [box](const Samples& S) { return binned_entropy(S, box).value; };
-          f.kl = [box, o](const Samples& P, const Samples& Q) {
-            const KLResult k = binned_kl(P, Q, box, o);
+          BinningOptions rep = o;
+          rep.refuse_degenerate = false;  // resamples of a checked sample: duplicates are not atoms
+          f.h = [box, rep](const Samples& S) { return binned_entropy(S, box, rep).value; };
+          f.kl = [box, rep](const Samples& P, const Samples& Q) {
+            const KLResult k = binned_kl(P, Q, box, rep);
             return k.finite ? k.kl_bias_corrected : std::numeric_limits<double>::infinity();
           };
           f.resampling = Resampling::bootstrap;
@@ -241,6 +260,16 @@ std::vector<EstimateRecord> estimate_all(const Samples& X, const Samples* Y, con
           throw EntropyError("unknown estimator '" + name + "' (plugin, binning, kde, spacing, voronoi, knn)");
         }
       }
+      // rows outside a bounded or periodic support: the estimate assumed that support (wrapped
+      // or reflected values), so H itself is flagged (the value is kept)
+      if (r.H.ok && outside > 0) {
+        Box constrained = box;
+        for (auto& a : constrained.axes)
+          if (a.kind == Axis::Kind::open) { a.lo = -std::numeric_limits<double>::infinity(); a.hi = -a.lo; }
+        const std::size_t n_out = count_outside(X, constrained);
+        if (n_out > 0)
+          r.H.flag = std::to_string(n_out) + " rows outside the bounded/periodic support of Omega (H assumes that support)";
+      }
       // H^u = H - ln |Omega|; +inf KL if p has rows outside Omega
       if (r.H.ok) {
         if (!omega_ok) { r.Hu.flag = omega_flag; }
@@ -266,7 +295,11 @@ std::vector<EstimateRecord> estimate_all(const Samples& X, const Samples* Y, con
           r.cs_ci_lo = c2.lo; r.cs_ci_hi = c2.hi; r.has_cs_ci = true;
         }
       } catch (const EntropyError& e) {
+        // asked for and not computed (e.g. N = 5: every replicate fails): flag the values
         r.note += std::string(r.note.empty() ? "" : "; ") + "CI not computed: " + e.what();
+        const std::string why = std::string("no CI (") + e.what() + ", N = " + std::to_string(X.rows()) + ")";
+        if (r.H.ok && !r.has_ci) r.H.flag += (r.H.flag.empty() ? "" : "; ") + why;
+        if (Y && r.Hcs.ok && !r.has_cs_ci) r.Hcs.flag += (r.Hcs.flag.empty() ? "" : "; ") + why;
       }
     } catch (const EntropyError& e) {
       r.error = e.what();

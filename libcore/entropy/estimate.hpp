@@ -20,8 +20,16 @@
 
 namespace gran::entropy {
 
+// The estimator families, in their default order (the names --estimators accepts).
+inline const std::vector<std::string>& estimator_families() {
+  static const std::vector<std::string> f{"plugin", "binning", "kde", "spacing", "voronoi", "knn"};
+  return f;
+}
+// Throws EntropyError naming the first unknown family and the valid ones (a typo is a usage error).
+void check_estimator_names(const std::vector<std::string>& names);
+
 struct EstimateSpec {
-  std::vector<std::string> estimators{"plugin", "binning", "kde", "spacing", "voronoi", "knn"};
+  std::vector<std::string> estimators = estimator_families();
   int bootstrap = 0;             // replicates (0: no CI)
   double level = 0.95;
   std::uint64_t seed = 1;
@@ -52,7 +60,11 @@ struct EstimateRecord {
   std::string variant;           // e.g. "chao-shen", "miller-madow", "loo, dpik", "k=4"
   std::size_t n = 0, m = 0, dim = 0;
   std::size_t outside_omega = 0;  // rows of p outside Omega
+  // H, H^u, H^cs; a Value may be ok (finite) and still carry a flag a script must see (rows
+  // outside a bounded/periodic support, no CI when one was asked for, unseen-state mass)
   Value H, Hu, Hcs;
+  // plugin H^cs: p mass on states q^cs never saw (the KL is on the common support), -1 = n/a
+  double cs_unsupported_mass = -1;
   double ci_lo = 0, ci_hi = 0, cs_ci_lo = 0, cs_ci_hi = 0;
   bool has_ci = false, has_cs_ci = false;
   std::string ci_method;

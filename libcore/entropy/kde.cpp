@@ -1342,7 +1342,7 @@ Prepared prepare(const Samples& X, const Box& box, const char* who) {
   if (box.dim() != std::size_t(X.cols())) throw EntropyError(std::string(who) + ": box and sample dimensions differ");
   check_finite(X, who, 3);
   refuse_integer(X, who);
-  refuse_ties(X, who);
+  refuse_degenerate(X, who);
   for (Eigen::Index i = 0; i < X.rows(); ++i)
     for (std::size_t j = 0; j < box.dim(); ++j) {
       const Axis& a = box.axes[j];

@@ -113,7 +113,7 @@ KnnResult knn_entropy(const Samples& X, const Box& box, const KnnOptions& opt) {
   check_box(X, box, who);
   check_finite(X, who, std::size_t(std::max(opt.k, 1)) + 2);
   refuse_integer(X, who);
-  refuse_ties(X, who);
+  refuse_degenerate(X, who);
   const int d = int(X.cols());
   const std::size_t n = std::size_t(X.rows());
   Whitening w = whitening(X, !box.any_constrained() && opt.whiten, who);
@@ -143,7 +143,7 @@ KnnResult wkv_kl(const Samples& X, const Samples& Y, const Box& box, const KnnOp
   check_finite(X, who, std::size_t(opt.k) + 2);
   check_finite(Y, "kNN KL reference q", std::size_t(opt.k) + 2);
   refuse_integer(X, who);
-  refuse_ties(X, who);
+  refuse_degenerate(X, who);
   const int d = int(X.cols());
   const std::size_t n = std::size_t(X.rows()), m = std::size_t(Y.rows());
   Whitening w = whitening(X, !box.any_constrained() && opt.whiten, who);

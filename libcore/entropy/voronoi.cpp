@@ -511,8 +511,7 @@ void prepare_checks(const Samples& X, const Box& box, const char* who) {
   if (box.dim() != std::size_t(X.cols())) throw EntropyError(std::string(who) + ": box and sample dimensions differ");
   check_finite(X, who, std::size_t(X.cols()) + 2);
   refuse_integer(X, who);
-  refuse_ties(X, who);
-  whitening(X, true, who);  // throws on collinear joints
+  refuse_degenerate(X, who);
 }
 
 }  // namespace

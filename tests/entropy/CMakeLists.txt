@@ -1,7 +1,7 @@
 # Unit tests of the entropy room (analytic cases, hard cases) and the entropy-estimate tool.
 add_executable(test_entropy
   test_discrete.cpp test_knn.cpp test_spacing.cpp test_binning.cpp test_kde.cpp test_voronoi.cpp
-  test_bootstrap.cpp test_hard_cases.cpp)
+  test_bootstrap.cpp test_hard_cases.cpp test_estimate.cpp)
 target_link_libraries(test_entropy PRIVATE gran::entropy Catch2::Catch2WithMain)
 gran_warnings(test_entropy)
 catch_discover_tests(test_entropy TEST_PREFIX "entropy.")

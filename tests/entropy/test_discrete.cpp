@@ -104,6 +104,52 @@ TEST_CASE("KL(p||q^cs): exact value, and +inf flagged when q has no mass", "[dis
   CHECK(sm.p_mass_unsupported == Approx(0.5));
 }
 
+TEST_CASE("KL bias correction pinned to the hand-computed value", "[discrete]") {
+  // p = (1/2, 1/2) from N = 4, q = (1/4, 3/4) from M = 4:
+  // KL = 1/2 ln 2 + 1/2 ln(2/3) = 0.1438410362; bias = (K_p - 1)/(2N) + sum p (1 - q)/(2 M q)
+  //    = 1/8 + (1/2)(3/4)/(8/4) + (1/2)(1/4)/(8 * 3/4) = 0.125 + 0.1875 + 0.0208333333 = 0.3333333333
+  const auto r = discrete_kl(count_states(column({1, 1, 2, 2})), count_states(column({1, 2, 2, 2})));
+  CHECK(r.kl == Approx(0.1438410362).epsilon(1e-9));
+  CHECK(r.kl - r.kl_bias_corrected == Approx(1.0 / 3).epsilon(1e-12));
+  CHECK(r.kl_bias_corrected == Approx(0.1438410362 - 1.0 / 3).epsilon(1e-9));
+}
+
+TEST_CASE("KL with states unseen in q: common support, mass outside reported, excess flagged", "[discrete][hard]") {
+  // p: 1 x3, 2 x1, 3 x2 (N = 6); q: 1 x2, 2 x2, 4 x4 (M = 8).  S = {1, 2}, N_S = 4:
+  // p~ = (3/4, 1/4) against q = (1/4, 1/4) (not renormalised): KL_S = 3/4 ln 3 = 0.8239592165
+  // bias = 1/(2*4) + (3/4)(3/4)/(2*8/4) + (1/4)(3/4)/(2*8/4) = 0.3125
+  const auto p = count_states(column({1, 1, 1, 2, 3, 3})), q = count_states(column({1, 1, 2, 2, 4, 4, 4, 4}));
+  const auto r = discrete_kl(p, q, 0, nullptr, UnseenStates::common_support);
+  REQUIRE(r.finite);
+  CHECK(r.kl == Approx(0.8239592165).epsilon(1e-9));
+  CHECK(r.kl_bias_corrected == Approx(0.8239592165 - 0.3125).epsilon(1e-9));
+  CHECK(r.p_mass_unsupported == Approx(1.0 / 3).epsilon(1e-12));
+  CHECK(r.states_unsupported == 1);
+  // Good-Turing missing mass of q: no singleton, (0 + 1)/(8 + 1); P(Poisson(6/9) >= 2) = 0.144
+  CHECK(r.q_missing_mass == Approx(1.0 / 9).epsilon(1e-12));
+  CHECK_FALSE(r.excess_unsupported);
+  // q's mass off p's states counts (not renormalised away): p all 4s against q = 1..4 equally
+  const auto all4 = discrete_kl(count_states(column({4, 4, 4, 4})), count_states(column({1, 2, 3, 4})), 0, nullptr,
+                                UnseenStates::common_support);
+  CHECK(all4.kl == Approx(std::log(4.0)).epsilon(1e-12));
+  // with no unseen state it is the plain plug-in KL
+  const auto same = discrete_kl(count_states(column({1, 1, 2, 2})), count_states(column({1, 2, 2, 2})), 0, nullptr,
+                                UnseenStates::common_support);
+  CHECK(same.kl == Approx(0.1438410362).epsilon(1e-9));
+  CHECK(same.p_mass_unsupported == 0);
+  // a real divergence: half of p on a state q never saw in 100 draws (lambda = 51/101)
+  std::vector<double> pv(51, 3.0), qv(100, 1.0);
+  pv[0] = 1;
+  const auto ex = discrete_kl(count_states(column(pv)), count_states(column(qv)), 0, nullptr, UnseenStates::common_support);
+  CHECK(ex.excess_unsupported);
+  CHECK_THAT(ex.note, Catch::Contains("more than sampling q explains"));
+  // nothing in common: +inf, flagged
+  const auto none = discrete_kl(count_states(column({5, 5})), count_states(column({1, 2})), 0, nullptr,
+                                UnseenStates::common_support);
+  CHECK_FALSE(none.finite);
+  CHECK(std::isinf(none.kl));
+}
+
 TEST_CASE("discrete refuses non-integer and NaN input", "[discrete][hard]") {
   CHECK_THROWS_WITH(count_states(column({1, 2.5})), Catch::Contains("not an integer"));
   CHECK_THROWS_WITH(count_states(column({1, NAN})), Catch::Contains("non-finite"));

@@ -22,8 +22,12 @@ TEST_CASE("ties: zero velocities of stuck particles are refused with the reason"
   CHECK_THROWS_WITH(m_spacing_entropy(v), Catch::Contains("atom"));
   CHECK_THROWS_WITH(kde_entropy(v, b), Catch::Contains("tied"));
   CHECK_THROWS_WITH(voronoi_entropy(v, b), Catch::Contains("tied"));
-  // binning has no log-volume singularity: it returns the (finite) histogram entropy
-  CHECK(std::isfinite(binned_entropy(v, b).value));
+  // binning too (its histogram is finite, the differential entropy of an atom is not); the
+  // message gives the mixed-entropy route, not "--discrete" (which refuses non-integer data)
+  CHECK_THROWS_WITH(binned_entropy(v, b), Catch::Contains("tied") && Catch::Contains("w_c h_c"));
+  BinningOptions resample;
+  resample.refuse_degenerate = false;  // bootstrap resamples of a checked sample
+  CHECK(std::isfinite(binned_entropy(v, b, resample).value));
 }
 
 TEST_CASE("tie report and p-in-q row matching: 1-D fast path and d-dim path agree with counting", "[hard]") {

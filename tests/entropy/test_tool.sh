@@ -21,7 +21,7 @@ $PY -c "
 import numpy as np; r=np.random.default_rng(5)
 np.savetxt('$T/g.csv', r.standard_normal((3000,1)), delimiter=',', header='x', comments='')
 np.savetxt('$T/q.txt', 2*r.standard_normal((3000,1)))"
-"$TOOL" -q --samples - --reference "$T/q.txt" --box=-20:20 --bootstrap 10 -o "$T/o.json" --csv "$T/o.csv" < "$T/g.csv"
+"$TOOL" -q --samples - --reference "$T/q.txt" --box=-20:20 --open 0 --bootstrap 10 -o "$T/o.json" --csv "$T/o.csv" < "$T/g.csv"
 check "exit 0 and JSON schema" '[ $? -eq 0 ] && $PY -c "import json; d=json.load(open(\"$T/o.json\")); assert d[\"schema\"]==\"entropy-estimate/1\" and d[\"provenance\"] and d[\"parameters\"]"'
 check "every continuous family within 0.05 of 0.5 ln(2 pi e)" '$PY -c "
 import json,math; d=json.load(open(\"$T/o.json\")); H0=0.5*math.log(2*math.pi*math.e)
@@ -37,7 +37,7 @@ check "CSV has a header and 6 rows" '[ $(wc -l < "$T/o.csv") -eq 7 ] && head -1 
 # same seed -> same bytes: two runs with identical arguments give byte-identical JSON and CSV
 # (provenance times fixed by SOURCE_DATE_EPOCH; no wall-clock values unless --timings)
 same() {
-  SOURCE_DATE_EPOCH=1700000000 "$TOOL" -q --samples "$T/g.csv" --reference "$T/q.txt" --box=-20:20 --bootstrap 10 \
+  SOURCE_DATE_EPOCH=1700000000 "$TOOL" -q --samples "$T/g.csv" --reference "$T/q.txt" --box=-20:20 --open 0 --bootstrap 10 \
     --estimators binning,kde,spacing,knn -o "$T/s.json" --csv "$T/s.csv" "$@"
 }
 same; rc1=$?
@@ -175,6 +175,56 @@ echo '{"schema": "entropy-boxes/1", "results": {"boxes": {"particles/spin": [{"l
 check "bad boxes file: exit 1, names the file, no output" '[ $rc -eq 1 ] && grep -q "badbox.json" "$T/bb.err" && [ ! -e "$T/bb.json" ]'
 "$TOOL" -q --study $CS --boxes-from $CS -o "$T/two.json" 2>/dev/null; rc=$?
 check "--study with --boxes-from: usage error exit 2" '[ $rc -eq 2 ] && [ ! -e "$T/two.json" ]'
+check "study: plugin H^cs = -(plug-in KL - bias correction), recomputed by hand from the files" '$PY - "$T" <<"PYEOF"
+import sys, json, math, numpy as np, h5py
+T = sys.argv[1]
+def frame(k):
+    return np.concatenate([h5py.File(f"{T}/micro-{s}.h5")["micro/particles/coordination"][400 * k:400 * (k + 1)] for s in range(3)])
+p, q = frame(2), np.concatenate([frame(2), frame(3)])
+N, M = len(p), len(q)
+kl = bias = 0.0
+for s in np.unique(p):
+    ps, qs = np.mean(p == s), np.mean(q == s)
+    kl += ps * math.log(ps / qs); bias += ps * (1 - qs) / (2 * M * qs)
+bias += (len(np.unique(p)) - 1) / (2 * N)
+r = [r for r in json.load(open(f"{T}/study.json"))["results"] if r["quantity"] == "particles/coordination" and r["snapshot"] == 2][0]
+assert abs(r["H_cs"] + (kl - bias)) < 1e-9 and bias > 1e-3 and r["H_cs_unsupported_mass"] == 0, (r["H_cs"], kl, bias)
+PYEOF'
+# issue 14: typos are usage errors naming the unknown and the valid names; --discrete does not
+# silently replace the families asked for
+for e in knn,kdee foo; do
+  "$TOOL" -q --samples "$T/g.csv" --estimators $e -o "$T/typo.json" 2> "$T/err"; rc=$?
+  check "--estimators $e: exit 2 naming it and the valid ones, no file" '[ $rc -eq 2 ] && grep -q "unknown estimator" "$T/err" && grep -q "plugin, binning, kde, spacing, voronoi, knn" "$T/err" && [ ! -e "$T/typo.json" ]'
+done
+"$TOOL" -q --samples "$T/all7.txt" --discrete --estimators knn -o "$T/typo.json" 2> "$T/err"; rc=$?
+check "--discrete --estimators knn: exit 2, says so" '[ $rc -eq 2 ] && grep -q "discrete" "$T/err" && [ ! -e "$T/typo.json" ]'
+# discrete H^cs with a state unseen in the reference: finite, hand-computed, mass reported
+printf "1\n1\n1\n2\n3\n3\n" > "$T/dp.txt"; printf "1\n1\n2\n2\n4\n4\n4\n4\n" > "$T/dq.txt"
+"$TOOL" -q --samples "$T/dp.txt" --reference "$T/dq.txt" --discrete --bootstrap 0 -o "$T/d.json"
+check "discrete H^cs, unseen state: -(3/4 ln 3 - 0.3125), unseen mass 1/3" '$PY -c "
+import json, math; r = json.load(open(\"$T/d.json\"))[\"results\"][0]
+assert abs(r[\"H_cs\"] + 0.75 * math.log(3) - 0.3125) < 1e-12 and abs(r[\"H_cs_unsupported_mass\"] - 1/3) < 1e-12, r"'
+# a --box is the support (bounded) unless --open: uniform sample on the box -> H^u ~ 0
+$PY -c "
+import numpy as np; np.savetxt('$T/u2.txt', np.random.default_rng(9).uniform(0, 1, (3000, 2)))"
+"$TOOL" -q --samples "$T/u2.txt" --box 0:1,0:1 --estimators binning,kde,voronoi,knn --bootstrap 0 -o "$T/ub.json"
+"$TOOL" -q --samples "$T/u2.txt" --box 0:1,0:1 --open 0,1 --estimators kde,voronoi --bootstrap 0 -o "$T/uo.json"
+check "--box is the support: H^u within 0.05 of 0 (kde, voronoi +0.1 with --open)" '$PY -c "
+import json; b = json.load(open(\"$T/ub.json\"))[\"results\"]; o = json.load(open(\"$T/uo.json\"))[\"results\"]
+assert all(abs(r[\"H_u\"]) < 0.05 for r in b), b
+assert all(r[\"H_u\"] > 0.08 for r in o), o"'
+"$TOOL" -q --samples "$T/u2.txt" --box 0:1,0:1 --open 0 --periodic 0 -o "$T/x.json" 2>/dev/null; rc=$?
+check "--open and --periodic on one column: usage error" '[ $rc -eq 2 ]'
+# N = 5: no CI -> flagged; degenerate samples refused by binning too
+printf "0.1\n0.7\n-0.3\n1.2\n0.4\n" > "$T/five.txt"
+"$TOOL" -q --samples "$T/five.txt" --estimators kde,spacing,voronoi -o "$T/five.json"
+check "N = 5: kde, spacing, voronoi flagged (no CI)" '$PY -c "
+import json; R = json.load(open(\"$T/five.json\"))[\"results\"]
+assert len(R) == 3 and all(r[\"H\"] is not None and r[\"H_ci\"] is None and \"no CI\" in r[\"flags\"][\"H\"] for r in R), R"'
+$PY -c "
+import numpy as np; x = np.random.default_rng(3).standard_normal(1000); np.savetxt('$T/col.txt', np.c_[x, 2 * x + 1])"
+"$TOOL" -q --samples "$T/col.txt" --estimators binning -o "$T/col.json" 2> "$T/err"; rc=$?
+check "collinear 2-D: binning refuses (exit 1, says collinear)" '[ $rc -eq 1 ] && grep -q collinear "$T/err"'
 # --ci: normal-t (default) is centred on H with half-width t_{R-1} se; quantile differs; a bad kind is a usage error
 "$TOOL" -q --samples "$T/g.csv" --estimators knn --bootstrap 10 -o "$T/cin.json"
 "$TOOL" -q --samples "$T/g.csv" --estimators knn --bootstrap 10 --ci quantile -o "$T/ciq.json"

@@ -162,3 +162,38 @@ TEST_CASE("Voronoi 2-D/3-D/4-D: adding only the clipping mirror images gives the
     }
   }
 }
+
+// 4-D values against analytic ones (issue 16: no 4-D Voronoi value was checked).  Tolerances from
+// the spread over seeds, `test_entropy "[.voronoi-4d-seeds]"` (see ESTIMATORS.md).
+static double voronoi_4d_uniform(std::uint64_t seed, std::size_t n) {
+  // uniform on [0, 2] x [0, 1] x [0, 3] x [0, 1] (bounded): h = ln 6
+  Box b = Box::open(4);
+  const double L[4] = {2, 1, 3, 1};
+  Samples X = uniform(n, 4, seed);
+  for (int j = 0; j < 4; ++j) { X.col(j) *= L[j]; b.axes[std::size_t(j)] = {0, L[j], Axis::Kind::bounded}; }
+  return voronoi_entropy(X, b).value;
+}
+static double voronoi_4d_gauss(std::uint64_t seed, std::size_t n) {
+  return voronoi_entropy(correlated(n, equicorrelated(4, 0.5), seed), Box::open(4)).value;
+}
+
+TEST_CASE("Voronoi 4-D entropy: uniform box and correlated Gaussian", "[voronoi]") {
+  // error over 10 seeds (N = 600, "[.voronoi-4d-seeds]"): uniform mean -0.031, sd 0.0085 ->
+  // margin 0.06 (3.4 sd around the mean); Gaussian mean -0.043, sd 0.063 -> margin 0.2 (2.5 sd)
+  CHECK(voronoi_4d_uniform(401, 600) == Approx(std::log(6.0)).margin(0.06));
+  CHECK(voronoi_4d_gauss(402, 600) == Approx(h_normal(equicorrelated(4, 0.5))).margin(0.2));
+}
+
+TEST_CASE("Voronoi 4-D: spread over seeds (measurement, not run by default)", "[.voronoi-4d-seeds]") {
+  for (int which = 0; which < 2; ++which) {
+    double s = 0, ss = 0;
+    const int R = 10;
+    for (int r = 0; r < R; ++r) {
+      const double e = which == 0 ? voronoi_4d_uniform(1000 + r, 600) - std::log(6.0)
+                                  : voronoi_4d_gauss(2000 + r, 600) - h_normal(equicorrelated(4, 0.5));
+      s += e; ss += e * e;
+    }
+    const double m = s / R;
+    WARN((which == 0 ? "uniform" : "gauss") << " 4-D N = 600: mean error " << m << ", sd " << std::sqrt((ss - R * m * m) / (R - 1)));
+  }
+}

@@ -151,9 +151,10 @@ struct Row {
 json to_json(const Row& w, bool timings) {
   const auto& r = w.r;
   json flags = json::object();
-  if (!r.H.ok && !r.H.flag.empty()) flags["H"] = r.H.flag;
-  if (!r.Hu.ok && !r.Hu.flag.empty()) flags["H_u"] = r.Hu.flag;
-  if (!r.Hcs.ok && !r.Hcs.flag.empty()) flags["H_cs"] = r.Hcs.flag;
+  // a flag is shown whether or not the value is null (a finite value may carry one)
+  if (!r.H.flag.empty()) flags["H"] = r.H.flag;
+  if (!r.Hu.flag.empty()) flags["H_u"] = r.Hu.flag;
+  if (!r.Hcs.flag.empty()) flags["H_cs"] = r.Hcs.flag;
   if (!r.ci_flag.empty()) flags["ci"] = r.ci_flag;
   json j = {{"quantity", w.quantity}, {"joint", w.joint},
             {"snapshot", w.snapshot < 0 ? json(nullptr) : json(w.snapshot)},
@@ -165,6 +166,7 @@ json to_json(const Row& w, bool timings) {
             {"H_cs_ci", r.has_cs_ci ? json::array({r.cs_ci_lo, r.cs_ci_hi}) : json(nullptr)},
             {"ci_method", r.has_ci ? json(r.ci_method) : json(nullptr)},
             {"outside_omega", r.outside_omega},
+            {"H_cs_unsupported_mass", r.cs_unsupported_mass < 0 ? json(nullptr) : json(r.cs_unsupported_mass)},
             {"reference", w.reference.empty() ? json(nullptr) : json(w.reference)},
             {"flags", flags}, {"note", r.note}, {"error", r.error.empty() ? json(nullptr) : json(r.error)}};
   // wall time only on request: the default output is a pure function of inputs, options, seed
@@ -195,12 +197,13 @@ int main(int argc, char** argv) {
   std::string samples, reference, out = "-", csv;
   std::vector<std::string> study, boxes, quantities, boxes_from;
   std::string boxes_file, ci_resampling = "specimens";
-  std::string estimators = "plugin,binning,kde,spacing,voronoi,knn", periodic, bounded, snapshots;
+  std::string estimators = "plugin,binning,kde,spacing,voronoi,knn", periodic, bounded, open_cols, snapshots;
   std::string cs_forward = "25:30", cs_reverse = "1:5", dequantise, ci_kind = "normal";
   bool discrete = false, no_joints = false, timings = false;
   gran::entropy::EstimateSpec spec;
   spec.bootstrap = 20;
   unsigned long long seed = 1;
+  CLI::Option* estimators_opt = nullptr;
   return gran::cli::run(
       argc, argv, "entropy-estimate",
       "Entropies H, H^u = H - ln vol(Omega) and H^cs = -KL(p||q^cs) (nats) of plain samples or of the "
@@ -230,14 +233,17 @@ int main(int argc, char** argv) {
                        "mode: choose each quantity's Omega from these micro files (all snapshots of both densities): "
                        "open axes the pooled range padded by 5 % each side, bounded/discrete axes widened to the data; "
                        "writes a boxes file (-o) for --boxes");
-        app.add_option("--estimators", estimators, "comma list of plugin, binning, kde, spacing, voronoi, knn");
+        estimators_opt = app.add_option("--estimators", estimators, "comma list of plugin, binning, kde, spacing, voronoi, knn");
         app.add_option("--box", boxes,
                        "Omega: plain mode LO:HI[,LO:HI...] (one per column); study NAME=LO:HI[,...]. Study defaults: "
                        "coordination 2:12, valence 3:40, journal 0:40 (discrete); orientation 0:pi periodic; "
                        "void_ratio, stress_pressure, normal_force 0:20 bounded below; deviator, shear, tangential "
                        "-20:20; movements -100:100");
         app.add_option("--periodic", periodic, "plain: comma list of periodic columns (0-based; period = box)");
-        app.add_option("--bounded", bounded, "plain: comma list of bounded columns (support = box, KDE reflects)");
+        app.add_option("--bounded", bounded, "plain: comma list of bounded columns (support = box, KDE reflects); "
+                       "with --box every column is bounded unless --periodic or --open");
+        app.add_option("--open", open_cols, "plain: comma list of columns whose support is unbounded although --box "
+                       "gives a range (the range is then Omega of H^u only; ESTIMATORS.md)");
         app.add_flag("--discrete", discrete, "plain: integer data; only the plugin estimator");
         app.add_option("--dequantise", dequantise, "plain: add U(-w/2,w/2) noise (w per column, comma list) to integer data, seeded");
         app.add_option("--bootstrap", spec.bootstrap, "CI replicates (0 = none)")->check(gran::cli::Integer(0, 1000000));
@@ -272,6 +278,13 @@ int main(int argc, char** argv) {
         ctx.set_seed(seed);
         spec.estimators = split(estimators, ',');
         if (spec.estimators.empty()) throw UsageError("--estimators: empty list");
+        try { gran::entropy::check_estimator_names(spec.estimators); }
+        catch (const gran::entropy::EntropyError& e) { throw UsageError(std::string("--estimators: ") + e.what()); }
+        if (discrete && estimators_opt->count() > 0)
+          for (const auto& e : spec.estimators)
+            if (e != "plugin")
+              throw UsageError("--discrete runs the discrete plugin estimator only, --estimators asks for '" + e +
+                               "': drop --discrete for a continuous family, or give --estimators plugin");
         if (int(!samples.empty()) + int(!study.empty()) + int(!boxes_from.empty()) != 1)
           throw UsageError("give exactly one of --samples, --study or --boxes-from");
         if (!boxes_from.empty()) return write_boxes(ctx, boxes_from, out);
@@ -303,6 +316,7 @@ int main(int argc, char** argv) {
             for (std::size_t j = 0; j < d; ++j) {
               const auto [lo, hi] = parse_range(parts[j], "--box");
               box.axes[j].lo = lo; box.axes[j].hi = hi;
+              box.axes[j].kind = Axis::Kind::bounded;  // a given box is the support (unless --open)
             }
           }
           auto mark = [&](const std::string& list, Axis::Kind k, const char* opt) {
@@ -314,8 +328,15 @@ int main(int argc, char** argv) {
               box.axes[j].kind = k;
             }
           };
-          mark(periodic, Axis::Kind::periodic, "--periodic");
           mark(bounded, Axis::Kind::bounded, "--bounded");
+          mark(periodic, Axis::Kind::periodic, "--periodic");
+          mark(open_cols, Axis::Kind::open, "--open");
+          {
+            std::vector<int> seen(d, 0);
+            for (const auto* l : {&bounded, &periodic, &open_cols})
+              for (const auto& t : split(*l, ',')) if (++seen[std::stoul(t)] > 1)
+                throw UsageError("column " + t + " is given more than one of --bounded, --periodic, --open");
+          }
           if (discrete) spec.estimators = {"plugin"};
           if (!dequantise.empty()) {
             std::vector<double> w;
@@ -510,7 +531,11 @@ int main(int argc, char** argv) {
         for (const auto& w : rows) okc += w.r.H.ok;
         if (rows.empty() || okc == 0) {
           std::string why = rows.empty() ? "nothing to estimate" : rows[0].r.error;
-          for (const auto& w : rows) if (!w.r.error.empty()) { why = w.r.estimator + ": " + w.r.error; break; }
+          // the first refusal about the data (ties, collinear...), else the first (family/data-type mismatch)
+          auto mismatch = [](const std::string& e) { return e.find("needs integer data") != std::string::npos || e.find("integer-valued data") != std::string::npos; };
+          for (int pass = 0; pass < 2 && why == (rows.empty() ? "nothing to estimate" : rows[0].r.error); ++pass)
+            for (const auto& w : rows)
+              if (!w.r.error.empty() && (pass == 1 || !mismatch(w.r.error))) { why = w.r.estimator + ": " + w.r.error; break; }
           throw DataError(samples.empty() ? study[0] : samples, "no estimator produced a value (" + why + ")");
         }
         json res = json::array();
@@ -524,7 +549,9 @@ int main(int argc, char** argv) {
           c << "quantity,snapshot,phase,strain,N,estimator,H,H_u,H_cs,H_ci_lo,H_ci_hi,H_cs_ci_lo,H_cs_ci_hi,outside_omega," << (timings ? "time_s," : "") << "flag\n";
           for (const auto& w : rows) {
             const auto& r = w.r;
-            std::string flag = !r.error.empty() ? r.error : !r.Hu.ok ? r.Hu.flag : !r.Hcs.ok ? r.Hcs.flag : "";
+            std::string flag = r.error;
+            for (const auto* v : {&r.H, &r.Hu, &r.Hcs})
+              if (r.error.empty() && !v->flag.empty()) flag += (flag.empty() ? "" : "; ") + v->flag;
             c << csv_text(w.quantity) << "," << (w.snapshot < 0 ? "" : std::to_string(w.snapshot)) << ","
               << (w.phase < 0 ? "" : std::to_string(w.phase)) << "," << csv_d(w.strain, true) << "," << r.n << ","
               << r.estimator << "," << csv_num(r.H) << "," << csv_num(r.Hu) << "," << csv_num(r.Hcs) << ","

@@ -1,0 +1,126 @@
+// estimate_all, the one call behind entropy-estimate: names, degenerate samples, flags on finite
+// values (issue 14 "Estimates never mislead"), discrete H^cs with unseen states (issue 16).
+#include <catch2/catch.hpp>
+
+#include "entropy/discrete.hpp"
+#include "entropy/estimate.hpp"
+#include "samplers.hpp"
+
+using namespace gran::entropy;
+using namespace gran::entropy::test;
+
+namespace {
+const EstimateRecord& rec(const std::vector<EstimateRecord>& v, const std::string& name) {
+  for (const auto& r : v)
+    if (r.estimator == name) return r;
+  FAIL("no record " << name);
+  return v.front();
+}
+EstimateSpec continuous(int bootstrap = 0) {
+  EstimateSpec s;
+  s.estimators = {"binning", "kde", "spacing", "voronoi", "knn"};
+  s.bootstrap = bootstrap;
+  return s;
+}
+}  // namespace
+
+TEST_CASE("estimator names: a typo is refused naming the valid ones", "[estimate]") {
+  CHECK_NOTHROW(check_estimator_names({"plugin", "knn"}));
+  CHECK_THROWS_WITH(check_estimator_names({"knn", "kdee"}),
+                    Catch::Contains("'kdee'") && Catch::Contains("plugin, binning, kde, spacing, voronoi, knn"));
+  EstimateSpec s;
+  s.estimators = {"foo"};
+  CHECK_THROWS_AS(estimate_all(normal(50, 1, 1), nullptr, Box::open(1), s), EntropyError);
+}
+
+TEST_CASE("degenerate samples: every continuous family refuses, binning included", "[estimate][hard]") {
+  // collinear 2-D (y = 2x + 1): the joint has no density; with open and with periodic axes
+  // (periodic/bounded axes are whitened per axis, the collinearity check must still run)
+  Samples x = normal(1000, 1, 3), c(1000, 2);
+  c.col(0) = x.col(0);
+  c.col(1) = 2 * x.col(0).array() + 1;
+  Box per = Box::open(2);
+  per.axes[0] = {-10, 10, Axis::Kind::periodic};
+  for (const Box& b : {Box::open(2), per})
+    for (const auto& r : estimate_all(c, nullptr, b, continuous()))
+      if (r.estimator != "spacing") {
+        CHECK_FALSE(r.H.ok);
+        CHECK_THAT(r.error, Catch::Contains("collinear"));
+      }
+  // 40 % of the values tied at one point (an atom): refused by all, with a route that works
+  Samples t = normal(1000, 1, 4);
+  for (int i = 0; i < 400; ++i) t(i, 0) = 0.5;
+  for (const auto& r : estimate_all(t, nullptr, Box::open(1), continuous())) {
+    CHECK_FALSE(r.H.ok);
+    CHECK_THAT(r.error, Catch::Contains("400 of 1000 observations are tied"));
+    CHECK_THAT(r.error, Catch::Contains("w_c h_c"));  // the mixed-entropy route, not a circle to --discrete
+  }
+}
+
+TEST_CASE("N = 5: values without the requested CI are flagged", "[estimate][hard]") {
+  const auto v = estimate_all(normal(5, 1, 5), nullptr, Box::open(1), continuous(20));
+  for (const char* name : {"kde", "spacing", "voronoi"}) {
+    const auto& r = rec(v, name);
+    REQUIRE(r.H.ok);
+    CHECK_FALSE(r.has_ci);
+    CHECK_THAT(r.H.flag, Catch::Contains("no CI") && Catch::Contains("N = 5"));
+  }
+  CHECK(rec(v, "binning").has_ci);  // bootstrap resamples of 5 rows still give a CI
+  CHECK(rec(v, "binning").H.flag.empty());
+  CHECK_FALSE(rec(v, "knn").H.ok);  // k = 4 needs N >= 6
+}
+
+TEST_CASE("rows outside a bounded or periodic support flag H itself", "[estimate][hard]") {
+  Samples x = uniform(2000, 1, 6);  // on [0, 1]; support said to be [0.1, 0.9]
+  for (Axis::Kind k : {Axis::Kind::bounded, Axis::Kind::periodic}) {
+    Box b = Box::open(1);
+    b.axes[0] = {0.1, 0.9, k};
+    EstimateSpec s;
+    s.estimators = {"knn", "spacing", "binning"};
+    for (const auto& r : estimate_all(x, nullptr, b, s)) {
+      REQUIRE(r.H.ok);
+      CHECK(r.outside_omega > 300);
+      CHECK_THAT(r.H.flag, Catch::Contains("outside the bounded/periodic support"));
+      CHECK_FALSE(r.Hu.ok);
+    }
+  }
+  // an open axis: Omega only bounds q^u; H is not flagged, H^u is
+  Box o = Box::open(1);
+  o.axes[0] = {0.1, 0.9, Axis::Kind::open};
+  EstimateSpec s;
+  s.estimators = {"knn"};
+  const auto r = estimate_all(x, nullptr, o, s)[0];
+  CHECK(r.H.flag.empty());
+  CHECK_FALSE(r.Hu.ok);
+}
+
+TEST_CASE("a box given as the support: H^u of a uniform sample on it is ~0 for every family", "[estimate]") {
+  // issue 14: with the box open (only Omega) KDE and Voronoi gave +0.11 / +0.15 here (the
+  // density leaks past the edges); with the box as the bounded support all are within 0.05
+  const Samples x = uniform(3000, 2, 7);
+  Box b = Box::open(2);
+  for (auto& a : b.axes) a = {0, 1, Axis::Kind::bounded};
+  EstimateSpec s;
+  s.estimators = {"binning", "kde", "voronoi", "knn"};
+  for (const auto& r : estimate_all(x, nullptr, b, s)) {
+    INFO(r.estimator);
+    REQUIRE(r.Hu.ok);
+    CHECK(std::abs(r.Hu.v) < 0.05);
+  }
+}
+
+TEST_CASE("plugin H^cs with states unseen in q^cs: finite, on the common support, mass reported", "[estimate][discrete]") {
+  // p: 1 x3, 2 x1, 3 x2; q: 1 x2, 2 x2, 4 x4 (state 3 unseen in q).  By hand: S = {1, 2},
+  // p~ = (3/4, 1/4), q = (2/8, 2/8): KL_S = 3/4 ln 3; bias (2-1)/(2*4) + (3/4)(3/4)/(2*8/4)
+  // + (1/4)(3/4)/(2*8/4) = 0.125 + 0.140625 + 0.046875 = 0.3125
+  Samples p(6, 1), q(8, 1);
+  p << 1, 1, 1, 2, 3, 3;
+  q << 1, 1, 2, 2, 4, 4, 4, 4;
+  EstimateSpec s;
+  s.estimators = {"plugin"};
+  const auto r = estimate_all(p, &q, Box::open(1), s)[0];
+  REQUIRE(r.Hcs.ok);
+  CHECK(r.Hcs.v == Approx(-(0.75 * std::log(3.0) - 0.3125)).epsilon(1e-12));
+  CHECK(r.cs_unsupported_mass == Approx(2.0 / 6).epsilon(1e-12));
+  CHECK(r.Hcs.flag.empty());  // 2 rows unseen: Poisson(6/9) tail 0.144, sampling explains it
+}
