@@ -151,3 +151,9 @@ elif [ "$(id -u)" -ne 0 ]; then
 else
   skip "read-only directory" "root cannot mount a read-only tmpfs here and ignores permissions"
 fi
+
+# ---- the largest seed accepted is recorded exactly (options, provenance record, parameters)
+check "gen-assembly --seed 9223372036854775807 recorded exactly 3 times" sh -c "
+  '$B/gen-assembly' -q -n 30 --preset loose --seed 9223372036854775807 -o '$T/big.h5' &&
+  n=\$( (h5dump -d /provenance '$T/big.h5'; h5dump -d /parameters/gen-assembly '$T/big.h5') |
+        grep -o '\"seed\":9223372036854775807' | wc -l) && rm -f '$T/big.h5' && [ \"\$n\" -eq 3 ]"
