@@ -54,6 +54,9 @@ enum class CiKind { normal, quantile };
 struct Clusters {
   std::vector<std::uint32_t> x, y;
   std::size_t count = 0;
+  // false: the labels are known but the CIs resample rows (--ci-resampling rows); the labels
+  // still serve the leave-specimen-out kNN (knn.hpp)
+  bool resample = true;
 };
 // Smallest number of clusters resampled as clusters (6: C(6,3) = 20 distinct half-subsamples,
 // t_5 = 2.57); below it the rows are resampled (Interval::fallback).

@@ -100,6 +100,8 @@ std::vector<EstimateRecord> estimate_all(const Samples& X, const Samples* Y, con
     const auto t0 = std::chrono::steady_clock::now();
     try {
       Family f;
+      Samples ci_x, ci_y;        // the samples the CI resamples when they differ from X, Y (kNN labels)
+      bool ci_labelled = false;
       double log_omega = 0;
       bool omega_ok = box.finite();
       std::string omega_flag = omega_ok ? "" : "Omega not finite: give a box";
@@ -247,14 +249,52 @@ std::vector<EstimateRecord> estimate_all(const Samples& X, const Samples* Y, con
           KnnOptions o;
           o.k = spec.knn_k;
           r.variant = "k=" + std::to_string(o.k);
-          r.H = ok(knn_entropy(X, box, o).value);
-          f.h = [box, o](const Samples& S) { return knn_entropy(S, box, o).value; };
-          f.kl = [box, o](const Samples& P, const Samples& Q) { return wkv_kl(P, Q, box, o).value; };
           f.resampling = Resampling::subsampling;
-          if (Y) {
-            const auto k = wkv_kl(X, *Y, box, o);
-            r.Hcs = ok(-k.value);
-            if (k.coincident) r.note = std::to_string(k.coincident) + " p points found in q^cs (same observations)";
+          const bool loso = spec.knn_leave_specimen_out && clusters && clusters->x.size() == std::size_t(X.rows()) &&
+                            std::any_of(clusters->x.begin(), clusters->x.end(), [&](std::uint32_t g) { return g != clusters->x[0]; }) &&
+                            (!Y || clusters->y.size() == std::size_t(Y->rows()));
+          if (!loso) {
+            r.H = ok(knn_entropy(X, box, o).value);
+            f.h = [box, o](const Samples& S) { return knn_entropy(S, box, o).value; };
+            f.kl = [box, o](const Samples& P, const Samples& Q) { return wkv_kl(P, Q, box, o).value; };
+            if (Y) {
+              const auto k = wkv_kl(X, *Y, box, o);
+              r.Hcs = ok(-k.value);
+              if (k.coincident) r.note = std::to_string(k.coincident) + " p points found in q^cs (same observations)";
+            }
+          } else {
+            // neighbours from the other specimens only (knn.hpp).  The replicates get the labels
+            // as a last column, so the resampling (rows or specimens) carries them along
+            r.variant += ", leave-specimen-out";
+            r.H = ok(knn_entropy(X, box, o, clusters->x).value);
+            if (Y) r.Hcs = ok(-wkv_kl(X, *Y, box, o, clusters->x, clusters->y).value);
+            auto labelled = [](const Samples& S, const std::vector<std::uint32_t>& g) {
+              Samples L(S.rows(), S.cols() + 1);
+              L.leftCols(S.cols()) = S;
+              for (Eigen::Index i = 0; i < S.rows(); ++i) L(i, S.cols()) = double(g[std::size_t(i)]);
+              return L;
+            };
+            auto split = [](const Samples& L, std::vector<std::uint32_t>& g) {
+              g.resize(std::size_t(L.rows()));
+              for (Eigen::Index i = 0; i < L.rows(); ++i) g[std::size_t(i)] = std::uint32_t(L(i, L.cols() - 1));
+              return Samples(L.leftCols(L.cols() - 1));
+            };
+            auto several = [](const std::vector<std::uint32_t>& g) {
+              return std::any_of(g.begin(), g.end(), [&](std::uint32_t v) { return v != g[0]; });
+            };
+            f.h = [box, o, split, several](const Samples& L) {
+              std::vector<std::uint32_t> g;
+              const Samples S = split(L, g);
+              return several(g) ? knn_entropy(S, box, o, g).value : knn_entropy(S, box, o).value;
+            };
+            f.kl = [box, o, split, several](const Samples& LP, const Samples& LQ) {
+              std::vector<std::uint32_t> gp, gq;
+              const Samples P = split(LP, gp), Q = split(LQ, gq);
+              return several(gp) ? wkv_kl(P, Q, box, o, gp, gq).value : wkv_kl(P, Q, box, o).value;
+            };
+            ci_x = labelled(X, clusters->x);
+            if (Y) ci_y = labelled(*Y, clusters->y);
+            ci_labelled = true;
           }
         } else {
           throw EntropyError("unknown estimator '" + name + "' (plugin, binning, kde, spacing, voronoi, knn)");
@@ -282,7 +322,10 @@ std::vector<EstimateRecord> estimate_all(const Samples& X, const Samples* Y, con
       if (costly && spec.bootstrap > 0) r.note += "; CI skipped (dD Voronoi cost; use kNN/KDE CIs)";
       if (spec.bootstrap > 0 && !costly) try {
         const std::uint64_t seed = spec.seed ^ name_hash(name);
-        const Interval ci = confidence_interval(X, f.h, r.H.v, spec.bootstrap, seed, f.resampling, spec.level, spec.ci_kind, clusters);
+        const Samples& CX = ci_labelled ? ci_x : X;
+        const Samples* CY = ci_labelled && Y ? &ci_y : Y;
+        const Clusters* by = clusters && clusters->resample ? clusters : nullptr;
+        const Interval ci = confidence_interval(CX, f.h, r.H.v, spec.bootstrap, seed, f.resampling, spec.level, spec.ci_kind, by);
         r.ci_lo = ci.lo; r.ci_hi = ci.hi; r.has_ci = true;
         r.ci_method = ci_description(ci);
         if (ci.fallback)
@@ -291,7 +334,7 @@ std::vector<EstimateRecord> estimate_all(const Samples& X, const Samples* Y, con
                       "dependent, so the intervals are too narrow";
         if (Y && f.kl && r.Hcs.ok) {
           auto neg = [&f](const Samples& P, const Samples& Q) { return -f.kl(P, Q); };
-          const Interval c2 = confidence_interval(X, *Y, neg, r.Hcs.v, spec.bootstrap, seed + 1, f.resampling, spec.level, spec.ci_kind, clusters);
+          const Interval c2 = confidence_interval(CX, *CY, neg, r.Hcs.v, spec.bootstrap, seed + 1, f.resampling, spec.level, spec.ci_kind, by);
           r.cs_ci_lo = c2.lo; r.cs_ci_hi = c2.hi; r.has_cs_ci = true;
         }
       } catch (const EntropyError& e) {

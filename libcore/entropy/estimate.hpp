@@ -34,6 +34,9 @@ struct EstimateSpec {
   double level = 0.95;
   std::uint64_t seed = 1;
   int knn_k = 4;
+  // kNN with specimen labels (study mode): neighbours from the other specimens only (knn.hpp,
+  // ESTIMATORS.md "kNN on dependent rows"); false: all rows, as for one iid sample
+  bool knn_leave_specimen_out = true;
   double pseudo_count = 0;       // discrete/binned KL smoothing of q
   std::size_t voronoi_max_n_dd = 5000;  // d >= 3: above this N the dD Voronoi is skipped (cost)
   // KDE CIs: false (default) = replicates reuse the full-sample bandwidths rescaled by

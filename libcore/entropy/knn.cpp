@@ -106,7 +106,142 @@ class KthOther {
   std::vector<double> d2_;
 };
 
+// Squared distance from a point to its k-th nearest row of A (nothing left out).
+class KthNearest {
+ public:
+  KthNearest(const Samples& A, std::size_t k, bool sorted) : k_(k), idx_(k), d2_(k) {
+    if (std::size_t(A.rows()) < k) throw EntropyError("kNN: fewer than k rows to search");
+    if (sorted) s1_ = std::make_unique<Sorted1D>(A);
+    else tree_ = std::make_unique<detail::KdTree>(A);
+  }
+  double operator()(const double* x) {
+    if (s1_) {
+      s1_->nearest(x[0], k_, d2_.data());
+      return d2_[k_ - 1];
+    }
+    tree_->knn(x, k_, idx_.data(), d2_.data());
+    return d2_[k_ - 1];
+  }
+
+ private:
+  std::size_t k_;
+  std::unique_ptr<Sorted1D> s1_;
+  std::unique_ptr<detail::KdTree> tree_;
+  std::vector<std::uint32_t> idx_;
+  std::vector<double> d2_;
+};
+
+// Rows of Z whose label is not g, with periodic images; and their count before the images.
+Samples others(const Samples& Z, const std::vector<std::uint32_t>& lab, std::uint32_t g, const Box& zbox, std::size_t& n) {
+  std::vector<Eigen::Index> keep;
+  for (Eigen::Index i = 0; i < Z.rows(); ++i)
+    if (lab[std::size_t(i)] != g) keep.push_back(i);
+  Samples S(Eigen::Index(keep.size()), Z.cols());
+  for (std::size_t r = 0; r < keep.size(); ++r) S.row(Eigen::Index(r)) = Z.row(keep[r]);
+  return with_images(S, zbox, n);
+}
+
+void check_groups(const Samples& X, const std::vector<std::uint32_t>& g, const char* who) {
+  if (g.size() != std::size_t(X.rows())) throw EntropyError(std::string(who) + ": one group label per row needed");
+  for (std::uint32_t v : g)
+    if (v != g[0]) return;
+  throw EntropyError(std::string(who) + ": leave-group-out needs at least 2 groups (specimens)");
+}
+
+// Wrapped query points (periodic axes into [lo, hi)), one row each.
+Samples wrapped(const Samples& Z, const Box& zbox) {
+  Samples W = Z;
+  for (std::size_t j = 0; j < zbox.dim(); ++j) {
+    const auto& a = zbox.axes[j];
+    if (a.kind != Axis::Kind::periodic) continue;
+    const double L = a.length();
+    for (Eigen::Index i = 0; i < W.rows(); ++i) W(i, Eigen::Index(j)) = a.lo + std::fmod(std::fmod(W(i, Eigen::Index(j)) - a.lo, L) + L, L);
+  }
+  return W;
+}
+
 }  // namespace
+
+KnnResult knn_entropy(const Samples& X, const Box& box, const KnnOptions& opt, const std::vector<std::uint32_t>& groups) {
+  const char* who = "kNN entropy (leave-specimen-out)";
+  check_box(X, box, who);
+  check_finite(X, who, std::size_t(std::max(opt.k, 1)) + 2);
+  refuse_integer(X, who);
+  refuse_degenerate(X, who);
+  check_groups(X, groups, who);
+  const int d = int(X.cols());
+  const std::size_t n = std::size_t(X.rows()), k = std::size_t(opt.k);
+  Whitening w = whitening(X, !box.any_constrained() && opt.whiten, who);
+  if (!opt.whiten) { w.L.setIdentity(d, d); w.mean.setZero(d); w.log_det = 0; }
+  const Samples Z = w.apply(X);
+  const Box zbox = scaled_box(box, w);
+  const Samples Q = wrapped(Z, zbox);
+  std::vector<std::uint32_t> labels(groups);
+  std::sort(labels.begin(), labels.end());
+  labels.erase(std::unique(labels.begin(), labels.end()), labels.end());
+  double sum = 0;
+  for (std::uint32_t g : labels) {
+    std::size_t n_other = 0;
+    const Samples A = others(Z, groups, g, zbox, n_other);
+    if (n_other <= k) throw EntropyError(std::string(who) + ": fewer than k + 1 rows outside a specimen");
+    KthNearest kth(A, k, d == 1 && !opt.tree_1d);
+    const double c = digamma(double(n_other) + 1);
+    for (std::size_t i = 0; i < n; ++i) {
+      if (groups[i] != g) continue;
+      const Eigen::RowVectorXd x = Q.row(Eigen::Index(i));
+      const double dk2 = kth(x.data());
+      if (!(dk2 > 0)) throw EntropyError(std::string(who) + ": zero k-NN distance (a row repeated in another specimen)");
+      sum += c + 0.5 * d * std::log(dk2);
+    }
+  }
+  KnnResult r;
+  r.n = n; r.k = opt.k;
+  r.value = sum / double(n) - digamma(double(k)) + log_unit_ball_volume(d) + w.log_det;
+  return r;
+}
+
+KnnResult wkv_kl(const Samples& X, const Samples& Y, const Box& box, const KnnOptions& opt,
+                 const std::vector<std::uint32_t>& gx, const std::vector<std::uint32_t>& gy) {
+  const char* who = "kNN KL (Wang-Kulkarni-Verdu, leave-specimen-out)";
+  check_box(X, box, who);
+  if (X.cols() != Y.cols()) throw EntropyError(std::string(who) + ": p and q have different dimensions");
+  check_finite(X, who, std::size_t(opt.k) + 2);
+  check_finite(Y, "kNN KL reference q", std::size_t(opt.k) + 2);
+  refuse_integer(X, who);
+  refuse_degenerate(X, who);
+  check_groups(X, gx, who);
+  if (gy.size() != std::size_t(Y.rows())) throw EntropyError(std::string(who) + ": one group label per q row needed");
+  const int d = int(X.cols());
+  const std::size_t n = std::size_t(X.rows()), k = std::size_t(opt.k);
+  Whitening w = whitening(X, !box.any_constrained() && opt.whiten, who);
+  if (!opt.whiten) { w.L.setIdentity(d, d); w.mean.setZero(d); }
+  const Samples ZX = w.apply(X), ZY = w.apply(Y);
+  const Box zbox = scaled_box(box, w);
+  const Samples QX = wrapped(ZX, zbox);
+  std::vector<std::uint32_t> labels(gx);
+  std::sort(labels.begin(), labels.end());
+  labels.erase(std::unique(labels.begin(), labels.end()), labels.end());
+  const bool sorted = d == 1 && !opt.tree_1d;
+  double sum = 0;
+  for (std::uint32_t g : labels) {
+    std::size_t n_other = 0, m_other = 0;
+    const Samples AX = others(ZX, gx, g, zbox, n_other), AY = others(ZY, gy, g, zbox, m_other);
+    if (n_other < k || m_other < k) throw EntropyError(std::string(who) + ": fewer than k rows of p or q outside a specimen");
+    KthNearest rho(AX, k, sorted), nu(AY, k, sorted);
+    const double c = std::log(double(m_other) / double(n_other));
+    for (std::size_t i = 0; i < n; ++i) {
+      if (gx[i] != g) continue;
+      const Eigen::RowVectorXd x = QX.row(Eigen::Index(i));
+      const double r2 = rho(x.data()), v2 = nu(x.data());
+      if (!(r2 > 0) || !(v2 > 0)) throw EntropyError(std::string(who) + ": zero k-NN distance (a row repeated in another specimen)");
+      sum += 0.5 * d * (std::log(v2) - std::log(r2)) + c;
+    }
+  }
+  KnnResult r;
+  r.n = n; r.m = std::size_t(Y.rows()); r.k = opt.k;
+  r.value = sum / double(n);
+  return r;
+}
 
 KnnResult knn_entropy(const Samples& X, const Box& box, const KnnOptions& opt) {
   const char* who = "kNN entropy";

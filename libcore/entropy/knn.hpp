@@ -38,4 +38,21 @@ struct KnnResult {
 KnnResult knn_entropy(const Samples& X, const Box& box, const KnnOptions& opt = {});
 KnnResult wkv_kl(const Samples& X, const Samples& Y, const Box& box, const KnnOptions& opt = {});
 
+// Leave-group-out versions (groups: the specimen of every row; labels shared by X and Y).  Rows
+// of one specimen are not independent: contacts of one network, particles of one packing sit
+// closer to each other in phase space than independent draws would (measured on the study's
+// contact orientation: kNN H 0.03-0.05 below KDE/binning, H^cs ~ -0.05 where a histogram KL gives
+// 0.003-0.02).  So the neighbours of x_i (group g) are searched among the rows of the OTHER
+// groups only, n_{-g} of X and m_{-g} of Y, which are independent of x_i:
+//   h = (1/n) sum_i [psi(n_{-g(i)} + 1) - psi(k) + ln c_d + d ln rho_i]   (rho_i among n_{-g} rows)
+//   D = (1/n) sum_i [d ln(nu_i / rho_i) + ln(m_{-g(i)} / n_{-g(i)})]    (nu_i among m_{-g} rows)
+// (the estimators above with x_i's n - 1 others replaced by the n_{-g} independent ones; each
+// term has the same expectation as in Kozachenko-Leonenko / Wang-Kulkarni-Verdu).  Needs >= 2
+// groups and > k rows outside every group.  A p row that is a q^cs row (same specimen) is
+// excluded with its group, so no coincidence rule is needed.
+KnnResult knn_entropy(const Samples& X, const Box& box, const KnnOptions& opt,
+                      const std::vector<std::uint32_t>& groups);
+KnnResult wkv_kl(const Samples& X, const Samples& Y, const Box& box, const KnnOptions& opt,
+                 const std::vector<std::uint32_t>& groups_x, const std::vector<std::uint32_t>& groups_y);
+
 }  // namespace gran::entropy

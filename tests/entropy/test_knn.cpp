@@ -85,3 +85,63 @@ TEST_CASE("kNN in 1-D: the sorted search gives the kd-tree's values exactly", "[
     CHECK(knn_entropy(E, half, fast).value == knn_entropy(E, half, tree).value);
   }
 }
+
+namespace {
+// G specimens of clustered rows: each specimen draws `centres` N(0, 1) points and `per` rows
+// around each (sd `jitter`): rows of one specimen are dependent (near each other), specimens
+// independent; the distribution of a row is N(0, 1 + jitter^2) per axis
+Samples clustered(std::size_t G, std::size_t centres, std::size_t per, double jitter, int d, std::uint64_t seed,
+                  std::vector<std::uint32_t>& groups) {
+  Rng r(seed);
+  Samples X(Eigen::Index(G * centres * per), d);
+  groups.clear();
+  Eigen::Index i = 0;
+  for (std::size_t g = 0; g < G; ++g)
+    for (std::size_t c = 0; c < centres; ++c) {
+      Eigen::VectorXd m(d);
+      for (int j = 0; j < d; ++j) m(j) = r.normal();
+      for (std::size_t k = 0; k < per; ++k, ++i) {
+        for (int j = 0; j < d; ++j) X(i, j) = m(j) + jitter * r.normal();
+        groups.push_back(std::uint32_t(g));
+      }
+    }
+  return X;
+}
+}  // namespace
+
+TEST_CASE("kNN leave-specimen-out: unbiased on dependent rows where the pooled estimators are not", "[knn]") {
+  // 8 specimens x 100 centres x 4 rows (jitter 0.005 in 1-D, 0.05 in 2-D); p and q independent
+  // draws of the same law: KL = 0, h = 0.5 d ln(2 pi e (1 + jitter^2))
+  for (int d : {1, 2}) {
+    const double jit = d == 1 ? 0.005 : 0.05;
+    std::vector<std::uint32_t> gp, gq;
+    const Samples P = clustered(8, 100, 4, jit, d, 11 + d, gp), Q = clustered(8, 200, 4, jit, d, 21 + d, gq);
+    const Box b = Box::open(std::size_t(d));
+    const double h = 0.5 * d * std::log(2 * M_PI * M_E * (1 + jit * jit));
+    const double kl_pooled = wkv_kl(P, Q, b).value, kl_loso = wkv_kl(P, Q, b, {}, gp, gq).value;
+    const double h_pooled = knn_entropy(P, b).value, h_loso = knn_entropy(P, b, {}, gp).value;
+    INFO("d = " << d << ": KL pooled " << kl_pooled << ", leave-specimen-out " << kl_loso << "; h pooled "
+                << h_pooled << ", leave-specimen-out " << h_loso << ", truth " << h);
+    // measured (these seeds): KL pooled 0.23 / 0.35, leave-specimen-out 0.026 / -0.006; h pooled
+    // -0.16 / -0.29 from the truth, leave-specimen-out +0.046 / +0.068 (d = 1 / 2; the residual:
+    // the other specimens' rows are clustered too, so their k nearest are not k independent draws)
+    CHECK(kl_pooled > 0.15);             // the k-NN ball of a p row holds its own cluster
+    CHECK(std::abs(kl_loso) < 0.04);
+    CHECK(h_pooled < h - 0.12);
+    CHECK(h_loso == Approx(h).margin(0.08));
+  }
+  // independent rows: the two agree with each other and with the truth
+  std::vector<std::uint32_t> g(4000);
+  for (std::size_t i = 0; i < g.size(); ++i) g[i] = std::uint32_t(i % 8);
+  const Samples P = normal(4000, 2, 31), Q = normal(4000, 2, 32, 1.5);
+  const double kl = std::log(1.5 * 1.5) + 1 / (1.5 * 1.5) - 1;  // KL(N(0,I) || N(0, 2.25 I)), d = 2
+  CHECK(wkv_kl(P, Q, Box::open(2), {}, g, g).value == Approx(kl).margin(0.04));
+  CHECK(knn_entropy(P, Box::open(2), {}, g).value == Approx(std::log(2 * M_PI * M_E)).margin(0.04));
+  // a p row that is a q row (p pooled into q^cs) leaves with its specimen: KL ~ 0, not the bias
+  const Samples Pq = Q.topRows(2000);
+  std::vector<std::uint32_t> gpq(g.begin(), g.begin() + 2000);
+  CHECK(std::abs(wkv_kl(Pq, Q, Box::open(2), {}, gpq, g).value) < 0.03);
+  // periodic axis (orientation-like), one group: refused with the reason
+  std::vector<std::uint32_t> one(4000, 0);
+  CHECK_THROWS_WITH(knn_entropy(P, Box::open(2), {}, one), Catch::Contains("at least 2 groups"));
+}

@@ -199,7 +199,7 @@ int main(int argc, char** argv) {
   std::string boxes_file, ci_resampling = "specimens";
   std::string estimators = "plugin,binning,kde,spacing,voronoi,knn", periodic, bounded, open_cols, snapshots;
   std::string cs_forward = "25:30", cs_reverse = "1:5", dequantise, ci_kind = "normal";
-  bool discrete = false, no_joints = false, timings = false;
+  bool discrete = false, no_joints = false, timings = false, pooled_neighbours = false;
   gran::entropy::EstimateSpec spec;
   spec.bootstrap = 20;
   unsigned long long seed = 1;
@@ -255,6 +255,9 @@ int main(int argc, char** argv) {
             ->check(CLI::IsMember({"normal", "quantile"}));
         app.add_option("--seed", seed, "seed of the CIs and of --dequantise, 0 .. 2^63-1")->check(gran::cli::Seed());
         app.add_option("--knn-k", spec.knn_k, "k of the kNN estimators")->check(gran::cli::Integer(1, 1000000));
+        app.add_flag("--knn-pooled-neighbours", pooled_neighbours,
+                     "study: kNN neighbours among all rows of a snapshot (default: among the other specimens' rows "
+                     "only, since rows of one specimen are dependent; ESTIMATORS.md)");
         app.add_flag("--voronoi-q-map", spec.voronoi_reuse_reference,
                      "Voronoi H^cs: map p and q^cs to the box by q^cs's map (its cells prepared once, reused for every "
                      "snapshot: 1.6x faster study Voronoi) instead of p's; less accurate on heavy tails (ESTIMATORS.md)");
@@ -274,6 +277,7 @@ int main(int argc, char** argv) {
       },
       [&](gran::cli::Context& ctx) {
         spec.seed = seed;
+        spec.knn_leave_specimen_out = !pooled_neighbours;
         spec.ci_kind = ci_kind == "quantile" ? gran::entropy::CiKind::quantile : gran::entropy::CiKind::normal;
         ctx.set_seed(seed);
         spec.estimators = split(estimators, ',');
@@ -510,7 +514,8 @@ int main(int argc, char** argv) {
               cl.count = files.size();
               std::swap(spec, s2);
               try {
-                run_one(X, have_q[ph] ? &Q[ph] : nullptr, box, base, by_specimen ? &cl : nullptr);
+                cl.resample = by_specimen;  // the labels also serve the leave-specimen-out kNN
+                run_one(X, have_q[ph] ? &Q[ph] : nullptr, box, base, &cl);
               } catch (const gran::entropy::EntropyError& e) {
                 std::swap(spec, s2);
                 throw DataError(name + " frame " + std::to_string(k), e.what());
