@@ -10,6 +10,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <functional>
 #include <cmath>
 #include <sstream>
 
@@ -61,6 +62,46 @@ Value ok(double v) {
   x.ok = std::isfinite(v);
   if (!x.ok) x.flag = "non-finite value";
   return x;
+}
+
+// Specimen labels as a last column, so that a CI's resampling (rows or specimens) carries them
+Samples labelled(const Samples& S, const std::vector<std::uint32_t>& g) {
+  Samples L(S.rows(), S.cols() + 1);
+  L.leftCols(S.cols()) = S;
+  for (Eigen::Index i = 0; i < S.rows(); ++i) L(i, S.cols()) = double(g[std::size_t(i)]);
+  return L;
+}
+Samples split(const Samples& L, std::vector<std::uint32_t>& g) {
+  g.resize(std::size_t(L.rows()));
+  for (Eigen::Index i = 0; i < L.rows(); ++i) g[std::size_t(i)] = std::uint32_t(L(i, L.cols() - 1));
+  return Samples(L.leftCols(L.cols() - 1));
+}
+bool several(const std::vector<std::uint32_t>& g) {
+  return std::any_of(g.begin(), g.end(), [&](std::uint32_t v) { return v != g[0]; });
+}
+Samples without(const Samples& S, const std::vector<std::uint32_t>& lab, std::uint32_t g) {
+  std::vector<Eigen::Index> keep;
+  for (Eigen::Index i = 0; i < S.rows(); ++i)
+    if (lab[std::size_t(i)] != g) keep.push_back(i);
+  Samples R(Eigen::Index(keep.size()), S.cols());
+  for (std::size_t r = 0; r < keep.size(); ++r) R.row(Eigen::Index(r)) = S.row(keep[r]);
+  return R;
+}
+
+// Delete-a-specimen jackknife of a plug-in KL (Quenouille 1956; Efron & Stein 1981): with G
+// independent specimens the plug-in's bias is a/G whatever the dependence of the rows inside a
+// specimen, so KL_J = G KL - (G - 1) mean_g KL_{-g} (specimen g left out of p and q) removes it.
+// The first-order formula (K-1)/(2N) + sum p(1-q)/(2Mq) assumes independent rows: on the study's
+// contact journal (rows of one face share its valence) it left H^cs ~ -0.03 in the null test.
+double jackknife_kl(const Samples& P, const Samples& Q, const std::vector<std::uint32_t>& gp,
+                    const std::vector<std::uint32_t>& gq, const std::function<double(const Samples&, const Samples&)>& kl) {
+  std::vector<std::uint32_t> labels(gp);
+  std::sort(labels.begin(), labels.end());
+  labels.erase(std::unique(labels.begin(), labels.end()), labels.end());
+  const double G = double(labels.size()), full = kl(P, Q);
+  double loo = 0;
+  for (std::uint32_t g : labels) loo += kl(without(P, gp, g), without(Q, gq, g));
+  return G * full - (G - 1) * loo / G;
 }
 
 struct Family {
@@ -144,6 +185,31 @@ std::vector<EstimateRecord> estimate_all(const Samples& X, const Samples* Y, con
           if (!k.note.empty() && k.finite) r.note += "; " + k.note;
           if (spec.pseudo_count == 0) r.cs_unsupported_mass = k.p_mass_unsupported;
           if (k.excess_unsupported) r.Hcs.flag = k.note;
+          const bool jack = spec.kl_specimen_jackknife && clusters && clusters->x.size() == std::size_t(X.rows()) &&
+                            clusters->y.size() == std::size_t(Y->rows()) && several(clusters->x);
+          if (jack && k.finite) {
+            // bias by the delete-a-specimen jackknife (rows of a specimen are dependent)
+            auto plain = [pc, unseen](const Samples& P, const Samples& Q) {
+              const KLResult a = discrete_kl(count_states(P), count_states(Q), pc, nullptr, unseen);
+              return a.finite ? a.kl : std::numeric_limits<double>::infinity();
+            };
+            const double kj = jackknife_kl(X, *Y, clusters->x, clusters->y, plain);
+            std::ostringstream nj;
+            nj << "; H^cs bias by the delete-a-specimen jackknife (first-order formula: " << -k.kl_bias_corrected << ")";
+            r.note += nj.str();
+            r.variant += ", H^cs specimen jackknife";
+            r.Hcs = ok(-kj);
+            if (k.excess_unsupported) r.Hcs.flag = k.note;
+            f.h = [](const Samples& L) { std::vector<std::uint32_t> g; return discrete_entropy(count_states(split(L, g))).chao_shen; };
+            f.kl = [plain](const Samples& LP, const Samples& LQ) {
+              std::vector<std::uint32_t> gp, gq;
+              const Samples P = split(LP, gp), Q = split(LQ, gq);
+              return several(gp) ? jackknife_kl(P, Q, gp, gq, plain) : plain(P, Q);
+            };
+            ci_x = labelled(X, clusters->x);
+            ci_y = labelled(*Y, clusters->y);
+            ci_labelled = true;
+          }
         }
       } else {
         if (integer) throw EntropyError("integer-valued data: continuous estimator refused (use plugin, or dequantise)");
@@ -168,6 +234,8 @@ std::vector<EstimateRecord> estimate_all(const Samples& X, const Samples* Y, con
           };
           f.resampling = Resampling::bootstrap;
           if (Y) {
+            // bins q left empty stay +inf (flagged): on the study's null test the common-support
+            // KL of the sparse 2-D/3-D/4-D histograms was -0.15 to -0.6 (ESTIMATORS.md)
             const KLResult k = binned_kl(X, *Y, box, o);
             if (k.finite) r.Hcs = ok(-k.kl_bias_corrected);
             else { r.Hcs.v = -std::numeric_limits<double>::infinity(); r.Hcs.flag = k.note; }
@@ -268,26 +336,12 @@ std::vector<EstimateRecord> estimate_all(const Samples& X, const Samples* Y, con
             r.variant += ", leave-specimen-out";
             r.H = ok(knn_entropy(X, box, o, clusters->x).value);
             if (Y) r.Hcs = ok(-wkv_kl(X, *Y, box, o, clusters->x, clusters->y).value);
-            auto labelled = [](const Samples& S, const std::vector<std::uint32_t>& g) {
-              Samples L(S.rows(), S.cols() + 1);
-              L.leftCols(S.cols()) = S;
-              for (Eigen::Index i = 0; i < S.rows(); ++i) L(i, S.cols()) = double(g[std::size_t(i)]);
-              return L;
-            };
-            auto split = [](const Samples& L, std::vector<std::uint32_t>& g) {
-              g.resize(std::size_t(L.rows()));
-              for (Eigen::Index i = 0; i < L.rows(); ++i) g[std::size_t(i)] = std::uint32_t(L(i, L.cols() - 1));
-              return Samples(L.leftCols(L.cols() - 1));
-            };
-            auto several = [](const std::vector<std::uint32_t>& g) {
-              return std::any_of(g.begin(), g.end(), [&](std::uint32_t v) { return v != g[0]; });
-            };
-            f.h = [box, o, split, several](const Samples& L) {
+            f.h = [box, o](const Samples& L) {
               std::vector<std::uint32_t> g;
               const Samples S = split(L, g);
               return several(g) ? knn_entropy(S, box, o, g).value : knn_entropy(S, box, o).value;
             };
-            f.kl = [box, o, split, several](const Samples& LP, const Samples& LQ) {
+            f.kl = [box, o](const Samples& LP, const Samples& LQ) {
               std::vector<std::uint32_t> gp, gq;
               const Samples P = split(LP, gp), Q = split(LQ, gq);
               return several(gp) ? wkv_kl(P, Q, box, o, gp, gq).value : wkv_kl(P, Q, box, o).value;

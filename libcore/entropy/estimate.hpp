@@ -37,6 +37,9 @@ struct EstimateSpec {
   // kNN with specimen labels (study mode): neighbours from the other specimens only (knn.hpp,
   // ESTIMATORS.md "kNN on dependent rows"); false: all rows, as for one iid sample
   bool knn_leave_specimen_out = true;
+  // plugin H^cs with specimen labels: bias by the delete-a-specimen jackknife instead of the
+  // first-order formula (rows of one specimen are dependent; estimate.cpp, ESTIMATORS.md)
+  bool kl_specimen_jackknife = true;
   double pseudo_count = 0;       // discrete/binned KL smoothing of q
   std::size_t voronoi_max_n_dd = 5000;  // d >= 3: above this N the dD Voronoi is skipped (cost)
   // KDE CIs: false (default) = replicates reuse the full-sample bandwidths rescaled by

@@ -124,3 +124,27 @@ TEST_CASE("plugin H^cs with states unseen in q^cs: finite, on the common support
   CHECK(r.cs_unsupported_mass == Approx(2.0 / 6).epsilon(1e-12));
   CHECK(r.Hcs.flag.empty());  // 2 rows unseen: Poisson(6/9) tail 0.144, sampling explains it
 }
+
+TEST_CASE("plugin H^cs with specimen labels: delete-a-specimen jackknife, by hand", "[estimate][discrete]") {
+  // specimen 0: p {1, 1}, q {1, 2}; specimen 1: p {1, 2}, q {2, 2}.
+  // all: p (3/4, 1/4), q (1/4, 3/4): KL = 3/4 ln 3 - 1/4 ln 3 = 1/2 ln 3
+  // without 0: p (1/2, 1/2), q {2, 2}: state 1 unseen, p~ = 1 on state 2, q_2 = 1: KL_S = 0
+  // without 1: p {1, 1}, q (1/2, 1/2): KL = ln 2
+  // jackknife: 2 (1/2 ln 3) - (2 - 1)(0 + ln 2)/2 = ln 3 - ln 2 / 2
+  Samples p(4, 1), q(4, 1);
+  p << 1, 1, 1, 2;
+  q << 1, 2, 2, 2;
+  Clusters c;
+  c.x = {0, 0, 1, 1};
+  c.y = {0, 0, 1, 1};
+  c.count = 2;
+  EstimateSpec s;
+  s.estimators = {"plugin"};
+  const auto r = estimate_all(p, &q, Box::open(1), s, &c)[0];
+  REQUIRE(r.Hcs.ok);
+  CHECK(r.Hcs.v == Approx(-(std::log(3.0) - 0.5 * std::log(2.0))).epsilon(1e-12));
+  CHECK_THAT(r.note, Catch::Contains("jackknife"));
+  s.kl_specimen_jackknife = false;  // the first-order formula: 1/2 ln 3 - [1/8 + (3/4)(3/4)/(8/4) + (1/4)(1/4)/(8*3/4)]
+  const auto f = estimate_all(p, &q, Box::open(1), s, &c)[0];
+  CHECK(f.Hcs.v == Approx(-(0.5 * std::log(3.0) - (0.125 + 0.28125 + 0.0104166666667))).epsilon(1e-9));
+}

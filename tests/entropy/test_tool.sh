@@ -175,20 +175,23 @@ echo '{"schema": "entropy-boxes/1", "results": {"boxes": {"particles/spin": [{"l
 check "bad boxes file: exit 1, names the file, no output" '[ $rc -eq 1 ] && grep -q "badbox.json" "$T/bb.err" && [ ! -e "$T/bb.json" ]'
 "$TOOL" -q --study $CS --boxes-from $CS -o "$T/two.json" 2>/dev/null; rc=$?
 check "--study with --boxes-from: usage error exit 2" '[ $rc -eq 2 ] && [ ! -e "$T/two.json" ]'
-check "study: plugin H^cs = -(plug-in KL - bias correction), recomputed by hand from the files" '$PY - "$T" <<"PYEOF"
+check "study: plugin H^cs = -(delete-a-specimen jackknife of the plug-in KL), recomputed by hand from the files" '$PY - "$T" <<"PYEOF"
 import sys, json, math, numpy as np, h5py
 T = sys.argv[1]
-def frame(k):
-    return np.concatenate([h5py.File(f"{T}/micro-{s}.h5")["micro/particles/coordination"][400 * k:400 * (k + 1)] for s in range(3)])
-p, q = frame(2), np.concatenate([frame(2), frame(3)])
-N, M = len(p), len(q)
-kl = bias = 0.0
-for s in np.unique(p):
-    ps, qs = np.mean(p == s), np.mean(q == s)
-    kl += ps * math.log(ps / qs); bias += ps * (1 - qs) / (2 * M * qs)
-bias += (len(np.unique(p)) - 1) / (2 * N)
+def frame(k, specs):
+    return np.concatenate([h5py.File(f"{T}/micro-{s}.h5")["micro/particles/coordination"][400 * k:400 * (k + 1)] for s in specs])
+def kl(p, q):
+    return sum(np.mean(p == s) * math.log(np.mean(p == s) / np.mean(q == s)) for s in np.unique(p))
+def both(specs):
+    return frame(2, specs), np.concatenate([frame(2, specs), frame(3, specs)])
+full = kl(*both(range(3)))
+loo = [kl(*both([t for t in range(3) if t != g])) for g in range(3)]
+jack = 3 * full - 2 * sum(loo) / 3
+p, q = both(range(3)); N, M = len(p), len(q)  # the first-order formula, reported in the note
+first = full - (len(np.unique(p)) - 1) / (2 * N) - sum(np.mean(p == s) * (1 - np.mean(q == s)) / (2 * M * np.mean(q == s)) for s in np.unique(p))
 r = [r for r in json.load(open(f"{T}/study.json"))["results"] if r["quantity"] == "particles/coordination" and r["snapshot"] == 2][0]
-assert abs(r["H_cs"] + (kl - bias)) < 1e-9 and bias > 1e-3 and r["H_cs_unsupported_mass"] == 0, (r["H_cs"], kl, bias)
+assert abs(r["H_cs"] + jack) < 1e-9 and abs(jack - full) > 1e-4 and r["H_cs_unsupported_mass"] == 0, (r["H_cs"], jack, full)
+assert "jackknife (first-order formula: %.6g" % -first in r["note"], (r["note"], first)
 PYEOF'
 # issue 14: typos are usage errors naming the unknown and the valid names; --discrete does not
 # silently replace the families asked for
