@@ -198,8 +198,11 @@ std::vector<EstimateRecord> estimate_all(const Samples& X, const Samples* Y, con
             nj << "; H^cs bias by the delete-a-specimen jackknife (first-order formula: " << -k.kl_bias_corrected << ")";
             r.note += nj.str();
             r.variant += ", H^cs specimen jackknife";
+            // the Good-Turing/Poisson check assumes independent rows: rare states of a specimen
+            // come in clumps (a face's valence in each of its links), so on the study's null test
+            // it fired at 4 of 6 snapshots; with specimens the unseen mass is reported, not flagged
             r.Hcs = ok(-kj);
-            if (k.excess_unsupported) r.Hcs.flag = k.note;
+            if (k.excess_unsupported) r.note += " (Good-Turing check not applied: rows of a specimen are dependent)";
             f.h = [](const Samples& L) { std::vector<std::uint32_t> g; return discrete_entropy(count_states(split(L, g))).chao_shen; };
             f.kl = [plain](const Samples& LP, const Samples& LQ) {
               std::vector<std::uint32_t> gp, gq;
