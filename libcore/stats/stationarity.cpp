@@ -455,7 +455,8 @@ ZeroReach reach_zero(const std::vector<double>& strain, const std::vector<double
 json zero_reach_json(const ZeroReach& z) {
   return {{"strain", z.reached ? json(z.strain) : json(nullptr)},
           {"bracket", z.reached ? json::array({fin(z.last_excluding), z.strain}) : json(nullptr)},
-          {"first_touch", fin(z.first_touch)}, {"covering_snapshots", z.covering_run}, {"snapshots", z.snapshots}};
+          {"first_touch", fin(z.first_touch)}, {"covering_snapshots", z.covering_run}, {"snapshots", z.snapshots},
+          {"snapshots_without_ci", z.skipped}};
 }
 
 json family_agreement(const std::vector<std::pair<std::string, ZeroReach>>& fam, bool decreasing) {
@@ -464,7 +465,11 @@ json family_agreement(const std::vector<std::pair<std::string, ZeroReach>>& fam,
   double lo = -INFINITY, hi = INFINITY, smin = INFINITY, smax = -INFINITY;
   int reached = 0;
   json not_reached = json::array();
+  json incomplete = json::array();
+  std::size_t taking_part = 0;
   for (auto& [name, z] : fam) {
+    if (z.skipped > z.snapshots) { incomplete.push_back(name); continue; }  // most of its curve is missing
+    ++taking_part;
     if (!z.reached) { not_reached.push_back(name); continue; }
     ++reached;
     lo = std::max(lo, std::isfinite(z.last_excluding) ? sgn * z.last_excluding : -INFINITY);
@@ -473,12 +478,13 @@ json family_agreement(const std::vector<std::pair<std::string, ZeroReach>>& fam,
     smax = std::max(smax, z.strain);
   }
   json j;
-  j["families"] = fam.size();
+  j["families"] = taking_part;
+  j["incomplete"] = incomplete;
   j["reached"] = reached;
   j["not_reached"] = not_reached;
   const bool overlap = reached > 0 && lo < hi;
-  if (fam.size() < 2) j["agree"] = nullptr;
-  else j["agree"] = reached == 0 || (reached == static_cast<int>(fam.size()) && overlap);
+  if (taking_part < 2) j["agree"] = nullptr;
+  else j["agree"] = reached == 0 || (reached == static_cast<int>(taking_part) && overlap);
   j["strain_range"] = reached > 0 ? json::array({smin, smax}) : json(nullptr);
   // the common bracket in eps11, in path order (null end: from the first snapshot on)
   j["common_bracket"] = overlap ? json::array({std::isfinite(lo) ? json(sgn * lo) : json(nullptr), sgn * hi}) : json(nullptr);

@@ -113,13 +113,16 @@ struct ZeroReach {
   double first_touch = NAN;      // first snapshot whose CI covers 0 at all
   std::size_t covering_run = 0;  // snapshots in the final covering run
   std::size_t snapshots = 0;
+  std::size_t skipped = 0;       // path snapshots without H^cs or its CI (set by the caller; not in `snapshots`)
 };
 ZeroReach reach_zero(const std::vector<double>& strain, const std::vector<double>& lo, const std::vector<double>& hi);
 nlohmann::json zero_reach_json(const ZeroReach& z);
 // Agreement between estimator families on one curve (same quantity, density, phase): they agree
 // when their brackets (last_excluding, strain] have a common point along the path (decreasing:
-// the path runs to smaller eps11), or when none reaches zero. {"families", "reached", "agree"
-// (null with fewer than 2 families), "common_bracket", "strain_range", "not_reached"}.
+// the path runs to smaller eps11), or when none reaches zero. A family missing more snapshots
+// than it has (skipped > snapshots) takes no part: it is listed as "incomplete". {"families"
+// (taking part), "incomplete", "reached", "agree" (null with fewer than 2 taking part),
+// "common_bracket", "strain_range", "not_reached"}.
 nlohmann::json family_agreement(const std::vector<std::pair<std::string, ZeroReach>>& families, bool decreasing);
 
 }  // namespace gran::stats

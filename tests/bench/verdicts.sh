@@ -8,9 +8,10 @@
 # Usage: bash tests/bench/verdicts.sh [BUILD [DATA [OUT]]]
 #   BUILD  build folder with bin/ (default: build)
 #   DATA   study folder with {dense,loose}/{traj,micro}-NNN.h5 (default: results); only read
-#   OUT    outputs (boxes.json, {dense,loose}/entropy.json, stationarity.json); default a new
+#   OUT    outputs (boxes.json, {dense,loose}/entropy-FAMILY.json, stationarity.json); default a new
 #          folder under /tmp; JSONs already there are reused, so a rerun only prints
 #   ESTIMATORS=plugin,binning,knn  families of the H^cs curves (the fast ones by default)
+#   NULL_ESTIMATORS=$ESTIMATORS     families of the null coverage (tests/bench/hcs_null_coverage.sh)
 #   MIN_SPECIMENS=8  fewer specimens per density is an error
 #   ENTROPY_ARGS, STATIONARITY_ARGS  extra options (windows of another scale, e.g. SCALE=tiny:
 #     ENTROPY_ARGS="--cs-forward 5:6 --cs-reverse 4:5" STATIONARITY_ARGS="--intervals 4:5 5:6
@@ -36,32 +37,42 @@ echo "verdicts: data $data, outputs $out, families $est" >&2
 if [ ! -s "$out/boxes.json" ]; then
   "$bin/entropy-estimate" -q --boxes-from "$data"/dense/micro-*.h5 "$data"/loose/micro-*.h5 -o "$out/boxes.json"
 fi
+# one entropy table per density and family, so adding a family runs only that family
+ent_args=()
 for d in dense loose; do
-  if [ ! -s "$out/$d/entropy.json" ]; then
-    start=$(date +%s)
-    "$bin/entropy-estimate" -q --study "$data/$d"/micro-*.h5 --estimators "$est" --boxes "$out/boxes.json" \
-      ${ENTROPY_ARGS:-} -o "$out/$d/entropy.json"
-    echo "verdicts: $d entropy table $(( $(date +%s) - start )) s" >&2
-  fi
+  for fam in ${est//,/ }; do
+    f=$out/$d/entropy-$fam.json
+    if [ ! -s "$f" ]; then
+      start=$(date +%s)
+      "$bin/entropy-estimate" -q --study "$data/$d"/micro-*.h5 --estimators "$fam" --boxes "$out/boxes.json" \
+        ${ENTROPY_ARGS:-} -o "$f"
+      echo "verdicts: $d $fam entropy table $(( $(date +%s) - start )) s" >&2
+    fi
+    ent_args+=("$d=$f")
+  done
 done
-if [ ! -s "$out/stationarity.json" ]; then
-  "$bin/stationarity-test" -q --dense "$data"/dense/traj-*.h5 --loose "$data"/loose/traj-*.h5 \
-    --entropy dense="$out/dense/entropy.json" loose="$out/loose/entropy.json" ${STATIONARITY_ARGS:-} \
-    -o "$out/stationarity.json"
-fi
-
 null=$out/hcs_null_coverage.txt
-if [ -f "$here/hcs_null_coverage.sh" ]; then
-  bash "$here/hcs_null_coverage.sh" "$build" "$data" "$out" > "$null"
+if [ -s "$null" ] && ! grep -q "not measured" "$null"; then :  # reused
+elif [ -f "$here/hcs_null_coverage.sh" ]; then
+  start=$(date +%s)
+  # interface: [BUILD_DIR] [STUDY_DIR] [ESTIMATORS] [WORK_DIR]; the same families as the curves
+  bash "$here/hcs_null_coverage.sh" "$build" "$data" "${NULL_ESTIMATORS:-$est}" "$out/null" > "$null"
+  echo "verdicts: null coverage $(( $(date +%s) - start )) s" >&2
 else
   echo "(tests/bench/hcs_null_coverage.sh is not in this checkout: not measured)" > "$null"
+fi
+if [ ! -s "$out/stationarity.json" ] || [ -n "$(find "$out" -name 'entropy-*.json' -newer "$out/stationarity.json")" ]; then
+  "$bin/stationarity-test" -q --dense "$data"/dense/traj-*.h5 --loose "$data"/loose/traj-*.h5 \
+    --entropy "${ent_args[@]}" ${STATIONARITY_ARGS:-} \
+    -o "$out/stationarity.json"
 fi
 
 python3 - "$out" "$null" <<'PY'
 import json, sys
 out, null = sys.argv[1], sys.argv[2]
 st = json.load(open(f"{out}/stationarity.json"))["results"]
-ent = {d: json.load(open(f"{out}/{d}/entropy.json")) for d in ("dense", "loose")}
+import glob
+ent = {d: json.load(open(sorted(glob.glob(f"{out}/{d}/entropy-*.json"))[0])) for d in ("dense", "loose")}
 
 def find(j, key):  # the first value stored under `key` anywhere in j
     if isinstance(j, dict):
@@ -146,6 +157,7 @@ for r in rows:
     if b["strain"] is None: c = "not reached"
     elif b["bracket"][0] is None: c = f"<= {pct(b['strain'])}"
     else: c = f"{pct(b['strain'])} ({pct(b['bracket'][0])}, {pct(b['bracket'][1])}]"
+    if b.get("in_reference_window"): c += " ref"
     if b.get("snapshots_without_ci"): c += f" ({b['snapshots_without_ci']} w/o CI)"
     cell[(r["density"], r["quantity"], r["phase"], r["estimator"])] = c
 agree = {(a["density"], a["quantity"], a["phase"]): a for a in st.get("entropy_zero_agreement", [])}
@@ -154,8 +166,10 @@ hdr = "| quantity | phase | " + " | ".join(f"dense {f}" for f in fams) + " | den
 print(hdr)
 print("|" + "---|" * (hdr.count("|") - 1))
 def ag(a):
-    if a is None or a["agree"] is None: return "n/a"
-    return ("yes" if a["agree"] else "no") + (f" {pct(a['strain_range'][0])}-{pct(a['strain_range'][1])}" if a.get("strain_range") else "")
+    if a is None: return "n/a"
+    if a["agree"] is None: return "n/a" + (f" (without {', '.join(a['incomplete'])})" if a.get("incomplete") else "")
+    return (("yes" if a["agree"] else "no") + (f" {pct(a['strain_range'][0])}-{pct(a['strain_range'][1])}" if a.get("strain_range") else "")
+            + (f" (without {', '.join(a['incomplete'])})" if a.get("incomplete") else ""))
 for q, ph in qs:
     line = f"| {q} | {'reverse' if ph == 2 else 'forward'} | "
     for d in ("dense", "loose"):
@@ -163,7 +177,11 @@ for q, ph in qs:
     print(line.rstrip())
 n_agree = sum(1 for a in agree.values() if a["agree"] is True)
 n_has = sum(1 for a in agree.values() if a["agree"] is not None)
-print(f"\nFamilies agree on {n_agree} of {n_has} curves with >= 2 families. '<=': covered from the first snapshot with a CI on; "
-      "'w/o CI': snapshots skipped because they have no CI.")
+n_ref = sum(1 for r in rows if r["reach"].get("in_reference_window"))
+n_reached = sum(1 for r in rows if r["reach"]["strain"] is not None)
+print(f"\nFamilies agree on {n_agree} of {n_has} curves with >= 2 complete families (a family missing H^cs or its CI at more than "
+      "half of the snapshots takes no part: 'without ...'). '<=': covered from the first snapshot with a CI on; 'ref': reached "
+      "only inside the q^cs window, where p is part of q^cs (no evidence of convergence before it); 'w/o CI': snapshots skipped for "
+      f"want of H^cs (e.g. KL = inf) or of its CI. {n_reached} of {len(rows)} curves reach 0, {n_ref} of them only in the q^cs window.")
 PY
 

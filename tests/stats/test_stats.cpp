@@ -332,6 +332,14 @@ TEST_CASE("H^cs reaches zero: agreement between families") {
   CHECK(partial["not_reached"][0] == "plugin");
   CHECK(family_agreement({{"knn", none}, {"plugin", none}}, false)["agree"] == true);
   CHECK(family_agreement({{"knn", a}}, false)["agree"].is_null());
+  // a family with most of its curve missing takes no part
+  ZeroReach sparse = c;
+  sparse.snapshots = 2;
+  sparse.skipped = 20;
+  auto inc = family_agreement({{"knn", a}, {"binning", b}, {"plugin", sparse}}, false);
+  CHECK(inc["agree"] == true);
+  CHECK(inc["families"] == 2);
+  CHECK(inc["incomplete"][0] == "plugin");
   // reverse path (decreasing eps11): brackets (5 %, 4 %] and (4.5 %, 3 %] share (4.5 %, 4 %]
   ZeroReach r1, r2;
   r1.reached = r2.reached = true;

@@ -55,10 +55,17 @@ gran::stats::SpecimenSeries load_series(const std::string& path) {
 
 // Entropy tables: rows with quantity, estimator, phase, strain, H_cs and its CI -> the strain at
 // which H^cs reaches 0 (with its bracket) per curve, and the agreement between families per
-// quantity and phase. An --entropy argument LABEL=FILE names the density (default: the file).
+// density, quantity and phase. An --entropy argument LABEL=FILE names the density (default: the
+// file); several files may share a label (e.g. one per family), a family only once per label.
 json entropy_zero_strains(const std::vector<std::string>& args, json& agreement) {
-  json out = json::array();
-  agreement = json::array();
+  struct Curve {
+    std::string file;
+    std::vector<std::array<double, 3>> rows;  // strain, lo, hi
+    int without_ci = 0;
+    std::vector<double> ref;  // recorded strains of the q^cs frames of this phase, sorted
+  };
+  // (label, quantity, phase) -> estimator -> curve
+  std::map<std::tuple<std::string, std::string, int>, std::map<std::string, Curve>> curves;
   for (auto& arg : args) {
     const auto eq = arg.find('=');
     const std::string label = eq == std::string::npos ? arg : arg.substr(0, eq);
@@ -66,48 +73,72 @@ json entropy_zero_strains(const std::vector<std::string>& args, json& agreement)
     json j = json::parse(gran::io::read_text(f), nullptr, false);
     if (j.is_discarded() || !j.is_object() || !j.contains("results") || !j["results"].is_array())
       throw DataError(f, "not an entropy-estimate JSON file (no results)");
-    // (quantity, phase) -> estimator -> rows (strain, lo, hi)
-    std::map<std::pair<std::string, int>, std::map<std::string, std::vector<std::array<double, 3>>>> curves;
-    std::map<std::tuple<std::string, int, std::string>, int> without_ci;
+    // recorded strains of the q^cs frames per phase (parameters[.resolved].q_cs_frames)
+    std::vector<double> ref[3];
+    const json* qcs = nullptr;
+    if (j.contains("parameters") && j["parameters"].is_object()) {
+      const json& p = j["parameters"];
+      if (p.contains("q_cs_frames")) qcs = &p["q_cs_frames"];
+      else if (p.contains("resolved") && p["resolved"].is_object() && p["resolved"].contains("q_cs_frames"))
+        qcs = &p["resolved"]["q_cs_frames"];
+    }
+    if (qcs && qcs->is_object())
+      for (int ph : {1, 2}) {
+        const char* key = ph == 1 ? "forward" : "reverse";
+        if (!qcs->contains(key) || !(*qcs)[key].is_object() || !(*qcs)[key].contains("frames")) continue;
+        for (auto& fr : (*qcs)[key]["frames"])
+          if (fr.is_object() && fr.contains("recorded_strain_pct") && fr["recorded_strain_pct"].is_number())
+            ref[ph].push_back(fr["recorded_strain_pct"].get<double>() / 100);
+        std::sort(ref[ph].begin(), ref[ph].end());
+      }
     for (auto& r : j["results"]) {
-      if (!r.is_object() || !r.contains("H_cs") || r["H_cs"].is_null()) continue;
+      if (!r.is_object() || !r.contains("H_cs")) continue;
       if (!r.contains("phase") || !r["phase"].is_number_integer()) continue;
       std::string q = r.value("quantity", "?"), est = r.value("estimator", "?");
       int ph = r["phase"];
       if (ph != 1 && ph != 2) continue;  // preparation frames are not on the loading path
       double e = r.contains("strain") && r["strain"].is_number() ? r["strain"].get<double>() : NAN;
+      if (!std::isfinite(e)) continue;
       double lo = NAN, hi = NAN;
-      if (r.contains("H_cs_ci") && r["H_cs_ci"].is_array() && r["H_cs_ci"].size() == 2 &&
+      if (r["H_cs"].is_number() && r.contains("H_cs_ci") && r["H_cs_ci"].is_array() && r["H_cs_ci"].size() == 2 &&
           r["H_cs_ci"][0].is_number() && r["H_cs_ci"][1].is_number()) {
         lo = r["H_cs_ci"][0]; hi = r["H_cs_ci"][1];
       }
-      if (!std::isfinite(e)) continue;
-      if (std::isfinite(lo) && std::isfinite(hi)) curves[{q, ph}][est].push_back({e, lo, hi});
-      else ++without_ci[{q, ph, est}];  // skipped: a snapshot without a CI cannot say whether it covers 0
+      auto& c = curves[{label, q, ph}][est];  // a curve with no usable snapshot still gets its row
+      if (c.file.empty()) { c.file = f; c.ref = ref[ph]; }
+      else if (c.file != f)
+        throw DataError(f, "family " + est + " of " + q + " is also in " + c.file + " under the label " + label);
+      if (std::isfinite(lo) && std::isfinite(hi)) c.rows.push_back({e, lo, hi});
+      else ++c.without_ci;  // skipped: a snapshot without H^cs or its CI cannot say whether it covers 0
     }
-    for (auto& [key, by_est] : curves) {
-      auto [q, ph] = key;
-      std::vector<std::pair<std::string, gran::stats::ZeroReach>> fam;
-      for (auto& [est, rows] : by_est) {
-        // order along the loading path: forward by increasing eps11, reverse by decreasing eps11
-        std::sort(rows.begin(), rows.end(), [ph = ph](auto& a, auto& b) { return ph == 2 ? a[0] > b[0] : a[0] < b[0]; });
-        std::vector<double> e, lo, hi;
-        for (auto& r : rows) { e.push_back(r[0]); lo.push_back(r[1]); hi.push_back(r[2]); }
-        auto z = gran::stats::reach_zero(e, lo, hi);
-        fam.emplace_back(est, z);
-        json row = {{"file", f}, {"density", label}, {"quantity", q}, {"estimator", est}, {"phase", ph}};
-        row["strain_H_cs_zero"] = z.reached ? json(z.strain) : json(nullptr);
-        row["reach"] = gran::stats::zero_reach_json(z);
-        row["reach"]["snapshots_without_ci"] = without_ci[{q, ph, est}];
-        out.push_back(row);
-      }
-      json a = gran::stats::family_agreement(fam, ph == 2);
-      a["density"] = label;
-      a["file"] = f;
-      a["quantity"] = q;
-      a["phase"] = ph;
-      agreement.push_back(a);
+  }
+  json out = json::array();
+  agreement = json::array();
+  for (auto& [key, by_est] : curves) {
+    auto& [label, q, ph] = key;
+    std::vector<std::pair<std::string, gran::stats::ZeroReach>> fam;
+    for (auto& [est, c] : by_est) {
+      // order along the loading path: forward by increasing eps11, reverse by decreasing eps11
+      const bool rev = ph == 2;
+      std::sort(c.rows.begin(), c.rows.end(), [rev](auto& a, auto& b) { return rev ? a[0] > b[0] : a[0] < b[0]; });
+      std::vector<double> e, lo, hi;
+      for (auto& r : c.rows) { e.push_back(r[0]); lo.push_back(r[1]); hi.push_back(r[2]); }
+      auto z = gran::stats::reach_zero(e, lo, hi);
+      z.skipped = static_cast<std::size_t>(c.without_ci);
+      fam.emplace_back(est, z);
+      json row = {{"file", c.file}, {"density", label}, {"quantity", q}, {"estimator", est}, {"phase", ph}};
+      row["strain_H_cs_zero"] = z.reached ? json(z.strain) : json(nullptr);
+      row["reach"] = gran::stats::zero_reach_json(z);
+      // reached only inside the q^cs window: H^cs ~ 0 there by construction (p is part of q^cs)
+      row["reach"]["in_reference_window"] =
+          z.reached && !c.ref.empty() && z.strain >= c.ref.front() - 1e-9 && z.strain <= c.ref.back() + 1e-9;
+      out.push_back(row);
     }
+    json a = gran::stats::family_agreement(fam, ph == 2);
+    a["density"] = label;
+    a["quantity"] = q;
+    a["phase"] = ph;
+    agreement.push_back(a);
   }
   return out;
 }

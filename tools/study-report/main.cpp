@@ -57,7 +57,8 @@ std::string reaches_zero_section(const json& r) {
   o << "\n### Strain at which H^cs reaches 0\n\nFirst snapshot from which every later 95 % CI of H^cs covers 0, in eps11 % "
        "along the path (forward: increasing; reverse: decreasing eps11), with its bracket (last excluding snapshot, first "
        "covering one]; '<=' = covered from the first snapshot on; 'not reached' = the last snapshot's CI excludes 0; "
-       "'w/o CI' = snapshots skipped for want of a CI. "
+       "'w/o CI' = snapshots skipped for want of H^cs (e.g. KL = inf) or of its CI; 'ref' = reached only inside "
+       "the q^cs window (p is part of q^cs there). Families missing more than half of their snapshots take no part in the agreement. "
        "Families agree when their brackets share a point (or none reaches 0).\n\n| density | quantity | phase |";
   for (auto& f : fams) o << " " << f << " |";
   o << " agree |\n|---|---|---|";
@@ -70,12 +71,13 @@ std::string reaches_zero_section(const json& r) {
     for (auto& f : fams) {
       std::string cell = " |";
       for (auto& z : r["entropy_zero"])
-        if (z["density"] == a["density"] && z["file"] == a["file"] && z["quantity"] == a["quantity"] && z["phase"] == a["phase"] &&
+        if (z["density"] == a["density"] && z["quantity"] == a["quantity"] && z["phase"] == a["phase"] &&
             z["estimator"] == f) {
           const json& b = z["reach"];
           if (b["strain"].is_null()) cell = " not reached |";
           else if (b["bracket"][0].is_null()) cell = " <= " + pct(b["strain"]) + " |";
           else cell = " " + pct(b["strain"]) + " (" + pct(b["bracket"][0]) + ", " + pct(b["bracket"][1]) + "] |";
+          if (b.value("in_reference_window", false)) cell.insert(cell.size() - 2, " ref");
           if (b.value("snapshots_without_ci", 0) > 0)
             cell.insert(cell.size() - 2, " (" + std::to_string(b["snapshots_without_ci"].get<int>()) + " w/o CI)");
         }
