@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <csignal>
 #include <cstdlib>
 #include <cstring>
@@ -17,16 +18,98 @@ namespace {
 
 volatile std::sig_atomic_t g_signal = 0;
 volatile std::sig_atomic_t g_graceful = 0;
+char g_signal_msg[160];  // "tool: interrupted by signal ", made before any signal can arrive
+std::size_t g_signal_msg_len = 0;
 
+// A signal is reported as an error (exit 1), never as death by signal: with the graceful mode
+// the first one only asks the run loop to stop (checkpoint, then exit 1); otherwise, and on a
+// second signal, every temporary and lock is removed (no half file survives) and the process
+// exits 1 at once. Async-signal-safe: unlink, write and _exit only.
 extern "C" void on_signal(int sig) {
-  if (g_graceful && g_signal == 0) {  // first signal: ask the run loop to checkpoint and stop
+  if (g_graceful && g_signal == 0) {
     g_signal = sig;
     return;
   }
-  io::remove_registered_temporaries();  // no half file survives
-  std::signal(sig, SIG_DFL);
-  std::raise(sig);
+  io::remove_registered_temporaries();
+  char buf[sizeof g_signal_msg + 8];
+  std::memcpy(buf, g_signal_msg, g_signal_msg_len);
+  std::size_t n = g_signal_msg_len;
+  if (sig >= 10) buf[n++] = static_cast<char>('0' + sig / 10 % 10);
+  buf[n++] = static_cast<char>('0' + sig % 10);
+  buf[n++] = '\n';
+  (void)!::write(2, buf, n);
+  ::_exit(1);
 }
+
+void set_signal_message(const std::string& tool) {
+  std::string m = tool.substr(0, 100) + ": interrupted by signal ";
+  std::memcpy(g_signal_msg, m.data(), m.size());
+  g_signal_msg_len = m.size();
+}
+
+// The toolkit's tools: a --config section named after one of them applies to that tool only.
+const char* const kTools[] = {"gen-assembly",     "biaxial-load",      "topo-voids",   "extract-micro",
+                              "entropy-estimate", "stationarity-test", "draw-assembly", "study-report"};
+
+// --config FILE (TOML/INI): keys at the top apply to this tool, keys under [this-tool] too (and
+// win over the top ones), sections of the other tools are skipped; an unknown key or section
+// is a usage error naming it (CLI11 alone ignores both silently).
+class ToolConfig : public CLI::ConfigTOML {
+ public:
+  ToolConfig(std::string tool, const CLI::App* app) : tool_(std::move(tool)), app_(app) {}
+  std::vector<CLI::ConfigItem> from_config(std::istream& input) const override {
+    std::vector<CLI::ConfigItem> out;
+    std::vector<bool> from_section;
+    for (CLI::ConfigItem& it : CLI::ConfigTOML::from_config(input)) {
+      if (it.name == "++" || it.name == "--") continue;  // section open/close markers
+      bool mine = it.parents.empty();
+      if (!it.parents.empty()) {
+        const std::string sec = CLI::detail::join(it.parents, ".");
+        if (sec == tool_) {
+          mine = true;
+        } else if (std::find(std::begin(kTools), std::end(kTools), sec) == std::end(kTools)) {
+          throw CLI::ConfigError(where() + ": unknown section [" + sec + "] (sections name tools, e.g. [" + tool_ + "])");
+        }
+      }
+      if (!mine) continue;  // another tool's options
+      if (!known(it.name))
+        throw CLI::ConfigError(where() + ": unknown key '" + it.name + "'" +
+                               (it.parents.empty() ? std::string() : " in [" + tool_ + "]") + " (not an option of " +
+                               tool_ + ")");
+      const bool sec = !it.parents.empty();
+      it.parents.clear();
+      bool replaced = false;
+      for (std::size_t k = 0; k < out.size(); ++k)
+        if (out[k].name == it.name && sec && !from_section[k]) {
+          out[k] = it;
+          from_section[k] = true;
+          replaced = true;
+        }
+      if (!replaced) {
+        out.push_back(it);
+        from_section.push_back(sec);
+      }
+    }
+    return out;
+  }
+
+ private:
+  bool known(const std::string& name) const {
+    if (name == "config" || name == "help") return false;
+    for (const std::string& n : {"--" + name, "-" + name, name})
+      try {
+        if (app_->get_option_no_throw(n)) return true;
+      } catch (const std::exception&) {
+      }
+    return false;
+  }
+  std::string where() const {
+    const CLI::Option* c = app_->get_option_no_throw("--config");
+    return (c && c->count() > 0) ? "--config " + c->results().front() : std::string("--config");
+  }
+  std::string tool_;
+  const CLI::App* app_;
+};
 
 void install_handlers() {
   struct sigaction sa {};
@@ -77,6 +160,11 @@ void Context::add_input(const std::string& path) {
     inputs_.push_back({{"path", "-"}, {"size", nullptr}, {"sha256", nullptr}});
     return;
   }
+  const io::FileId id = io::file_id(path);
+  for (const auto& [o, oid] : output_ids_)
+    if (oid == id)
+      throw UsageError(o + ": is also the input " + path + "; refusing to overwrite an input (give another output name)");
+  input_ids_.emplace_back(path, id);
   std::uint64_t size = 0;
   std::string sum = io::sha256_file(path, &size);
   inputs_.push_back({{"path", path}, {"size", size}, {"sha256", sum}});
@@ -87,6 +175,44 @@ void Context::add_input(const std::string& path) {
   }
 }
 
+void Context::check_output(const std::string& path, Format format) const {
+  if (path == "-") {
+    if (format == Format::kHdf5)
+      throw UsageError("-o -: an HDF5 file cannot be written to standard output (give a file name)");
+    for (const auto& o : outputs_)
+      if (o == "-") throw UsageError("two outputs given as '-' (standard output)");
+    return;
+  }
+  const io::FileId id = io::file_id(path);
+  for (const auto& [in, iid] : input_ids_)
+    if (iid == id)
+      throw UsageError(path + ": is also the input " + in + "; refusing to overwrite an input (give another output name)");
+  for (const auto& [o, oid] : output_ids_)
+    if (oid == id) throw UsageError(path + ": given for two outputs (" + o + ")");
+}
+
+void Context::add_output(const std::string& path, Format format) {
+  check_output(path, format);
+  if (path != "-") {
+    output_ids_.emplace_back(path, io::file_id(path));
+    locks_.push_back(std::make_unique<io::OutputLock>(path));
+    const io::OutputTarget t = io::resolve_output(path);
+    if (t.kind == io::OutputTarget::kFile) io::remove_stale_temporaries(t.target);
+  }
+  outputs_.push_back(path);
+  io::defer_commit(path);
+}
+
+void Context::commit_outputs() {
+  if (interrupt_requested()) {
+    io::abandon_deferred();
+    throw DataError("interrupted by signal " + std::to_string(interrupt_signal()) + " before the outputs were written (none written)");
+  }
+  io::commit_deferred();
+  if (interrupt_requested())  // arrived while the outputs were put in place (signals blocked)
+    throw DataError("interrupted by signal " + std::to_string(interrupt_signal()) + " (outputs complete)");
+}
+
 nlohmann::json Context::options() const {
   nlohmann::json o = nlohmann::json::object();
   if (!app_) return o;
@@ -94,6 +220,9 @@ nlohmann::json Context::options() const {
     std::string name = !opt->get_lnames().empty() ? opt->get_lnames()[0]
                        : !opt->get_name(true, false).empty() ? opt->get_name(true, false)
                        : (!opt->get_snames().empty() ? opt->get_snames()[0] : "");
+    // output paths are not parameters (provenance records them): tools declare them in group
+    // kOutputGroup, so the same run under another output name gives the same data
+    if (opt->get_group() == kOutputGroup) continue;
     if (name.empty() || name == "help" || name == "version" || name == "config" || name == "verbose" || name == "quiet") continue;
     if (opt->get_type_size() == 0) {  // flag
       o[name] = opt->count() > 0;
@@ -122,6 +251,7 @@ nlohmann::json Context::provenance() const {
                         {"options", options()},
                         {"seed", has_seed_ ? nlohmann::json(seed_) : nlohmann::json(nullptr)},
                         {"inputs", inputs_},
+                        {"outputs", outputs_},
                         {"libraries", io::library_versions()},
                         {"start", start_time_},
                         {"finish", io::utc_now()},
@@ -134,6 +264,7 @@ void Context::enable_graceful_interrupt() const { g_graceful = 1; }
 
 int run(int argc, char** argv, const std::string& name, const std::string& summary,
         const std::function<void(CLI::App&)>& declare, const std::function<int(Context&)>& body) {
+  set_signal_message(name);
   install_handlers();
   CLI::App app{summary, name};
   app.option_defaults()->always_capture_default();
@@ -144,7 +275,9 @@ int run(int argc, char** argv, const std::string& name, const std::string& summa
   app.add_flag("-v,--verbose", verbose, "More progress detail on stderr (repeatable)");
   app.add_flag("-q,--quiet", quiet, "No progress on stderr (errors only)");
   app.add_flag("--version", version, "Print the toolkit version and exit");
-  app.set_config("--config", "", "Read options from a TOML/INI file (command line wins)");
+  app.set_config("--config", "", "Read options from a TOML/INI file: top-level keys and a [" + name +
+                                   "] section (which wins); other tools' sections skipped, unknown keys an error; the command line wins");
+  app.config_formatter(std::make_shared<ToolConfig>(name, &app));
   app.footer("Exit status: 0 ok, 1 data or runtime error, 2 usage error.\n"
              "Units: reduced (d_s = 1, rho = 1, p0 = 1); stress and strain compression positive.");
   std::vector<std::string> args(argv, argv + argc);
@@ -175,7 +308,11 @@ int run(int argc, char** argv, const std::string& name, const std::string& summa
   int rc = 0;
   try {
     Context ctx(name, args, &app, quiet ? 0 : 1 + verbose);
+    struct AbandonOutputs {  // a failed run commits no output (destroyed before ctx's locks)
+      ~AbandonOutputs() { io::abandon_deferred(); }
+    } abandon;
     rc = body(ctx);
+    ctx.commit_outputs();
   } catch (const UsageError& e) {
     std::cerr << name << ": " << e.what() << "\n";
     return 2;

@@ -15,10 +15,12 @@
 
 #include <atomic>
 #include <functional>
+#include <memory>
 #include <string>
 #include <vector>
 
 #include "cli/errors.hpp"
+#include "io/atomic_file.hpp"
 
 namespace gran::cli {
 
@@ -26,6 +28,11 @@ namespace gran::cli {
 // enable_graceful_interrupt); long loops poll it, write a checkpoint and exit non-zero.
 bool interrupt_requested();
 int interrupt_signal();  // the signal number received (0 if none)
+
+// Help group of the options naming output files: `app.add_option("-o,--output", out,
+// "...")->group(gran::cli::kOutputGroup)`. They are left out of options() (the recorded
+// parameters): outputs belong in provenance only.
+inline const char* const kOutputGroup = "Outputs";
 
 class Context {
  public:
@@ -43,8 +50,25 @@ class Context {
   void end_status() const;
 
   // Register an input file: size and SHA-256 go into provenance; if it is one of our HDF5/JSON
-  // files its provenance chain is merged (de-duplicated) into this run's chain.
+  // files its provenance chain is merged (de-duplicated) into this run's chain. An input that is
+  // the same file as a registered output is a usage error.
   void add_input(const std::string& path);
+  // Register an output, before anything is computed or written. Usage error (exit 2) when it is
+  // the same file as an input or another output (same device + inode, or same resolved path),
+  // or `-` for an HDF5 output; data error when another process is writing it (lock
+  // `<file>.lock`, held until the run ends) or its directory does not exist. Its leftover
+  // temporaries of killed runs are removed. The outputs of a run are committed together when
+  // the body returns (all or none; see io/atomic_file.hpp), or at commit_outputs(). Output paths
+  // are recorded in provenance ("outputs"); their options belong in group kOutputGroup.
+  enum class Format { kAny, kHdf5 };
+  void add_output(const std::string& path, Format format = Format::kAny);
+  // add_output's usage checks alone (same file as an input or output, `-` for HDF5), for an
+  // output whose folder is only made once every input has been read.
+  void check_output(const std::string& path, Format format = Format::kAny) const;
+  // Put every output in place now (all or none); exit 1 instead when a SIGINT/SIGTERM arrived.
+  // The runner calls it after the body; call it earlier only to act after the commit (e.g.
+  // remove a checkpoint once the final output is safe).
+  void commit_outputs();
   // Record the seed (also present among the options) explicitly in the provenance record.
   void set_seed(unsigned long long seed) { seed_ = seed; has_seed_ = true; }
   // Extra resolved parameters to record beyond the command-line options (e.g. derived dt).
@@ -66,6 +90,9 @@ class Context {
   int verbosity_;
   std::string start_time_;
   nlohmann::json inputs_ = nlohmann::json::array();
+  nlohmann::json outputs_ = nlohmann::json::array();
+  std::vector<std::pair<std::string, io::FileId>> input_ids_, output_ids_;
+  std::vector<std::unique_ptr<io::OutputLock>> locks_;
   nlohmann::json upstream_ = nlohmann::json::array();
   nlohmann::json extra_ = nlohmann::json::object();
   unsigned long long seed_ = 0;

@@ -52,9 +52,14 @@ std::string hdf5_version() {
 }
 
 // ---------------------------------------------------------------- writer
+// The file is built in memory (HDF5 core driver, no backing store) and its image written by
+// AtomicFile: HDF5 itself never touches the disk, so a full disk or a failed flush is one clean
+// error from our own write (HDF5 crashed at exit after a failed flush on a full disk), and FIFOs
+// or devices can be written through.
 H5Writer::H5Writer(const std::string& path) : file_(path) {
   Hid fcpl(H5Pcreate(H5P_FILE_CREATE), H5Pclose);
   Hid fapl(H5Pcreate(H5P_FILE_ACCESS), H5Pclose);
+  H5Pset_fapl_core(fapl, 1 << 20, 0);
   fid_ = H5Fcreate(file_.tmp_path().c_str(), H5F_ACC_TRUNC, fcpl, fapl);
   if (fid_ < 0) throw cli::DataError(path, "cannot create HDF5 file");
   lcpl_ = H5Pcreate(H5P_LINK_CREATE);
@@ -203,11 +208,17 @@ void H5Writer::attr(const std::string& obj, const std::string& name, double valu
 
 void H5Writer::commit() {
   if (fid_ >= 0) {
-    if (H5Fflush(fid_, H5F_SCOPE_GLOBAL) < 0) throw cli::DataError(file_.path(), "flush failed (disk full?)");
+    if (H5Fflush(fid_, H5F_SCOPE_GLOBAL) < 0) throw cli::DataError(file_.path(), "internal: HDF5 flush failed");
+    const ssize_t n = H5Fget_file_image(fid_, nullptr, 0);
+    std::vector<char> image(n > 0 ? static_cast<std::size_t>(n) : 0);
+    if (n <= 0 || H5Fget_file_image(fid_, image.data(), image.size()) != n)
+      throw cli::DataError(file_.path(), "internal: cannot get the HDF5 file image");
     H5Pclose(lcpl_); lcpl_ = -1;
     H5Pclose(gcpl_); gcpl_ = -1;
-    if (H5Fclose(fid_) < 0) { fid_ = -1; throw cli::DataError(file_.path(), "close failed"); }
+    const herr_t closed = H5Fclose(fid_);
     fid_ = -1;
+    if (closed < 0) throw cli::DataError(file_.path(), "internal: HDF5 close failed");
+    file_.write(image.data(), image.size());
   }
   file_.commit();
 }

@@ -1,4 +1,5 @@
-add_executable(io_tests test_io.cpp)
+add_executable(io_tests test_io.cpp test_outputs.cpp)
+target_link_libraries(io_tests PRIVATE Threads::Threads)
 target_link_libraries(io_tests PRIVATE gran_cli Catch2::Catch2WithMain)
 target_compile_definitions(io_tests PRIVATE TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
 gran_warnings(io_tests)

@@ -1,6 +1,7 @@
 // Test double for the shared runner: --mode ok|data|usage|crash|write selects what the body does.
 #include <unistd.h>
 
+#include <csignal>
 #include <iostream>
 
 #include "cli/runner.hpp"
@@ -26,6 +27,15 @@ int main(int argc, char** argv) {
           std::cerr << "runner-probe: writing\n";
           for (int i = 0; i < 300; ++i) usleep(100000);
           w.commit();
+        }
+        if (mode == "sigcommit") {  // a SIGTERM arrives once the outputs are prepared: none is written
+          ctx.add_output(out, gran::cli::Context::Format::kHdf5);
+          ctx.enable_graceful_interrupt();
+          gran::io::H5Writer w(out);
+          w.write("/data", std::vector<double>(10, x));
+          w.commit();
+          std::raise(SIGTERM);
+          return 0;
         }
         if (mode == "write") {
           gran::io::H5Writer w(out);

@@ -24,7 +24,7 @@ expect 0 "$P" --mode write -x 1 -o "$T/o.h5"
 h5ls "$T/o.h5" | grep -q data || fail "output not written"
 # SIGTERM and SIGINT while a writer is open: non-zero exit, no temporary, old file kept
 for sig in TERM INT; do
-  echo keep > "$T/s.h5"
+  echo keep > "$T/s.h5"; : > "$T/err"
   "$P" --mode hang -o "$T/s.h5" 2>"$T/err" & pid=$!
   for i in $(seq 50); do grep -q writing "$T/err" 2>/dev/null && break; sleep 0.1; done
   kill -$sig $pid; wait $pid; rc=$?
@@ -32,4 +32,10 @@ for sig in TERM INT; do
   [ "$(cat $T/s.h5)" = keep ] || fail "SIG$sig: existing output clobbered"
   ls "$T" | grep -q tmp && fail "SIG$sig: temporary left behind"
 done
+# SIGTERM after the outputs are prepared, before they are put in place: exit 1, none written
+echo keep > "$T/c.h5"
+expect 1 "$P" --mode sigcommit -o "$T/c.h5"
+grep -q "interrupted by signal 15 before the outputs were written" "$T/err" || fail "sigcommit message: $(cat $T/err)"
+[ "$(cat $T/c.h5)" = keep ] || fail "sigcommit: output replaced"
+ls "$T" | grep -q -e tmp -e lock && fail "sigcommit: temporary or lock left behind"
 echo "runner: all checks passed"

@@ -6,11 +6,12 @@
 #   expect 2 'same file as the input' -- "$B/topo-voids" "$a" -o "$a"
 #   expect 0 '' --creates "$T/v.h5" -- "$B/topo-voids" -q "$(fx_traj)" -o "$T/v.h5"
 #
-# expect CODE REGEX [-m DESCRIPTION] [--creates PATH]... [--stdin FILE] -- CMD ARGS...
+# expect CODE REGEX [-m DESCRIPTION] [--creates PATH]... [--removes PATH]... [--stdin FILE] -- CMD ARGS...
 #   snapshots (name, type, size, sha256 / link target) every entry under $T, runs CMD with
 #   stderr captured (stdin empty unless --stdin), asserts the exit code, that stderr matches the
 #   extended REGEX (empty REGEX: not checked) and that the snapshot of $T is unchanged, except
-#   the --creates paths (which must exist afterwards). Prints `ok N - description` or `not ok`
+#   the --creates paths (which must exist afterwards) and --removes paths (which must be gone).
+#   Prints `ok N - description` or `not ok`
 #   with the reason; the last run's stdout/stderr stay in $OUT / $ERR.
 # check DESCRIPTION CMD ARGS...   one case that passes when CMD exits 0 (for custom assertions)
 # skip DESCRIPTION REASON         a case that cannot run here (TAP "# SKIP")
@@ -25,7 +26,9 @@ export SOURCE_DATE_EPOCH=1700000000
 _n=0 _failed=0
 _cleanup_hooks=()
 on_exit() { _cleanup_hooks+=("$1"); }  # a case file's own cleanup (e.g. umount), run first
+_main_pid=$$
 _finish() {
+  [ "$BASHPID" = "$_main_pid" ] || return 0  # a background subshell killed before its exec
   local h l
   for h in "${_cleanup_hooks[@]+"${_cleanup_hooks[@]}"}"; do eval "$h"; done
   if [ -s "$H/fx_failed" ]; then
@@ -43,7 +46,18 @@ _fail() {
   shift; local l; for l in "$@"; do printf '#   %s\n' "$l"; done
 }
 skip() { _n=$((_n + 1)); echo "ok $_n - $1 # SKIP $2"; }
-check() { local d=$1; shift; if "$@" >"$OUT" 2>"$ERR"; then _pass "$d"; else _fail "$d" "check failed: $*" "$(head -c 600 "$ERR")"; fi; }
+check() { local d=$1; shift; if "$@" >"$H/check.out" 2>"$H/check.err"; then _pass "$d"; else _fail "$d" "check failed: $*" "$(head -c 600 "$H/check.err")"; fi; }
+# wait_tool PID BINARY: wait until the background PID runs BINARY and catches SIGTERM (its runner
+# is up), so a signal sent next reaches the tool, not the shell about to start it
+wait_tool() {
+  local i m exe; exe=$(realpath "$2")
+  for i in $(seq 500); do
+    m=$(awk '/^SigCgt:/ { print $2 }' "/proc/$1/status" 2>/dev/null)
+    [ "$(readlink "/proc/$1/exe" 2>/dev/null)" = "$exe" ] && [ -n "$m" ] && (( (16#$m >> 14) & 1 )) && return 0
+    sleep 0.01
+  done
+  return 1
+}
 
 # One line per entry under $T: path, type, size, content hash (regular) or target (symlink).
 # Never reads a FIFO or device (only regular files are hashed).
@@ -64,11 +78,12 @@ _describe() {  # short description from the command line: tool name and args, $T
 
 expect() {
   local code=$1 re=$2; shift 2
-  local desc="" stdin="" creates=()
+  local desc="" stdin="" creates=() removes=()
   while [ $# -gt 0 ] && [ "$1" != -- ]; do
     case $1 in
       -m) desc=$2; shift 2 ;;
       --creates) creates+=("$(_rel "$2")"); shift 2 ;;
+      --removes) removes+=("$(_rel "$2")"); shift 2 ;;
       --stdin) stdin=$2; shift 2 ;;
       *) echo "expect: unknown option $1" >&2; exit 2 ;;
     esac
@@ -86,6 +101,11 @@ expect() {
   if [ -n "$re" ] && ! grep -Eq -- "$re" "$ERR"; then why+=("stderr does not match /$re/"); fi
   local c filt_b filt_a
   filt_b=$(cat "$H/before") filt_a=$(cat "$H/after")
+  for c in "${removes[@]+"${removes[@]}"}"; do
+    [ -e "$T/$c" ] && why+=("$c was not removed")
+    filt_b=$(printf '%s\n' "$filt_b" | awk -F'\t' -v c="$c" '$1 != c')
+    filt_a=$(printf '%s\n' "$filt_a" | awk -F'\t' -v c="$c" '$1 != c')
+  done
   for c in "${creates[@]+"${creates[@]}"}"; do
     [ -e "$T/$c" ] || [ -L "$T/$c" ] || why+=("$c was not created")
     filt_b=$(printf '%s\n' "$filt_b" | awk -F'\t' -v c="$c" '$1 != c && index($1, c "/") != 1')

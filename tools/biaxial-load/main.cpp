@@ -89,7 +89,7 @@ int main(int argc, char** argv) {
       "are checked every 100 steps, at every snapshot and at each phase end.",
       [&](CLI::App& app) {
         app.add_option("input", in, "assembly: H5MD from gen-assembly (last frame used) or a LAMMPS data file (*.data)")->required();
-        app.add_option("-o,--output", out, "trajectory (H5MD) to write; sidecar <output>.xdmf")->required();
+        app.add_option("-o,--output", out, "trajectory (H5MD) to write; sidecar <output>.xdmf")->required()->group(gran::cli::kOutputGroup);
         app.add_option("-I,--inertial-number", p.inertial_number, "inertial number I of the width strain rate")
             ->check(Real(1e-7, 1.0))->default_val(1e-3);
         opt_kappa = app.add_option("--kappa", p.kappa, "kn / p0 (default: the assembly's, else 1e4)")
@@ -131,6 +131,8 @@ int main(int argc, char** argv) {
       [&](gran::cli::Context& ctx) {
         const std::string ckpt = out + ".ckpt";
         ctx.add_input(in);
+        ctx.add_output(out, gran::cli::Context::Format::kHdf5);
+        ctx.add_output(out + ".xdmf");
         ctx.enable_graceful_interrupt();
         nlohmann::json opts = ctx.options();
         opts.erase("resume");
@@ -271,6 +273,7 @@ int main(int argc, char** argv) {
         t.provenance = prov;
         gran::io::write_trajectory(out, t, "biaxial-load");
         gran::io::write_xdmf(out + ".xdmf", out, t);
+        ctx.commit_outputs();  // trajectory and sidecar in place (or neither): only then drop the checkpoint
         std::remove(ckpt.c_str());
         std::ostringstream os;
         os.precision(4);

@@ -37,10 +37,10 @@ int main(int argc, char** argv) {
       "force chains (line width proportional to the normal force), voids shaded by valence",
       [&](CLI::App& app) {
         app.add_option("input", in, "trajectory or assembly (H5MD)")->required();
-        app.add_option("-o,--output", out, "SVG file to write ('-' = stdout)")->required();
+        app.add_option("-o,--output", out, "SVG file to write ('-' = stdout)")->required()->group(gran::cli::kOutputGroup);
         app.add_option("--frame", frame, "frame index (negative counts from the end)")->check(gran::cli::Integer(-1000000000, 1000000000));
         app.add_option("--voids", voids, "voids file of the trajectory (topo-voids): shade voids by valence");
-        app.add_option("--png", png, "also write a PNG (needs rsvg-convert or ImageMagick convert)");
+        app.add_option("--png", png, "also write a PNG (needs rsvg-convert or ImageMagick convert)")->group(gran::cli::kOutputGroup);
         app.add_option("--width", st.width_px, "picture width in pixels")->check(gran::cli::Real(1, 100000));
         app.add_option("--chain-threshold", st.chain_threshold,
                        "draw force chains for f_n >= threshold * mean f_n")->check(gran::cli::Real(0, 1e6));
@@ -54,6 +54,8 @@ int main(int argc, char** argv) {
       [&](gran::cli::Context& ctx) {
         if (!png.empty() && out == "-")
           throw gran::cli::UsageError("--png needs an SVG file (-o FILE), not stdout");
+        ctx.add_output(out);
+        if (!png.empty()) ctx.add_output(png);
         st.contacts = !no_contacts;
         st.force_chains = !no_chains;
         st.voids = !no_voids;
@@ -75,22 +77,24 @@ int main(int argc, char** argv) {
             throw gran::cli::DataError(voids, "no frame with step " + std::to_string(s.step) + " and " +
                                                   std::to_string(s.assembly.size()) + " particles");
         }
-        gran::io::write_text_atomic(out, gran::picture::assembly_svg(s.assembly, s.contacts, tp, st));
-        if (out != "-") ctx.progress("wrote " + out);
+        // SVG and PNG are prepared as temporaries (the converter reads the SVG's) and put in place
+        // together by the runner: a failed conversion leaves neither
+        gran::io::AtomicFile svg(out);
+        svg.write(gran::picture::assembly_svg(s.assembly, s.contacts, tp, st));
         if (!png.empty()) {
+          gran::io::AtomicFile pic(png);
           std::string cmd;
           if (have("rsvg-convert"))
-            cmd = "rsvg-convert -o " + quote(png + ".tmp") + " " + quote(out);
+            cmd = "rsvg-convert -o " + quote(pic.tmp_path()) + " " + quote(svg.tmp_path());
           else if (have("convert"))
-            cmd = "convert " + quote(out) + " png:" + quote(png + ".tmp");
+            cmd = "convert svg:" + quote(svg.tmp_path()) + " png:" + quote(pic.tmp_path());
           else
             throw gran::cli::DataError(png, "neither rsvg-convert nor ImageMagick convert is installed");
-          if (std::system(cmd.c_str()) != 0 || std::rename((png + ".tmp").c_str(), png.c_str()) != 0) {
-            std::remove((png + ".tmp").c_str());
-            throw gran::cli::DataError(png, "PNG conversion failed (" + cmd + ")");
-          }
-          ctx.progress("wrote " + png);
+          if (std::system(cmd.c_str()) != 0) throw gran::cli::DataError(png, "PNG conversion failed (" + cmd + ")");
+          pic.commit();
         }
+        svg.commit();
+        if (out != "-") ctx.progress("wrote " + out + (png.empty() ? "" : " and " + png));
         return 0;
       });
 }

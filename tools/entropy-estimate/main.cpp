@@ -272,10 +272,12 @@ int main(int argc, char** argv) {
         app.add_flag("--timings", timings,
                      "add each estimate's wall time time_s (JSON key, CSV column before 'flag'); off by default so "
                      "that the same inputs and seed give the same bytes");
-        app.add_option("-o,--output", out, "JSON output ('-' = stdout)");
-        app.add_option("--csv", csv, "tidy CSV output");
+        app.add_option("-o,--output", out, "JSON output ('-' = stdout)")->group(gran::cli::kOutputGroup);
+        app.add_option("--csv", csv, "tidy CSV output")->group(gran::cli::kOutputGroup);
       },
       [&](gran::cli::Context& ctx) {
+        ctx.add_output(out);
+        if (!csv.empty()) ctx.add_output(csv);
         spec.seed = seed;
         spec.knn_leave_specimen_out = !pooled_neighbours;
         spec.ci_kind = ci_kind == "quantile" ? gran::entropy::CiKind::quantile : gran::entropy::CiKind::normal;

@@ -22,7 +22,7 @@ int main(int argc, char** argv) {
       [&](CLI::App& app) {
         app.add_option("input", in, "trajectory (H5MD)")->required();
         app.add_option("voids", voids, "voids file of the same trajectory (topo-voids)")->required();
-        app.add_option("-o,--output", out, "micro file (HDF5) to write")->required();
+        app.add_option("-o,--output", out, "micro file (HDF5) to write")->required()->group(gran::cli::kOutputGroup);
         app.add_option("--movements", movements,
                        "frames without recorded movements: require (error), velocity (use velocities "
                        "/ |d eps11/dt|), skip (movement quantities NaN, micro/has_movements = 0)")
@@ -34,6 +34,7 @@ int main(int argc, char** argv) {
       [&](gran::cli::Context& ctx) {
         ctx.add_input(in);
         ctx.add_input(voids);
+        ctx.add_output(out, gran::cli::Context::Format::kHdf5);
         const gran::io::Trajectory traj = gran::io::read_trajectory(in);
         const gran::voids_file::Frames vf = gran::voids_file::read(voids);
         if (vf.topo.size() != traj.frames.size())

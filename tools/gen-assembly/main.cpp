@@ -59,11 +59,14 @@ int main(int argc, char** argv) {
             ->check(Real(0, 1, kOpenLow))->default_val(1e-3);
         app.add_option("--max-steps", p.max_steps, "give up after this many steps")
             ->check(Integer(1, 1'000'000'000'000))->default_val(20000000);
-        app.add_option("-o,--output", out, "assembly file (H5MD) to write")->required();
+        app.add_option("-o,--output", out, "assembly file (H5MD) to write")->required()->group(gran::cli::kOutputGroup);
         app.add_option("--lammps-data", lammps_out,
-                       "also write the assembly as a LAMMPS data file (atom_style sphere, 2D; LAMMPS 2D density convention)");
+                       "also write the assembly as a LAMMPS data file (atom_style sphere, 2D; LAMMPS 2D density convention)")
+            ->group(gran::cli::kOutputGroup);
       },
       [&](gran::cli::Context& ctx) {
+        ctx.add_output(out, gran::cli::Context::Format::kHdf5);
+        if (!lammps_out.empty()) ctx.add_output(lammps_out);
         // preset first, explicit options over it
         const gran::dem::CompactionParams base = gran::dem::compaction_preset(preset);
         const double kappa = p.kappa, kt = p.kt_ratio, p0 = p.p0, mu = p.mu_load, ds = p.d_small,

@@ -167,7 +167,7 @@ int main(int argc, char** argv) {
         app.add_option("--dense", dense, "biaxial-load trajectories of the dense specimens");
         app.add_option("--loose", loose, "biaxial-load trajectories of the loose specimens");
         app.add_option("--entropy", entropy, "entropy-estimate JSON files ([LABEL=]FILE): strain where H^cs reaches 0 within its CI");
-        app.add_option("-o,--output", out, "output JSON ('-' = stdout)");
+        app.add_option("-o,--output", out, "output JSON ('-' = stdout)")->group(gran::cli::kOutputGroup);
         app.add_option("--intervals", intervals, "forward strain intervals LO:HI (%) compared for stationarity");
         app.add_option("--ensemble-strain", ens_pct, "eps11 (%) of the ensemble statistics (ergodicity)")->check(gran::cli::Real(-90, 90));
         app.add_option("--time-window", time_window, "eps11 window LO:HI (%) of the time statistics (ergodicity)");
@@ -185,6 +185,7 @@ int main(int argc, char** argv) {
         app.add_flag("--fail-on-reject", fail_on_reject, "exit 3 when any equality test rejects at alpha");
       },
       [&](gran::cli::Context& ctx) {
+        ctx.add_output(out);
         if (dense.empty() && loose.empty() && entropy.empty())
           throw UsageError("give trajectories with --dense and/or --loose (and/or entropy tables with --entropy)");
         o.intervals.clear();

@@ -32,9 +32,13 @@ std::string fmt(const json& v, int prec = 4) {
   return v.dump();
 }
 
-json read_json(const std::string& f) {
+// A JSON output of one of our tools: an object whose "schema" starts with `schema` ("tool/").
+json read_json(const std::string& f, const std::string& schema) {
   json j = json::parse(gran::io::read_text(f), nullptr, false);
   if (j.is_discarded() || !j.is_object()) throw DataError(f, "not a JSON object");
+  if (!j.contains("schema") || !j["schema"].is_string() || j["schema"].get<std::string>().rfind(schema, 0) != 0)
+    throw DataError(f, "not a " + schema.substr(0, schema.size() - 1) + " output (schema " +
+                           (j.contains("schema") ? j["schema"].dump() : std::string("missing")) + ")");
   return j;
 }
 
@@ -170,11 +174,13 @@ int main(int argc, char** argv) {
         app.add_option("--stationarity", stationarity, "stationarity-test JSON");
         app.add_option("--bin", bin, "eps11 bin width (%) of the mean curves")->check(gran::cli::Real(0.01, 10.0));
         app.add_option("--density-strains", density_strains, "forward eps11 (%) of the density plots")->check(gran::cli::Real(-90, 90));
-        app.add_option("--out-dir", out_dir, "study output folder (writes tables/ and report.md)")->required();
+        app.add_option("--out-dir", out_dir, "study output folder (writes tables/ and report.md)")->required()
+            ->group(gran::cli::kOutputGroup);
       },
       [&](gran::cli::Context& ctx) {
         namespace fs = std::filesystem;
-        fs::create_directories(out_dir + "/tables");
+        // Every input is read and checked, every table made, before the output folder is touched:
+        // a bad input leaves existing tables and report as they were.
         std::vector<gran::report::SeriesRow> rows;
         auto load = [&](const std::vector<std::string>& files, const std::string& d) {
           int k = 0;
@@ -188,11 +194,24 @@ int main(int argc, char** argv) {
         };
         load(dense, "dense");
         load(loose, "loose");
-        gran::io::write_text_atomic(out_dir + "/tables/qp_all.csv", gran::report::all_specimens_csv(rows));
-        gran::io::write_text_atomic(out_dir + "/tables/series_mean.csv", gran::report::mean_series_csv(rows, bin / 100));
-        json st;
-        if (!stationarity.empty()) { ctx.add_input(stationarity); st = read_json(stationarity); }
-        for (auto& f : entropy) ctx.add_input(f);
+        std::vector<std::pair<std::string, std::string>> tables;  // file under tables/, content
+        tables.emplace_back("qp_all.csv", gran::report::all_specimens_csv(rows));
+        tables.emplace_back("series_mean.csv", gran::report::mean_series_csv(rows, bin / 100));
+        std::string st_text = "\n(no stationarity-test output given)\n";
+        if (!stationarity.empty()) {
+          ctx.add_input(stationarity);
+          const json st = read_json(stationarity, "stationarity-test/");
+          try {
+            st_text = stationarity_section(st);
+          } catch (const json::exception& e) {
+            throw DataError(stationarity, std::string("unexpected structure (") + e.what() + ")");
+          }
+        }
+        for (auto& f : entropy) {
+          ctx.add_input(f);
+          const json e = read_json(f, "entropy-estimate/");
+          if (!e.contains("results") || !e["results"].is_array()) throw DataError(f, "no \"results\" array");
+        }
         for (auto& f : dense_micro) ctx.add_input(f);
         for (auto& f : loose_micro) ctx.add_input(f);
         // densities of two quantities at several forward strains (study.md 7)
@@ -208,8 +227,16 @@ int main(int argc, char** argv) {
           }
           std::string name = std::string(q);
           std::replace(name.begin(), name.end(), '/', '_');
-          if (!csv.empty()) gran::io::write_text_atomic(out_dir + "/tables/density_" + name + ".csv", csv);
+          if (!csv.empty()) tables.emplace_back("density_" + name + ".csv", csv);
         }
+        for (auto& [name, text] : tables) ctx.check_output(out_dir + "/tables/" + name);
+        ctx.check_output(out_dir + "/report.md");
+        std::error_code ec;
+        fs::create_directories(out_dir + "/tables", ec);
+        if (ec) throw DataError(out_dir, "cannot create tables/: " + ec.message());
+        for (auto& [name, text] : tables) ctx.add_output(out_dir + "/tables/" + name);
+        ctx.add_output(out_dir + "/report.md");
+        for (auto& [name, text] : tables) gran::io::write_text_atomic(out_dir + "/tables/" + name, text);
 
         std::ostringstream md;
         md << "# Critical state of a 2D granular assembly: convergence, stationarity and disorder\n\n"
@@ -226,7 +253,7 @@ int main(int argc, char** argv) {
            << "![H^u of the joint particle velocity](figures/hu_particle_velocity.png)\n\n"
            << "![densities](figures/density_particle_pressure.png) ![densities](figures/density_void_rotation.png)\n\n"
            << "## Stationarity, ergodicity, convergence\n"
-           << (st.is_null() ? std::string("\n(no stationarity-test output given)\n") : stationarity_section(st))
+           << st_text
            << "\n## Assembly\n\n![assembly](figures/assembly_dense.svg)\n\n*Final dense specimen: disks by species, force chains (width ~ normal force), voids.*\n\n"
            << "## Provenance\n\n```json\n" << ctx.provenance().dump(1) << "\n```\n";
         gran::io::write_text_atomic(out_dir + "/report.md", md.str());

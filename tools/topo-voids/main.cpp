@@ -18,12 +18,13 @@ int main(int argc, char** argv) {
       "(torus Euler, sum of valences = 2M', sum of void areas = cell area) checked per frame",
       [&](CLI::App& app) {
         app.add_option("input", in, "trajectory (H5MD, from biaxial-load or gen-assembly)")->required();
-        app.add_option("-o,--output", out, "voids file (HDF5) to write")->required();
+        app.add_option("-o,--output", out, "voids file (HDF5) to write")->required()->group(gran::cli::kOutputGroup);
         app.add_option("--area-tol", area_tol, "relative tolerance of sum A_v = cell area")
             ->check(gran::cli::Real(0, 1, gran::cli::kOpenLow));
       },
       [&](gran::cli::Context& ctx) {
         ctx.add_input(in);
+        ctx.add_output(out, gran::cli::Context::Format::kHdf5);
         const gran::io::Trajectory traj = gran::io::read_trajectory(in);
         gran::topology::Options opt;
         opt.area_rel_tol = area_tol;
