@@ -160,5 +160,5 @@ STAT_WINDOWS=(--intervals 0:0.5,0.5:0.9 --ensemble-strain 0.9 --time-window 0.3:
               --forward-window 0.3:0.9 --reverse-window 0.5:0.9 --bootstrap 100)
 fx_stationarity() {
   local t; t=$(fx_traj)
-  _fx st.json "$B/stationarity-test" -q --dense "$t" --loose "$t" "${STAT_WINDOWS[@]}" -o "$FX/st.json"
+  _fx st.json "$B/stationarity-test" -q --dense "$t" "$t" --loose "$t" "$t" "${STAT_WINDOWS[@]}" -o "$FX/st.json"  # 2 specimens per density
 }
