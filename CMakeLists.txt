@@ -24,7 +24,11 @@ find_package(Threads REQUIRED)
 
 # Warnings on for our own code only (a helper function, so third-party headers stay quiet).
 function(gran_warnings target)
-  target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic -Wshadow=local)
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+    target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic -Wshadow=local)
+  else()
+    target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic)
+  endif()
 endfunction()
 
 # Version string baked in at configure time: git describe, or the project version outside git.
@@ -46,6 +50,27 @@ function(gran_skipped name out)
     set(${out} FALSE PARENT_SCOPE)
   endif()
 endfunction()
+
+# Sanitizer build of the whole suite (`make check-sanitize`, its own build directory): ASan +
+# UBSan on every target, a finding aborts (no recovery) and exits 86 (cmake/sanitizer_defaults.cpp).
+option(GRAN_SANITIZE "build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+if(GRAN_SANITIZE)
+  set(GRAN_SANITIZE_FLAGS -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  add_compile_options(${GRAN_SANITIZE_FLAGS})
+  add_link_options(${GRAN_SANITIZE_FLAGS})
+  add_library(gran_sanitizer_defaults OBJECT cmake/sanitizer_defaults.cpp)
+  link_libraries(gran_sanitizer_defaults)
+endif()
+# Fuzz build of the readers (tests/fuzz, `make fuzz`, clang's libFuzzer): every library is
+# instrumented for coverage, ASan and UBSan; the fuzz targets link the libFuzzer driver.
+option(GRAN_FUZZ "build the libFuzzer targets of tests/fuzz (clang only)" OFF)
+if(GRAN_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "GRAN_FUZZ needs clang (libFuzzer): CXX=clang++-14 CC=clang-14")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 
 add_subdirectory(libcore)
 add_subdirectory(tools)

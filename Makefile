@@ -75,7 +75,7 @@ seed_of   = $(shell expr $(SEED_BASE) \* $(if $(filter dense,$(1)),1,2) + $(2))
 strain_opts = $(if $(FORWARD_STRAINS),--snapshots-forward $(subst $(comma), ,$(FORWARD_STRAINS))) $(if $(REVERSE_STRAINS),--snapshots-reverse $(subst $(comma), ,$(REVERSE_STRAINS)))
 comma := ,
 
-.PHONY: help study build test deps bench tools clean-study figures
+.PHONY: help study build test deps bench tools clean-study figures check-sanitize
 .DEFAULT_GOAL := help
 
 help:
@@ -86,6 +86,7 @@ help:
 	@echo "  make test         build and run the test suite (ctest)"
 	@echo "  make build        configure and build into BUILD=$(BUILD)/ (installs missing Debian packages)"
 	@echo "  make bench        benchmarks in tests/bench (installs the peers: LAMMPS, scipy, R ks)"
+	@echo "  make check-sanitize  the test suite built with ASan + UBSan (build-sanitize/)"
 	@echo "  make clean-study  remove OUT=$(OUT)/"
 	@echo
 	@echo "knobs (current value):"
@@ -106,6 +107,15 @@ build: deps
 test: build
 	@scripts/deps.sh test
 	@cd $(BUILD) && ctest --output-on-failure -j $(JOBS) --timeout 900
+
+# The whole suite under AddressSanitizer + UndefinedBehaviorSanitizer, in its own build directory
+# (a finding aborts the test with exit 86, cmake/sanitizer_defaults.cpp); a failed build stops here.
+SANITIZE_BUILD ?= build-sanitize
+check-sanitize: deps
+	@scripts/deps.sh test
+	@cmake -S . -B $(SANITIZE_BUILD) -DCMAKE_BUILD_TYPE=RelWithDebInfo -DGRAN_SANITIZE=ON >/dev/null
+	@cmake --build $(SANITIZE_BUILD) -j $(JOBS) -- --no-print-directory | { grep -v -e '^\[ *[0-9]*%\] Built target' || true; }
+	@cd $(SANITIZE_BUILD) && ctest --output-on-failure -j $(JOBS) --timeout 2700
 
 bench: build
 	@scripts/deps.sh bench

@@ -373,6 +373,20 @@ void BiaxialRun::deserialize(const std::vector<char>& b, std::size_t& off) {
   }
   get(b, off, magic);
   if (magic != 0x454e4421u) throw std::runtime_error("checkpoint corrupt (end marker)");
+  // what the final write reads: per-particle arrays of one length, contacts naming particles
+  if (phase_ != kForward && phase_ != kReverse && phase_ != kDone) throw std::runtime_error("checkpoint corrupt (phase)");
+  for (const Snapshot& f : frames_) {
+    const Assembly& a = f.assembly;
+    const std::size_t np = a.radius.size();
+    if (a.mass.size() != np || a.inertia.size() != np || a.species.size() != np || a.position.size() != np ||
+        a.image.size() != np || a.velocity.size() != np || a.angular_velocity.size() != np || a.rotation.size() != np ||
+        (!f.displacement_rate.empty() && f.displacement_rate.size() != np) ||
+        f.rotation_rate.size() != f.displacement_rate.size())
+      throw std::runtime_error("checkpoint corrupt (frame arrays)");
+    for (const Contact& c : f.contacts)
+      if (c.i < 0 || c.j < 0 || static_cast<std::size_t>(c.i) >= np || static_cast<std::size_t>(c.j) >= np)
+        throw std::runtime_error("checkpoint corrupt (frame contact)");
+  }
 }
 
 }  // namespace gran::dem

@@ -892,10 +892,22 @@ void DemSystem::deserialize(const std::vector<char>& b, std::size_t& off) {
   get(b, off, na);
   na_ = na;
   act_fresh_ = true;
-  const std::size_t n = r_.size();
-  if (sx_.size() != n || pj_.size() != pi_.size() || old_start_.size() != n + 1 || na_ > act_.size() ||
-      prs_.size() != pi_.size())
+  // Every array the steps index must have its length (one entry per particle or per listed
+  // pair), and every stored index must point inside them: a corrupt state is refused here, not
+  // read out of bounds in the next step.
+  const std::size_t n = r_.size(), np = pi_.size();
+  auto sized = [](std::size_t want, auto&... v) { return ((v.size() == want) && ...); };
+  if (!sized(n, m_, inv_m_, inv_I_, sx_, sy_, ux_, uy_, w_, theta_, imx_, imy_, fx_, fy_, tq_, sx0_, sy0_) ||
+      !sized(np, pj_, pkx_, pky_, put_, pfn_, pft_, pslide_, pkxd_, pkyd_, prs_) || old_start_.size() != n + 1 ||
+      na_ > act_.size() || act_.size() > np)
     throw std::runtime_error("checkpoint DEM state inconsistent");
+  if (old_start_[0] != 0 || static_cast<std::size_t>(old_start_[n]) != np)
+    throw std::runtime_error("checkpoint DEM state inconsistent (pair list rows)");
+  for (std::size_t k = 0; k < n; ++k)
+    if (old_start_[k + 1] < old_start_[k]) throw std::runtime_error("checkpoint DEM state inconsistent (pair list rows)");
+  for (std::size_t k = 0; k < na_; ++k)
+    if (act_[k] < 0 || static_cast<std::size_t>(act_[k]) >= np)
+      throw std::runtime_error("checkpoint DEM state inconsistent (touching pair out of range)");
   if (ext_.size() != n) throw std::runtime_error("checkpoint DEM state inconsistent (particle order)");
   int_.assign(n, -1);
   for (std::size_t k = 0; k < n; ++k) {

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cstring>
+#include <limits>
 #include <fstream>
 
 #include "cli/errors.hpp"
@@ -273,11 +274,22 @@ std::vector<T> read_any(hid_t fid, const std::string& file, const std::string& p
   int nd = H5Sget_simple_extent_ndims(sp);
   Shape s(static_cast<std::size_t>(std::max(nd, 0)));
   if (nd > 0) H5Sget_simple_extent_dims(sp, s.data(), nullptr);
-  hsize_t n = 1;
-  for (auto d : s) n *= d;
   Hid ft(H5Dget_type(ds), H5Tclose);
   H5T_class_t cls = H5Tget_class(ft);
   if (cls != H5T_INTEGER && cls != H5T_FLOAT) throw cli::DataError(file, p + " is not numeric");
+  // A corrupt (or hostile) header can declare any shape: the element count must not overflow,
+  // and no dataset decodes to more than deflate's maximum ratio (1032:1) of the bytes it stores,
+  // so a larger claim is refused before anything is allocated.
+  hsize_t n = 1;
+  for (auto d : s) {
+    if (d != 0 && n > std::numeric_limits<hsize_t>::max() / sizeof(T) / d)
+      throw cli::DataError(file, p + " declares an impossible shape (corrupt?)");
+    n *= d;
+  }
+  const hsize_t stored = H5Dget_storage_size(ds);
+  if (n * sizeof(T) > 1032 * stored + (hsize_t(1) << 20))
+    throw cli::DataError(file, p + " declares " + std::to_string(n) + " values but stores " + std::to_string(stored) +
+                                   " bytes (truncated or corrupt?)");
   std::vector<T> v(n);
   if (n > 0 && H5Dread(ds, mem, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data()) < 0)
     throw cli::DataError(file, "cannot read " + p + " (truncated or corrupt?)");
@@ -301,6 +313,10 @@ std::string H5Reader::read_string(const std::string& p) const {
   if (ds < 0) throw cli::DataError(path_, p + " is not a dataset");
   Hid ft(H5Dget_type(ds), H5Tclose);
   if (H5Tget_class(ft) != H5T_STRING) throw cli::DataError(path_, p + " is not a string");
+  {  // the reads below fill ONE string: an array of strings would overrun the buffer
+    Hid sp(H5Dget_space(ds), H5Sclose);
+    if (H5Sget_simple_extent_npoints(sp) != 1) throw cli::DataError(path_, p + " is not a single string");
+  }
   if (H5Tis_variable_str(ft) > 0) {
     char* s = nullptr;
     Hid mt(H5Tcopy(H5T_C_S1), H5Tclose);
@@ -327,6 +343,10 @@ std::string H5Reader::attr_string(const std::string& obj, const std::string& nam
   Hid at(H5Aopen_by_name(fid_, obj.c_str(), name.c_str(), H5P_DEFAULT, H5P_DEFAULT), H5Aclose);
   Hid ft(H5Aget_type(at), H5Tclose);
   if (H5Tget_class(ft) != H5T_STRING) throw cli::DataError(path_, obj + "@" + name + " is not a string");
+  {  // one string only (see read_string)
+    Hid sp(H5Aget_space(at), H5Sclose);
+    if (H5Sget_simple_extent_npoints(sp) != 1) throw cli::DataError(path_, obj + "@" + name + " is not a single string");
+  }
   if (H5Tis_variable_str(ft) > 0) {
     char* s = nullptr;
     if (H5Aread(at, ft, &s) < 0) throw cli::DataError(path_, "cannot read " + obj + "@" + name);

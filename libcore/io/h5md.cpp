@@ -7,6 +7,7 @@
 #include "cli/errors.hpp"
 #include "cli/runner.hpp"
 #include "io/atomic_file.hpp"
+#include "io/csr.hpp"
 #include "io/h5.hpp"
 
 namespace gran::io {
@@ -314,9 +315,7 @@ Trajectory read_impl(const std::string& path, long only) {
   std::vector<double> ut(M, 0.0);
   if (r.exists("/contacts/tangential_displacement")) { ut = r.read_double("/contacts/tangential_displacement"); expect("/contacts/tangential_displacement", {M}); }
   auto sl = r.read_int64("/contacts/sliding"); expect("/contacts/sliding", {M});
-  if (off[0] != 0 || off[T] != static_cast<std::int64_t>(M)) throw DataError(path, "/contacts/offset does not span the contact list");
-  for (std::size_t k = 0; k < T; ++k)
-    if (off[k + 1] < off[k]) throw DataError(path, "/contacts/offset is not monotone");
+  check_offsets(path, "/contacts/offset", off, T, M);
 
   Trajectory t;
   for (std::size_t k = k0; k < k1; ++k) {
@@ -355,10 +354,11 @@ Trajectory read_impl(const std::string& path, long only) {
     }
     for (std::int64_t c = off[k]; c < off[k + 1]; ++c) {
       Contact ct;
-      ct.i = static_cast<int>(pair[2 * c]); ct.j = static_cast<int>(pair[2 * c + 1]);
-      if (ct.i < 0 || ct.j < 0 || ct.i >= static_cast<int>(N) || ct.j >= static_cast<int>(N) || ct.i == ct.j)
+      const std::int64_t pi = pair[2 * c], pj = pair[2 * c + 1];  // range-checked before the cast to int
+      if (pi < 0 || pj < 0 || pi >= static_cast<std::int64_t>(N) || pj >= static_cast<std::int64_t>(N) || pi == pj)
         throw DataError(path, "frame " + std::to_string(k) + ": contact " + std::to_string(c - off[k]) + " names a missing particle (" +
-                                  std::to_string(ct.i) + ", " + std::to_string(ct.j) + ")");
+                                  std::to_string(pi) + ", " + std::to_string(pj) + ")");
+      ct.i = static_cast<int>(pi); ct.j = static_cast<int>(pj);
       ct.shift = {static_cast<int>(cimg[2 * c]), static_cast<int>(cimg[2 * c + 1])};
       ct.fn = fn[c]; ct.ft = ft[c]; ct.overlap = ov[c]; ct.ut = ut[c]; ct.sliding = sl[c] != 0;
       if (!std::isfinite(ct.fn) || !std::isfinite(ct.ft) || !std::isfinite(ct.overlap))
@@ -372,7 +372,7 @@ Trajectory read_impl(const std::string& path, long only) {
   const std::string O = "/observables";
   if (only == LONG_MIN && r.exists(O + "/stress/value")) {
     Shape ss = r.shape(O + "/stress/value");
-    if (ss.size() != 3) throw DataError(path, O + "/stress/value must be [S][2][2]");
+    if (ss.size() != 3 || ss[1] != 2 || ss[2] != 2) throw DataError(path, O + "/stress/value must be [S][2][2]");
     const std::size_t S = ss[0];
     auto st = r.read_int64(O + "/stress/step");
     auto tm = r.read_double(O + "/stress/time");

@@ -94,6 +94,7 @@ Assembly read_lammps_data(const std::string& path) {
       long id; double vx, vy, vz, wx, wy, wz;
       rs >> id >> vx >> vy >> vz >> wx >> wy >> wz;
       if (!rs) bad("expected 'id vx vy vz wx wy wz'");
+      if (!std::isfinite(vx) || !std::isfinite(vy) || !std::isfinite(wz)) bad("non-finite velocity");
       vels[id] = {vx, vy, wz};
     }
   }
@@ -104,6 +105,8 @@ Assembly read_lammps_data(const std::string& path) {
   if (natoms < 2) throw cli::DataError(path, "an assembly needs at least 2 particles");
   const double Lx = xhi - xlo, Ly = yhi - ylo;
   if (!(Lx > 0) || !(Ly > 0)) throw cli::DataError(path, "empty box");
+  if (!std::isfinite(xlo) || !std::isfinite(ylo) || !std::isfinite(Lx) || !std::isfinite(Ly))
+    throw cli::DataError(path, "non-finite box bounds");
   Assembly a;
   a.cell.H << Lx, 0, 0, Ly;
   // Species from diameter rank: the smaller diameter is species 0 (types may be numbered either way).
@@ -112,12 +115,20 @@ Assembly read_lammps_data(const std::string& path) {
   for (auto& [id, r] : atoms) {
     double rad = 0.5 * r.d;
     double m = r.rho * sphere_volume(rad);  // LAMMPS 2D quirk: sphere volume
+    const double inertia = 0.5 * m * rad * rad;
+    if (!(m > 0) || !std::isfinite(m) || !(inertia > 0) || !std::isfinite(inertia))
+      throw cli::DataError(path, "atom " + std::to_string(id) + ": diameter and density give a zero or non-finite mass or inertia");
     double sx = (r.x - xlo) / Lx, sy = (r.y - ylo) / Ly;
+    // wrapped into the box; an atom millions of box lengths away is a corrupt file, and its
+    // image count must fit an int
+    if (!(std::abs(sx) < 1e6) || !(std::abs(sy) < 1e6) || std::abs(static_cast<long>(r.ix)) > 1000000000L ||
+        std::abs(static_cast<long>(r.iy)) > 1000000000L)
+      throw cli::DataError(path, "atom " + std::to_string(id) + " lies implausibly far outside the box");
     int wx = static_cast<int>(std::floor(sx)), wy = static_cast<int>(std::floor(sy));
     sx -= wx; sy -= wy;
     a.radius.push_back(rad);
     a.mass.push_back(m);
-    a.inertia.push_back(0.5 * m * rad * rad);
+    a.inertia.push_back(inertia);
     a.species.push_back(r.d > dmin * (1 + 1e-9) ? kLarge : kSmall);
     a.position.emplace_back(sx * Lx, sy * Ly);
     a.image.push_back({r.ix + wx, r.iy + wy});

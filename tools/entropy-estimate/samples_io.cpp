@@ -5,6 +5,7 @@
 
 #include "cli/errors.hpp"
 #include "io/atomic_file.hpp"
+#include "io/csr.hpp"
 #include "io/h5.hpp"
 
 #include <nlohmann/json.hpp>
@@ -94,12 +95,17 @@ MicroFile open_micro(const std::string& path) {
   if (!r.exists("/micro")) throw DataError(path, "no /micro group: not an extract-micro file");
   MicroFile f;
   f.path = path;
-  for (double p : r.read_double("/micro/phase")) f.phase.push_back(int(p));
+  // phase and has_movements are small integers; a NaN or 1e300 cast to int is undefined
+  auto small_int = [&](double x, const char* what) {
+    if (!(std::abs(x) <= 1e6) || x != std::floor(x)) throw DataError(path, std::string(what) + " holds a non-integer value");
+    return static_cast<int>(x);
+  };
+  for (double p : r.read_double("/micro/phase")) f.phase.push_back(small_int(p, "/micro/phase"));
   io::Shape sh;
   const std::vector<double> e = r.read_double("/micro/strain", &sh);
   for (std::size_t k = 0; k + 1 < e.size() + 1 && 2 * k + 1 < e.size(); ++k) { f.eps11.push_back(e[2 * k]); f.eps22.push_back(e[2 * k + 1]); }
   if (r.exists("/micro/has_movements"))
-    for (double h : r.read_double("/micro/has_movements")) f.has_movements.push_back(int(h));
+    for (double h : r.read_double("/micro/has_movements")) f.has_movements.push_back(small_int(h, "/micro/has_movements"));
   else f.has_movements.assign(f.phase.size(), 1);
   for (const char* g : {"particles", "voids", "contacts"}) {
     const std::string p = std::string("/micro/") + g + "/offset";
@@ -113,7 +119,10 @@ MicroFile open_micro(const std::string& path) {
     if (j.is_object())
       for (auto it = j.begin(); it != j.end(); ++it)
         if (it.value().is_array())
-          for (auto& m : it.value()) f.joints[it.key()].push_back(m.get<std::string>());
+          for (auto& m : it.value()) {
+            if (!m.is_string()) throw DataError(path, "/micro@joints: members must be dataset names");
+            f.joints[it.key()].push_back(m.get<std::string>());
+          }
   }
   return f;
 }
@@ -134,7 +143,8 @@ entropy::Samples micro_frame(const MicroFile& f, const std::string& quantity, st
   }
   const std::vector<double>& v = c->second.first;
   const Eigen::Index d = c->second.second;
-  if (std::size_t(it->second.back() * d) != v.size()) throw DataError(f.path, quantity + ": rows do not match the offsets");
+  if (d <= 0 || v.size() % std::size_t(d) != 0) throw DataError(f.path, quantity + ": rows do not match the offsets");
+  io::check_offsets(f.path, "/micro/" + group + "/offset", it->second, it->second.size() - 1, v.size() / std::size_t(d));
   const long long a = it->second[k], b = it->second[k + 1];
   entropy::Samples X(Eigen::Index(b - a), d);
   for (long long i = a; i < b; ++i)

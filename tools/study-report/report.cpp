@@ -8,6 +8,7 @@
 
 #include "cli/errors.hpp"
 #include "geometry/bulk.hpp"
+#include "io/csr.hpp"
 #include "io/h5.hpp"
 
 namespace gran::report {
@@ -82,8 +83,8 @@ MicroFrames read_micro_quantity(const std::string& path, const std::string& quan
   auto strain = r.read_double("/micro/strain");
   auto phase = r.read_int64("/micro/phase");
   const std::size_t T = phase.size();
-  if (off.size() != T + 1 || strain.size() != 2 * T || static_cast<std::size_t>(off[T]) != v.size())
-    throw cli::DataError(path, "/micro/" + quantity + ": offsets do not match the rows");
+  if (strain.size() != 2 * T) throw cli::DataError(path, "/micro/strain: expected one [2] row per frame");
+  io::check_offsets(path, "/micro/" + obj + "/offset", off, T, v.size());
   MicroFrames m;
   for (std::size_t k = 0; k < T; ++k) {
     m.strain.push_back(strain[2 * k]);

@@ -1,9 +1,11 @@
 // Voids file I/O (layout in voids_file.hpp).
 #include "voids_file.hpp"
 
+#include <cmath>
 #include <cstdint>
 
 #include "cli/errors.hpp"
+#include "io/csr.hpp"
 #include "io/h5.hpp"
 #include "io/h5md.hpp"
 
@@ -152,8 +154,7 @@ Frames read(const std::string& path) {
   auto ints = [&](const std::string& p) { return r.read_int64(G + p); };
   const I64 po = ints("/particles/offset"), lo = ints("/links/offset"), ro = ints("/rotation/offset"),
             fo = ints("/faces/offset"), bo = ints("/boundary/offset");
-  for (const I64* o : {&po, &lo, &ro, &fo, &bo})
-    if (o->size() != T + 1) throw cli::DataError(path, "CSR offsets do not match the number of frames");
+  if (f.time.size() != T) throw cli::DataError(path, "/voids/time and /voids/step differ in length");
   const I64 rattler = ints("/particles/rattler"), degree = ints("/particles/degree"),
             rstart = ints("/particles/rotation_start"), lcontact = ints("/links/contact"),
             lpair = ints("/links/pair"), lshift = ints("/links/shift"), lface = ints("/links/face"),
@@ -163,41 +164,53 @@ Frames read(const std::string& path) {
   const F64 area = r.read_double(G + "/faces/area"), solid = r.read_double(G + "/faces/solid_area"),
             ev = r.read_double(G + "/faces/void_ratio");
   auto bad = [&](const std::string& what) { throw cli::DataError(path, "corrupt voids file: " + what); };
-  if (rattler.size() != std::size_t(po[T]) || lcontact.size() != std::size_t(lo[T]) ||
-      lpair.size() != 2 * std::size_t(lo[T]) || rot.size() != std::size_t(ro[T]) ||
-      val.size() != std::size_t(fo[T]) || area.size() != val.size() || bnd.size() != std::size_t(bo[T]))
+  // Every offset table spans its arrays (starts at 0, never decreases, ends at their length) and
+  // every array has one row (or one [2] row) per entry: checked before any is used as an index.
+  io::check_offsets(path, G + "/particles/offset", po, T, rattler.size());
+  io::check_offsets(path, G + "/links/offset", lo, T, lcontact.size());
+  io::check_offsets(path, G + "/rotation/offset", ro, T, rot.size());
+  io::check_offsets(path, G + "/faces/offset", fo, T, val.size());
+  io::check_offsets(path, G + "/boundary/offset", bo, T, bnd.size());
+  const std::size_t np = rattler.size(), nl = lcontact.size(), nf = val.size();
+  if (degree.size() != np || rstart.size() != np || lpair.size() != 2 * nl || lshift.size() != 2 * nl ||
+      lface.size() != 2 * nl || ljournal.size() != 2 * nl || fstart.size() != nf || flag.size() != nf ||
+      wind.size() != 2 * nf || area.size() != nf || solid.size() != nf || ev.size() != nf)
     bad("array lengths disagree with the offsets");
   std::vector<F64> inv;
-  for (const char* name : kInvNames) inv.push_back(r.read_double(G + "/invariants/" + name));
+  for (const char* name : kInvNames) {
+    inv.push_back(r.read_double(G + "/invariants/" + name));
+    if (inv.back().size() != T) bad(G + "/invariants/" + name + " has not one value per frame");
+  }
+  auto to_int = [&](std::int64_t v, const char* what) { return io::to_int(path, G + "/" + what, v); };
   for (std::size_t k = 0; k < T; ++k) {
     topology::Topology t;
     for (auto p = po[k]; p < po[k + 1]; ++p) {
       t.rattler.push_back(static_cast<char>(rattler[p]));
-      t.degree.push_back(static_cast<int>(degree[p]));
-      t.rotation_start.push_back(static_cast<int>(rstart[p]));
+      t.degree.push_back(to_int(degree[p], "particles/degree"));
+      t.rotation_start.push_back(to_int(rstart[p], "particles/rotation_start"));
     }
     t.rotation_start.push_back(static_cast<int>(ro[k + 1] - ro[k]));
     const int m = static_cast<int>(lo[k + 1] - lo[k]);
     for (auto l = lo[k]; l < lo[k + 1]; ++l) {
-      t.link_contact.push_back(static_cast<int>(lcontact[l]));
-      t.link_i.push_back(static_cast<int>(lpair[2 * l]));
-      t.link_j.push_back(static_cast<int>(lpair[2 * l + 1]));
-      t.link_shift.push_back({static_cast<int>(lshift[2 * l]), static_cast<int>(lshift[2 * l + 1])});
-      t.link_face.push_back({static_cast<int>(lface[2 * l]), static_cast<int>(lface[2 * l + 1])});
-      t.journal.push_back({static_cast<int>(ljournal[2 * l]), static_cast<int>(ljournal[2 * l + 1])});
+      t.link_contact.push_back(to_int(lcontact[l], "links/contact"));
+      t.link_i.push_back(to_int(lpair[2 * l], "links/pair"));
+      t.link_j.push_back(to_int(lpair[2 * l + 1], "links/pair"));
+      t.link_shift.push_back({to_int(lshift[2 * l], "links/shift"), to_int(lshift[2 * l + 1], "links/shift")});
+      t.link_face.push_back({to_int(lface[2 * l], "links/face"), to_int(lface[2 * l + 1], "links/face")});
+      t.journal.push_back({to_int(ljournal[2 * l], "links/journal"), to_int(ljournal[2 * l + 1], "links/journal")});
     }
-    for (auto h = ro[k]; h < ro[k + 1]; ++h) t.rotation.push_back(static_cast<int>(rot[h]));
+    for (auto h = ro[k]; h < ro[k + 1]; ++h) t.rotation.push_back(to_int(rot[h], "rotation/halfedge"));
     for (auto fc = fo[k]; fc < fo[k + 1]; ++fc) {
-      t.face_start.push_back(static_cast<int>(fstart[fc]));
-      t.valence.push_back(static_cast<int>(val[fc]));
-      t.flag.push_back(static_cast<int>(flag[fc]));
-      t.winding.push_back({static_cast<int>(wind[2 * fc]), static_cast<int>(wind[2 * fc + 1])});
+      t.face_start.push_back(to_int(fstart[fc], "faces/boundary_start"));
+      t.valence.push_back(to_int(val[fc], "faces/valence"));
+      t.flag.push_back(to_int(flag[fc], "faces/flag"));
+      t.winding.push_back({to_int(wind[2 * fc], "faces/winding"), to_int(wind[2 * fc + 1], "faces/winding")});
       t.area.push_back(area[fc]);
       t.solid_area.push_back(solid[fc]);
       t.void_ratio.push_back(ev[fc]);
     }
     t.face_start.push_back(static_cast<int>(bo[k + 1] - bo[k]));
-    for (auto b = bo[k]; b < bo[k + 1]; ++b) t.boundary.push_back(static_cast<int>(bnd[b]));
+    for (auto b = bo[k]; b < bo[k + 1]; ++b) t.boundary.push_back(to_int(bnd[b], "boundary/halfedge"));
     // Index sanity, so a corrupt file fails here and not as an out-of-range access later.
     const int n = static_cast<int>(po[k + 1] - po[k]);
     for (int l = 0; l < m; ++l)
@@ -209,22 +222,35 @@ Frames read(const std::string& path) {
       if (h < 0 || h >= 2 * m) bad("rotation half-edge out of range in frame " + std::to_string(k));
     for (int h : t.boundary)
       if (h < 0 || h >= 2 * m) bad("boundary half-edge out of range in frame " + std::to_string(k));
-    for (int s : t.face_start)
-      if (s < 0 || s > 2 * m) bad("face start out of range in frame " + std::to_string(k));
+    // a face walk is boundary[face_start[f] .. face_start[f+1]): starts non-decreasing, inside the
+    // frame's walks, the last one closing them; the same for each node's half-edges
+    const int nb = static_cast<int>(t.boundary.size()), nr = static_cast<int>(t.rotation.size());
+    for (std::size_t q = 0; q < t.face_start.size(); ++q)
+      if (t.face_start[q] < 0 || t.face_start[q] > nb || (q > 0 && t.face_start[q] < t.face_start[q - 1]))
+        bad("face start out of range in frame " + std::to_string(k));
+    for (std::size_t q = 0; q < t.rotation_start.size(); ++q)
+      if (t.rotation_start[q] < 0 || t.rotation_start[q] > nr || (q > 0 && t.rotation_start[q] < t.rotation_start[q - 1]))
+        bad("rotation start out of range in frame " + std::to_string(k));
+    for (int d : t.degree)
+      if (d < 0 || d > 2 * m) bad("node degree out of range in frame " + std::to_string(k));
     topology::Invariants& v = t.inv;
     std::size_t i = 0;
+    auto count = [&](double x) {  // an invariant that is a count (a NaN or 1e300 cast to int is UB)
+      if (!(std::abs(x) < 2147483647.0) || x != std::floor(x)) bad("invariant not an integer in frame " + std::to_string(k));
+      return static_cast<int>(x);
+    };
     v.n_particles = n;
-    v.n_nodes = int(inv[i++][k]);
-    v.n_links = int(inv[i++][k]);
-    v.n_faces = int(inv[i++][k]);
-    v.n_voids = int(inv[i++][k]);
-    v.n_wrapping = int(inv[i++][k]);
-    v.n_winding = int(inv[i++][k]);
-    v.n_outer = int(inv[i++][k]);
-    v.components = int(inv[i++][k]);
+    v.n_nodes = count(inv[i++][k]);
+    v.n_links = count(inv[i++][k]);
+    v.n_faces = count(inv[i++][k]);
+    v.n_voids = count(inv[i++][k]);
+    v.n_wrapping = count(inv[i++][k]);
+    v.n_winding = count(inv[i++][k]);
+    v.n_outer = count(inv[i++][k]);
+    v.components = count(inv[i++][k]);
     v.tiled = inv[i++][k] != 0;
-    v.euler = int(inv[i++][k]);
-    v.valence_sum = long(inv[i++][k]);
+    v.euler = count(inv[i++][k]);
+    v.valence_sum = count(inv[i++][k]);
     v.cell_area = inv[i++][k];
     v.void_area_sum = inv[i++][k];
     v.outer_area_sum = inv[i++][k];
@@ -233,6 +259,11 @@ Frames read(const std::string& path) {
     v.node_solid_area = inv[i++][k];
     const bool ok = inv[i++][k] != 0;
     v.euler_ok = v.valence_ok = v.area_ok = v.solid_ok = ok;
+    // the counts extract-micro normalises by must be those of the arrays just read
+    int nodes = 0;
+    for (char rt : t.rattler) nodes += !rt;
+    if (v.n_nodes != nodes || v.n_links != m || v.n_faces != t.n_faces())
+      bad("invariants disagree with the node, link and face arrays in frame " + std::to_string(k));
     f.topo.push_back(std::move(t));
   }
   if (r.exists("/provenance")) {
