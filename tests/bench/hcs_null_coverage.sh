@@ -12,7 +12,8 @@
 # Usage: tests/bench/hcs_null_coverage.sh [BUILD_DIR] [STUDY_DIR] [ESTIMATORS] [WORK_DIR]
 #   STUDY_DIR holds dense/micro-*.h5 and loose/micro-*.h5 (default results/, `make study`; the
 #   8 + 8 study: make BUILD=build OUT=/tmp/s8 SPECIMENS=8), ESTIMATORS default
-#   plugin,binning,kde,spacing,knn; WORK_DIR keeps the JSON (default: a temporary folder).
+#   plugin,binning,kde,spacing,knn; WORK_DIR keeps the JSON (default: a temporary folder; reruns
+#   skip the runs already there). PAIRS="phase:p:q,q ..." replaces the null pairs (other strains).
 # Prints a Markdown table: family x quantity, "specimens k/n | rows k/n" = comparisons whose
 # interval covers 0 (n < 12 where H^cs or its interval is undefined, e.g. binned KL = inf).
 set -euo pipefail
@@ -40,8 +41,10 @@ frame_of() {  # frame index of phase $2 at nominal strain $3 % in micro file $1
 import sys, h5py, numpy as np
 f = h5py.File(sys.argv[1], "r"); ph = f["micro/phase"][:]; e = 100 * f["micro/strain"][:, 0]
 k = [i for i in range(len(ph)) if ph[i] == int(sys.argv[2])]
-best = min(k, key=lambda i: abs(e[i] - float(sys.argv[3])))
-assert abs(e[best] - float(sys.argv[3])) < 0.01, (e[best], sys.argv[3])
+best = min(k, key=lambda i: abs(e[i] - float(sys.argv[3]))) if k else None
+if best is None or abs(e[best] - float(sys.argv[3])) >= 0.01:
+    sys.exit(f"hcs_null_coverage: {sys.argv[1]}: no phase-{sys.argv[2]} snapshot at {sys.argv[3]} %; "
+             "give the null pairs of this study in PAIRS (phase:p:q,q ...)")
 print(best)
 PY
 }
