@@ -106,6 +106,16 @@ expect 0 '' --creates "$T/v.h5" --removes "$T/v.h5.lock" -m "topo-voids: a stale
 check "lock file removed at exit" test ! -e "$T/v.h5.lock"
 rm -f "$T/v.h5"
 
+# a real second biaxial-load on the output of a running one is refused (the first one untouched)
+"$B/biaxial-load" -q "$a" -o "$T/two.h5" -I 1e-5 --eps-max 5 --no-reverse 2>"$H/two.err" & first=$!
+wait_tool $first "$B/biaxial-load"
+for i in $(seq 100); do [ -e "$T/two.h5.lock" ] && break; sleep 0.02; done
+expect 1 'two.h5: is being written by another process \(pid [0-9]+' -m "biaxial-load: a second run on the same output is refused" -- \
+  "$B/biaxial-load" -q "$a" -o "$T/two.h5" -I 1e-5 --eps-max 5 --no-reverse
+kill -TERM $first; wait $first; rc=$?
+check "the first run then stops on SIGTERM as usual (exit 1, checkpoint, no lock left)" bash -c "[ $rc -eq 1 ] && [ -s '$T/two.h5.ckpt' ] && [ ! -e '$T/two.h5.lock' ] && [ ! -e '$T/two.h5' ]"
+rm -f "$T"/two.h5*
+
 # ---- signals
 "$B/biaxial-load" -q "$a" -o "$T/sig.h5" -I 1e-4 --eps-max 5 2>"$H/sig.err" & pid=$!
 wait_tool $pid "$B/biaxial-load"; kill -TERM $pid; wait $pid; rc=$?
