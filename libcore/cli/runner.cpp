@@ -97,10 +97,7 @@ class ToolConfig : public CLI::ConfigTOML {
   bool known(const std::string& name) const {
     if (name == "config" || name == "help") return false;
     for (const std::string& n : {"--" + name, "-" + name, name})
-      try {
-        if (app_->get_option_no_throw(n)) return true;
-      } catch (const std::exception&) {
-      }
+      if (app_->get_option_no_throw(n)) return true;
     return false;
   }
   std::string where() const {
