@@ -226,7 +226,17 @@ nlohmann::json Context::options() const {
       continue;
     }
     std::vector<std::string> vals = opt->count() > 0 ? opt->results() : std::vector<std::string>{};
-    if (vals.empty()) {
+    if (vals.empty() && opt->get_expected_max() > 1) {  // a list's default: CLI11 gives "[a,b]"
+      std::string d = opt->get_default_str();
+      if (d.size() >= 2 && d.front() == '[' && d.back() == ']') d = d.substr(1, d.size() - 2);
+      nlohmann::json a = nlohmann::json::array();
+      for (std::size_t i = 0; !d.empty() && i <= d.size();) {
+        std::size_t j = std::min(d.find(',', i), d.size());
+        a.push_back(scalar_json(d.substr(i, j - i)));
+        i = j + 1;
+      }
+      o[name] = a;
+    } else if (vals.empty()) {
       o[name] = scalar_json(opt->get_default_str());
     } else if (vals.size() == 1 && opt->get_expected_max() <= 1) {
       o[name] = scalar_json(vals[0]);
@@ -236,7 +246,13 @@ nlohmann::json Context::options() const {
       o[name] = a;
     }
   }
-  for (auto& [k, v] : extra_.items()) o[k] = v;
+  // a resolved value replaces its option's entry (count_large 208 for --count-large -1 = "auto"):
+  // each parameter once, under the command-line spelling when it has one
+  for (auto& [k, v] : extra_.items()) {
+    std::string dashed = k;
+    std::replace(dashed.begin(), dashed.end(), '_', '-');
+    o[o.contains(dashed) ? dashed : k] = v;
+  }
   return o;
 }
 

@@ -11,13 +11,19 @@
 int main(int argc, char** argv) {
   std::string mode = "ok", out;
   double x = 1.5;
+  int count_large = -1;  // -1 = "auto": resolved below, recorded once under the option's spelling
+  std::vector<std::string> empty_list, pairs{"20:25", "25:30"};
   return gran::cli::run(argc, argv, "runner-probe", "Exercise the shared tool runner",
       [&](CLI::App& app) {
         app.add_option("--mode", mode, "ok, data, usage, crash or write");
         app.add_option("-x", x, "a number")->check(CLI::PositiveNumber);
         app.add_option("-o,--output", out, "output file (write mode)");
+        app.add_option("--count-large", count_large, "a parameter resolved by the body when -1");
+        app.add_option("--empty-list", empty_list, "a list option left empty");
+        app.add_option("--pairs", pairs, "a list option with a default");
       },
       [&](gran::cli::Context& ctx) {
+        if (count_large < 0) ctx.extra_parameters()["count_large"] = 7;
         if (mode == "data") throw gran::cli::DataError("in.h5", "bad things");
         if (mode == "usage") throw gran::cli::UsageError("--mode usage: contradictory options");
         if (mode == "crash") throw std::runtime_error("boom");

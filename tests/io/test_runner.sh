@@ -7,6 +7,10 @@ expect() { local want=$1; shift; "$@" >"$T/out" 2>"$T/err"; local rc=$?; [ $rc -
 expect 0 "$P" --help;        grep -q "Exercise the shared tool runner" "$T/out" || fail "--help not on stdout"
 expect 0 "$P" --version;     grep -q "runner-probe (granular toolkit)" "$T/out" || fail "--version text"
 expect 0 "$P";               grep -q '"x":1.5' "$T/out" || fail "resolved options missing default: $(cat $T/out)"
+# list options are JSON lists (default or given); a resolved value appears once, under the option's spelling
+grep -q '"empty-list":\[\]' "$T/out" && grep -q '"pairs":\["20:25","25:30"\]' "$T/out" || fail "list defaults not lists: $(cat $T/out)"
+grep -q '"count-large":7' "$T/out" && ! grep -q 'count_large' "$T/out" || fail "resolved option twice: $(cat $T/out)"
+expect 0 "$P" --pairs 1:2;  grep -q '"pairs":\["1:2"\]' "$T/out" || fail "one given list value not a list: $(cat $T/out)"
 expect 1 "$P" --mode data;   grep -qx "runner-probe: in.h5: bad things" "$T/err" || fail "data error format: $(cat $T/err)"
 expect 2 "$P" --mode usage;  grep -q "^runner-probe: --mode usage" "$T/err" || fail "usage error format"
 expect 1 "$P" --mode crash;  grep -q "^runner-probe: error: boom" "$T/err" || fail "std::exception format"
