@@ -151,30 +151,37 @@ rows = st.get("entropy_zero", [])
 fams = []
 for r in rows:
     if r["estimator"] not in fams: fams.append(r["estimator"])
-cell = {}
-for r in rows:
-    b = r["reach"]
-    if b["strain"] is None: c = "not reached"
-    elif b["bracket"][0] is None: c = f"<= {pct(b['strain'])}"
-    else: c = f"{pct(b['strain'])} ({pct(b['bracket'][0])}, {pct(b['bracket'][1])}]"
-    if b.get("in_reference_window"): c += " ref"
-    if b.get("snapshots_without_ci"): c += f" ({b['snapshots_without_ci']} w/o CI)"
-    cell[(r["density"], r["quantity"], r["phase"], r["estimator"])] = c
-agree = {(a["density"], a["quantity"], a["phase"]): a for a in st.get("entropy_zero_agreement", [])}
+def cells(key):
+    cell = {}
+    for r in rows:
+        b = r.get(key)
+        if b is None: continue
+        if b["strain"] is None: c = "not reached"
+        elif b["bracket"][0] is None: c = f"<= {pct(b['strain'])}"
+        else: c = f"{pct(b['strain'])} ({pct(b['bracket'][0])}, {pct(b['bracket'][1])}]"
+        if b.get("in_reference_window"): c += " ref"
+        if b.get("snapshots_without_ci"): c += f" ({b['snapshots_without_ci']} w/o CI)"
+        cell[(r["density"], r["quantity"], r["phase"], r["estimator"])] = c
+    return cell
+agree_all = {(a["density"], a["quantity"], a["phase"]): a for a in st.get("entropy_zero_agreement", [])}
 qs = sorted({(r["quantity"], r["phase"]) for r in rows}, key=lambda x: (x[1], x[0]))
-hdr = "| quantity | phase | " + " | ".join(f"dense {f}" for f in fams) + " | dense agree | " + " | ".join(f"loose {f}" for f in fams) + " | loose agree |"
-print(hdr)
-print("|" + "---|" * (hdr.count("|") - 1))
 def ag(a):
     if a is None: return "n/a"
     if a["agree"] is None: return "n/a" + (f" (without {', '.join(a['incomplete'])})" if a.get("incomplete") else "")
     return (("yes" if a["agree"] else "no") + (f" {pct(a['strain_range'][0])}-{pct(a['strain_range'][1])}" if a.get("strain_range") else "")
             + (f" (without {', '.join(a['incomplete'])})" if a.get("incomplete") else ""))
-for q, ph in qs:
-    line = f"| {q} | {'reverse' if ph == 2 else 'forward'} | "
-    for d in ("dense", "loose"):
-        line += " | ".join(cell.get((d, q, ph, f), "") for f in fams) + f" | {ag(agree.get((d, q, ph)))} | "
-    print(line.rstrip())
+def table(key, agree):
+    cell = cells(key)
+    hdr = "| quantity | phase | " + " | ".join(f"dense {f}" for f in fams) + " | dense agree | " + " | ".join(f"loose {f}" for f in fams) + " | loose agree |"
+    print(hdr)
+    print("|" + "---|" * (hdr.count("|") - 1))
+    for q, ph in qs:
+        line = f"| {q} | {'reverse' if ph == 2 else 'forward'} | "
+        for d in ("dense", "loose"):
+            line += " | ".join(cell.get((d, q, ph, f), "") for f in fams) + f" | {ag(agree.get((d, q, ph)))} | "
+        print(line.rstrip())
+table("reach", agree_all)
+agree = agree_all
 n_agree = sum(1 for a in agree.values() if a["agree"] is True)
 n_has = sum(1 for a in agree.values() if a["agree"] is not None)
 n_ref = sum(1 for r in rows if r["reach"].get("in_reference_window"))
@@ -183,5 +190,13 @@ print(f"\nFamilies agree on {n_agree} of {n_has} curves with >= 2 complete famil
       "half of the snapshots takes no part: 'without ...'). '<=': covered from the first snapshot with a CI on; 'ref': reached "
       "only inside the q^cs window, where p is part of q^cs (no evidence of convergence before it); 'w/o CI': snapshots skipped for "
       f"want of H^cs (e.g. KL = inf) or of its CI. {n_reached} of {len(rows)} curves reach 0, {n_ref} of them only in the q^cs window.")
+
+print("\n## 4b. The same on the snapshots before the q^cs window only (forward: below 25 %; reverse: above 5 %)\n")
+pre = {k: a.get("before_reference") for k, a in agree_all.items()}
+table("reach_before_reference", pre)
+pa = [a for a in pre.values() if a and a["agree"] is not None]
+n_pre = sum(1 for r in rows if r.get("reach_before_reference") and r["reach_before_reference"]["strain"] is not None)
+print(f"\nBefore the q^cs window: {n_pre} of {len(rows)} curves reach 0; families agree on {sum(1 for a in pa if a['agree'])} of {len(pa)} "
+      "curves with >= 2 complete families.")
 PY
 

@@ -46,6 +46,10 @@ assert kr["strain"] == 0.03 and kr["bracket"] == [0.05, 0.03] and kr["snapshots_
 assert z[("contacts/force", "binning", 2)]["reach"]["bracket"] == [0.05, 0.04]
 assert z[("voids/rotation", "knn", 1)]["strain_H_cs_zero"] is None
 assert z[("voids/shear", "knn", 1)]["reach"]["in_reference_window"] is True
+# before the q^cs window (forward: below 20 %): voids/shear never reaches 0, contacts/force at 15 %
+assert z[("voids/shear", "knn", 1)]["reach_before_reference"]["strain"] is None
+assert z[("contacts/force", "knn", 1)]["reach_before_reference"]["bracket"] == [0.10, 0.15]
+assert z[("contacts/force", "knn", 1)]["reach_before_reference"]["snapshots"] == 4
 assert z[("contacts/force", "knn", 1)]["reach"]["in_reference_window"] is False
 j = z[("contacts/journal", "plugin", 1)]["reach"]
 assert j["strain"] is None and j["snapshots"] == 0 and j["snapshots_without_ci"] == 6, j

@@ -116,7 +116,8 @@ json entropy_zero_strains(const std::vector<std::string>& args, json& agreement)
   agreement = json::array();
   for (auto& [key, by_est] : curves) {
     auto& [label, q, ph] = key;
-    std::vector<std::pair<std::string, gran::stats::ZeroReach>> fam;
+    std::vector<std::pair<std::string, gran::stats::ZeroReach>> fam, fam_pre;
+    bool have_ref = false;
     for (auto& [est, c] : by_est) {
       // order along the loading path: forward by increasing eps11, reverse by decreasing eps11
       const bool rev = ph == 2;
@@ -132,9 +133,26 @@ json entropy_zero_strains(const std::vector<std::string>& args, json& agreement)
       // reached only inside the q^cs window: H^cs ~ 0 there by construction (p is part of q^cs)
       row["reach"]["in_reference_window"] =
           z.reached && !c.ref.empty() && z.strain >= c.ref.front() - 1e-9 && z.strain <= c.ref.back() + 1e-9;
+      // the same on the snapshots before the q^cs window only (along the path), where H^cs ~ 0
+      // is evidence of convergence and not of p being part of q^cs
+      if (!c.ref.empty()) {
+        have_ref = true;
+        std::vector<double> e2, lo2, hi2;
+        for (std::size_t k = 0; k < e.size(); ++k)
+          if (rev ? e[k] > c.ref.back() + 1e-9 : e[k] < c.ref.front() - 1e-9) {
+            e2.push_back(e[k]); lo2.push_back(lo[k]); hi2.push_back(hi[k]);
+          }
+        auto zp = gran::stats::reach_zero(e2, lo2, hi2);
+        zp.skipped = z.skipped;  // an upper bound: the skipped snapshots are not split by window
+        row["reach_before_reference"] = gran::stats::zero_reach_json(zp);
+        fam_pre.emplace_back(est, zp);
+      } else {
+        row["reach_before_reference"] = nullptr;
+      }
       out.push_back(row);
     }
     json a = gran::stats::family_agreement(fam, ph == 2);
+    a["before_reference"] = have_ref ? gran::stats::family_agreement(fam_pre, ph == 2) : json(nullptr);
     a["density"] = label;
     a["quantity"] = q;
     a["phase"] = ph;
