@@ -86,7 +86,7 @@ void H5Writer::create_group(const std::string& path) {
 }
 
 void H5Writer::write_raw(const std::string& path, hid_t mem_type, hid_t file_type, const void* data,
-                         std::size_t n, const Shape& shape_in, const Attrs& a) {
+                         std::size_t n, const Shape& shape_in, const Attrs& a, hsize_t rows_per_chunk) {
   Shape shape = default_shape(shape_in, n);
   hsize_t total = 1;
   for (auto d : shape) total *= d;
@@ -95,14 +95,19 @@ void H5Writer::write_raw(const std::string& path, hid_t mem_type, hid_t file_typ
                                            " values for its shape");
   std::string par = parent_of(path);
   if (par != "/") create_group(par);
-  Hid space(H5Screate_simple(static_cast<int>(shape.size()), shape.data(), nullptr), H5Sclose);
+  Shape maxdims = shape;
+  if (rows_per_chunk > 0) maxdims[0] = H5S_UNLIMITED;
+  Hid space(H5Screate_simple(static_cast<int>(shape.size()), shape.data(), maxdims.data()), H5Sclose);
   Hid dcpl(H5Pcreate(H5P_DATASET_CREATE), H5Pclose);
   H5Pset_obj_track_times(dcpl, 0);
-  if (n > 4096 && shape[0] > 0) {
+  if (rows_per_chunk > 0 || (n > 4096 && shape[0] > 0)) {
     Shape chunk = shape;
     hsize_t row = 1;
     for (std::size_t k = 1; k < shape.size(); ++k) row *= shape[k];
-    chunk[0] = std::max<hsize_t>(1, std::min<hsize_t>(shape[0], (1u << 16) / std::max<hsize_t>(row, 1)));
+    chunk[0] = rows_per_chunk > 0
+                   ? rows_per_chunk
+                   : std::max<hsize_t>(1, std::min<hsize_t>(shape[0], (1u << 16) / std::max<hsize_t>(row, 1)));
+    for (std::size_t k = 1; k < chunk.size(); ++k) chunk[k] = std::max<hsize_t>(chunk[k], 1);
     H5Pset_chunk(dcpl, static_cast<int>(chunk.size()), chunk.data());
     H5Pset_shuffle(dcpl);
     H5Pset_deflate(dcpl, 4);
@@ -122,7 +127,14 @@ void H5Writer::put_attrs(hid_t obj, const Attrs& a) {
     Hid at(H5Acreate2(obj, name, t, sp, H5P_DEFAULT, H5P_DEFAULT), H5Aclose);
     if (at < 0 || H5Awrite(at, t, v.data()) < 0) throw cli::DataError(file_.path(), std::string("cannot write attribute ") + name);
   };
-  put("unit", a.unit);
+  if (!a.unit.empty()) {  // H5MD units module: scalar variable-length ASCII string
+    Hid t(H5Tcopy(H5T_C_S1), H5Tclose);
+    H5Tset_size(t, H5T_VARIABLE);
+    Hid sp(H5Screate(H5S_SCALAR), H5Sclose);
+    Hid at(H5Acreate2(obj, "unit", t, sp, H5P_DEFAULT, H5P_DEFAULT), H5Aclose);
+    const char* c = a.unit.c_str();
+    if (at < 0 || H5Awrite(at, t, &c) < 0) throw cli::DataError(file_.path(), "cannot write attribute unit");
+  }
   put("normalisation", a.normalisation);
   put("description", a.description);
 }
@@ -136,6 +148,42 @@ void H5Writer::write(const std::string& p, const std::vector<std::int64_t>& v, c
 void H5Writer::write(const std::string& p, const std::vector<std::int32_t>& v, const Shape& s, const Attrs& a) {
   write_raw(p, H5T_NATIVE_INT32, H5T_STD_I32LE, v.data(), v.size(), s, a);
 }
+void H5Writer::write_rows(const std::string& p, const std::vector<double>& v, const Shape& s, hsize_t r, const Attrs& a) {
+  write_raw(p, H5T_NATIVE_DOUBLE, H5T_IEEE_F64LE, v.data(), v.size(), s, a, std::max<hsize_t>(r, 1));
+}
+void H5Writer::write_rows(const std::string& p, const std::vector<std::int64_t>& v, const Shape& s, hsize_t r, const Attrs& a) {
+  write_raw(p, H5T_NATIVE_INT64, H5T_STD_I64LE, v.data(), v.size(), s, a, std::max<hsize_t>(r, 1));
+}
+void H5Writer::write_rows(const std::string& p, const std::vector<std::int32_t>& v, const Shape& s, hsize_t r, const Attrs& a) {
+  write_raw(p, H5T_NATIVE_INT32, H5T_STD_I32LE, v.data(), v.size(), s, a, std::max<hsize_t>(r, 1));
+}
+
+void H5Writer::write_row_view(const std::string& source, hsize_t k, const std::string& view) {
+  Hid src(H5Dopen2(fid_, source.c_str(), H5P_DEFAULT), H5Dclose);
+  if (src < 0) throw cli::DataError(file_.path(), "internal: no dataset " + source + " to view");
+  Hid ssp(H5Dget_space(src), H5Sclose);
+  Hid type(H5Dget_type(src), H5Tclose);
+  const int nd = H5Sget_simple_extent_ndims(ssp);
+  Shape sdims(static_cast<std::size_t>(std::max(nd, 1)));
+  H5Sget_simple_extent_dims(ssp, sdims.data(), nullptr);
+  if (nd < 2 || k >= sdims[0]) throw cli::DataError(file_.path(), "internal: row view out of range of " + source);
+  Shape vdims(sdims.begin() + 1, sdims.end());
+  Hid vsp(H5Screate_simple(static_cast<int>(vdims.size()), vdims.data(), nullptr), H5Sclose);
+  Shape start(sdims.size(), 0), count = sdims;
+  start[0] = k;
+  count[0] = 1;
+  if (H5Sselect_hyperslab(ssp, H5S_SELECT_SET, start.data(), nullptr, count.data(), nullptr) < 0)
+    throw cli::DataError(file_.path(), "internal: cannot select row of " + source);
+  Hid dcpl(H5Pcreate(H5P_DATASET_CREATE), H5Pclose);
+  H5Pset_obj_track_times(dcpl, 0);
+  if (H5Pset_virtual(dcpl, vsp, ".", source.c_str(), ssp) < 0)  // "." = this very file
+    throw cli::DataError(file_.path(), "internal: cannot map view " + view);
+  std::string par = parent_of(view);
+  if (par != "/") create_group(par);
+  Hid ds(H5Dcreate2(fid_, view.c_str(), type, vsp, H5P_DEFAULT, dcpl, H5P_DEFAULT), H5Dclose);
+  if (ds < 0) throw cli::DataError(file_.path(), "cannot create view " + view);
+}
+
 void H5Writer::write_scalar(const std::string& p, double v, const Attrs& a) {
   std::string par = parent_of(p);
   if (par != "/") create_group(par);
@@ -207,6 +255,22 @@ void H5Writer::attr(const std::string& obj, const std::string& name, double valu
   if (at < 0 || H5Awrite(at, H5T_NATIVE_DOUBLE, &value) < 0) throw cli::DataError(file_.path(), "cannot write attribute " + obj + "@" + name);
 }
 
+void H5Writer::attr(const std::string& obj, const std::string& name, std::int32_t value) {
+  Hid o(open_obj(obj), H5Oclose);
+  Hid sp(H5Screate(H5S_SCALAR), H5Sclose);
+  Hid at(H5Acreate2(o, name.c_str(), H5T_STD_I32LE, sp, H5P_DEFAULT, H5P_DEFAULT), H5Aclose);
+  if (at < 0 || H5Awrite(at, H5T_NATIVE_INT32, &value) < 0) throw cli::DataError(file_.path(), "cannot write attribute " + obj + "@" + name);
+}
+void H5Writer::attr_vlen(const std::string& obj, const std::string& name, const std::string& value) {
+  Hid o(open_obj(obj), H5Oclose);
+  Hid t(H5Tcopy(H5T_C_S1), H5Tclose);
+  H5Tset_size(t, H5T_VARIABLE);
+  Hid sp(H5Screate(H5S_SCALAR), H5Sclose);
+  Hid at(H5Acreate2(o, name.c_str(), t, sp, H5P_DEFAULT, H5P_DEFAULT), H5Aclose);
+  const char* c = value.c_str();
+  if (at < 0 || H5Awrite(at, t, &c) < 0) throw cli::DataError(file_.path(), "cannot write attribute " + obj + "@" + name);
+}
+
 void H5Writer::commit() {
   if (fid_ >= 0) {
     if (H5Fflush(fid_, H5F_SCOPE_GLOBAL) < 0) throw cli::DataError(file_.path(), "internal: HDF5 flush failed");
@@ -266,8 +330,10 @@ Shape H5Reader::shape(const std::string& p) const {
 }
 
 namespace {
+// Reads the whole dataset, or rows [first, first + count) of its first axis when count >= 0.
 template <class T>
-std::vector<T> read_any(hid_t fid, const std::string& file, const std::string& p, hid_t mem, Shape* shape_out) {
+std::vector<T> read_any(hid_t fid, const std::string& file, const std::string& p, hid_t mem, Shape* shape_out,
+                        hsize_t first = 0, long long count = -1) {
   Hid ds(H5Dopen2(fid, p.c_str(), H5P_DEFAULT), H5Dclose);
   if (ds < 0) throw cli::DataError(file, p + " is not a dataset");
   Hid sp(H5Dget_space(ds), H5Sclose);
@@ -290,9 +356,29 @@ std::vector<T> read_any(hid_t fid, const std::string& file, const std::string& p
   if (n * sizeof(T) > 1032 * stored + (hsize_t(1) << 20))
     throw cli::DataError(file, p + " declares " + std::to_string(n) + " values but stores " + std::to_string(stored) +
                                    " bytes (truncated or corrupt?)");
+  Shape sel = s;
+  if (count >= 0) {
+    if (s.empty() || first + static_cast<hsize_t>(count) > s[0])
+      throw cli::DataError(file, p + ": rows " + std::to_string(first) + ".." + std::to_string(first + count) + " out of range");
+    sel[0] = static_cast<hsize_t>(count);
+    n = 1;
+    for (auto d : sel) n *= d;
+  }
   std::vector<T> v(n);
-  if (n > 0 && H5Dread(ds, mem, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data()) < 0)
-    throw cli::DataError(file, "cannot read " + p + " (truncated or corrupt?)");
+  if (n > 0) {
+    herr_t rc;
+    if (count >= 0) {
+      Shape start(s.size(), 0);
+      start[0] = first;
+      Hid fsp(H5Dget_space(ds), H5Sclose);
+      H5Sselect_hyperslab(fsp, H5S_SELECT_SET, start.data(), nullptr, sel.data(), nullptr);
+      Hid msp(H5Screate_simple(static_cast<int>(sel.size()), sel.data(), nullptr), H5Sclose);
+      rc = H5Dread(ds, mem, msp, fsp, H5P_DEFAULT, v.data());
+    } else {
+      rc = H5Dread(ds, mem, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data());
+    }
+    if (rc < 0) throw cli::DataError(file, "cannot read " + p + " (truncated or corrupt?)");
+  }
   if (shape_out) *shape_out = s;
   return v;
 }
@@ -305,6 +391,15 @@ std::vector<double> H5Reader::read_double(const std::string& p, Shape* s) const 
 std::vector<std::int64_t> H5Reader::read_int64(const std::string& p, Shape* s) const {
   require(p);
   return read_any<std::int64_t>(fid_, path_, p, H5T_NATIVE_INT64, s);
+}
+
+std::vector<double> H5Reader::read_double_rows(const std::string& p, hsize_t first, hsize_t count, Shape* s) const {
+  require(p);
+  return read_any<double>(fid_, path_, p, H5T_NATIVE_DOUBLE, s, first, static_cast<long long>(count));
+}
+std::vector<std::int64_t> H5Reader::read_int64_rows(const std::string& p, hsize_t first, hsize_t count, Shape* s) const {
+  require(p);
+  return read_any<std::int64_t>(fid_, path_, p, H5T_NATIVE_INT64, s, first, static_cast<long long>(count));
 }
 
 std::string H5Reader::read_string(const std::string& p) const {

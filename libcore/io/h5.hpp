@@ -3,7 +3,8 @@
 //
 // H5Writer writes a NEW file atomically (tmp + rename on commit()), with object timestamps off so
 // identical runs give identical bytes; groups along a dataset path are created on demand; arrays
-// of more than 4096 elements are chunked along the first axis with shuffle + deflate.
+// of more than 4096 elements are chunked along the first axis with shuffle + deflate. Time series
+// (write_rows) have an unlimited first axis and a chunk of a given number of rows.
 // H5Reader opens an existing file read-only and checks every path it is asked for.
 #pragma once
 #include <hdf5.h>
@@ -21,7 +22,7 @@ using Shape = std::vector<hsize_t>;
 
 // Attributes that every quantity dataset carries (data-model.md).
 struct Attrs {
-  std::string unit;           // e.g. "force/length", "1" for dimensionless
+  std::string unit;           // H5MD unit string (units module), e.g. "p0 d_s", "1" dimensionless
   std::string normalisation;  // e.g. "f_n / (p d_mean)"; empty = none
   std::string description;
 };
@@ -41,6 +42,14 @@ class H5Writer {
   void write(const std::string& path, const std::vector<std::int32_t>& v, const Shape& shape = {}, const Attrs& a = {});
   void write_string(const std::string& path, const std::string& s, const Attrs& a = {});
   void write_scalar(const std::string& path, double v, const Attrs& a = {});
+  // Appendable time series (H5MD time-dependent `value`, CSR rows): first axis unlimited, chunks of
+  // `rows_per_chunk` rows (one frame per chunk: reading a frame decompresses that frame only).
+  void write_rows(const std::string& path, const std::vector<double>& v, const Shape& shape, hsize_t rows_per_chunk, const Attrs& a = {});
+  void write_rows(const std::string& path, const std::vector<std::int64_t>& v, const Shape& shape, hsize_t rows_per_chunk, const Attrs& a = {});
+  void write_rows(const std::string& path, const std::vector<std::int32_t>& v, const Shape& shape, hsize_t rows_per_chunk, const Attrs& a = {});
+  // Virtual dataset `view` = row `k` (first axis) of the dataset `source` of this file, for readers
+  // that take whole datasets only (XDMF 3): no data is copied.
+  void write_row_view(const std::string& source, hsize_t k, const std::string& view);
   // Hard link `link` -> existing object `target` (H5MD: step/time shared by a frame's elements).
   void link(const std::string& target, const std::string& link);
 
@@ -48,12 +57,15 @@ class H5Writer {
   void attr(const std::string& obj, const std::string& name, const std::vector<std::string>& value);
   void attr(const std::string& obj, const std::string& name, const std::vector<std::int32_t>& value);
   void attr(const std::string& obj, const std::string& name, double value);
+  void attr(const std::string& obj, const std::string& name, std::int32_t value);  // scalar integer
+  // variable-length string (H5MD units module: `system`, `unit`)
+  void attr_vlen(const std::string& obj, const std::string& name, const std::string& value);
 
   void commit();  // flush, close and rename into place
 
  private:
   void write_raw(const std::string& path, hid_t mem_type, hid_t file_type, const void* data,
-                 std::size_t n, const Shape& shape, const Attrs& a);
+                 std::size_t n, const Shape& shape, const Attrs& a, hsize_t rows_per_chunk = 0);
   void put_attrs(hid_t obj, const Attrs& a);
   hid_t open_obj(const std::string& obj);
   AtomicFile file_;
@@ -73,6 +85,10 @@ class H5Reader {
   Shape shape(const std::string& path) const;
   std::vector<double> read_double(const std::string& path, Shape* shape = nullptr) const;
   std::vector<std::int64_t> read_int64(const std::string& path, Shape* shape = nullptr) const;
+  // Rows [first, first + count) of the first axis only (a hyperslab: only their chunks are read);
+  // `shape` receives the whole dataset's shape.
+  std::vector<double> read_double_rows(const std::string& path, hsize_t first, hsize_t count, Shape* shape = nullptr) const;
+  std::vector<std::int64_t> read_int64_rows(const std::string& path, hsize_t first, hsize_t count, Shape* shape = nullptr) const;
   std::string read_string(const std::string& path) const;
   bool has_attr(const std::string& obj, const std::string& name) const;
   std::string attr_string(const std::string& obj, const std::string& name) const;

@@ -18,10 +18,20 @@ using cli::DataError;
 
 const char* kUnitsNote =
     "reduced units: small-disk diameter d_s = 1 (length), 2D density rho = 1 (mass/area), "
-    "target mean stress p0 = 1 (force/length); time = d_s sqrt(rho/p0)";
+    "target mean stress p0 = 1 (force/length); time t0 = d_s sqrt(rho/p0)";
+// H5MD units module (modules/units): the `unit` attribute of a dataset is a unit string, symbols
+// with integer powers separated by spaces ("d_s t0-1"); our symbols are the reduced units above.
+const char* kUnitSystem = "granular reduced units: d_s (length), rho (mass/area), p0 (force/length), t0 = d_s sqrt(rho/p0) (time), rad";
 const char* kSignNote =
     "geomechanics: compressive stress and strain positive; x1 horizontal, x2 vertical; "
     "contact force f = fn n + ft t exerted by i on j, n from i to j, t = (-n2, n1)";
+
+// Chunk of a time series: one frame when a frame holds at least 4 KiB (positions of 256 disks),
+// else as many frames as make 4 KiB, so that small per-frame rows do not make tiny chunks.
+hsize_t frames_per_chunk(std::size_t values_per_frame) {
+  const std::size_t bytes = 8 * std::max<std::size_t>(values_per_frame, 1);
+  return static_cast<hsize_t>(std::max<std::size_t>(1, 4096 / bytes));
+}
 
 bool is_rectangular(const std::vector<Snapshot>& f) {
   for (auto& s : f)
@@ -40,10 +50,10 @@ Mat2 get_mat(const std::vector<double>& v, std::size_t k) {
 
 }  // namespace
 
-void write_h5md_header(H5Writer& w, const std::string& creator) {
+void write_h5md_header(H5Writer& w, const std::string& creator, const std::string& author) {
   w.create_group("/h5md");
   w.attr("/h5md", "version", std::vector<std::int32_t>{1, 1});
-  w.attr("/h5md/author", "name", std::string("granular-toolkit user"));
+  w.attr("/h5md/author", "name", author.empty() ? std::string(kUnknownAuthor) : author);
   w.attr("/h5md/creator", "name", creator);
   w.attr("/h5md/creator", "version", std::string(cli::toolkit_version()));
   w.attr("/h5md/modules/granular", "version", std::vector<std::int32_t>{kGranularVersionMajor, kGranularVersionMinor});
@@ -60,31 +70,40 @@ void write_trajectory(const std::string& path, const Trajectory& t, const std::s
   const hsize_t hT = T, hN = N;
 
   H5Writer w(path);
-  write_h5md_header(w, creator);
+  write_h5md_header(w, creator, t.author);
+  w.attr("/h5md/modules/units", "version", std::vector<std::int32_t>{1, 0});
+  w.attr_vlen("/h5md/modules/units", "system", kUnitSystem);
+
+  // time series: unlimited time axis, chunked by frame (frames_per_chunk)
+  auto series = [&](const std::string& ds, const auto& v, Shape shape, const Attrs& a) {
+    std::size_t per = 1;
+    for (std::size_t k = 1; k < shape.size(); ++k) per *= shape[k];
+    w.write_rows(ds, v, shape, frames_per_chunk(per), a);
+  };
 
   // ---- frame clock
   std::vector<std::int64_t> step;
   std::vector<double> time;
   for (auto& f : t.frames) { step.push_back(f.step); time.push_back(f.time); }
   const std::string P = "/particles/all";
-  w.write(P + "/position/step", step, {hT});
-  w.write(P + "/position/time", time, {hT}, {"time", "", "d_s sqrt(rho/p0)"});
+  series(P + "/position/step", step, {hT}, {});
+  series(P + "/position/time", time, {hT}, {"t0", "", "time of the frame"});
   auto link_clock = [&](const std::string& g) {
     w.link(P + "/position/step", g + "/step");
     w.link(P + "/position/time", g + "/time");
   };
 
   // ---- box
-  w.attr(P + "/box", "dimension", std::vector<std::int32_t>{2});
+  w.attr(P + "/box", "dimension", std::int32_t{2});
   w.attr(P + "/box", "boundary", std::vector<std::string>{"periodic", "periodic"});
   {
     std::vector<double> edges;
     if (is_rectangular(t.frames)) {
       for (auto& f : t.frames) { edges.push_back(f.assembly.cell.H(0, 0)); edges.push_back(f.assembly.cell.H(1, 1)); }
-      w.write(P + "/box/edges/value", edges, {hT, 2}, {"length", "", "cell edge lengths L1, L2"});
+      series(P + "/box/edges/value", edges, {hT, 2}, {"d_s", "", "cell edge lengths L1, L2"});
     } else {
       for (auto& f : t.frames) put_mat(edges, f.assembly.cell.H);
-      w.write(P + "/box/edges/value", edges, {hT, 2, 2}, {"length", "", "cell matrix H, columns = cell vectors"});
+      series(P + "/box/edges/value", edges, {hT, 2, 2}, {"d_s", "", "cell matrix H, columns = cell vectors"});
     }
     link_clock(P + "/box/edges");
   }
@@ -111,28 +130,28 @@ void write_trajectory(const std::string& path, const Trajectory& t, const std::s
       }
     }
   }
-  w.write(P + "/position/value", pos, {hT, hN, 2}, {"length", "", "particle centres, wrapped into the cell"});
-  w.write(P + "/image/value", img, {hT, hN, 2}, {"1", "", "periodic image: unwrapped = position + H image"});
+  series(P + "/position/value", pos, {hT, hN, 2}, {"d_s", "", "particle centres, wrapped into the cell"});
+  series(P + "/image/value", img, {hT, hN, 2}, {"1", "", "periodic image: unwrapped = position + H image"});
   link_clock(P + "/image");
-  w.write(P + "/velocity/value", vel, {hT, hN, 2}, {"length/time", "", "total velocity (affine L x + fluctuation) at the wrapped position"});
+  series(P + "/velocity/value", vel, {hT, hN, 2}, {"d_s t0-1", "", "total velocity (affine L x + fluctuation) at the wrapped position"});
   link_clock(P + "/velocity");
-  w.write(P + "/angular_velocity/value", spin, {hT, hN}, {"rad/time", "", "spin, counter-clockwise positive"});
+  series(P + "/angular_velocity/value", spin, {hT, hN}, {"rad t0-1", "", "spin, counter-clockwise positive"});
   link_clock(P + "/angular_velocity");
-  w.write(P + "/rotation/value", rot, {hT, hN}, {"rad", "", "accumulated rotation"});
+  series(P + "/rotation/value", rot, {hT, hN}, {"rad", "", "accumulated rotation"});
   link_clock(P + "/rotation");
   if (any_mov) {
-    w.write(P + "/displacement_rate/value", drate, {hT, hN, 2}, {"length", "du / d_eps", "total displacement over the movement increment, per unit strain (frames/movement_increment)"});
+    series(P + "/displacement_rate/value", drate, {hT, hN, 2}, {"d_s", "du / d_eps", "total displacement over the movement increment, per unit strain (frames/movement_increment)"});
     link_clock(P + "/displacement_rate");
-    w.write(P + "/rotation_rate/value", rrate, {hT, hN}, {"rad", "dtheta / d_eps", "rotation over the movement increment, per unit strain"});
+    series(P + "/rotation_rate/value", rrate, {hT, hN}, {"rad", "dtheta / d_eps", "rotation over the movement increment, per unit strain"});
     link_clock(P + "/rotation_rate");
   }
 
   // ---- per-particle constants (from frame 0)
   {
     const Assembly& a = t.frames[0].assembly;
-    w.write(P + "/radius", a.radius, {hN}, {"length", "", "disk radius"});
-    w.write(P + "/mass", a.mass, {hN}, {"mass", "", "rho pi r^2"});
-    w.write(P + "/inertia", a.inertia.empty() ? std::vector<double>(N, 0.0) : a.inertia, {hN}, {"mass length^2", "", "moment of inertia m r^2 / 2"});
+    w.write(P + "/radius", a.radius, {hN}, {"d_s", "", "disk radius"});
+    w.write(P + "/mass", a.mass, {hN}, {"rho d_s+2", "", "rho pi r^2"});
+    w.write(P + "/inertia", a.inertia.empty() ? std::vector<double>(N, 0.0) : a.inertia, {hN}, {"rho d_s+4", "", "moment of inertia m r^2 / 2"});
     std::vector<std::int32_t> sp(a.species.begin(), a.species.end());
     if (sp.empty()) sp.assign(N, 0);
     w.write(P + "/species", sp, {hN}, {"1", "", "0 small, 1 large"});
@@ -150,15 +169,15 @@ void write_trajectory(const std::string& path, const Trajectory& t, const std::s
     }
     w.link(P + "/position/step", "/frames/step");
     w.link(P + "/position/time", "/frames/time");
-    w.write("/frames/phase", phase, {hT}, {"1", "", "0 preparation, 1 forward loading, 2 reversal"});
-    w.write("/frames/strain", strain, {hT, 2}, {"1", "", "eps11, eps22 engineering, compression positive, from the cell before loading"});
-    w.write("/frames/stress", stress, {hT, 2, 2}, {"force/length", "", "bulk contact stress (1/A) sum l (x) f, compression positive"});
-    w.write("/frames/velocity_gradient", L, {hT, 2, 2}, {"1/time", "", "L = dH/dt H^-1"});
-    w.write("/frames/cell_rate", Hd, {hT, 2, 2}, {"length", "dH / d_eps", "cell change over the movement increment per unit strain"});
-    w.write("/frames/movement_increment", dEps, {hT}, {"1", "", "strain increment d_eps of the movements (0 = none recorded)"});
+    series("/frames/phase", phase, {hT}, {"1", "", "0 preparation, 1 forward loading, 2 reversal"});
+    series("/frames/strain", strain, {hT, 2}, {"1", "", "eps11, eps22 engineering, compression positive, from the cell before loading"});
+    series("/frames/stress", stress, {hT, 2, 2}, {"p0", "", "bulk contact stress (1/A) sum l (x) f, compression positive"});
+    series("/frames/velocity_gradient", L, {hT, 2, 2}, {"t0-1", "", "L = dH/dt H^-1"});
+    series("/frames/cell_rate", Hd, {hT, 2, 2}, {"d_s", "dH / d_eps", "cell change over the movement increment per unit strain"});
+    series("/frames/movement_increment", dEps, {hT}, {"1", "", "strain increment d_eps of the movements (0 = none recorded)"});
   }
 
-  // ---- contacts, CSR over frames
+  // ---- contacts, CSR over frames; chunks of about one frame's contacts
   {
     std::vector<std::int64_t> offset{0};
     std::vector<std::int32_t> pair, cimg, sliding;
@@ -173,16 +192,17 @@ void write_trajectory(const std::string& path, const Trajectory& t, const std::s
       offset.push_back(static_cast<std::int64_t>(fn.size()));
     }
     const hsize_t M = fn.size();
+    const hsize_t rows = std::max<hsize_t>(512, (M + hT - 1) / hT);
     w.link(P + "/position/step", "/contacts/step");
     w.link(P + "/position/time", "/contacts/time");
-    w.write("/contacts/offset", offset, {hT + 1}, {"1", "", "contacts of frame k are rows offset[k] .. offset[k+1]-1"});
-    w.write("/contacts/pair", pair, {M, 2}, {"1", "", "particle indices i < j"});
-    w.write("/contacts/image", cimg, {M, 2}, {"1", "", "image of j seen from i: l = x_j + H image - x_i"});
-    w.write("/contacts/normal_force", fn, {M}, {"force/length", "", "fn > 0 repulsive"});
-    w.write("/contacts/tangential_force", ft, {M}, {"force/length", "", "ft along t = (-n2, n1), exerted by i on j"});
-    w.write("/contacts/overlap", ov, {M}, {"length", "", "r_i + r_j - |l|"});
-    w.write("/contacts/tangential_displacement", ut, {M}, {"length", "", "tangential spring elongation (contact history)"});
-    w.write("/contacts/sliding", sliding, {M}, {"1", "", "1 if |ft| = mu fn"});
+    series("/contacts/offset", offset, {hT + 1}, {"1", "", "contacts of frame k are rows offset[k] .. offset[k+1]-1"});
+    w.write_rows("/contacts/pair", pair, {M, 2}, rows, {"1", "", "particle indices i < j"});
+    w.write_rows("/contacts/image", cimg, {M, 2}, rows, {"1", "", "image of j seen from i: l = x_j + H image - x_i"});
+    w.write_rows("/contacts/normal_force", fn, {M}, rows, {"p0 d_s", "", "fn > 0 repulsive"});
+    w.write_rows("/contacts/tangential_force", ft, {M}, rows, {"p0 d_s", "", "ft along t = (-n2, n1), exerted by i on j"});
+    w.write_rows("/contacts/overlap", ov, {M}, rows, {"d_s", "", "r_i + r_j - |l|"});
+    w.write_rows("/contacts/tangential_displacement", ut, {M}, rows, {"d_s", "", "tangential spring elongation (contact history)"});
+    w.write_rows("/contacts/sliding", sliding, {M}, rows, {"1", "", "1 if |ft| = mu fn"});
   }
 
   // ---- bulk series
@@ -200,25 +220,39 @@ void write_trajectory(const std::string& path, const Trajectory& t, const std::s
       ub.push_back(b.unbalanced_force); se.push_back(b.servo_error);
     }
     const std::string O = "/observables";
-    w.write(O + "/stress/step", sstep, {S});
-    w.write(O + "/stress/time", stime, {S}, {"time", "", ""});
+    series(O + "/stress/step", sstep, {S}, {});
+    series(O + "/stress/time", stime, {S}, {"t0", "", ""});
     auto obs = [&](const std::string& name, const std::vector<double>& v, Shape s, Attrs a) {
-      w.write(O + "/" + name + "/value", v, s, a);
+      series(O + "/" + name + "/value", v, s, a);
       w.link(O + "/stress/step", O + "/" + name + "/step");
       w.link(O + "/stress/time", O + "/" + name + "/time");
     };
-    w.write(O + "/stress/value", stress, {S, 2, 2}, {"force/length", "", "bulk contact stress, compression positive"});
-    w.write(O + "/phase/value", sphase, {S}, {"1", "", "0 preparation, 1 forward, 2 reversal"});
+    series(O + "/stress/value", stress, {S, 2, 2}, {"p0", "", "bulk contact stress, compression positive"});
+    series(O + "/phase/value", sphase, {S}, {"1", "", "0 preparation, 1 forward, 2 reversal"});
     w.link(O + "/stress/step", O + "/phase/step");
     w.link(O + "/stress/time", O + "/phase/time");
     obs("strain", strain, {S, 2}, {"1", "", "eps11, eps22, compression positive"});
-    obs("edges", edges, {S, 2}, {"length", "", "cell edges L1, L2"});
+    obs("edges", edges, {S, 2}, {"d_s", "", "cell edges L1, L2"});
     obs("void_ratio", e, {S}, {"1", "", "(A - A_solid) / A_solid"});
     obs("coordination", z, {S}, {"1", "", "2M/N over all particles"});
     obs("fabric", fab, {S, 2, 2}, {"1", "", "Satake fabric (1/M) sum n (x) n"});
-    obs("kinetic_energy", ke, {S}, {"force length", "", "fluctuating translational + rotational kinetic energy"});
+    obs("kinetic_energy", ke, {S}, {"p0 d_s+2", "", "fluctuating translational + rotational kinetic energy"});
     obs("unbalanced_force", ub, {S}, {"1", "", "mean |net force| / mean |contact force|"});
     obs("servo_error", se, {S}, {"1", "", "p / p0 - 1"});
+  }
+
+  // ---- XDMF views: frame k of each particle array as a dataset of its own (no copy), because
+  // ParaView's XDMF 3 readers crash on HyperSlab items and meshio reads whole datasets only
+  {
+    std::vector<std::int32_t> vertices(N);
+    for (std::size_t i = 0; i < N; ++i) vertices[i] = static_cast<std::int32_t>(i);
+    w.write("/xdmf/vertices", vertices, {hN, 1}, {"1", "", "polyvertex connectivity of the XDMF sidecars"});
+  }
+  for (std::size_t k = 0; k < T; ++k) {
+    const std::string V = "/xdmf/frame" + std::to_string(k);
+    w.write_row_view(P + "/position/value", k, V + "/position");
+    w.write_row_view(P + "/velocity/value", k, V + "/velocity");
+    w.write_row_view(P + "/angular_velocity/value", k, V + "/angular_velocity");
   }
 
   // ---- parameters and provenance
@@ -269,24 +303,39 @@ Trajectory read_impl(const std::string& path, long only) {
     Shape s = r.shape(ds);
     if (s != want) throw DataError(path, ds + " has an unexpected shape");
   };
-  auto pos = r.read_double(P + "/position/value");
-  auto img = r.read_int64(P + "/image/value"); expect(P + "/image/value", {T, N, 2});
-  auto vel = r.read_double(P + "/velocity/value"); expect(P + "/velocity/value", {T, N, 2});
-  auto spin = r.read_double(P + "/angular_velocity/value"); expect(P + "/angular_velocity/value", {T, N});
-  std::vector<double> rot(T * N, 0.0);
-  if (r.exists(P + "/rotation/value")) { rot = r.read_double(P + "/rotation/value"); expect(P + "/rotation/value", {T, N}); }
+  // frames k0 .. k1-1 of a time series [T][...] (only their chunks are read); `want` is the
+  // whole dataset's shape. Arrays below are indexed from k0.
+  const hsize_t nk = k1 - k0;
+  auto rows_d = [&](const std::string& ds, Shape want) {
+    Shape s;
+    auto v = r.read_double_rows(ds, k0, nk, &s);
+    if (s != want) throw DataError(path, ds + " has an unexpected shape");
+    return v;
+  };
+  auto rows_i = [&](const std::string& ds, Shape want) {
+    Shape s;
+    auto v = r.read_int64_rows(ds, k0, nk, &s);
+    if (s != want) throw DataError(path, ds + " has an unexpected shape");
+    return v;
+  };
+  auto pos = rows_d(P + "/position/value", {T, N, 2});
+  auto img = rows_i(P + "/image/value", {T, N, 2});
+  auto vel = rows_d(P + "/velocity/value", {T, N, 2});
+  auto spin = rows_d(P + "/angular_velocity/value", {T, N});
+  std::vector<double> rot(nk * N, 0.0);
+  if (r.exists(P + "/rotation/value")) rot = rows_d(P + "/rotation/value", {T, N});
   bool mov = r.exists(P + "/displacement_rate/value");
   std::vector<double> drate, rrate;
   if (mov) {
-    drate = r.read_double(P + "/displacement_rate/value"); expect(P + "/displacement_rate/value", {T, N, 2});
-    rrate = r.read_double(P + "/rotation_rate/value"); expect(P + "/rotation_rate/value", {T, N});
+    drate = rows_d(P + "/displacement_rate/value", {T, N, 2});
+    rrate = rows_d(P + "/rotation_rate/value", {T, N});
   }
-  auto step = r.read_int64(P + "/position/step"); expect(P + "/position/step", {T});
-  auto time = r.read_double(P + "/position/time"); expect(P + "/position/time", {T});
-  Shape es;
-  auto edges = r.read_double(P + "/box/edges/value", &es);
+  auto step = rows_i(P + "/position/step", {T});
+  auto time = rows_d(P + "/position/time", {T});
+  Shape es = r.shape(P + "/box/edges/value");
   bool rect = es == Shape{T, 2};
   if (!rect && es != Shape{T, 2, 2}) throw DataError(path, "box/edges/value must be [T][2] or [T][2][2]");
+  auto edges = r.read_double_rows(P + "/box/edges/value", k0, nk);
   auto radius = r.read_double(P + "/radius"); expect(P + "/radius", {N});
   auto mass = r.read_double(P + "/mass"); expect(P + "/mass", {N});
   std::vector<double> inertia(N);
@@ -297,39 +346,54 @@ Trajectory read_impl(const std::string& path, long only) {
     if (!(radius[i] > 0) || !std::isfinite(radius[i])) throw DataError(path, "particle " + std::to_string(i) + " has a non-positive or non-finite radius");
     if (!(mass[i] > 0) || !std::isfinite(mass[i])) throw DataError(path, "particle " + std::to_string(i) + " has a non-positive or non-finite mass");
   }
-  auto phase = r.read_int64("/frames/phase"); expect("/frames/phase", {T});
-  auto strain = r.read_double("/frames/strain"); expect("/frames/strain", {T, 2});
-  auto stress = r.read_double("/frames/stress"); expect("/frames/stress", {T, 2, 2});
-  auto L = r.read_double("/frames/velocity_gradient"); expect("/frames/velocity_gradient", {T, 2, 2});
-  auto Hd = r.read_double("/frames/cell_rate"); expect("/frames/cell_rate", {T, 2, 2});
-  auto dEps = r.read_double("/frames/movement_increment"); expect("/frames/movement_increment", {T});
+  auto phase = rows_i("/frames/phase", {T});
+  auto strain = rows_d("/frames/strain", {T, 2});
+  auto stress = rows_d("/frames/stress", {T, 2, 2});
+  auto L = rows_d("/frames/velocity_gradient", {T, 2, 2});
+  auto Hd = rows_d("/frames/cell_rate", {T, 2, 2});
+  auto dEps = rows_d("/frames/movement_increment", {T});
   auto off = r.read_int64("/contacts/offset"); expect("/contacts/offset", {T + 1});
   Shape cs = r.shape("/contacts/normal_force");
   if (cs.size() != 1) throw DataError(path, "/contacts/normal_force must be 1-D");
   const std::size_t M = cs[0];
-  auto pair = r.read_int64("/contacts/pair"); expect("/contacts/pair", {M, 2});
-  auto cimg = r.read_int64("/contacts/image"); expect("/contacts/image", {M, 2});
-  auto fn = r.read_double("/contacts/normal_force");
-  auto ft = r.read_double("/contacts/tangential_force"); expect("/contacts/tangential_force", {M});
-  auto ov = r.read_double("/contacts/overlap"); expect("/contacts/overlap", {M});
-  std::vector<double> ut(M, 0.0);
-  if (r.exists("/contacts/tangential_displacement")) { ut = r.read_double("/contacts/tangential_displacement"); expect("/contacts/tangential_displacement", {M}); }
-  auto sl = r.read_int64("/contacts/sliding"); expect("/contacts/sliding", {M});
   check_offsets(path, "/contacts/offset", off, T, M);
+  // contact rows of frames k0 .. k1-1 only; indices below are relative to c0
+  const hsize_t c0 = static_cast<hsize_t>(off[k0]), nc = static_cast<hsize_t>(off[k1] - off[k0]);
+  auto crows_d = [&](const std::string& ds, Shape want) {
+    Shape s;
+    auto v = r.read_double_rows(ds, c0, nc, &s);
+    if (s != want) throw DataError(path, ds + " has an unexpected shape");
+    return v;
+  };
+  auto crows_i = [&](const std::string& ds, Shape want) {
+    Shape s;
+    auto v = r.read_int64_rows(ds, c0, nc, &s);
+    if (s != want) throw DataError(path, ds + " has an unexpected shape");
+    return v;
+  };
+  auto pair = crows_i("/contacts/pair", {M, 2});
+  auto cimg = crows_i("/contacts/image", {M, 2});
+  auto fn = crows_d("/contacts/normal_force", {M});
+  auto ft = crows_d("/contacts/tangential_force", {M});
+  auto ov = crows_d("/contacts/overlap", {M});
+  std::vector<double> ut(nc, 0.0);
+  if (r.exists("/contacts/tangential_displacement")) ut = crows_d("/contacts/tangential_displacement", {M});
+  auto sl = crows_i("/contacts/sliding", {M});
 
   Trajectory t;
   for (std::size_t k = k0; k < k1; ++k) {
+    const std::size_t j = k - k0;  // index into the rows read
     Snapshot s;
-    s.step = step[k]; s.time = time[k]; s.phase = static_cast<int>(phase[k]);
+    s.step = step[j]; s.time = time[j]; s.phase = static_cast<int>(phase[j]);
     Assembly& a = s.assembly;
-    if (rect) a.cell.H << edges[2 * k], 0.0, 0.0, edges[2 * k + 1];
-    else a.cell.H = get_mat(edges, k);
+    if (rect) a.cell.H << edges[2 * j], 0.0, 0.0, edges[2 * j + 1];
+    else a.cell.H = get_mat(edges, j);
     if (!(a.cell.area() > 0) || !a.cell.H.allFinite()) throw DataError(path, "frame " + std::to_string(k) + ": degenerate cell");
     a.radius = radius; a.mass = mass; a.inertia = inertia;
     a.species.assign(species.begin(), species.end());
     a.position.resize(N); a.image.resize(N); a.velocity.resize(N); a.angular_velocity.resize(N); a.rotation.resize(N);
     for (std::size_t i = 0; i < N; ++i) {
-      std::size_t q = k * N + i;
+      std::size_t q = j * N + i;
       a.position[i] = Vec2(pos[2 * q], pos[2 * q + 1]);
       if (!a.position[i].allFinite()) throw DataError(path, "frame " + std::to_string(k) + ": particle " + std::to_string(i) + " has a non-finite position");
       a.image[i] = {static_cast<int>(img[2 * q]), static_cast<int>(img[2 * q + 1])};
@@ -337,32 +401,33 @@ Trajectory read_impl(const std::string& path, long only) {
       a.angular_velocity[i] = spin[q];
       a.rotation[i] = rot[q];
     }
-    s.strain = Vec2(strain[2 * k], strain[2 * k + 1]);
-    s.stress = get_mat(stress, k);
-    s.velocity_gradient = get_mat(L, k);
-    s.cell_rate = get_mat(Hd, k);
-    s.movement_increment = dEps[k];
-    if (mov && dEps[k] > 0) {
+    s.strain = Vec2(strain[2 * j], strain[2 * j + 1]);
+    s.stress = get_mat(stress, j);
+    s.velocity_gradient = get_mat(L, j);
+    s.cell_rate = get_mat(Hd, j);
+    s.movement_increment = dEps[j];
+    if (mov && dEps[j] > 0) {
       s.displacement_rate.resize(N); s.rotation_rate.resize(N);
       for (std::size_t i = 0; i < N; ++i) {
-        std::size_t q = k * N + i;
+        std::size_t q = j * N + i;
         s.displacement_rate[i] = Vec2(drate[2 * q], drate[2 * q + 1]);
         s.rotation_rate[i] = rrate[q];
       }
     } else {
       s.movement_increment = 0;
     }
-    for (std::int64_t c = off[k]; c < off[k + 1]; ++c) {
+    for (std::int64_t cf = off[k]; cf < off[k + 1]; ++cf) {
+      const std::int64_t c = cf - static_cast<std::int64_t>(c0);
       Contact ct;
       const std::int64_t pi = pair[2 * c], pj = pair[2 * c + 1];  // range-checked before the cast to int
       if (pi < 0 || pj < 0 || pi >= static_cast<std::int64_t>(N) || pj >= static_cast<std::int64_t>(N) || pi == pj)
-        throw DataError(path, "frame " + std::to_string(k) + ": contact " + std::to_string(c - off[k]) + " names a missing particle (" +
+        throw DataError(path, "frame " + std::to_string(k) + ": contact " + std::to_string(cf - off[k]) + " names a missing particle (" +
                                   std::to_string(pi) + ", " + std::to_string(pj) + ")");
       ct.i = static_cast<int>(pi); ct.j = static_cast<int>(pj);
       ct.shift = {static_cast<int>(cimg[2 * c]), static_cast<int>(cimg[2 * c + 1])};
       ct.fn = fn[c]; ct.ft = ft[c]; ct.overlap = ov[c]; ct.ut = ut[c]; ct.sliding = sl[c] != 0;
       if (!std::isfinite(ct.fn) || !std::isfinite(ct.ft) || !std::isfinite(ct.overlap))
-        throw DataError(path, "frame " + std::to_string(k) + ": contact " + std::to_string(c - off[k]) + " has a non-finite force or overlap");
+        throw DataError(path, "frame " + std::to_string(k) + ": contact " + std::to_string(cf - off[k]) + " has a non-finite force or overlap");
       s.contacts.push_back(ct);
     }
     t.frames.push_back(std::move(s));
@@ -401,6 +466,7 @@ Trajectory read_impl(const std::string& path, long only) {
       if (j.is_discarded()) throw DataError(path, "/parameters/" + name + " is not valid JSON");
       t.parameters[name] = j;
     }
+  if (r.has_attr("/h5md/author", "name")) t.author = r.attr_string("/h5md/author", "name");
   if (r.exists("/provenance")) {
     auto j = nlohmann::json::parse(r.read_string("/provenance"), nullptr, false);
     if (!j.is_array()) throw DataError(path, "/provenance is not a JSON array");
@@ -414,36 +480,76 @@ Trajectory read_impl(const std::string& path, long only) {
 Trajectory read_trajectory(const std::string& path) { return read_impl(path, LONG_MIN); }
 Trajectory read_frame(const std::string& path, long index) { return read_impl(path, index); }
 
-void write_xdmf(const std::string& xdmf_path, const std::string& h5path, const Trajectory& t) {
-  // ParaView reads the HDF5 arrays through hyperslabs: frame k of value[T][N][d].
+std::vector<double> path_strain_percent(const Trajectory& t) {
+  std::vector<double> s;
+  double acc = t.frames.empty() ? 0.0 : 100.0 * t.frames[0].strain.x();
+  for (std::size_t k = 0; k < t.frames.size(); ++k) {
+    if (k > 0) acc += 100.0 * std::abs(t.frames[k].strain.x() - t.frames[k - 1].strain.x());
+    s.push_back(acc);
+  }
+  return s;
+}
+
+void write_xdmf(const std::string& xdmf_path, const std::string& h5path, const Trajectory& t, XdmfTime axis) {
+  // Whole-dataset references only (the /xdmf views of write_trajectory): ParaView's Xdmf3 readers
+  // crash on HyperSlab items and meshio does not read them.
   const std::size_t T = t.frames.size(), N = T ? t.frames[0].assembly.size() : 0;
-  std::string h5 = h5path.substr(h5path.rfind('/') == std::string::npos ? 0 : h5path.rfind('/') + 1);
+  const std::string h5 = h5path.substr(h5path.rfind('/') == std::string::npos ? 0 : h5path.rfind('/') + 1);
+  const std::vector<double> clock = axis == XdmfTime::strain ? path_strain_percent(t) : std::vector<double>{};
   std::ostringstream x;
-  x << "<?xml version=\"1.0\" ?>\n<!DOCTYPE Xdmf SYSTEM \"Xdmf.dtd\" []>\n<Xdmf Version=\"3.0\">\n <Domain>\n"
-    << "  <Grid Name=\"trajectory\" GridType=\"Collection\" CollectionType=\"Temporal\">\n";
-  auto slab = [&](const std::string& ds, std::size_t k, std::size_t d) {
-    std::ostringstream s;
-    std::string dims = d > 1 ? std::to_string(N) + " " + std::to_string(d) : std::to_string(N);
-    std::string full = d > 1 ? std::to_string(T) + " " + std::to_string(N) + " " + std::to_string(d)
-                             : std::to_string(T) + " " + std::to_string(N);
-    std::string start = d > 1 ? std::to_string(k) + " 0 0" : std::to_string(k) + " 0";
-    std::string stride = d > 1 ? "1 1 1" : "1 1";
-    std::string count = d > 1 ? "1 " + dims : "1 " + dims;
-    s << "     <DataItem ItemType=\"HyperSlab\" Dimensions=\"" << dims << "\">\n"
-      << "      <DataItem Dimensions=\"3 " << (d > 1 ? 3 : 2) << "\" Format=\"XML\">" << start << " " << stride << " " << count << "</DataItem>\n"
-      << "      <DataItem Dimensions=\"" << full << "\" NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">" << h5 << ":" << ds << "</DataItem>\n"
-      << "     </DataItem>\n";
-    return s.str();
+  x.precision(17);
+  auto hdf = [&](const std::string& dims, const std::string& type, int precision, const std::string& ds) {
+    std::ostringstream d;
+    d << "<DataItem Dimensions=\"" << dims << "\" NumberType=\"" << type << "\" Precision=\"" << precision
+      << "\" Format=\"HDF\">" << h5 << ":" << ds << "</DataItem>";
+    return d.str();
   };
+  auto frame_name = [&](std::size_t k) {
+    std::ostringstream n;
+    n.precision(6);
+    const int ph = t.frames[k].phase;
+    n << "frame " << k << ": eps11 " << 100.0 * t.frames[k].strain.x() << " % ("
+      << (ph == kForward ? "forward" : ph == kReverse ? "reverse" : "preparation") << ")";
+    return n.str();
+  };
+  auto time_of = [&](std::size_t k) { return axis == XdmfTime::strain ? clock[k] : t.frames[k].time; };
+  const std::string n = std::to_string(N);
+  x << "<?xml version=\"1.0\" ?>\n<!DOCTYPE Xdmf SYSTEM \"Xdmf.dtd\" []>\n<Xdmf Version=\"3.0\">\n <Domain>\n";
+  // the cell outline first: meshio's TimeSeriesReader reads the last temporal collection
+  x << "  <Grid Name=\"cell\" GridType=\"Collection\" CollectionType=\"Temporal\">\n";
   for (std::size_t k = 0; k < T; ++k) {
-    x << "   <Grid Name=\"frame" << k << "\" GridType=\"Uniform\">\n"
-      << "    <Time Value=\"" << t.frames[k].time << "\"/>\n"
-      << "    <Topology TopologyType=\"Polyvertex\" NumberOfElements=\"" << N << "\"/>\n"
-      << "    <Geometry GeometryType=\"XY\">\n" << slab("/particles/all/position/value", k, 2) << "    </Geometry>\n"
-      << "    <Attribute Name=\"radius\" AttributeType=\"Scalar\" Center=\"Node\">\n"
-      << "     <DataItem Dimensions=\"" << N << "\" NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">" << h5 << ":/particles/all/radius</DataItem>\n"
-      << "    </Attribute>\n"
-      << "    <Attribute Name=\"angular_velocity\" AttributeType=\"Scalar\" Center=\"Node\">\n" << slab("/particles/all/angular_velocity/value", k, 1) << "    </Attribute>\n"
+    const Mat2& H = t.frames[k].assembly.cell.H;
+    x << "   <Grid Name=\"cell " << frame_name(k) << "\" GridType=\"Uniform\">\n"
+      << "    <Time Value=\"" << time_of(k) << "\"/>\n"
+      << "    <Topology TopologyType=\"Quadrilateral\" NumberOfElements=\"1\">\n"
+      << "     <DataItem Dimensions=\"1 4\" NumberType=\"Int\" Precision=\"4\" Format=\"XML\">0 1 2 3</DataItem>\n"
+      << "    </Topology>\n"
+      << "    <Geometry GeometryType=\"XY\">\n"
+      << "     <DataItem Dimensions=\"4 2\" NumberType=\"Float\" Precision=\"8\" Format=\"XML\">0 0 " << H(0, 0) << " " << H(1, 0)
+      << " " << H(0, 0) + H(0, 1) << " " << H(1, 0) + H(1, 1) << " " << H(0, 1) << " " << H(1, 1) << "</DataItem>\n"
+      << "    </Geometry>\n"
+      << "   </Grid>\n";
+  }
+  x << "  </Grid>\n";
+  x << "  <Grid Name=\"particles\" GridType=\"Collection\" CollectionType=\"Temporal\">\n";
+  for (std::size_t k = 0; k < T; ++k) {
+    const std::string V = "/xdmf/frame" + std::to_string(k);
+    x << "   <Grid Name=\"" << frame_name(k) << "\" GridType=\"Uniform\">\n"
+      << "    <Time Value=\"" << time_of(k) << "\"/>\n"
+      << "    <Topology TopologyType=\"Polyvertex\" NumberOfElements=\"" << n << "\" NodesPerElement=\"1\">\n"
+      << "     " << hdf(n + " 1", "Int", 4, "/xdmf/vertices") << "\n"
+      << "    </Topology>\n"
+      << "    <Geometry GeometryType=\"XY\">\n     " << hdf(n + " 2", "Float", 8, V + "/position") << "\n    </Geometry>\n"
+      << "    <Attribute Name=\"radius\" AttributeType=\"Scalar\" Center=\"Node\">\n     "
+      << hdf(n, "Float", 8, "/particles/all/radius") << "\n    </Attribute>\n"
+      << "    <Attribute Name=\"species\" AttributeType=\"Scalar\" Center=\"Node\">\n     "
+      << hdf(n, "Int", 4, "/particles/all/species") << "\n    </Attribute>\n"
+      << "    <Attribute Name=\"velocity\" AttributeType=\"Vector\" Center=\"Node\">\n     "
+      << hdf(n + " 2", "Float", 8, V + "/velocity") << "\n    </Attribute>\n"
+      << "    <Attribute Name=\"angular_velocity\" AttributeType=\"Scalar\" Center=\"Node\">\n     "
+      << hdf(n, "Float", 8, V + "/angular_velocity") << "\n    </Attribute>\n"
+      << "    <Attribute Name=\"position\" AttributeType=\"Vector\" Center=\"Node\">\n     "
+      << hdf(n + " 2", "Float", 8, V + "/position") << "\n    </Attribute>\n"
       << "   </Grid>\n";
   }
   x << "  </Grid>\n </Domain>\n</Xdmf>\n";

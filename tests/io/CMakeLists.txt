@@ -22,3 +22,11 @@ target_link_libraries(reader_regression_tests PRIVATE gran_voids_file gran::micr
                       gran::cli gran::entropy gran::stats gran::geometry Catch2::Catch2WithMain)
 gran_warnings(reader_regression_tests)
 catch_discover_tests(reader_regression_tests TEST_PREFIX "io: ")
+
+# The XDMF sidecars in real readers (meshio; ParaView's three XDMF readers when pvbatch is there).
+add_test(NAME io_xdmf_readers COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_xdmf.sh $<TARGET_FILE_DIR:biaxial-load>)
+set_tests_properties(io_xdmf_readers PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
+# A LAMMPS data file recognised by content (data.NAME), its pre-settling stated.
+add_test(NAME io_lammps_input_by_content
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_lammps_input.sh $<TARGET_FILE_DIR:biaxial-load>
+                 ${CMAKE_CURRENT_SOURCE_DIR}/data/assembly_dense_mu0.2.data)

@@ -5,6 +5,8 @@
 #include <cstdlib>
 #include <fstream>
 #include <iterator>
+#include <regex>
+#include <sstream>
 
 #include "cli/errors.hpp"
 #include "io/h5.hpp"
@@ -220,4 +222,174 @@ TEST_CASE("an H5MD version other than 1.x is refused") {
   // our own files (H5MD 1.1) pass
   io::write_trajectory("h5md11.h5", small_trajectory(), "probe");
   CHECK_NOTHROW(io::check_granular_file("h5md11.h5"));
+}
+
+namespace {
+using io::Shape;
+// HDF5 facts a reader of the file sees (C API: the toolkit's reader hides them).
+struct H5Facts {
+  hid_t f;
+  explicit H5Facts(const std::string& p) : f(H5Fopen(p.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT)) {}
+  ~H5Facts() { H5Fclose(f); }
+  H5S_class_t attr_space(const char* obj, const char* name) const {
+    hid_t a = H5Aopen_by_name(f, obj, name, H5P_DEFAULT, H5P_DEFAULT), s = H5Aget_space(a);
+    H5S_class_t c = H5Sget_simple_extent_type(s);
+    H5Sclose(s); H5Aclose(a);
+    return c;
+  }
+  bool attr_is_vlen(const char* obj, const char* name) const {
+    hid_t a = H5Aopen_by_name(f, obj, name, H5P_DEFAULT, H5P_DEFAULT), t = H5Aget_type(a);
+    bool v = H5Tis_variable_str(t) > 0;
+    H5Tclose(t); H5Aclose(a);
+    return v;
+  }
+  // chunk dims and maximum dims of a dataset
+  std::pair<Shape, Shape> chunk(const char* ds) const {
+    hid_t d = H5Dopen2(f, ds, H5P_DEFAULT), p = H5Dget_create_plist(d), s = H5Dget_space(d);
+    int nd = H5Sget_simple_extent_ndims(s);
+    Shape c(nd, 0), dims(nd), mx(nd);
+    if (H5Pget_layout(p) == H5D_CHUNKED) H5Pget_chunk(p, nd, c.data());
+    H5Sget_simple_extent_dims(s, dims.data(), mx.data());
+    H5Sclose(s); H5Pclose(p); H5Dclose(d);
+    return {c, mx};
+  }
+};
+
+io::Trajectory trajectory_of(std::size_t N, std::size_t T) {
+  io::Trajectory t;
+  for (std::size_t k = 0; k < T; ++k) {
+    Snapshot s;
+    s.step = 10 * static_cast<long>(k); s.time = 0.5 * k; s.phase = 1;
+    s.strain = Vec2(0.01 * k, 0);
+    Assembly& a = s.assembly;
+    a.cell.H << 40, 0, 0, 30;
+    for (std::size_t i = 0; i < N; ++i) {
+      a.radius.push_back(0.5); a.mass.push_back(M_PI / 4); a.inertia.push_back(M_PI / 32); a.species.push_back(0);
+      a.position.emplace_back(0.1 * i, 0.01 * k); a.image.push_back({0, 0});
+      a.velocity.emplace_back(k, i); a.angular_velocity.push_back(0); a.rotation.push_back(0);
+    }
+    for (std::size_t c = 0; c < k + 1; ++c) {  // frame k has k + 1 contacts
+      Contact ct; ct.i = static_cast<int>(c); ct.j = static_cast<int>(c + 1); ct.fn = 100.0 * k + c;
+      s.contacts.push_back(ct);
+    }
+    t.frames.push_back(s);
+  }
+  return t;
+}
+}  // namespace
+
+TEST_CASE("H5MD 1.1: box dimension is a scalar integer, author settable, units module with unit strings") {
+  auto t = small_trajectory();
+  io::write_trajectory("anon.h5", t, "probe");
+  t.author = "A. Researcher";
+  io::write_trajectory("named.h5", t, "probe");
+  io::H5Reader a("anon.h5"), r("named.h5");
+  CHECK(a.attr_string("/h5md/author", "name") == io::kUnknownAuthor);
+  CHECK(r.attr_string("/h5md/author", "name") == "A. Researcher");
+  CHECK(io::read_trajectory("named.h5").author == "A. Researcher");
+  H5Facts f("named.h5");
+  CHECK(f.attr_space("/particles/all/box", "dimension") == H5S_SCALAR);
+  CHECK(r.attr_ints("/particles/all/box", "dimension") == std::vector<std::int64_t>{2});
+  CHECK(r.attr_ints("/h5md/modules/units", "version") == std::vector<std::int64_t>{1, 0});
+  CHECK(f.attr_is_vlen("/h5md/modules/units", "system"));
+  CHECK(f.attr_is_vlen("/particles/all/position/value", "unit"));
+  CHECK(r.attr_string("/particles/all/position/value", "unit") == "d_s");
+  CHECK(r.attr_string("/particles/all/position/time", "unit") == "t0");
+  CHECK(r.attr_string("/particles/all/velocity/value", "unit") == "d_s t0-1");
+  CHECK(r.attr_string("/particles/all/mass", "unit") == "rho d_s+2");
+  CHECK(r.attr_string("/contacts/normal_force", "unit") == "p0 d_s");
+  CHECK(r.attr_string("/frames/stress", "unit") == "p0");
+  // every unit attribute of the file is an H5MD unit string over our symbols (no "length" words)
+  std::vector<std::string> units;
+  H5Ovisit(f.f, H5_INDEX_NAME, H5_ITER_INC,
+           [](hid_t o, const char* name, const H5O_info_t* info, void* op) -> herr_t {
+             if (info->type == H5O_TYPE_DATASET && H5Aexists_by_name(o, name, "unit", H5P_DEFAULT) > 0)
+               static_cast<std::vector<std::string>*>(op)->push_back(name);
+             return 0;
+           },
+           &units);
+  REQUIRE(units.size() > 30);
+  const std::regex factor("(1|(d_s|rho|p0|t0|rad)([+-][1-9][0-9]*)?)");
+  for (auto& ds : units) {
+    std::istringstream is(r.attr_string("/" + ds, "unit"));
+    std::string tok;
+    while (is >> tok) {
+      INFO(ds + ": unit factor '" + tok + "'");
+      CHECK(std::regex_match(tok, factor));
+    }
+  }
+}
+
+TEST_CASE("H5MD 1.1: time series have an unlimited time axis and one frame per chunk") {
+  io::write_trajectory("big.h5", trajectory_of(300, 3), "probe");  // a frame of positions: 4800 bytes
+  H5Facts f("big.h5");
+  auto [c, mx] = f.chunk("/particles/all/position/value");
+  CHECK(c == Shape{1, 300, 2});
+  CHECK(mx[0] == H5S_UNLIMITED);
+  CHECK(f.chunk("/particles/all/angular_velocity/value").first == Shape{1, 300});  // 2400 bytes: 1 frame
+  CHECK(f.chunk("/particles/all/box/edges/value").first == Shape{256, 2});         // small rows: 4 KiB
+  CHECK(f.chunk("/particles/all/position/time").second[0] == H5S_UNLIMITED);
+  CHECK(f.chunk("/contacts/normal_force").second[0] == H5S_UNLIMITED);
+  io::write_trajectory("few.h5", trajectory_of(3, 3), "probe");  // 48 bytes a frame: 85 frames a chunk
+  CHECK(H5Facts("few.h5").chunk("/particles/all/position/value").first == Shape{85, 3, 2});
+}
+
+TEST_CASE("read_frame reads frame k alone, contacts included, equal to the full read") {
+  io::write_trajectory("frames.h5", trajectory_of(300, 4), "probe");
+  auto all = io::read_trajectory("frames.h5");
+  for (long k : {0L, 2L, -1L}) {
+    auto one = io::read_frame("frames.h5", k);
+    REQUIRE(one.frames.size() == 1);
+    const auto& want = all.frames[k < 0 ? 3 : k];
+    const auto& got = one.frames[0];
+    CHECK(got.step == want.step);
+    CHECK(got.assembly.position == want.assembly.position);
+    CHECK(got.assembly.velocity == want.assembly.velocity);
+    CHECK(got.strain == want.strain);
+    REQUIRE(got.contacts.size() == want.contacts.size());
+    for (std::size_t c = 0; c < got.contacts.size(); ++c) CHECK(got.contacts[c].fn == want.contacts[c].fn);
+  }
+  CHECK(io::read_frame("frames.h5", 2).frames[0].contacts.back().fn == 202.0);  // hand value: 100 k + c
+  CHECK(io::read_frame("frames.h5", 2).frames[0].assembly.position[5] == Vec2(0.5, 0.02));
+  CHECK_THROWS_WITH(io::read_frame("frames.h5", 4), Catch::Contains("frame 4 out of range (file has 4)"));
+}
+
+TEST_CASE("a file of the previous layout (granular 1.0: one chunk, fixed shape, unit words) still reads") {
+  const std::string old = std::string(TEST_DATA_DIR) + "/layout-1.0.h5";
+  io::H5Reader r(old);
+  REQUIRE(r.attr_ints("/h5md/modules/granular", "version") == std::vector<std::int64_t>{1, 0});
+  auto t = io::read_trajectory(old);
+  auto want = small_trajectory();
+  REQUIRE(t.frames.size() == 2);
+  for (int k = 0; k < 2; ++k) {
+    CHECK(t.frames[k].assembly.position == want.frames[k].assembly.position);
+    CHECK(t.frames[k].assembly.image == want.frames[k].assembly.image);
+    CHECK(t.frames[k].contacts.size() == 2);
+  }
+  CHECK(io::read_frame(old, 1).frames[0].contacts[0].sliding);
+  CHECK(t.author == "granular-toolkit user");
+}
+
+TEST_CASE("XDMF views: frame k of the particle arrays as datasets of their own") {
+  io::write_trajectory("views.h5", trajectory_of(4, 3), "probe");
+  io::H5Reader r("views.h5");
+  Shape s;
+  auto x = r.read_double("/xdmf/frame2/position", &s);
+  CHECK(s == Shape{4, 2});
+  CHECK(x == std::vector<double>{0, 0.02, 0.1, 0.02, 0.2, 0.02, 0.30000000000000004, 0.02});
+  CHECK(r.read_double("/xdmf/frame1/velocity")[7] == 3.0);  // particle 3, v = (k, i)
+  CHECK(r.read_int64("/xdmf/vertices", &s) == std::vector<std::int64_t>{0, 1, 2, 3});
+  CHECK(s == Shape{4, 1});
+}
+
+TEST_CASE("loading-path strain: eps11 forward, 2 eps_max - eps11 in the reversal (hand values)") {
+  auto t = trajectory_of(2, 5);
+  const double e[] = {0.0, 0.1, 0.3, 0.2, 0.05};  // forward to 30 %, back to 5 %
+  for (int k = 0; k < 5; ++k) t.frames[k].strain = Vec2(e[k], 0);
+  auto s = io::path_strain_percent(t);
+  REQUIRE(s.size() == 5);
+  CHECK(s[1] == Approx(10));
+  CHECK(s[2] == Approx(30));
+  CHECK(s[3] == Approx(40));
+  CHECK(s[4] == Approx(55));  // 2 * 30 - 5
 }

@@ -127,8 +127,8 @@ if [ -n "$PY" ]; then
   edit "$a" "$T/near.h5" "x = f['/particles/all/position/value']; r = f['/particles/all/radius'][...]
 v = x[...]; v[-1, 1] = v[-1, 0] + [0.02 * r[0], 0]; x[...] = v"
   expect 0 '^biaxial-load: warning: .*near\.h5: [0-9]+ pair\(s\) of disks overlap by more than --max-overlap 0\.25 of the smaller radius, the deepest by [0-9.]+ \(near 2 or more: nearly coincident disks\)' \
-    --creates "$T/t.h5" --creates "$T/t.h5.xdmf" -- "$B/biaxial-load" -q "$T/near.h5" -o "$T/t.h5" "${SHORT[@]}"
-  rm -f "$T/t.h5" "$T/t.h5.xdmf"
+    --creates "$T/t.h5" --creates "$T/t.h5.xdmf" --creates "$T/t.h5.strain.xdmf" -- "$B/biaxial-load" -q "$T/near.h5" -o "$T/t.h5" "${SHORT[@]}"
+  rm -f "$T/t.h5" "$T/t.h5.xdmf" "$T/t.h5.strain.xdmf"
   edit "$a" "$T/same.h5" "x = f['/particles/all/position/value']; v = x[...]; v[-1, 1] = v[-1, 0]; x[...] = v"
   expect 1 '^biaxial-load: .*same\.h5: two disks have the same centre \(no contact normal between them\)$' \
     -- "$B/biaxial-load" -q "$T/same.h5" -o "$T/t.h5"

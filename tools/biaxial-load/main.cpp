@@ -1,6 +1,6 @@
 // biaxial-load: quasi-static biaxial compression at constant mean stress and its reversal
 // (study.md section 2). parse -> read assembly -> gran::dem::BiaxialRun (checkpointed) -> write
-// one H5MD trajectory + XDMF sidecar.
+// one H5MD trajectory + two XDMF sidecars (time and strain axes).
 #include <chrono>
 #include <cstdio>
 #include <fstream>
@@ -14,6 +14,7 @@
 #include "cli/validators.hpp"
 #include "dem/biaxial.hpp"
 #include "io/atomic_file.hpp"
+#include "io/h5.hpp"
 #include "io/h5md.hpp"
 #include "io/lammps_data.hpp"
 #include "io/sha256.hpp"
@@ -73,6 +74,7 @@ int main(int argc, char** argv) {
   gran::dem::BiaxialParams p;
   double eps_max_pct = 30, eps_end_pct = 1, ckpt_minutes = 5;
   bool no_reverse = false, resume = false, restart = false;
+  std::string author;
   std::vector<double> snaps_f, snaps_r;
   CLI::Option* opt_kappa = nullptr;
   return gran::cli::run(
@@ -88,8 +90,11 @@ int main(int argc, char** argv) {
       "--restart discards it. Guards (non-finite state, overlap, kinetic energy, servo runaway) "
       "are checked every 100 steps, at every snapshot and at each phase end.",
       [&](CLI::App& app) {
-        app.add_option("input", in, "assembly: H5MD from gen-assembly (last frame used) or a LAMMPS data file (*.data)")->required();
-        app.add_option("-o,--output", out, "trajectory (H5MD) to write; sidecar <output>.xdmf")->required()->group(gran::cli::kOutputGroup);
+        app.add_option("input", in, "assembly: H5MD from gen-assembly (last frame used) or a LAMMPS data file (atom_style "
+                                    "sphere, 2D, any name: recognised by content, i.e. by the absence of the HDF5 signature)")->required();
+        app.add_option("-o,--output", out, "trajectory (H5MD) to write; sidecars <output>.xdmf (time axis) and "
+                                           "<output>.strain.xdmf (loading-path strain axis, percent)")->required()->group(gran::cli::kOutputGroup);
+        app.add_option("--author", author, "H5MD author of the trajectory (/h5md/author@name; default: the input's)");
         app.add_option("-I,--inertial-number", p.inertial_number, "inertial number I of the width strain rate")
             ->check(Real(1e-7, 1.0))->default_val(1e-3);
         opt_kappa = app.add_option("--kappa", p.kappa, "kn / p0 (default: the assembly's, else 1e4)")
@@ -133,6 +138,7 @@ int main(int argc, char** argv) {
         ctx.add_input(in);
         ctx.add_output(out, gran::cli::Context::Format::kHdf5);
         ctx.add_output(out + ".xdmf");
+        ctx.add_output(out + ".strain.xdmf");
         ctx.enable_graceful_interrupt();
         nlohmann::json opts = ctx.options();
         opts.erase("resume");
@@ -141,11 +147,20 @@ int main(int argc, char** argv) {
         // everything below is resolved exactly as a fresh start would, so that a resume can be
         // compared with the run it continues
         gran::io::Trajectory a;
-        if (in.size() > 5 && in.compare(in.size() - 5, 5, ".data") == 0) {
+        // by content, not by name (LAMMPS writes data.NAME): HDF5 signature, else LAMMPS data
+        const bool lammps = !gran::io::is_hdf5(in);
+        if (lammps) {
           // LAMMPS data file (atom_style sphere, 2D): no contact history, LAMMPS's 2D density quirk
           // handled by the reader
           a.frames.emplace_back();
-          a.frames.back().assembly = gran::io::read_lammps_data(in);
+          try {
+            a.frames.back().assembly = gran::io::read_lammps_data(in);
+          } catch (const gran::cli::DataError& e) {
+            if (!exists(in)) throw;
+            const std::string why = e.what();
+            throw gran::cli::DataError(in, "not an HDF5 file, nor a LAMMPS data file (" +
+                                               (why.rfind(in + ": ", 0) == 0 ? why.substr(in.size() + 2) : why) + ")");
+          }
         } else {
           a = gran::io::read_frame(in, -1);
         }
@@ -178,6 +193,7 @@ int main(int argc, char** argv) {
         nlohmann::json bound = opts;  // paths out: the input is bound by content, the output by the checkpoint's path
         bound.erase("input");
         bound.erase("output");
+        bound.erase("author");  // metadata, not physics
         const gran::biaxial_checkpoint::Binding binding{gran::cli::toolkit_version(), gran::io::sha256_file(in), bound};
 
         nlohmann::json prov;
@@ -201,6 +217,13 @@ int main(int argc, char** argv) {
             throw gran::cli::DataError(in, e.what());
           }
           prov = ctx.provenance();
+          // the pre-settling (DemSystem at p0 with this contact law) is part of the run: say so
+          if (run.presettle_steps() > 0)
+            ctx.progress("pre-settled " + std::to_string(run.presettle_steps()) + " steps at p0 before loading (" +
+                         (lammps ? "LAMMPS data: no contact history" : "input not at p0 or not balanced with this contact law") +
+                         "); recorded in /parameters/biaxial-load/presettle_steps");
+          else
+            ctx.progress("input already at p0 and balanced: no pre-settling");
         }
         if (run.input_overlaps().count > 0)  // a warning, not progress: printed even with -q
           std::cerr << "biaxial-load: warning: " << in << ": " << run.input_overlaps().count
@@ -262,6 +285,7 @@ int main(int argc, char** argv) {
         par["servo_error_forward"] = {{"mean_abs", sf.mean_abs()}, {"max_abs", sf.max_abs}, {"steps", sf.count}};
         par["servo_error_reverse"] = {{"mean_abs", sr.mean_abs()}, {"max_abs", sr.max_abs}, {"steps", sr.count}};
         par["steps"] = run.step();
+        par["input_format"] = lammps ? "LAMMPS data (atom_style sphere, 2D)" : "H5MD";
         par["presettle_steps"] = run.presettle_steps();
         par["presettle"] = "isotropic barostat to |p/p0-1| < 2e-3 and unbalanced < 1e-3 with this contact law before loading (skipped when already so)";
         par["input_overlaps_above_guard"] = run.input_overlaps().count;
@@ -271,9 +295,11 @@ int main(int argc, char** argv) {
                          {"checked", "every " + std::to_string(run.params().check_every) + " steps, at every snapshot and at each phase end; servo runaway every step"}};
         t.parameters["biaxial-load"] = par;
         t.provenance = prov;
+        t.author = author.empty() ? a.author : author;
         gran::io::write_trajectory(out, t, "biaxial-load");
-        gran::io::write_xdmf(out + ".xdmf", out, t);
-        ctx.commit_outputs();  // trajectory and sidecar in place (or neither): only then drop the checkpoint
+        gran::io::write_xdmf(out + ".xdmf", out, t, gran::io::XdmfTime::time);
+        gran::io::write_xdmf(out + ".strain.xdmf", out, t, gran::io::XdmfTime::strain);
+        ctx.commit_outputs();  // trajectory and sidecars in place (or none): only then drop the checkpoint
         std::remove(ckpt.c_str());
         std::ostringstream os;
         os.precision(4);

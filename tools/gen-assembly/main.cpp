@@ -14,7 +14,7 @@ int main(int argc, char** argv) {
   using gran::cli::Integer;
   using gran::cli::Real;
   using gran::cli::kOpenLow;
-  std::string preset = "dense", out, lammps_out;
+  std::string preset = "dense", out, lammps_out, author;
   gran::dem::CompactionParams p;
   double mu_c = -1;
   int n_total = -1, n_small = -1, n_large = -1;
@@ -45,6 +45,7 @@ int main(int argc, char** argv) {
         app.add_option("--seed", seed, "random seed (gas positions and velocities), 0 .. 2^63-1")->check(gran::cli::Seed())->default_val(1);
         app.add_option("--kappa", p.kappa, "normal stiffness kn / p0 (2D)")->check(Real(0, 1e9, kOpenLow))->default_val(1e4);
         app.add_option("--kt-ratio", p.kt_ratio, "kt / kn")->check(Real(0, 100))->default_val(1.0);
+        app.add_option("--author", author, "H5MD author of the file (/h5md/author@name)");
         app.add_option("--p0", p.p0, "target mean stress")->check(Real(0, 1e6, kOpenLow))->default_val(1.0);
         opt_rate = app.add_option("--shrink-rate", p.shrink_rate, "max isotropic strain rate of the barostat, 1/time (preset: dense 1e-2, loose 1e-3)")
                        ->check(Real(0, 1, kOpenLow))->default_str("preset");
@@ -166,6 +167,7 @@ int main(int argc, char** argv) {
         t.parameters["gen-assembly"] = ctx.options();
         for (auto it = x.begin(); it != x.end(); ++it) t.parameters["gen-assembly"][it.key()] = it.value();
         t.provenance = ctx.provenance();
+        t.author = author;
         gran::io::write_trajectory(out, t, "gen-assembly");
         if (!lammps_out.empty())
           gran::io::write_lammps_data(lammps_out, r.assembly, "gen-assembly --preset " + preset + " --seed " + std::to_string(seed));
