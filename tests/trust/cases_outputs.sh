@@ -158,8 +158,8 @@ expect 0 '' --creates "$T/a1.h5" --creates "$T/a1.data" -- "$B/gen-assembly" -q 
 expect 0 '' --creates "$T/a2.h5" -- "$B/gen-assembly" -q -n 50 --seed 5 -o "$T/a2.h5"
 check "gen-assembly: h5diff --exclude-path /provenance of two output names" h5diff --exclude-path /provenance "$T/a1.h5" "$T/a2.h5"
 check "provenance records the outputs" bash -c "h5dump -d /provenance '$T/a1.h5' | grep -q 'outputs'"
-expect 0 '' --creates "$T/b1.h5" --creates "$T/b1.h5.xdmf" -- "$B/biaxial-load" -q "$T/a1.h5" -o "$T/b1.h5" -I 1e-2 --eps-max 0.2 --no-reverse
-expect 0 '' --creates "$T/b2.h5" --creates "$T/b2.h5.xdmf" -- "$B/biaxial-load" -q "$T/a1.h5" -o "$T/b2.h5" -I 1e-2 --eps-max 0.2 --no-reverse
+expect 0 '' --creates "$T/b1.h5" --creates "$T/b1.h5.xdmf" --creates "$T/b1.h5.strain.xdmf" -- "$B/biaxial-load" -q "$T/a1.h5" -o "$T/b1.h5" -I 1e-2 --eps-max 0.2 --no-reverse
+expect 0 '' --creates "$T/b2.h5" --creates "$T/b2.h5.xdmf" --creates "$T/b2.h5.strain.xdmf" -- "$B/biaxial-load" -q "$T/a1.h5" -o "$T/b2.h5" -I 1e-2 --eps-max 0.2 --no-reverse
 check "biaxial-load: h5diff --exclude-path /provenance of two output names" h5diff --exclude-path /provenance "$T/b1.h5" "$T/b2.h5"
 rm -f "$T"/v[12].h5 "$T"/a[12].h5 "$T/a1.data" "$T"/b[12].h5*
 expect 0 '' --creates "$T/e1.json" -- "$B/entropy-estimate" -q --samples "$s" --estimators knn --bootstrap 0 -o "$T/e1.json" --csv "$H/e1.csv"
