@@ -51,33 +51,31 @@ std::string fraction(const json& f) {
 
 // The reaches-zero table: one row per density, quantity and phase; one column per family with
 // the strain and its bracket (last excluding snapshot, first covering one], then the agreement.
-std::string reaches_zero_section(const json& r) {
+// key "reach": the whole path; "reach_before_reference": the snapshots before the q^cs window.
+std::string reaches_zero_table(const json& r, const char* key) {
   std::ostringstream o;
   std::vector<std::string> fams;
   for (auto& z : r["entropy_zero"]) {
     auto e = z["estimator"].get<std::string>();
     if (std::find(fams.begin(), fams.end(), e) == fams.end()) fams.push_back(e);
   }
-  o << "\n### Strain at which H^cs reaches 0\n\nFirst snapshot from which every later 95 % CI of H^cs covers 0, in eps11 % "
-       "along the path (forward: increasing; reverse: decreasing eps11), with its bracket (last excluding snapshot, first "
-       "covering one]; '<=' = covered from the first snapshot on; 'not reached' = the last snapshot's CI excludes 0; "
-       "'w/o CI' = snapshots skipped for want of H^cs (e.g. KL = inf) or of its CI; 'ref' = reached only inside "
-       "the q^cs window (p is part of q^cs there). Families missing more than half of their snapshots take no part in the agreement. "
-       "Families agree when their brackets share a point (or none reaches 0).\n\n| density | quantity | phase |";
+  const bool pre = std::string(key) == "reach_before_reference";
+  o << "| density | quantity | phase |";
   for (auto& f : fams) o << " " << f << " |";
   o << " agree |\n|---|---|---|";
   for (std::size_t i = 0; i < fams.size(); ++i) o << "---|";
   o << "---|\n";
   const json& agree = r.value("entropy_zero_agreement", json::array());
   for (auto& a : agree) {
+    const json& ag = pre ? a.value("before_reference", json()) : a;
     o << "| " << a["density"].get<std::string>() << " | " << a["quantity"].get<std::string>() << " | "
       << (a["phase"] == 2 ? "reverse" : "forward") << " |";
     for (auto& f : fams) {
       std::string cell = " |";
       for (auto& z : r["entropy_zero"])
         if (z["density"] == a["density"] && z["quantity"] == a["quantity"] && z["phase"] == a["phase"] &&
-            z["estimator"] == f) {
-          const json& b = z["reach"];
+            z["estimator"] == f && z.contains(key) && z[key].is_object()) {
+          const json& b = z[key];
           if (b["strain"].is_null()) cell = " not reached |";
           else if (b["bracket"][0].is_null()) cell = " <= " + pct(b["strain"]) + " |";
           else cell = " " + pct(b["strain"]) + " (" + pct(b["bracket"][0]) + ", " + pct(b["bracket"][1]) + "] |";
@@ -87,8 +85,26 @@ std::string reaches_zero_section(const json& r) {
         }
       o << cell;
     }
-    o << " " << (a["agree"].is_null() ? std::string("n/a") : fmt(a["agree"])) << " |\n";
+    o << " " << (!ag.is_object() || ag["agree"].is_null() ? std::string("n/a") : fmt(ag["agree"])) << " |\n";
   }
+  return o.str();
+}
+
+std::string reaches_zero_section(const json& r) {
+  std::ostringstream o;
+  o << "\n### Strain at which H^cs reaches 0\n\nFirst snapshot from which every later 95 % CI of H^cs covers 0, in eps11 % "
+       "along the path (forward: increasing; reverse: decreasing eps11), with its bracket (last excluding snapshot, first "
+       "covering one]; '<=' = covered from the first snapshot on; 'not reached' = the last snapshot's CI excludes 0; "
+       "'w/o CI' = snapshots skipped for want of H^cs (e.g. KL = inf) or of its CI; 'ref' = reached only inside "
+       "the q^cs window (p is part of q^cs there). Families missing more than half of their snapshots take no part in the agreement. "
+       "Families agree when their brackets share a point (or none reaches 0).\n\n"
+    << reaches_zero_table(r, "reach");
+  bool any_pre = false;
+  for (auto& z : r["entropy_zero"]) any_pre = any_pre || (z.contains("reach_before_reference") && z["reach_before_reference"].is_object());
+  if (any_pre)
+    o << "\nThe same on the snapshots before the q^cs window only, where H^cs ~ 0 is evidence of convergence rather than "
+         "of p being part of q^cs:\n\n"
+      << reaches_zero_table(r, "reach_before_reference");
   return o.str();
 }
 
