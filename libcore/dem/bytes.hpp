@@ -33,7 +33,8 @@ void get_vec(const std::vector<char>& b, std::size_t& off, std::vector<T>& v) {
   get(b, off, n);
   if (n > (b.size() - off) / std::max<std::size_t>(1, sizeof(T))) throw std::runtime_error("checkpoint truncated");
   v.resize(n);
-  std::memcpy(static_cast<void*>(v.data()), b.data() + off, sizeof(T) * n);
+  if (n > 0)  // an empty vector's data() may be null, and memcpy from/to null is undefined
+    std::memcpy(static_cast<void*>(v.data()), b.data() + off, sizeof(T) * n);
   off += sizeof(T) * n;
 }
 

@@ -249,3 +249,31 @@ TEST_CASE("DEM state: every length field shortened by one element is refused", "
   CHECK(tried > 60);
   CHECK(accepted == 0);
 }
+
+TEST_CASE("DEM state: empty arrays (no listed pairs) round-trip", "[io][corrupt]") {
+  // found by fuzz_checkpoint: an empty vector was read by memcpy into its null data()
+  // (undefined behaviour, reported by UBSan under make check-sanitize)
+  Assembly a;
+  a.cell.H << 10, 0, 0, 10;
+  a.position = {Vec2(1, 1), Vec2(6, 6)};
+  a.radius = {0.5, 0.5};
+  for (double r : a.radius) {
+    a.mass.push_back(M_PI * r * r);
+    a.inertia.push_back(0.5 * M_PI * r * r * r * r);
+    a.species.push_back(0);
+  }
+  a.velocity.assign(2, Vec2::Zero());
+  a.angular_velocity.assign(2, 0.0);
+  a.rotation.assign(2, 0.0);
+  a.image.assign(2, Image{0, 0});
+  dem::DemSystem s(a, dem::DemParams{});
+  REQUIRE(s.pair_count() == 0);
+  std::vector<char> buf, again;
+  s.serialize(buf);
+  dem::DemSystem t;
+  std::size_t off = 0;
+  t.deserialize(buf, off);
+  CHECK(off == buf.size());
+  t.serialize(again);
+  CHECK(again == buf);
+}
