@@ -7,13 +7,12 @@ tab=$out/tables; fig=$out/figures; tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
 mkdir -p "$fig"
 command -v gnuplot >/dev/null || { echo "figures.sh: gnuplot not found (apt-get install gnuplot-nox)" >&2; exit 1; }
 
-# split a CSV (header after '#' comments) into one file per value of the key columns
+# split a tidy CSV (one header row, see tables/README.md) into one file per value of the key columns
 split_csv() {  # file keycols... -> $tmp/<prefix>_<k1>_<k2>.dat
   local f=$1 prefix=$2; shift 2
   awk -F, -v pre="$tmp/$prefix" -v keys="$*" '
     BEGIN { nk = split(keys, K, " ") }
-    /^#/ || NF == 0 { next }
-    !hdr { hdr = 1; next }
+    NR == 1 { next }
     { name = pre; for (i = 1; i <= nk; i++) name = name "_" $K[i]; gsub(/[^A-Za-z0-9_.\/-]/, "_", name); print > (name ".dat") }' "$f"
 }
 
@@ -33,23 +32,23 @@ GP
 
 # ---- bulk means: q/p, e, fabric anisotropy, coordination vs eps11 (dense/loose, both phases)
 if [ -s "$tab/series_mean.csv" ]; then
-  split_csv "$tab/series_mean.csv" mean 1 2
-  lines() {  # column
-    local c=$1 s=""
-    for d in dense loose; do for p in 1 2; do
-      f=$tmp/mean_${d}_${p}.dat; [ -s "$f" ] || continue
-      col=$([ $d = dense ] && echo "#1f77b4" || echo "#d62728"); dt=$([ $p = 1 ] && echo 1 || echo 2)
-      ph=$([ $p = 1 ] && echo forward || echo reversal)
-      s="$s${s:+, }'$f' using 3:$c with lines lw 2 lc rgb '$col' dt $dt title '$d $ph'"
+  split_csv "$tab/series_mean.csv" mean 1 2 4
+  lines() {  # quantity
+    local q=$1 s=""
+    for d in dense loose; do for p in forward reverse; do
+      f=$tmp/mean_${d}_${p}_$q.dat; [ -s "$f" ] || continue
+      col=$([ $d = dense ] && echo "#1f77b4" || echo "#d62728"); dt=$([ $p = forward ] && echo 1 || echo 2)
+      ph=$([ $p = forward ] && echo forward || echo reversal)
+      s="$s${s:+, }'$f' using 3:6 with lines lw 2 lc rgb '$col' dt $dt title '$d $ph'"
     done; done; echo "$s"
   }
   plot bulk_means "
 set multiplot layout 2,2 title 'Mean of all specimens (forward solid, reversal dashed)'
 set xlabel 'eps11 (%)'
-set ylabel 'q/p'; plot $(lines 5)
-set ylabel 'void ratio e'; plot $(lines 7)
-set ylabel 'fabric anisotropy F11 - F22'; plot $(lines 9)
-set ylabel 'coordination 2M/N'; plot $(lines 11)
+set ylabel 'q/p'; plot $(lines q_over_p)
+set ylabel 'void ratio e'; plot $(lines void_ratio)
+set ylabel 'fabric anisotropy F11 - F22'; plot $(lines fabric_anisotropy)
+set ylabel 'coordination 2M/N'; plot $(lines coordination)
 unset multiplot"
 fi
 
@@ -66,11 +65,11 @@ fi
 for q in particles_stress_pressure voids_rotation; do
   f=$tab/density_$q.csv; [ -s "$f" ] || continue
   split_csv "$f" dens_$q 1 3
-  body="set multiplot layout 1,2 title 'density of $q at several eps11 (forward)'
-set xlabel '$q'; set ylabel 'probability density'"
+  body="set multiplot layout 1,2 title 'density of ${q/_//} at several eps11 (forward)' noenhanced
+set xlabel '${q/_//}' noenhanced; set ylabel 'probability density (count / (n bin width))'"
   for d in dense loose; do
     s=""
-    for g in "$tmp"/dens_${q}_${d}_*.dat; do
+    for g in $(ls "$tmp"/dens_${q}_${d}_*.dat 2>/dev/null | sort -V); do  # legend in strain order
       [ -s "$g" ] || continue
       e=${g##*_${d}_}; e=${e%.dat}
       s="$s${s:+, }'$g' using 4:5 with lines lw 2 title 'eps11 = $e %'"

@@ -2,3 +2,6 @@
 add_test(NAME study_tiny_end_to_end
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_tiny_study.sh ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR})
 set_tests_properties(study_tiny_end_to_end PROPERTIES TIMEOUT 900 RUN_SERIAL TRUE)
+# study-report's tables load as numbers with one header row (issue 17), on a seconds-long run
+add_test(NAME study_report_tables
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_report_tables.sh $<TARGET_FILE_DIR:study-report>)

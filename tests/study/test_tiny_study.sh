@@ -23,6 +23,8 @@ for f in stationarity.json report.md figures/bulk_means.png figures/qp_all.png f
          figures/density_particle_pressure.png figures/density_void_rotation.png; do
   [ -s "$out/$f" ] || fail "missing $f"
 done
+python3 "$(dirname "$0")/check_tables.py" "$out/tables" qp_all.csv series_mean.csv entropy.csv \
+  density_particles_stress_pressure.csv density_voids_rotation.csv || fail "study tables do not load as numbers"
 python3 - "$out" <<'PY'
 import json, math, sys
 out = sys.argv[1]

@@ -186,7 +186,7 @@ int main(int argc, char** argv) {
         app.add_option("--loose", loose, "loose trajectories (biaxial-load)");
         app.add_option("--dense-micro", dense_micro, "dense micro files (extract-micro), for density plots");
         app.add_option("--loose-micro", loose_micro, "loose micro files (extract-micro), for density plots");
-        app.add_option("--entropy", entropy, "entropy-estimate JSON files");
+        app.add_option("--entropy", entropy, "entropy-estimate JSON files ([DENSITY=]FILE; default density: the file's folder name)");
         app.add_option("--stationarity", stationarity, "stationarity-test JSON");
         app.add_option("--bin", bin, "eps11 bin width (%) of the mean curves")->check(gran::cli::Real(0.01, 10.0));
         app.add_option("--density-strains", density_strains, "forward eps11 (%) of the density plots")->check(gran::cli::Real(-90, 90));
@@ -223,16 +223,26 @@ int main(int argc, char** argv) {
             throw DataError(stationarity, std::string("unexpected structure (") + e.what() + ")");
           }
         }
-        for (auto& f : entropy) {
+        std::string entropy_rows;
+        for (auto& arg : entropy) {  // [DENSITY=]FILE; without a label the file's folder names the density
+          const auto eq = arg.find('=');
+          const std::string f = eq == std::string::npos ? arg : arg.substr(eq + 1);
+          std::string d = eq == std::string::npos ? fs::absolute(f).parent_path().filename().string() : arg.substr(0, eq);
           ctx.add_input(f);
           const json e = read_json(f, "entropy-estimate/");
           if (!e.contains("results") || !e["results"].is_array()) throw DataError(f, "no \"results\" array");
+          try {
+            entropy_rows += gran::report::entropy_csv(d, e["results"]);
+          } catch (const json::exception& x) {
+            throw DataError(f, std::string("unexpected structure (") + x.what() + ")");
+          }
         }
+        if (!entropy_rows.empty()) tables.emplace_back("entropy.csv", gran::report::entropy_csv_header() + entropy_rows);
         for (auto& f : dense_micro) ctx.add_input(f);
         for (auto& f : loose_micro) ctx.add_input(f);
         // densities of two quantities at several forward strains (study.md 7)
         for (const char* q : {"particles/stress_pressure", "voids/rotation"}) {
-          std::string csv;
+          std::string csv;  // both densities in one table, one header
           for (auto [d, files] : {std::pair{"dense", &dense_micro}, std::pair{"loose", &loose_micro}}) {
             if (files->empty()) continue;
             std::vector<gran::report::MicroFrames> m;
@@ -243,8 +253,9 @@ int main(int argc, char** argv) {
           }
           std::string name = std::string(q);
           std::replace(name.begin(), name.end(), '/', '_');
-          if (!csv.empty()) tables.emplace_back("density_" + name + ".csv", csv);
+          if (!csv.empty()) tables.emplace_back("density_" + name + ".csv", "density,quantity,strain_percent,x,pdf,bin_width\n" + csv);
         }
+        tables.emplace_back("README.md", gran::report::tables_readme(bin / 100));
         for (auto& [name, text] : tables) ctx.check_output(out_dir + "/tables/" + name);
         ctx.check_output(out_dir + "/report.md");
         std::error_code ec;

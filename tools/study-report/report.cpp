@@ -13,6 +13,8 @@
 
 namespace gran::report {
 
+const char* phase_name(int phase) { return phase == kReverse ? "reverse" : "forward"; }
+
 std::vector<SeriesRow> series_rows(const io::Trajectory& t, const std::string& density, int specimen) {
   std::vector<SeriesRow> rows;
   for (auto& b : t.series) {
@@ -36,15 +38,16 @@ std::vector<SeriesRow> series_rows(const io::Trajectory& t, const std::string& d
 std::string all_specimens_csv(const std::vector<SeriesRow>& rows) {
   std::ostringstream o;
   o.precision(10);
-  o << "# q/p of every specimen; eps11 in percent, compression positive; q = s11 - s22, p = (s11 + s22)/2\n"
-    << "density,specimen,phase,eps11_percent,q_over_p\n";
-  for (auto& r : rows) o << r.density << "," << r.specimen << "," << r.phase << "," << 100 * r.strain << "," << r.stress_ratio << "\n";
+  o << "density,specimen,phase,strain_percent,q_over_p\n";
+  for (auto& r : rows)
+    o << r.density << "," << r.specimen << "," << phase_name(r.phase) << "," << 100 * r.strain << "," << r.stress_ratio << "\n";
   return o.str();
 }
 
 std::string mean_series_csv(const std::vector<SeriesRow>& rows, double bin) {
+  static const char* kQuantity[5] = {"q_over_p", "void_ratio", "fabric_anisotropy", "coordination", "servo_error"};
   struct Acc { int n = 0; double s[5] = {0, 0, 0, 0, 0}, s2[5] = {0, 0, 0, 0, 0}; };
-  // key: density, phase, bin index (reverse phase keyed by decreasing strain so lines follow the path)
+  // key: density, phase, bin index (reverse phase keyed by decreasing strain so rows follow the path)
   std::map<std::tuple<std::string, int, long>, Acc> acc;
   for (auto& r : rows) {
     long k = std::lround(r.strain / bin);
@@ -55,21 +58,45 @@ std::string mean_series_csv(const std::vector<SeriesRow>& rows, double bin) {
   }
   std::ostringstream o;
   o.precision(10);
-  o << "# means over specimens in eps11 bins of " << 100 * bin << " %; sd = standard deviation over all samples in the bin\n"
-    << "density,phase,eps11_percent,n,q_over_p,q_over_p_sd,void_ratio,void_ratio_sd,fabric_anisotropy,fabric_anisotropy_sd,"
-       "coordination,coordination_sd,servo_error,servo_error_sd\n";
-  std::string last;
-  for (auto& [key, a] : acc) {
-    auto [d, ph, k] = key;
-    std::string block = d + std::to_string(ph);
-    if (!last.empty() && block != last) o << "\n\n";  // gnuplot index blocks: one per density and phase
-    last = block;
-    o << d << "," << ph << "," << 100 * bin * static_cast<double>(ph == kReverse ? -k : k) << "," << a.n;
-    for (int q = 0; q < 5; ++q) {
+  o << "density,phase,strain_percent,quantity,n,mean,sd\n";  // long format: one row per bin and quantity
+  for (int q = 0; q < 5; ++q)
+    for (auto& [key, a] : acc) {
+      auto [d, ph, k] = key;
       double m = a.s[q] / a.n, var = a.n > 1 ? std::max(0.0, (a.s2[q] - a.n * m * m) / (a.n - 1)) : 0.0;
-      o << "," << m << "," << std::sqrt(var);
+      o << d << "," << phase_name(ph) << "," << 100 * bin * static_cast<double>(ph == kReverse ? -k : k) << "," << kQuantity[q]
+        << "," << a.n << "," << m << "," << std::sqrt(var) << "\n";
     }
-    o << "\n";
+  return o.str();
+}
+
+namespace {
+// a CSV number both pandas and R read as one: empty for null, inf/-inf for infinities
+std::string csv_number(const nlohmann::json& v) {
+  if (!v.is_number()) return "";
+  const double x = v.get<double>();
+  if (std::isnan(x)) return "";
+  if (std::isinf(x)) return x > 0 ? "inf" : "-inf";
+  std::ostringstream o;
+  o.precision(10);
+  o << x;
+  return o.str();
+}
+}  // namespace
+
+std::string entropy_csv_header() { return "density,phase,strain_percent,quantity,estimator,measure,value,ci_low,ci_high\n"; }
+
+std::string entropy_csv(const std::string& density, const nlohmann::json& results) {
+  std::ostringstream o;
+  for (auto& r : results) {
+    if (!r.is_object() || !r.contains("quantity") || !r["strain"].is_number()) continue;
+    const std::string head = density + "," + phase_name(r.value("phase", 1)) + "," + csv_number(100 * r["strain"].get<double>()) +
+                             "," + r["quantity"].get<std::string>() + "," + r.value("estimator", std::string()) + ",";
+    for (const char* m : {"H", "H_u", "H_cs"}) {
+      const nlohmann::json v = r.value(m, nlohmann::json()), ci = r.value(std::string(m) + "_ci", nlohmann::json());
+      if (v.is_null()) continue;  // not estimated (e.g. no q^cs): no observation
+      o << head << m << "," << csv_number(v) << "," << (ci.is_array() && ci.size() == 2 ? csv_number(ci[0]) + "," + csv_number(ci[1]) : ",")
+        << "\n";
+    }
   }
   return o.str();
 }
@@ -110,14 +137,11 @@ std::string density_csv(const std::string& density, const std::string& quantity,
     }
   std::ostringstream o;
   o.precision(8);
-  if (all.size() < 2) return "# no data\ndensity,quantity,eps11_percent,x,pdf\n";
+  if (all.size() < 2) return "";
   std::sort(all.begin(), all.end());
   double lo = all[static_cast<std::size_t>(0.005 * (all.size() - 1))], hi = all[static_cast<std::size_t>(0.995 * (all.size() - 1))];
   if (!(hi > lo)) { lo -= 0.5; hi += 0.5; }
   const double w = (hi - lo) / bins;
-  o << "# histogram density of " << quantity << " (" << density << "), " << bins << " bins on [" << lo << ", " << hi
-    << "] (0.5-99.5 percentiles of all pooled values); pdf = count / (n_total w), so each curve integrates to its share inside the range\n"
-    << "density,quantity,eps11_percent,x,pdf\n";
   for (std::size_t s = 0; s < strains.size(); ++s) {
     if (pooled[s].empty()) continue;
     std::vector<double> c(static_cast<std::size_t>(bins), 0.0);
@@ -127,9 +151,37 @@ std::string density_csv(const std::string& density, const std::string& quantity,
     }
     for (int b = 0; b < bins; ++b)
       o << density << "," << quantity << "," << 100 * strains[s] << "," << lo + (b + 0.5) * w << ","
-        << c[static_cast<std::size_t>(b)] / (static_cast<double>(pooled[s].size()) * w) << "\n";
-    o << "\n\n";
+        << c[static_cast<std::size_t>(b)] / (static_cast<double>(pooled[s].size()) * w) << "," << w << "\n";
   }
+  return o.str();
+}
+
+std::string tables_readme(double bin) {
+  std::ostringstream o;
+  o << "# Tables of the study (written by study-report)\n\n"
+       "Every table is CSV with one header row and one row per observation (tidy long format): "
+       "`pandas.read_csv(f)` and R `read.csv(f)` load it as is. Text columns: `density` (dense, loose), "
+       "`phase` (forward = loading to eps11 = 30 %, reverse = the reversal back to 1 %), `quantity`, `estimator`, `measure`; "
+       "every other column is numeric. An empty field is a missing value (NaN / NA); `inf`, `-inf` are infinities.\n\n"
+       "Units: reduced (d_s = 1, rho = 1, p0 = 1); stress and strain compression positive. Strain: in these tables and in the "
+       "report always `strain_percent` = 100 eps11, the axial strain of the phase's own path (the reverse phase keeps "
+       "the forward eps11 measure, decreasing from 30 to 1). The data files (HDF5, JSON, entropy.csv beside entropy.json) "
+       "carry strain as a fraction (eps11 = 0.3 for 30 %), the data model's unit; only these tables and the report "
+       "use percent, and say so in the column name.\n\n"
+       "| file | columns | meaning |\n|---|---|---|\n"
+       "| qp_all.csv | density, specimen, phase, strain_percent, q_over_p | every bulk sample of every specimen; q = s11 - s22, "
+       "p = (s11 + s22)/2 |\n"
+       "| series_mean.csv | density, phase, strain_percent, quantity, n, mean, sd | means over all samples of all specimens in "
+    << 100 * bin << " % strain bins (strain_percent = bin centre, n = samples); quantity q_over_p, void_ratio (e), "
+       "fabric_anisotropy (F11 - F22), coordination (2M/N), servo_error (relative error of the held mean stress); sd = standard "
+       "deviation over the samples of the bin |\n"
+       "| entropy.csv | density, phase, strain_percent, quantity, estimator, measure, value, ci_low, ci_high | entropies "
+       "of each micro quantity pooled over the specimens of a density at each snapshot, in nats: measure H (differential or "
+       "discrete entropy), H_u (= H - log vol(Omega), relative to the uniform on the box Omega), H_cs (= -KL(p || q^cs), 0 = "
+       "the critical-state distribution); ci = the 95 % interval of entropy-estimate (ESTIMATORS.md) |\n"
+       "| density_*.csv | density, quantity, strain_percent, x, pdf, bin_width | histogram density of one micro quantity "
+       "pooled over specimens at a forward strain: x = bin centre (the quantity's unit), pdf = count / (n bin_width); the "
+       "range is the 0.5-99.5 percentiles of all values of the density, so a curve integrates to its share inside it |\n";
   return o.str();
 }
 

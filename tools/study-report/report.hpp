@@ -16,16 +16,26 @@ struct SeriesRow {  // one bulk sample of one specimen
   double strain = 0, stress_ratio = 0, void_ratio = 0, fabric_anisotropy = 0, coordination = 0, servo_error = 0;
 };
 
+const char* phase_name(int phase);  // "forward" (kForward) or "reverse"
 std::vector<SeriesRow> series_rows(const io::Trajectory& t, const std::string& density, int specimen);
-// q/p of every specimen against strain: density,specimen,phase,eps11_percent,q_over_p
+// Tables are tidy CSV (one header row, one row per observation, no comments: units and
+// meanings are in the tables/README.md that study-report writes beside them). Phases are named
+// forward/reverse; strain_percent = 100 eps11.
+// q/p of every specimen against strain: density,specimen,phase,strain_percent,q_over_p
 std::string all_specimens_csv(const std::vector<SeriesRow>& rows);
-// Means over specimens in strain bins of `bin` (fraction) per density and phase:
-// density,phase,eps11_percent,n,q_over_p,q_over_p_sd,void_ratio,void_ratio_sd,fabric_anisotropy,...
+// Means over specimens in strain bins of `bin` (fraction) per density and phase, long format:
+// density,phase,strain_percent,quantity,n,mean,sd (quantity q_over_p, void_ratio, ...)
 std::string mean_series_csv(const std::vector<SeriesRow>& rows, double bin);
+// H, H^u and H^cs of an entropy-estimate output, long format (rows without a value left out):
+// density,phase,strain_percent,quantity,estimator,measure,value,ci_low,ci_high (header separate,
+// so densities share one file; infinities as inf/-inf, missing CI bounds empty)
+std::string entropy_csv_header();
+std::string entropy_csv(const std::string& density, const nlohmann::json& results);
 
 // Histogram densities of one micro quantity at selected forward strains, pooled over specimens:
-// density,quantity,eps11_percent,x,pdf  (range: 0.5-99.5 percentiles of everything pooled, so a
-// few extreme rows do not flatten the picture; the share outside is printed in the header).
+// rows density,quantity,strain_percent,x,pdf,bin_width without header (x = bin centre; range:
+// 0.5-99.5 percentiles of everything pooled for the density, so a few extreme values do not flatten
+// the picture; pdf = count / (n w), so a curve integrates to its share inside the range).
 struct MicroFrames {  // one micro file's frames of one quantity
   std::vector<double> strain;  // eps11 per frame
   std::vector<int> phase;
@@ -34,5 +44,8 @@ struct MicroFrames {  // one micro file's frames of one quantity
 MicroFrames read_micro_quantity(const std::string& path, const std::string& quantity);
 std::string density_csv(const std::string& density, const std::string& quantity,
                         const std::vector<MicroFrames>& files, const std::vector<double>& strains, int bins);
+
+// tables/README.md: the units and meaning of every column (the CSVs carry none)
+std::string tables_readme(double bin);
 
 }  // namespace gran::report
