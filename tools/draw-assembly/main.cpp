@@ -89,7 +89,8 @@ int main(int argc, char** argv) {
           else if (have("convert"))
             cmd = "convert svg:" + quote(svg.tmp_path()) + " png:" + quote(pic.tmp_path());
           else
-            throw gran::cli::DataError(png, "neither rsvg-convert nor ImageMagick convert is installed");
+            throw gran::cli::DataError(png, "neither rsvg-convert nor ImageMagick convert is installed "
+                                              "(Debian: apt-get install librsvg2-bin, or scripts/deps.sh study)");
           if (std::system(cmd.c_str()) != 0) throw gran::cli::DataError(png, "PNG conversion failed (" + cmd + ")");
           pic.commit();
         }
