@@ -175,6 +175,14 @@ echo '{"schema": "entropy-boxes/1", "results": {"boxes": {"particles/spin": [{"l
 check "bad boxes file: exit 1, names the file, no output" '[ $rc -eq 1 ] && grep -q "badbox.json" "$T/bb.err" && [ ! -e "$T/bb.json" ]'
 "$TOOL" -q --study $CS --boxes-from $CS -o "$T/two.json" 2>/dev/null; rc=$?
 check "--study with --boxes-from: usage error exit 2" '[ $rc -eq 2 ] && [ ! -e "$T/two.json" ]'
+"$TOOL" -q --study "$T"/micro-0.h5 "$T"/micro-1.h5 "$T"/micro-2.h5 --quantities particles/velocity \
+  --estimators knn --bootstrap 0 --knn-pooled-neighbours -o "$T/pooled.json"
+check "study kNN: leave-specimen-out by default, --knn-pooled-neighbours gives the pooled estimator" '$PY -c "
+import json
+a = [r for r in json.load(open(\"$T/study.json\"))[\"results\"] if r[\"estimator\"] == \"knn\" and r[\"quantity\"] == \"particles/velocity\"]
+b = json.load(open(\"$T/pooled.json\"))[\"results\"]
+assert all(\"leave-specimen-out\" in r[\"variant\"] for r in a) and all(\"leave-specimen-out\" not in r[\"variant\"] for r in b), (a[0][\"variant\"], b[0][\"variant\"])
+assert all(r[\"H\"] != s[\"H\"] and abs(r[\"H\"] - s[\"H\"]) < 0.1 for r, s in zip(a, b)), [(r[\"H\"], s[\"H\"]) for r, s in zip(a, b)]"'
 check "study: plugin H^cs = -(delete-a-specimen jackknife of the plug-in KL), recomputed by hand from the files" '$PY - "$T" <<"PYEOF"
 import sys, json, math, numpy as np, h5py
 T = sys.argv[1]
