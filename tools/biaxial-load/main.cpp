@@ -293,9 +293,10 @@ int main(int argc, char** argv) {
                          {"ke_per_particle_over_p0_d2", run.params().ke_limit},
                          {"servo_runaway_abs", run.params().servo_runaway},
                          {"checked", "every " + std::to_string(run.params().check_every) + " steps, at every snapshot and at each phase end; servo runaway every step"}};
+        t.author = author.empty() ? a.author : author;  // --author, else the input's
+        par["author"] = t.author.empty() ? gran::io::kUnknownAuthor : t.author;
         t.parameters["biaxial-load"] = par;
         t.provenance = prov;
-        t.author = author.empty() ? a.author : author;
         gran::io::write_trajectory(out, t, "biaxial-load");
         gran::io::write_xdmf(out + ".xdmf", out, t, gran::io::XdmfTime::time);
         gran::io::write_xdmf(out + ".strain.xdmf", out, t, gran::io::XdmfTime::strain);
