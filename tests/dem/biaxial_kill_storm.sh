@@ -2,8 +2,8 @@
 # SIGKILL/SIGTERM storm: one short biaxial-load run (checkpoints every ~30 ms with
 # --checkpoint-minutes 0.0005) killed KILLS times at random moments (alternately SIGKILL and
 # SIGTERM, delays drawn from a seeded RANDOM), resumed each time with --resume. Every rerun's exit
-# code is checked (killed: 137 for SIGKILL; 1 for a SIGTERM caught by the run loop, 143 for one
-# that came before the handler was armed; 0 if the run finished first), and the final output
+# code is checked (killed: 137 for SIGKILL; 1 for a SIGTERM caught by the run loop or by the
+# runner before it, 143 for one that came before any handler was installed at start-up; 0 if the run finished first), and the final output
 # must equal the uninterrupted run byte for byte (cmp, and h5diff --exclude-path /provenance as
 # the README compares runs).
 # usage: biaxial_kill_storm.sh GEN_ASSEMBLY BIAXIAL_LOAD [KILLS]
@@ -45,7 +45,8 @@ while [ $kills -lt "$KILLS" ]; do
   fi
   case "$sig:$rc" in
     KILL:137) ;;
-    TERM:1) grep -q "interrupted by signal 15; checkpoint written" err.txt || { cat err.txt; fail "SIGTERM exit 1 without its message"; } ;;
+    # caught by the run loop ("...; checkpoint written") or by the runner before the loop began
+    TERM:1) grep -q "interrupted by signal 15" err.txt || { cat err.txt; fail "SIGTERM exit 1 without its message"; } ;;
     TERM:143) ;;
     *) cat err.txt; fail "attempt $attempt: SIG$sig (sent=$sent) gave exit $rc" ;;
   esac
