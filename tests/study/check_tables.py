@@ -6,7 +6,7 @@ every file and column. Uses the csv module only (pandas is not a dependency).
 Usage: check_tables.py TABLES_DIR [EXPECTED_FILE...]   exit 1 with the reasons on a failure."""
 import csv, glob, math, os, re, sys
 
-TEXT = {"density", "phase", "quantity", "estimator", "measure"}
+TEXT = {"density", "phase", "quantity", "estimator", "measure", "path", "status"}
 
 
 def number(s):

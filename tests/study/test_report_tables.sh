@@ -4,20 +4,21 @@
 # the checker must also refuse a table in the former commented, blank-line-block format.
 set -euo pipefail
 B=$(realpath "${1:?usage: test_report_tables.sh BIN_DIR}"); here=$(dirname "$0")
-T=$(mktemp -d); trap 'rm -rf "$T"' EXIT
+T=$(mktemp -d); trap '[ -n "${KEEP:-}" ] || rm -rf "$T"' EXIT
 fail() { echo "FAIL: $*"; exit 1; }
 "$B/gen-assembly" -q -n 50 --seed 3 -o "$T/a.h5"
 "$B/biaxial-load" -q "$T/a.h5" -o "$T/t.h5" -I 1e-2 --eps-max 1 --eps-end 0.5 \
-  --snapshots-forward 0,0.5,1 --snapshots-reverse 0.75 --series-every 20
+  --snapshots-forward 0,0.5,1 --snapshots-reverse 0.9,0.75,0.6 --series-every 20
 "$B/topo-voids" -q "$T/t.h5" -o "$T/v.h5"
 "$B/extract-micro" -q "$T/t.h5" "$T/v.h5" -o "$T/m.h5"
 "$B/entropy-estimate" -q --study "$T/m.h5" "$T/m.h5" --estimators knn,plugin --bootstrap 20 \
-  --cs-forward 0.5:1 --cs-reverse 0.5:0.8 -o "$T/e.json" 2>/dev/null
+  --cs-forward 0.5:1 --cs-reverse 0.5:0.6 -o "$T/e.json" 2>/dev/null
 "$B/stationarity-test" -q --dense "$T/t.h5" "$T/t.h5" --loose "$T/t.h5" "$T/t.h5" --intervals 0:0.5,0.5:0.9 \
-  --ensemble-strain 0.9 --time-window 0.3:0.9 --forward-window 0.3:0.9 --reverse-window 0.5:0.9 --bootstrap 100 -o "$T/st.json"
+  --ensemble-strain 0.9 --time-window 0.3:0.9 --forward-window 0.3:0.9 --reverse-window 0.5:0.9 --bootstrap 100 \
+  --entropy dense="$T/e.json" -o "$T/st.json"
 "$B/study-report" -q --dense "$T/t.h5" "$T/t.h5" --loose "$T/t.h5" --dense-micro "$T/m.h5" --loose-micro "$T/m.h5" \
   --density-strains 0 1 --entropy dense="$T/e.json" --stationarity "$T/st.json" --out-dir "$T/out"
-python3 "$here/check_tables.py" "$T/out/tables" qp_all.csv series_mean.csv entropy.csv \
+python3 "$here/check_tables.py" "$T/out/tables" qp_all.csv series_mean.csv entropy.csv hcs_reaches_zero.csv \
   density_particles_stress_pressure.csv density_voids_rotation.csv || fail "tables do not load as numbers"
 # the labels and the long format: both densities and phases, named; the entropy rows are the JSON's
 python3 - "$T" <<'PY' || fail "table contents"
@@ -33,6 +34,28 @@ hit = [e for e in ent if e["quantity"] == r0["quantity"] and e["estimator"] == r
        and abs(float(e["strain_percent"]) - 100 * r0["strain"]) < 1e-9]
 assert hit and abs(float(hit[0]["value"]) - r0["H"]) <= 1e-9 * abs(r0["H"]), (r0, hit[:1])
 assert {e["density"] for e in ent} == {"dense"}
+# reaches-zero: forward strains in eps11 %, reverse in % since the reversal (the largest forward eps11)
+qp = [r for r in csv.DictReader(open(f"{T}/out/tables/qp_all.csv")) if r["density"] == "dense"]
+rev0 = max(float(r["strain_percent"]) for r in qp if r["phase"] == "forward")
+st = json.load(open(f"{T}/st.json"))["results"]["entropy_zero"]
+rz = list(csv.DictReader(open(f"{T}/out/tables/hcs_reaches_zero.csv")))
+checked = 0
+for z in st:
+    if z["reach"]["strain"] is None: continue
+    want = 100 * z["reach"]["strain"] if z["phase"] == 1 else rev0 - 100 * z["reach"]["strain"]
+    row = [r for r in rz if r["quantity"] == z["quantity"] and r["estimator"] == z["estimator"] and r["path"] == "whole"
+           and r["phase"] == ("forward" if z["phase"] == 1 else "reverse")]
+    assert len(row) == 1 and abs(float(row[0]["strain_percent"]) - want) < 1e-6, (z, row)
+    checked += 1
+assert checked > 0 and any(r["phase"] == "reverse" and r["strain_percent"] for r in rz) and all(r["status"] != "not_reached" or r["strain_percent"] == "" for r in rz)
+# the report: short, a table of contents, provenance in its own file and linked, the matrix with its agreement
+md = open(f"{T}/out/report.md").read()
+assert len(md.splitlines()) < 400 and "**Contents**" in md and "(provenance.json)" in md and "```json" not in md
+assert "## Strain at which H^cs reaches 0" in md and "| fwd agree |" in md
+ag = [a["agree"] for a in json.load(open(f"{T}/st.json"))["results"]["entropy_zero_agreement"] if a["agree"] is not None]
+assert (f"share a point for {sum(ag)} of {len(ag)} " in md) if ag else ("No quantity has two comparable families." in md)
+prov = json.load(open(f"{T}/out/provenance.json"))
+assert prov[-1]["tool"] == "study-report" and isinstance(prov[-1]["options"]["density-strains"], list), prov[-1]["options"]
 PY
 printf '# q/p\ndensity,phase,x\ndense,1,0.5\n\n\ndensity,phase,x\nloose,2,abc\n' >"$T/out/tables/old.csv"
 ! python3 "$here/check_tables.py" "$T/out/tables" >/dev/null || fail "checker accepts a commented table"

@@ -2,6 +2,8 @@
 // Figures are drawn from the tables by scripts/figures.sh (gnuplot); the report embeds them with
 // the stationarity tables and the provenance of the run.
 #include <algorithm>
+#include <array>
+#include <map>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -17,6 +19,8 @@
 
 using json = nlohmann::json;
 using gran::cli::DataError;
+using gran::kForward;
+using gran::kReverse;
 
 namespace {
 
@@ -42,69 +46,178 @@ json read_json(const std::string& f, const std::string& schema) {
   return j;
 }
 
-std::string pct(const json& v) { return v.is_number() ? fmt(100 * v.get<double>()) : std::string("n/a"); }
-
 std::string fraction(const json& f) {
   if (!f.is_object() || f["fraction"].is_null()) return "n/a";
   return std::to_string(f["rejected"].get<int>()) + "/" + std::to_string(f["tests"].get<int>()) + " = " + fmt(f["fraction"], 3);
 }
 
-// The reaches-zero table: one row per density, quantity and phase; one column per family with
-// the strain and its bracket (last excluding snapshot, first covering one], then the agreement.
-// key "reach": the whole path; "reach_before_reference": the snapshots before the q^cs window.
-std::string reaches_zero_table(const json& r, const char* key) {
-  std::ostringstream o;
-  std::vector<std::string> fams;
-  for (auto& z : r["entropy_zero"]) {
-    auto e = z["estimator"].get<std::string>();
-    if (std::find(fams.begin(), fams.end(), e) == fams.end()) fams.push_back(e);
+// Strain measure of each phase in the reaches-zero matrix (issue 17): forward = eps11 (%);
+// reverse = strain since the reversal, eps11_rev - eps11 (%), so the reverse phase also counts
+// up from 0 (the former "29.9" is 0.1 % after the reversal at 30 %).
+struct PhaseStrain {
+  std::map<std::string, double> reversal;  // density -> eps11 at the reversal (fraction)
+  double operator()(const std::string& d, int phase, double eps) const {
+    if (phase != kReverse) return 100 * eps;
+    auto it = reversal.find(d);
+    return 100 * ((it == reversal.end() ? 0.0 : it->second) - eps);
   }
+};
+
+std::string short_pct(double x) {
+  std::ostringstream o;
+  o << std::fixed << std::setprecision(std::abs(x) < 0.995 ? 2 : 1) << (std::abs(x) < 5e-3 ? 0.0 : x);
+  return o.str();
+}
+
+// One cell of the matrix: the strain of the first covering snapshot; "<= s" covered from the
+// first snapshot on; "not reached"; markers ref (only inside the q^cs window) and w/o CI.
+std::string reach_cell(const json& b, const std::string& d, int phase, const PhaseStrain& ps) {
+  std::string c;
+  if (b["strain"].is_null()) c = "not reached";
+  else if (b["bracket"].is_null() || b["bracket"][0].is_null()) c = "<= " + short_pct(ps(d, phase, b["strain"].get<double>()));
+  else c = short_pct(ps(d, phase, b["strain"].get<double>()));
+  if (b.value("in_reference_window", false)) c += " ref";
+  if (b.value("snapshots_without_ci", 0) > 0) c += " (" + std::to_string(b["snapshots_without_ci"].get<int>()) + " w/o CI)";
+  return c;
+}
+
+// The compact matrix of one density: one row per quantity; per phase one column per estimator
+// family and the families' agreement.
+// key "reach": the whole path; "reach_before_reference": the snapshots before the q^cs window.
+std::string reaches_zero_matrix(const json& r, const std::string& d, const char* key, const PhaseStrain& ps) {
   const bool pre = std::string(key) == "reach_before_reference";
-  o << "| density | quantity | phase |";
-  for (auto& f : fams) o << " " << f << " |";
-  o << " agree |\n|---|---|---|";
-  for (std::size_t i = 0; i < fams.size(); ++i) o << "---|";
-  o << "---|\n";
-  const json& agree = r.value("entropy_zero_agreement", json::array());
-  for (auto& a : agree) {
+  std::vector<std::string> quantities, fams;
+  std::map<std::tuple<std::string, int, std::string>, std::string> cell;  // (quantity, phase, estimator)
+  std::map<std::pair<std::string, int>, std::string> agree;
+  for (auto& z : r["entropy_zero"]) {
+    if (z["density"] != d || !z.contains(key) || !z[key].is_object()) continue;
+    const auto q = z["quantity"].get<std::string>(), e = z["estimator"].get<std::string>();
+    const int ph = z["phase"].get<int>();
+    if (std::find(quantities.begin(), quantities.end(), q) == quantities.end()) quantities.push_back(q);
+    if (std::find(fams.begin(), fams.end(), e) == fams.end()) fams.push_back(e);
+    cell[{q, ph, e}] = reach_cell(z[key], d, ph, ps);
+  }
+  for (auto& a : r.value("entropy_zero_agreement", json::array())) {
+    if (a["density"] != d) continue;
     const json& ag = pre ? a.value("before_reference", json()) : a;
-    o << "| " << a["density"].get<std::string>() << " | " << a["quantity"].get<std::string>() << " | "
-      << (a["phase"] == 2 ? "reverse" : "forward") << " |";
-    for (auto& f : fams) {
-      std::string cell = " |";
-      for (auto& z : r["entropy_zero"])
-        if (z["density"] == a["density"] && z["quantity"] == a["quantity"] && z["phase"] == a["phase"] &&
-            z["estimator"] == f && z.contains(key) && z[key].is_object()) {
-          const json& b = z[key];
-          if (b["strain"].is_null()) cell = " not reached |";
-          else if (b["bracket"][0].is_null()) cell = " <= " + pct(b["strain"]) + " |";
-          else cell = " " + pct(b["strain"]) + " (" + pct(b["bracket"][0]) + ", " + pct(b["bracket"][1]) + "] |";
-          if (b.value("in_reference_window", false)) cell.insert(cell.size() - 2, " ref");
-          if (b.value("snapshots_without_ci", 0) > 0)
-            cell.insert(cell.size() - 2, " (" + std::to_string(b["snapshots_without_ci"].get<int>()) + " w/o CI)");
-        }
-      o << cell;
+    agree[{a["quantity"].get<std::string>(), a["phase"].get<int>()}] =
+        !ag.is_object() || ag["agree"].is_null() ? "n/a" : ag["agree"].get<bool>() ? "yes" : "no";
+  }
+  if (quantities.empty()) return "";
+  std::ostringstream o;
+  o << "\n**" << d << "**\n\n| quantity |";
+  for (const char* ph : {"fwd", "rev"}) {
+    for (auto& f : fams) o << " " << ph << " " << f << " |";
+    o << " " << ph << " agree |";
+  }
+  o << "\n|---|";
+  for (std::size_t i = 0; i < 2 * (fams.size() + 1); ++i) o << "---|";
+  o << "\n";
+  for (auto& q : quantities) {
+    o << "| " << q << " |";
+    for (int ph : {static_cast<int>(kForward), static_cast<int>(kReverse)}) {
+      for (auto& f : fams) {
+        auto it = cell.find({q, ph, f});
+        o << " " << (it == cell.end() ? "-" : it->second) << " |";
+      }
+      auto it = agree.find({q, ph});
+      o << " " << (it == agree.end() ? "n/a" : it->second) << " |";
     }
-    o << " " << (!ag.is_object() || ag["agree"].is_null() ? std::string("n/a") : fmt(ag["agree"])) << " |\n";
+    o << "\n";
   }
   return o.str();
 }
 
-std::string reaches_zero_section(const json& r) {
+// How far the families agree, in one sentence per key: the share of (density, quantity, phase)
+// whose brackets share a point, and the widest spread of the strains where they do not.
+std::string agreement_sentence(const json& r, bool pre, const PhaseStrain& ps) {
+  int n = 0, yes = 0, no_reached_all = 0;
+  double worst = -1;
+  std::string worst_where;
+  std::vector<double> spreads;
+  for (auto& a : r.value("entropy_zero_agreement", json::array())) {
+    const json& ag = pre ? a.value("before_reference", json()) : a;
+    if (!ag.is_object() || ag["agree"].is_null()) continue;
+    ++n;
+    if (ag["agree"].get<bool>()) { ++yes; continue; }
+    const json& sr = ag.value("strain_range", json());
+    if (!sr.is_array() || sr.size() != 2 || !sr[0].is_number()) { ++no_reached_all; continue; }
+    const auto d = a["density"].get<std::string>();
+    const int ph = a["phase"].get<int>();
+    const double w = std::abs(ps(d, ph, sr[1].get<double>()) - ps(d, ph, sr[0].get<double>()));
+    spreads.push_back(w);
+    if (w > worst) {
+      worst = w;
+      worst_where = a["quantity"].get<std::string>() + ", " + d + " " + (ph == kReverse ? "reverse" : "forward") + ": " +
+                    short_pct(std::min(ps(d, ph, sr[0].get<double>()), ps(d, ph, sr[1].get<double>()))) + " to " +
+                    short_pct(std::max(ps(d, ph, sr[0].get<double>()), ps(d, ph, sr[1].get<double>()))) + " %";
+    }
+  }
+  if (n == 0) return "No quantity has two comparable families.\n";
   std::ostringstream o;
-  o << "\n### Strain at which H^cs reaches 0\n\nFirst snapshot from which every later 95 % CI of H^cs covers 0, in eps11 % "
-       "along the path (forward: increasing; reverse: decreasing eps11), with its bracket (last excluding snapshot, first "
-       "covering one]; '<=' = covered from the first snapshot on; 'not reached' = the last snapshot's CI excludes 0; "
-       "'w/o CI' = snapshots skipped for want of H^cs (e.g. KL = inf) or of its CI; 'ref' = reached only inside "
-       "the q^cs window (p is part of q^cs there). Families missing more than half of their snapshots take no part in the agreement. "
-       "Families agree when their brackets share a point (or none reaches 0).\n\n"
-    << reaches_zero_table(r, "reach");
+  o << "**Agreement of the families**: their brackets share a point for " << yes << " of " << n
+    << " density-quantity-phase cases with two or more comparable families";
+  if (!spreads.empty()) {
+    std::sort(spreads.begin(), spreads.end());
+    o << "; in the " << n - yes << " others the strains at which the families reach 0 differ by "
+      << short_pct(spreads[spreads.size() / 2]) << " % in the median and by up to " << short_pct(worst) << " % ("
+      << worst_where << ")";
+    if (no_reached_all > 0) o << ", " << no_reached_all << " of them because some family never reaches 0";
+  }
+  o << ". A strain in the matrix is therefore a property of the quantity only where its families agree.\n";
+  return o.str();
+}
+
+std::string reaches_zero_section(const json& r, const PhaseStrain& ps) {
+  std::ostringstream o;
+  o << "\n## Strain at which H^cs reaches 0\n\nFirst snapshot from which every later 95 % CI of H^cs covers 0. Forward: "
+       "eps11 in %; reverse: strain since the reversal, eps11(reversal) - eps11, in % (both count up along the phase's path). "
+       "fwd/rev = forward/reverse phase; '<= s' = covered from the first snapshot on; 'not reached' = the last snapshot's CI excludes 0; '-' = estimator not "
+       "applied; 'w/o CI' = snapshots skipped for want of H^cs (e.g. KL = inf) or of its CI; 'ref' = reached only inside "
+       "the q^cs window (p is part of q^cs there). Families agree when their brackets (last excluding snapshot, first covering "
+       "one] share a point or none reaches 0; families missing more than half of their snapshots take no part. Brackets and "
+       "the snapshot counts are in [tables/hcs_reaches_zero.csv](tables/hcs_reaches_zero.csv).\n\n"
+    << agreement_sentence(r, false, ps);
+  for (const char* d : {"dense", "loose"}) o << reaches_zero_matrix(r, d, "reach", ps);
   bool any_pre = false;
   for (auto& z : r["entropy_zero"]) any_pre = any_pre || (z.contains("reach_before_reference") && z["reach_before_reference"].is_object());
-  if (any_pre)
-    o << "\nThe same on the snapshots before the q^cs window only, where H^cs ~ 0 is evidence of convergence rather than "
-         "of p being part of q^cs:\n\n"
-      << reaches_zero_table(r, "reach_before_reference");
+  if (any_pre) {
+    o << "\n### Before the q^cs window\n\nThe same on the snapshots before the q^cs window only, where H^cs ~ 0 is evidence "
+         "of convergence rather than of p being part of q^cs. "
+      << agreement_sentence(r, true, ps);
+    for (const char* d : {"dense", "loose"}) o << reaches_zero_matrix(r, d, "reach_before_reference", ps);
+  }
+  return o.str();
+}
+
+// The same, tidy: one row per density, phase, quantity, estimator and path (whole / before the
+// q^cs window); strains in the phase's own measure as in the report.
+std::string reaches_zero_csv(const json& r, const PhaseStrain& ps) {
+  std::ostringstream o;
+  o << "density,phase,quantity,estimator,path,status,strain_percent,bracket_low_percent,bracket_high_percent,"
+       "in_reference_window,snapshots,snapshots_without_ci\n";
+  auto num = [](const json& v, const std::string& d, int ph, const PhaseStrain& p) {
+    if (!v.is_number()) return std::string();
+    std::ostringstream x;
+    x.precision(8);
+    x << p(d, ph, v.get<double>());
+    return x.str();
+  };
+  for (const char* key : {"reach", "reach_before_reference"})
+    for (auto& z : r["entropy_zero"]) {
+      if (!z.contains(key) || !z[key].is_object()) continue;
+      const json& b = z[key];
+      const auto d = z["density"].get<std::string>();
+      const int ph = z["phase"].get<int>();
+      const bool from_start = !b["strain"].is_null() && (b["bracket"].is_null() || b["bracket"][0].is_null());
+      const json br = b.value("bracket", json());
+      o << d << "," << (ph == kReverse ? "reverse" : "forward") << "," << z["quantity"].get<std::string>() << ","
+        << z["estimator"].get<std::string>() << "," << (std::string(key) == "reach" ? "whole" : "before_reference") << ","
+        << (b["strain"].is_null() ? "not_reached" : from_start ? "covered_from_start" : "reached") << ","
+        << num(b["strain"], d, ph, ps) << "," << (br.is_array() ? num(br[0], d, ph, ps) : "") << ","
+        << (br.is_array() ? num(br[1], d, ph, ps) : "") << "," << (b.value("in_reference_window", false) ? 1 : 0) << ","
+        << b.value("snapshots", 0) << "," << b.value("snapshots_without_ci", 0) << "\n";
+    }
   return o.str();
 }
 
@@ -168,7 +281,6 @@ std::string stationarity_section(const json& st) {
       }
     }
   }
-  if (r.contains("entropy_zero") && !r["entropy_zero"].empty()) o << reaches_zero_section(r);
   return o.str();
 }
 
@@ -213,12 +325,20 @@ int main(int argc, char** argv) {
         std::vector<std::pair<std::string, std::string>> tables;  // file under tables/, content
         tables.emplace_back("qp_all.csv", gran::report::all_specimens_csv(rows));
         tables.emplace_back("series_mean.csv", gran::report::mean_series_csv(rows, bin / 100));
-        std::string st_text = "\n(no stationarity-test output given)\n";
+        PhaseStrain ps;  // reversal strain per density: the largest forward eps11 of its specimens
+        for (auto& r : rows)
+          if (r.phase == kForward) ps.reversal[r.density] = std::max(ps.reversal[r.density], r.strain);
+        std::string st_text = "\n(no stationarity-test output given)\n", zero_text;
         if (!stationarity.empty()) {
           ctx.add_input(stationarity);
           const json st = read_json(stationarity, "stationarity-test/");
           try {
             st_text = stationarity_section(st);
+            const json& r = st["results"];
+            if (r.contains("entropy_zero") && !r["entropy_zero"].empty()) {
+              zero_text = reaches_zero_section(r, ps);
+              tables.emplace_back("hcs_reaches_zero.csv", reaches_zero_csv(r, ps));
+            }
           } catch (const json::exception& e) {
             throw DataError(stationarity, std::string("unexpected structure (") + e.what() + ")");
           }
@@ -258,18 +378,25 @@ int main(int argc, char** argv) {
         tables.emplace_back("README.md", gran::report::tables_readme(bin / 100));
         for (auto& [name, text] : tables) ctx.check_output(out_dir + "/tables/" + name);
         ctx.check_output(out_dir + "/report.md");
+        ctx.check_output(out_dir + "/provenance.json");
         std::error_code ec;
         fs::create_directories(out_dir + "/tables", ec);
         if (ec) throw DataError(out_dir, "cannot create tables/: " + ec.message());
         for (auto& [name, text] : tables) ctx.add_output(out_dir + "/tables/" + name);
         ctx.add_output(out_dir + "/report.md");
+        ctx.add_output(out_dir + "/provenance.json");
         for (auto& [name, text] : tables) gran::io::write_text_atomic(out_dir + "/tables/" + name, text);
 
         std::ostringstream md;
         md << "# Critical state of a 2D granular assembly: convergence, stationarity and disorder\n\n"
            << "Reproduction of Kuhn (2016, Geotechnique 66(11)) with this toolkit. " << dense.size() << " dense and "
            << loose.size() << " loose specimens. Reduced units (d_s = 1, rho = 1, p0 = 1); stress and strain compression positive; "
-           << "eps11 in percent.\n\n"
+           << "eps11 in percent. Tables behind the figures: [tables/](tables/README.md); provenance of every step "
+              "(tools, versions, options, inputs): [provenance.json](provenance.json).\n\n"
+           << "**Contents**: [Bulk response](#bulk-response) · [Entropies](#entropies) · "
+              "[Stationarity, ergodicity, convergence](#stationarity-ergodicity-convergence) · "
+           << (zero_text.empty() ? "" : "[Strain at which H^cs reaches 0](#strain-at-which-hcs-reaches-0) · ")
+           << "[Assembly](#assembly)\n\n"
            << "## Bulk response\n\n"
            << "![stress ratio](figures/bulk_means.png)\n\n*Mean over specimens of q/p, void ratio e, fabric anisotropy F11-F22 and "
               "coordination 2M/N against eps11, forward (solid) and reversal (dashed).*\n\n"
@@ -280,10 +407,10 @@ int main(int argc, char** argv) {
            << "![H^u of the joint particle velocity](figures/hu_particle_velocity.png)\n\n"
            << "![densities](figures/density_particle_pressure.png) ![densities](figures/density_void_rotation.png)\n\n"
            << "## Stationarity, ergodicity, convergence\n"
-           << st_text
-           << "\n## Assembly\n\n![assembly](figures/assembly_dense.svg)\n\n*Final dense specimen: disks by species, force chains (width ~ normal force), voids.*\n\n"
-           << "## Provenance\n\n```json\n" << ctx.provenance().dump(1) << "\n```\n";
+           << st_text << zero_text
+           << "\n## Assembly\n\n![assembly](figures/assembly_dense.svg)\n\n*Final dense specimen: disks by species, force chains (width ~ normal force), voids.*\n";
         gran::io::write_text_atomic(out_dir + "/report.md", md.str());
+        gran::io::write_text_atomic(out_dir + "/provenance.json", ctx.provenance().dump(1) + "\n");
         ctx.progress("wrote " + out_dir + "/report.md and tables/");
         return 0;
       });
