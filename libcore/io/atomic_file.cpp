@@ -160,9 +160,19 @@ OutputTarget resolve_output(const std::string& path) {
     t.target = "-";
     return t;
   }
+  struct stat st;
+  if (::stat(path.c_str(), &st) == 0) {  // what the path finally names (the kernel follows links,
+                                         // also /proc/self/fd/N of a pipe, e.g. /dev/stdout)
+    if (S_ISDIR(st.st_mode)) throw cli::DataError(path, "is a directory");
+    if (!S_ISREG(st.st_mode)) {
+      t.kind = OutputTarget::kDirect;
+      t.target = path;
+      return t;
+    }
+  }
+  // a regular file or a name to create: walk the symlinks to the file itself (renamed onto there)
   std::string p = path;
   for (int hop = 0; hop < 40; ++hop) {
-    struct stat st;
     if (::lstat(p.c_str(), &st) != 0) {  // not there (yet): the file to create
       t.kind = OutputTarget::kFile;
       t.target = p;

@@ -4,8 +4,9 @@
 //   - a regular file, or a name that does not exist yet: written under `<file>.tmp.<pid>` in the
 //     same directory and renamed onto it on commit (no half file, an old file kept on failure);
 //   - a symlink: its final target is written that way, in the target's directory (the link stays);
-//   - a FIFO, character device or socket: written through directly on commit (never renamed
-//     onto: as root a rename would replace the device), from a temporary in $TMPDIR;
+//   - a FIFO, character device or socket, also behind links (/dev/stdout -> /proc/self/fd/1 ->
+//     pipe): written through directly on commit (never renamed onto: as root a rename would
+//     replace the device), from a temporary in $TMPDIR;
 //   - "-": standard output, on commit.
 // Contents always go to a temporary regular file first; write errors are reported as
 // DataError("file: disk full") / ("file: cannot write: <reason>"); commit() fsyncs before renaming.

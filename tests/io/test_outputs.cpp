@@ -73,6 +73,15 @@ TEST_CASE("outputs resolve: regular, missing, symlink chain, FIFO, stdout, direc
   CHECK(t.target == d / "dirlink/f");
   CHECK(io::resolve_output(d / "p").kind == io::OutputTarget::kDirect);
   CHECK(io::resolve_output("-").kind == io::OutputTarget::kStream);
+  int fds[2];  // /proc/self/fd/N of a pipe (what /dev/stdout names in a pipeline): written through
+  REQUIRE(::pipe(fds) == 0);
+  const std::string procfd = "/proc/self/fd/" + std::to_string(fds[1]);
+  CHECK(io::resolve_output(procfd).kind == io::OutputTarget::kDirect);
+  CHECK(io::resolve_output(procfd).target == procfd);
+  ::close(fds[0]);
+  ::close(fds[1]);
+  REQUIRE(::symlink("p", (d / "to-fifo").c_str()) == 0);
+  CHECK(io::resolve_output(d / "to-fifo").kind == io::OutputTarget::kDirect);
   CHECK_THROWS_WITH(io::resolve_output(d.path), Catch::Contains("is a directory"));
   REQUIRE(::symlink("loop", (d / "loop").c_str()) == 0);
   CHECK_THROWS_WITH(io::resolve_output(d / "loop"), Catch::Contains("too many levels"));

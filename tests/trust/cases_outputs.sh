@@ -66,6 +66,11 @@ expect 0 '' -m "topo-voids: HDF5 through a FIFO" -- "$B/topo-voids" -q "$t" -o "
 wait $reader
 check "FIFO HDF5 output: reader got a valid voids file" bash -c "[ -p '$T/pipe' ] && h5ls '$H/got.h5/voids' >/dev/null"
 rm -f "$T/pipe"
+ln -s /proc/self/fd/1 "$T/stdout-link"  # what /dev/stdout is, inside T: a link to the pipe
+expect 0 '' -m "entropy-estimate: --csv through a link to a pipe (like /dev/stdout) is written through" -- \
+  bash -c "set -o pipefail; '$B/entropy-estimate' -q --samples '$s' --estimators knn --bootstrap 0 -o '$H/j.json' --csv '$T/stdout-link' | cat >'$H/piped'"
+check "link to the pipe kept, the pipe got the CSV" bash -c "[ -L '$T/stdout-link' ] && head -1 '$H/piped' | grep -q quantity"
+rm -f "$T/stdout-link"
 expect 2 'standard output' -- "$B/topo-voids" -q "$t" -o -
 expect 2 'standard output' -- "$B/gen-assembly" -q -n 50 -o -
 expect 2 'standard output' -- "$B/extract-micro" -q "$t" "$v" -o -
