@@ -2,13 +2,13 @@
 # Install the Debian (bookworm) packages the toolkit needs, only those missing.
 # Usage: scripts/deps.sh [build|study|test|bench]   (default: build)
 #   build: compiler, CMake and the libraries;  study: + plotting and the SVG -> PNG converter;
-#   test: + what the test scripts import (numpy, h5py, meshio);  bench: + peers (LAMMPS, scipy, R ks).
+#   test: + what the test scripts import (numpy, h5py, meshio) and chromium (renders report.html);  bench: + peers (LAMMPS, scipy, R ks).
 set -euo pipefail
 level=${1:-build}
 build=(g++ cmake make pkg-config git libeigen3-dev libcgal-dev libhdf5-dev hdf5-tools libcli11-dev
        nlohmann-json3-dev catch2 libnanoflann-dev libboost-dev python3)
 study=(gnuplot-nox librsvg2-bin)
-test=(python3-numpy python3-h5py python3-meshio)
+test=(python3-numpy python3-h5py python3-meshio chromium)  # chromium: the report.html render test only
 bench=(lammps python3-scipy python3-h5py r-cran-ks r-cran-fnn valgrind time bc)
 want=("${build[@]}")
 case "$level" in

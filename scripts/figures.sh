@@ -92,6 +92,7 @@ for d in dense loose; do
       for (i = 7; i <= 13; i++) if ($i == "") $i = "NaN"
       print 100 * $4, $7, $8, $9, $12, $13 > (pre "__" q "__" e "__" $3 ".dat") }' OFS=' ' "$f"
 done
+finite() { awk -v c="$2" '$c != "NaN" && $c != "nan" { f = 1 } END { exit !f }' "$1"; }  # file column: any number?
 # preferred estimator per quantity for the grid: kNN for continuous data, plug-in for discrete
 pick() { for e in knn kde binning plugin voronoi spacing; do ls "$tmp"/ent_*__"$1"__"$e"__*.dat >/dev/null 2>&1 && { echo $e; return; }; done; }
 quantities=$(ls "$tmp" 2>/dev/null | sed -n 's/^ent_[a-z]*__\(.*\)__[a-z]*__[0-9]\.dat$/\1/p' | sort -u)
@@ -102,12 +103,16 @@ set tmargin 2; set bmargin 2; unset key; set format y '%g'"
   for q in $quantities; do
     e=$(pick "$q"); s=""
     for d in dense loose; do for p in 1 2; do
-      g=$tmp/ent_${d}__${q}__${e}__${p}.dat; [ -s "$g" ] || continue
+      g=$tmp/ent_${d}__${q}__${e}__${p}.dat; [ -s "$g" ] && finite "$g" 4 || continue
       col=$([ $d = dense ] && echo "#1f77b4" || echo "#d62728"); dt=$([ $p = 1 ] && echo 1 || echo 2)
       s="$s${s:+, }'$g' using 1:4 with linespoints pt 7 ps 0.4 lw 1.5 lc rgb '$col' dt $dt"
     done; done
-    [ -z "$s" ] || body="$body
+    if [ -n "$s" ]; then body="$body
 set title '${q//\~//} ($e)' noenhanced; plot $s"
+    else body="$body
+set title '${q//\~//} ($e)' noenhanced; set label 1 'no finite H^{cs}' at graph 0.5,0.5 center
+set xrange [0:1]; set yrange [0:1]; plot -1 notitle; unset label 1; set autoscale"
+    fi
   done
   plot hcs_grid "set datafile separator whitespace
 $body
@@ -116,7 +121,7 @@ unset multiplot" 1800,1500
   one() {  # name quantity column title
     local name=$1 q=$2 c=$3 ttl=$4 s=""
     for d in dense loose; do for g in "$tmp"/ent_${d}__${q}__*__1.dat; do
-      [ -s "$g" ] || continue
+      [ -s "$g" ] && finite "$g" "$c" || continue
       e=${g#*__${q}__}; e=${e%__1.dat}
       if [ $c = 4 ]; then s="$s${s:+, }'$g' using 1:4:5:6 with yerrorlines lw 1.5 title '$d $e'"
       else s="$s${s:+, }'$g' using 1:$c with linespoints lw 1.5 title '$d $e'"; fi
@@ -129,3 +134,5 @@ plot $s"
   one hu_particle_velocity 'particles~velocity' 3 'H^{u}'
 fi
 echo "figures.sh: figures in $fig/" >&2
+# the report as one self-contained page, figures inlined (once the figures exist)
+if [ -s "$out/report.md" ]; then python3 "$(dirname "$0")/report_html.py" "$out" && echo "figures.sh: $out/report.html" >&2; fi

@@ -5,3 +5,7 @@ set_tests_properties(study_tiny_end_to_end PROPERTIES TIMEOUT 900 RUN_SERIAL TRU
 # study-report's tables load as numbers with one header row (issue 17), on a seconds-long run
 add_test(NAME study_report_tables
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_report_tables.sh $<TARGET_FILE_DIR:study-report>)
+# report.html in headless chromium (skipped when chromium or gnuplot is missing)
+add_test(NAME study_report_html
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_report_html.sh $<TARGET_FILE_DIR:study-report> ${CMAKE_CURRENT_BINARY_DIR}/report_html)
+set_tests_properties(study_report_html PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)

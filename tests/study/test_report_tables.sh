@@ -12,7 +12,7 @@ fail() { echo "FAIL: $*"; exit 1; }
 "$B/topo-voids" -q "$T/t.h5" -o "$T/v.h5"
 "$B/extract-micro" -q "$T/t.h5" "$T/v.h5" -o "$T/m.h5"
 "$B/entropy-estimate" -q --study "$T/m.h5" "$T/m.h5" --estimators knn,plugin --bootstrap 20 \
-  --cs-forward 0.5:1 --cs-reverse 0.5:0.6 -o "$T/e.json" 2>/dev/null
+  --cs-forward 0.5:1 --cs-reverse 0.5:0.6 -o "$T/e.json" --csv "$T/e.csv" 2>/dev/null
 "$B/stationarity-test" -q --dense "$T/t.h5" "$T/t.h5" --loose "$T/t.h5" "$T/t.h5" --intervals 0:0.5,0.5:0.9 \
   --ensemble-strain 0.9 --time-window 0.3:0.9 --forward-window 0.3:0.9 --reverse-window 0.5:0.9 --bootstrap 100 \
   --entropy dense="$T/e.json" -o "$T/st.json"
@@ -59,4 +59,7 @@ assert prov[-1]["tool"] == "study-report" and isinstance(prov[-1]["options"]["de
 PY
 printf '# q/p\ndensity,phase,x\ndense,1,0.5\n\n\ndensity,phase,x\nloose,2,abc\n' >"$T/out/tables/old.csv"
 ! python3 "$here/check_tables.py" "$T/out/tables" >/dev/null || fail "checker accepts a commented table"
+rm "$T/out/tables/old.csv"
+# REPORT_OUT=DIR keeps the run (inputs in DIR, report in DIR/out) for test_report_html.sh
+if [ -n "${REPORT_OUT:-}" ]; then cp -r "$T"/. "$REPORT_OUT"/; fi
 echo "report tables: ok"
