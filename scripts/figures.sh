@@ -98,8 +98,8 @@ pick() { for e in knn kde binning plugin voronoi spacing; do ls "$tmp"/ent_*__"$
 quantities=$(ls "$tmp" 2>/dev/null | sed -n 's/^ent_[a-z]*__\(.*\)__[a-z]*__[0-9]\.dat$/\1/p' | sort -u)
 if [ -n "$quantities" ]; then
   nq=$(echo "$quantities" | wc -l); cols=5; rows=$(( (nq + cols - 1) / cols ))
-  body="set multiplot layout $rows,$cols title 'H^{cs} = -KL(p || q^{cs}) against eps11 (%): dense blue, loose red; forward solid, reversal dashed'
-set tmargin 2; set bmargin 2; unset key; set format y '%g'"
+  body="set multiplot layout $rows,$cols title 'H^{cs} = -KL(p || q^{cs}) against eps11 (%): dense blue, loose red; forward solid, reversal dashed' margins 0.04,0.99,0.03,0.95 spacing 0.035,0.06
+unset key; set format y '%g'"
   for q in $quantities; do
     e=$(pick "$q"); s=""
     for d in dense loose; do for p in 1 2; do
