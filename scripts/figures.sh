@@ -66,7 +66,9 @@ for q in particles_stress_pressure voids_rotation; do
   f=$tab/density_$q.csv; [ -s "$f" ] || continue
   split_csv "$f" dens_$q 1 3
   body="set multiplot layout 1,2 title 'density of ${q/_//} at several eps11 (forward)' noenhanced
-set xlabel '${q/_//}' noenhanced; set ylabel 'probability density (count / (n bin width))'"
+set xlabel '${q/_//}' noenhanced; set ylabel 'probability density (count / (n bin width))'
+$(awk -F, 'NR > 1 { if (lo == "" || $4 - $6 / 2 < lo) lo = $4 - $6 / 2; if (hi == "" || $4 + $6 / 2 > hi) hi = $4 + $6 / 2
+  if ($5 > ymax) ymax = $5 } END { printf "set xrange [%g:%g]; set yrange [0:%g]  # one scale for both panels", lo, hi, 1.05 * ymax }' "$f")"
   for d in dense loose; do
     s=""
     for g in $(ls "$tmp"/dens_${q}_${d}_*.dat 2>/dev/null | sort -V); do  # legend in strain order
