@@ -1,8 +1,9 @@
 #!/usr/bin/env python3
 """Compare two study output folders: same set of files; every HDF5 file equal by
 `h5diff --exclude-path /provenance`; every JSON file equal after dropping its top-level
-"provenance" key. Other files (figures, reports) must exist in both; they are not compared
-(they may embed dates). Exit 0 equal, 1 different (each difference printed), 2 usage.
+"provenance" key. Other files (figures, reports, and provenance.json, which is the study's
+provenance itself: argv paths, hosts, times) must exist in both; they are not compared (they may
+embed dates). Exit 0 equal, 1 different (each difference printed), 2 usage.
 Usage: compare_outputs.py REF OTHER [--ignore GLOB ...] [--drop-key KEY ...]
   --ignore GLOB   leave out files whose relative path matches GLOB
   --drop-key KEY  also drop KEY at any depth of the JSON files (e.g. a timing that is not
@@ -57,7 +58,7 @@ def main(argv):
                                stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
             if r.returncode != 0:
                 bad.append(f"HDF5 differs: {rel}\n{r.stdout[-2000:]}")
-        elif rel.endswith(".json"):
+        elif rel.endswith(".json") and os.path.basename(rel) != "provenance.json":
             n_json += 1
             try:
                 with open(a) as fa_, open(b) as fb_:
