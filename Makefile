@@ -75,7 +75,7 @@ seed_of   = $(shell expr $(SEED_BASE) \* $(if $(filter dense,$(1)),1,2) + $(2))
 strain_opts = $(if $(FORWARD_STRAINS),--snapshots-forward $(subst $(comma), ,$(FORWARD_STRAINS))) $(if $(REVERSE_STRAINS),--snapshots-reverse $(subst $(comma), ,$(REVERSE_STRAINS)))
 comma := ,
 
-.PHONY: help study build test deps bench tools clean-study figures check-sanitize
+.PHONY: help study build test deps bench tools clean-study figures check-sanitize fuzz
 .DEFAULT_GOAL := help
 
 help:
@@ -87,6 +87,7 @@ help:
 	@echo "  make build        configure and build into BUILD=$(BUILD)/ (installs missing Debian packages)"
 	@echo "  make bench        benchmarks in tests/bench (installs the peers: LAMMPS, scipy, R ks)"
 	@echo "  make check-sanitize  the test suite built with ASan + UBSan (build-sanitize/)"
+	@echo "  make fuzz         libFuzzer runs of the file readers (clang, build-fuzz/; tests/fuzz/run.sh)"
 	@echo "  make clean-study  remove OUT=$(OUT)/"
 	@echo
 	@echo "knobs (current value):"
@@ -116,6 +117,14 @@ check-sanitize: deps
 	@cmake -S . -B $(SANITIZE_BUILD) -DCMAKE_BUILD_TYPE=RelWithDebInfo -DGRAN_SANITIZE=ON >/dev/null
 	@cmake --build $(SANITIZE_BUILD) -j $(JOBS) -- --no-print-directory | { grep -v -e '^\[ *[0-9]*%\] Built target' || true; }
 	@cd $(SANITIZE_BUILD) && ctest --output-on-failure -j $(JOBS) --timeout 2700
+
+# libFuzzer runs of the readers (tests/fuzz/run.sh: clang, build-fuzz/, a stated number of
+# executions per target). Not part of `make test`.
+FUZZ_RUNS_HDF5 ?= 20000
+FUZZ_RUNS_TEXT ?= 100000
+fuzz:
+	@scripts/deps.sh fuzz
+	@FUZZ_JOBS=$(JOBS) bash tests/fuzz/run.sh $(FUZZ_RUNS_HDF5) $(FUZZ_RUNS_TEXT)
 
 bench: build
 	@scripts/deps.sh bench

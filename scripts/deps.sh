@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # Install the Debian (bookworm) packages the toolkit needs, only those missing.
-# Usage: scripts/deps.sh [build|study|test|bench]   (default: build)
+# Usage: scripts/deps.sh [build|study|test|bench|fuzz]   (default: build)
 #   build: compiler, CMake and the libraries;  study: + plotting and the SVG -> PNG converter;
 #   test: + what the test scripts import (numpy, h5py, meshio) and chromium (renders report.html);  bench: + peers (LAMMPS, scipy, R ks).
+#   fuzz: + clang and its libFuzzer runtime (make fuzz, tests/fuzz).
 set -euo pipefail
 level=${1:-build}
 build=(g++ cmake make pkg-config git libeigen3-dev libcgal-dev libhdf5-dev hdf5-tools libcli11-dev
@@ -10,13 +11,15 @@ build=(g++ cmake make pkg-config git libeigen3-dev libcgal-dev libhdf5-dev hdf5-
 study=(gnuplot-nox librsvg2-bin)
 test=(python3-numpy python3-h5py python3-meshio chromium)  # chromium: the report.html render test only
 bench=(lammps python3-scipy python3-h5py r-cran-ks r-cran-fnn valgrind time bc)
+fuzz=(clang-14 libclang-rt-14-dev)
 want=("${build[@]}")
 case "$level" in
   build) ;;
   study) want+=("${study[@]}") ;;
   test)  want+=("${study[@]}" "${test[@]}") ;;
   bench) want+=("${study[@]}" "${test[@]}" "${bench[@]}") ;;
-  *) echo "deps.sh: unknown level '$level' (build, study, test or bench)" >&2; exit 2 ;;
+  fuzz)  want+=("${fuzz[@]}") ;;
+  *) echo "deps.sh: unknown level '$level' (build, study, test, bench or fuzz)" >&2; exit 2 ;;
 esac
 missing=()
 for p in "${want[@]}"; do

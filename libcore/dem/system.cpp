@@ -908,6 +908,14 @@ void DemSystem::deserialize(const std::vector<char>& b, std::size_t& off) {
   for (std::size_t k = 0; k < na_; ++k)
     if (act_[k] < 0 || static_cast<std::size_t>(act_[k]) >= np)
       throw std::runtime_error("checkpoint DEM state inconsistent (touching pair out of range)");
+  // reduced coordinates stay near [0, 1) (wrapped at every rebuild); a value of 1e23 is a corrupt
+  // state whose next wrap casts it to int (found by fuzz_checkpoint)
+  if (!H_.allFinite() || !(std::abs(H_.determinant()) > 0) || !L_.allFinite())
+    throw std::runtime_error("checkpoint DEM state inconsistent (cell)");
+  for (std::size_t k = 0; k < n; ++k)
+    if (!(std::abs(sx_[k]) < 1e6) || !(std::abs(sy_[k]) < 1e6) || !std::isfinite(ux_[k]) || !std::isfinite(uy_[k]) ||
+        !std::isfinite(w_[k]))
+      throw std::runtime_error("checkpoint DEM state inconsistent (particle state)");
   if (ext_.size() != n) throw std::runtime_error("checkpoint DEM state inconsistent (particle order)");
   int_.assign(n, -1);
   for (std::size_t k = 0; k < n; ++k) {

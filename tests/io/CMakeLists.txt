@@ -20,6 +20,7 @@ target_include_directories(reader_regression_tests PRIVATE ${_tools}/entropy-est
                            ${_tools}/study-report)
 target_link_libraries(reader_regression_tests PRIVATE gran_voids_file gran::micro gran::topology gran::dem gran::io
                       gran::cli gran::entropy gran::stats gran::geometry Catch2::Catch2WithMain)
+target_compile_definitions(reader_regression_tests PRIVATE TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
 gran_warnings(reader_regression_tests)
 catch_discover_tests(reader_regression_tests TEST_PREFIX "io: ")
 

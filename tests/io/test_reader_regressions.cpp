@@ -7,9 +7,11 @@
 #include <cstdio>
 #include <cstring>
 #include <fstream>
+#include <iterator>
 
 #include "../fuzz/seeds.hpp"
 #include "cli/errors.hpp"
+#include "dem/biaxial.hpp"
 #include "dem/system.hpp"
 #include "io/h5.hpp"
 #include "io/lammps_data.hpp"
@@ -276,4 +278,24 @@ TEST_CASE("DEM state: empty arrays (no listed pairs) round-trip", "[io][corrupt]
   CHECK(off == buf.size());
   t.serialize(again);
   CHECK(again == buf);
+}
+
+TEST_CASE("voids file: an image shift of -2^31 is refused", "[io][corrupt]") {
+  // found by fuzz_voids (UBSan, 9475 executions): the reverse half-edge negates the link's shift
+  const std::string p = write_voids();
+  std::vector<std::int64_t> sh = ints(p, "/voids/links/shift");
+  sh[0] = -2147483648LL;
+  replace(p, "/voids/links/shift", sh, {sh.size() / 2, 2});
+  CHECK_THROWS_WITH(voids_file::read(p), Contains("links/shift holds an implausible image shift"));
+}
+
+TEST_CASE("biaxial checkpoint state with a particle 1e23 cells away is refused", "[io][corrupt]") {
+  // the input fuzz_checkpoint found (UBSan, 2405 executions): its next step's wrap cast the
+  // reduced coordinate to int
+  std::ifstream in(std::string(TEST_DATA_DIR) + "/fuzz_checkpoint_far_position.bin", std::ios::binary);
+  const std::vector<char> b((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  REQUIRE(b.size() > 1000);
+  dem::BiaxialRun run;
+  std::size_t off = 0;
+  CHECK_THROWS_WITH(run.deserialize(b, off), Contains("particle state"));
 }

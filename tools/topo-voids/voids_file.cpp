@@ -182,6 +182,12 @@ Frames read(const std::string& path) {
     if (inv.back().size() != T) bad(G + "/invariants/" + name + " has not one value per frame");
   }
   auto to_int = [&](std::int64_t v, const char* what) { return io::to_int(path, G + "/" + what, v); };
+  // image shifts and windings are negated and summed along walks: small integers only (a shift
+  // of -2^31 has no negative in int; found by fuzz_voids)
+  auto image = [&](std::int64_t v, const char* what) {
+    if (v < -(1 << 20) || v > (1 << 20)) bad(std::string(what) + " holds an implausible image shift");
+    return static_cast<int>(v);
+  };
   for (std::size_t k = 0; k < T; ++k) {
     topology::Topology t;
     for (auto p = po[k]; p < po[k + 1]; ++p) {
@@ -195,7 +201,7 @@ Frames read(const std::string& path) {
       t.link_contact.push_back(to_int(lcontact[l], "links/contact"));
       t.link_i.push_back(to_int(lpair[2 * l], "links/pair"));
       t.link_j.push_back(to_int(lpair[2 * l + 1], "links/pair"));
-      t.link_shift.push_back({to_int(lshift[2 * l], "links/shift"), to_int(lshift[2 * l + 1], "links/shift")});
+      t.link_shift.push_back({image(lshift[2 * l], "links/shift"), image(lshift[2 * l + 1], "links/shift")});
       t.link_face.push_back({to_int(lface[2 * l], "links/face"), to_int(lface[2 * l + 1], "links/face")});
       t.journal.push_back({to_int(ljournal[2 * l], "links/journal"), to_int(ljournal[2 * l + 1], "links/journal")});
     }
@@ -204,7 +210,7 @@ Frames read(const std::string& path) {
       t.face_start.push_back(to_int(fstart[fc], "faces/boundary_start"));
       t.valence.push_back(to_int(val[fc], "faces/valence"));
       t.flag.push_back(to_int(flag[fc], "faces/flag"));
-      t.winding.push_back({to_int(wind[2 * fc], "faces/winding"), to_int(wind[2 * fc + 1], "faces/winding")});
+      t.winding.push_back({image(wind[2 * fc], "faces/winding"), image(wind[2 * fc + 1], "faces/winding")});
       t.area.push_back(area[fc]);
       t.solid_area.push_back(solid[fc]);
       t.void_ratio.push_back(ev[fc]);

@@ -1,0 +1,51 @@
+// Fuzz target: the restart reader of biaxial-load checkpoints (dem::BiaxialRun::deserialize,
+// which holds the DEM engine's DemSystem::deserialize), then a few steps of the restored run,
+// as --resume does. The input is the serialized state; GRAN_FUZZ_SEEDS=DIR writes a valid one
+// (a 30-disk specimen, 200 steps into loading) to DIR at start. Contract: std::exception (the
+// tool turns it into "corrupt checkpoint") or a run that steps without memory errors.
+#include <cstdlib>
+
+#include "dem/biaxial.hpp"
+#include "dem/compaction.hpp"
+#include "fuzz_util.hpp"
+
+extern "C" int LLVMFuzzerInitialize(int*, char***) {
+  const char* dir = std::getenv("GRAN_FUZZ_SEEDS");
+  if (!dir) return 0;
+  gran::dem::CompactionParams c = gran::dem::compaction_preset("loose");
+  c.n_small = 20;
+  c.n_large = 10;
+  c.kappa = 1e3;
+  c.shrink_rate = 1e-2;
+  c.seed = 3;
+  const gran::dem::CompactionResult r = gran::dem::compact(c);
+  gran::dem::BiaxialParams p;
+  p.kappa = 1e3;
+  p.eps_max = 0.01;
+  p.eps_end = 0.005;
+  p.series_every = 50;
+  p.snapshots_forward = {0, 0.01};
+  p.snapshots_reverse = {0.005};
+  gran::dem::BiaxialRun run(r.assembly, r.contacts, p);
+  run.advance(200);
+  std::vector<char> b;
+  run.serialize(b);
+  fuzz::write_bytes(std::string(dir) + "/seed-run", b.data(), b.size());
+  return 0;
+}
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  const std::vector<char> b(data, data + size);
+  gran::dem::BiaxialRun run;
+  std::size_t off = 0;
+  try {
+    run.deserialize(b, off);
+  } catch (const std::exception&) {
+    return 0;
+  }
+  try {
+    run.advance(3);
+  } catch (const std::exception&) {
+  }
+  return 0;
+}
