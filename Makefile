@@ -85,7 +85,8 @@ help:
 	@echo "  make study        run the whole study: specimens, loading, voids, micro, entropy, tests, figures, report"
 	@echo "  make test         build and run the test suite (ctest)"
 	@echo "  make build        configure and build into BUILD=$(BUILD)/ (installs missing Debian packages)"
-	@echo "  make bench        benchmarks in tests/bench (installs the peers: LAMMPS, scipy, R ks)"
+	@echo "  make bench        benchmarks in tests/bench (installs the peers: LAMMPS, scipy, R ks);"
+	@echo "                    BENCH_DATA=DIR adds verdicts.sh and hcs_null_coverage.sh on a study output"
 	@echo "  make check-sanitize  the test suite built with ASan + UBSan (build-sanitize/)"
 	@echo "  make fuzz         libFuzzer runs of the file readers (clang, build-fuzz/; tests/fuzz/run.sh)"
 	@echo "  make clean-study  remove OUT=$(OUT)/"
@@ -128,8 +129,19 @@ fuzz:
 
 bench: build
 	@scripts/deps.sh bench
-	@# every benchmark takes the build directory; study_timed_run.sh is study_bench.sh's RUN prefix, not a benchmark
-	@for b in tests/bench/*.sh; do [ "$$(basename $$b)" = study_timed_run.sh ] && continue; echo "== $$b"; bash "$$b" "$(BUILD)"; done
+	@# every benchmark takes the build directory; study_timed_run.sh is study_bench.sh's RUN prefix, not a
+	@# benchmark; verdicts.sh and hcs_null_coverage.sh read a study's output (verdicts.sh needs >= 8 + 8
+	@# specimens), so they run only on BENCH_DATA=DIR and are reported as skipped otherwise; a failing
+	@# benchmark does not stop the others, but makes the target fail, naming it
+	@fail=; for b in tests/bench/*.sh; do n=$$(basename $$b); \
+	  case $$n in \
+	    study_timed_run.sh) continue ;; \
+	    verdicts.sh|hcs_null_coverage.sh) \
+	      if [ -z "$(BENCH_DATA)" ]; then echo "== $$b: skipped (needs a study output: make study SPECIMENS=8 OUT=DIR, then make bench BENCH_DATA=DIR)"; continue; fi; \
+	      echo "== $$b"; bash "$$b" "$(BUILD)" "$(BENCH_DATA)" || fail="$$fail $$n" ;; \
+	    *) echo "== $$b"; bash "$$b" "$(BUILD)" || fail="$$fail $$n" ;; \
+	  esac; done; \
+	if [ -n "$$fail" ]; then echo "bench: failed:$$fail" >&2; exit 1; fi
 
 # Binaries are remade by `build`; the empty recipe lets make re-read their timestamps, so results
 # are redone only when a tool really changed.

@@ -2,9 +2,10 @@
 # Study benchmark (issue 5): wall time and core-seconds of `make study` at the default scale,
 # the share of each stage, and a projection for the full study (50 + 50 specimens) on this machine.
 #   usage: tests/bench/study_bench.sh [BUILD_DIR] [make arguments...]
-# Per-specimen stages scale with the number of specimens; the pooled entropy stage scales with
-# the pooled sample size (linear for the plug-in, binning and spacing families, N log N for kNN),
-# so the projection multiplies it by the specimen ratio (stated, approximate).
+# Per-specimen stages scale with the number of specimens. The projection multiplies every stage,
+# the pooled entropy stage included, by the specimen ratio: a LOWER BOUND for the entropy stage,
+# which grows faster than linearly (measured 4.4x for 4x the specimens, the KDE of the heavy-tailed
+# joints 6-7x on its exact O(N^2) path; README, "Study mode").
 set -euo pipefail
 here=$(cd "$(dirname "$0")" && pwd); src=$(cd "$here/../.." && pwd)
 B=${1:-build}; shift || true
@@ -23,5 +24,5 @@ awk -v wall="$wall" -v spec="$spec" -v nproc="$(nproc)" '
     for (s in c) printf "| %s | %d | %.1f | %.0f %% | %.1f |\n", s, n[s], c[s], 100 * c[s] / tot, c[s] / n[s]
     full = 50 / spec; proj = 0
     for (s in c) proj += c[s] * full
-    printf "\nprojection for SPECIMENS=50 (every stage x %.0f): %.0f core-s = %.1f core-h; %.1f h wall on %d cores\n", full, proj, proj / 3600, proj / 3600 / nproc, nproc
+    printf "\nlinear projection for SPECIMENS=50 (every stage x %.0f; a lower bound, the entropy stage grows faster): %.0f core-s = %.1f core-h; %.1f h wall on %d cores\n", full, proj, proj / 3600, proj / 3600 / nproc, nproc
   }' "$STUDY_TIMES"
