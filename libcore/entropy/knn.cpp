@@ -160,19 +160,44 @@ Samples wrapped(const Samples& Z, const Box& zbox) {
   return W;
 }
 
-}  // namespace
 
-KnnResult knn_entropy(const Samples& X, const Box& box, const KnnOptions& opt, const std::vector<std::uint32_t>& groups) {
-  const char* who = "kNN entropy (leave-specimen-out)";
+// The checks every kNN estimator makes of its sample p (in this order, so the first failing check
+// names the problem), and of q for the KL.
+void check_p(const Samples& X, const Box& box, const KnnOptions& opt, const char* who) {
   check_box(X, box, who);
   check_finite(X, who, std::size_t(std::max(opt.k, 1)) + 2);
   refuse_integer(X, who);
   refuse_degenerate(X, who);
+}
+
+void check_p_q(const Samples& X, const Samples& Y, const Box& box, const KnnOptions& opt, const char* who) {
+  check_box(X, box, who);
+  if (X.cols() != Y.cols()) throw EntropyError(std::string(who) + ": p and q have different dimensions");
+  check_finite(X, who, std::size_t(opt.k) + 2);
+  check_finite(Y, "kNN KL reference q", std::size_t(opt.k) + 2);
+  refuse_integer(X, who);
+  refuse_degenerate(X, who);
+}
+
+// p's whitening (Mahalanobis map; identity with log_det 0 when switched off).
+Whitening whitening_of(const Samples& X, const Box& box, const KnnOptions& opt, const char* who) {
+  Whitening w = whitening(X, !box.any_constrained() && opt.whiten, who);
+  if (!opt.whiten) {
+    const Eigen::Index d = X.cols();
+    w.L.setIdentity(d, d); w.mean.setZero(d); w.log_det = 0;
+  }
+  return w;
+}
+
+}  // namespace
+
+KnnResult knn_entropy(const Samples& X, const Box& box, const KnnOptions& opt, const std::vector<std::uint32_t>& groups) {
+  const char* who = "kNN entropy (leave-specimen-out)";
+  check_p(X, box, opt, who);
   check_groups(X, groups, who);
   const int d = int(X.cols());
   const std::size_t n = std::size_t(X.rows()), k = std::size_t(opt.k);
-  Whitening w = whitening(X, !box.any_constrained() && opt.whiten, who);
-  if (!opt.whiten) { w.L.setIdentity(d, d); w.mean.setZero(d); w.log_det = 0; }
+  const Whitening w = whitening_of(X, box, opt, who);
   const Samples Z = w.apply(X);
   const Box zbox = scaled_box(box, w);
   const Samples Q = wrapped(Z, zbox);
@@ -203,18 +228,12 @@ KnnResult knn_entropy(const Samples& X, const Box& box, const KnnOptions& opt, c
 KnnResult wkv_kl(const Samples& X, const Samples& Y, const Box& box, const KnnOptions& opt,
                  const std::vector<std::uint32_t>& gx, const std::vector<std::uint32_t>& gy) {
   const char* who = "kNN KL (Wang-Kulkarni-Verdu, leave-specimen-out)";
-  check_box(X, box, who);
-  if (X.cols() != Y.cols()) throw EntropyError(std::string(who) + ": p and q have different dimensions");
-  check_finite(X, who, std::size_t(opt.k) + 2);
-  check_finite(Y, "kNN KL reference q", std::size_t(opt.k) + 2);
-  refuse_integer(X, who);
-  refuse_degenerate(X, who);
+  check_p_q(X, Y, box, opt, who);
   check_groups(X, gx, who);
   if (gy.size() != std::size_t(Y.rows())) throw EntropyError(std::string(who) + ": one group label per q row needed");
   const int d = int(X.cols());
   const std::size_t n = std::size_t(X.rows()), k = std::size_t(opt.k);
-  Whitening w = whitening(X, !box.any_constrained() && opt.whiten, who);
-  if (!opt.whiten) { w.L.setIdentity(d, d); w.mean.setZero(d); }
+  const Whitening w = whitening_of(X, box, opt, who);
   const Samples ZX = w.apply(X), ZY = w.apply(Y);
   const Box zbox = scaled_box(box, w);
   const Samples QX = wrapped(ZX, zbox);
@@ -245,14 +264,10 @@ KnnResult wkv_kl(const Samples& X, const Samples& Y, const Box& box, const KnnOp
 
 KnnResult knn_entropy(const Samples& X, const Box& box, const KnnOptions& opt) {
   const char* who = "kNN entropy";
-  check_box(X, box, who);
-  check_finite(X, who, std::size_t(std::max(opt.k, 1)) + 2);
-  refuse_integer(X, who);
-  refuse_degenerate(X, who);
+  check_p(X, box, opt, who);
   const int d = int(X.cols());
   const std::size_t n = std::size_t(X.rows());
-  Whitening w = whitening(X, !box.any_constrained() && opt.whiten, who);
-  if (!opt.whiten) { w.L.setIdentity(d, d); w.mean.setZero(d); w.log_det = 0; }
+  const Whitening w = whitening_of(X, box, opt, who);
   const Samples Z = w.apply(X);
   const Box zbox = scaled_box(box, w);
   std::size_t n0 = 0;
@@ -273,16 +288,10 @@ KnnResult knn_entropy(const Samples& X, const Box& box, const KnnOptions& opt) {
 
 KnnResult wkv_kl(const Samples& X, const Samples& Y, const Box& box, const KnnOptions& opt) {
   const char* who = "kNN KL (Wang-Kulkarni-Verdu)";
-  check_box(X, box, who);
-  if (X.cols() != Y.cols()) throw EntropyError(std::string(who) + ": p and q have different dimensions");
-  check_finite(X, who, std::size_t(opt.k) + 2);
-  check_finite(Y, "kNN KL reference q", std::size_t(opt.k) + 2);
-  refuse_integer(X, who);
-  refuse_degenerate(X, who);
+  check_p_q(X, Y, box, opt, who);
   const int d = int(X.cols());
   const std::size_t n = std::size_t(X.rows()), m = std::size_t(Y.rows());
-  Whitening w = whitening(X, !box.any_constrained() && opt.whiten, who);
-  if (!opt.whiten) { w.L.setIdentity(d, d); w.mean.setZero(d); }
+  const Whitening w = whitening_of(X, box, opt, who);
   const Samples ZX = w.apply(X), ZY = w.apply(Y);
   const Box zbox = scaled_box(box, w);
   std::size_t n0 = 0, m0 = 0;
