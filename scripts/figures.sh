@@ -85,55 +85,95 @@ unset multiplot"
 done
 
 # ---- entropy figures from entropy-estimate's tidy CSV (OUT/<density>/entropy.csv)
-# columns: quantity,snapshot,phase,strain,N,estimator,H,H_u,H_cs,H_ci_lo,H_ci_hi,H_cs_ci_lo,H_cs_ci_hi,...
+# columns: quantity,snapshot,phase,strain,N,estimator,H,H_u,H_cs,H_ci_lo,H_ci_hi,H_cs_ci_lo,H_cs_ci_hi,outside_omega,flag
+# .dat columns: 1 strain %, 2 H, 3 H_u, 4 H_cs, 5-6 H_cs CI, 7 -inf mark (1 where the flag says KL = +inf), 8-9 H CI
 for d in dense loose; do
   f=$out/$d/entropy.csv; [ -s "$f" ] || continue
   awk -F, -v pre="$tmp/ent_$d" '
     NR == 1 { next }
     { q = $1; gsub(/"/, "", q); gsub(/\//, "~", q); e = $6; gsub(/"/, "", e)
-      for (i = 7; i <= 13; i++) if ($i == "") $i = "NaN"
-      print 100 * $4, $7, $8, $9, $12, $13 > (pre "__" q "__" e "__" $3 ".dat") }' OFS=' ' "$f"
+      for (i = 7; i <= 13; i++) if ($i == "" || $i ~ /nan/) $i = "NaN"
+      print 100 * $4, $7, $8, $9, $12, $13, ($9 == "NaN" && $0 ~ /KL = \+inf/) ? 1 : 0, $10, $11 > (pre "__" q "__" e "__" $3 ".dat") }' OFS=' ' "$f"
 done
-finite() { awk -v c="$2" '$c != "NaN" && $c != "nan" { f = 1 } END { exit !f }' "$1"; }  # file column: any number?
+finite() { awk -v c="$2" '$c != "NaN" { f = 1 } END { exit !f }' "$1"; }  # file column: any number?
 # preferred estimator per quantity for the grid: kNN for continuous data, plug-in for discrete
 pick() { for e in knn kde binning plugin voronoi spacing; do ls "$tmp"/ent_*__"$1"__"$e"__*.dat >/dev/null 2>&1 && { echo $e; return; }; done; }
 quantities=$(ls "$tmp" 2>/dev/null | sed -n 's/^ent_[a-z]*__\(.*\)__[a-z]*__[0-9]\.dat$/\1/p' | sort -u)
 if [ -n "$quantities" ]; then
   nq=$(echo "$quantities" | wc -l); cols=5; rows=$(( (nq + cols - 1) / cols ))
-  body="set multiplot layout $rows,$cols title 'H^{cs} = -KL(p || q^{cs}) against eps11 (%): dense blue, loose red; forward solid, reversal dashed' margins 0.04,0.99,0.03,0.95 spacing 0.035,0.06
-unset key; set format y '%g'"
+  grid=""
+  for q in $quantities; do e=$(pick "$q"); grid="$grid $(ls "$tmp"/ent_*__"${q}"__"${e}"__*.dat)"; done
+  # one robust y-range for every panel: the 5-95 % quantiles of all finite H_cs of the grid (the first snapshots, far from q_cs, are about
+  # a tenth of the points and would otherwise set the scale), widened by a quarter and to
+  # hold 0 (the critical state); points beyond it are drawn on the edge as open triangles
+  read -r ylo yhi < <(awk '$4 != "NaN" { print $4 }' $grid | sort -g | awk '{ v[NR] = $1 }
+    END { lo = v[int(0.05 * NR) + 1]; hi = v[int(0.95 * NR) + 1]; if (lo > 0) lo = 0; if (hi < 0) hi = 0
+          m = 0.25 * (hi - lo); if (m == 0) m = 0.1; print lo - m, hi + m }')
+  # .clip columns: 1 strain, 2 H_cs clipped to the range, 3-4 CI clipped, 5 below-range mark, 6 above-range mark,
+  # 7 -inf mark, 8 no-estimate mark (both on the bottom edge)
+  for g in $grid; do
+    awk -v lo="$ylo" -v hi="$yhi" 'function c(v) { return v == "NaN" ? "NaN" : (v < lo ? lo : (v > hi ? hi : v)) }
+      { v = $4
+        print $1, c(v), c($5), c($6), (v != "NaN" && v < lo) ? lo : "NaN", (v != "NaN" && v > hi) ? hi : "NaN",
+              (v == "NaN" && $7 == 1) ? lo : "NaN", (v == "NaN" && $7 != 1) ? lo : "NaN" }' "$g" > "${g%.dat}.clip"
+  done
+  [ $((nq % cols)) -ne 0 ] || rows=$((rows + 1))  # a free slot for the marker key
+  body="set multiplot layout $rows,$cols title 'H_cs = -KL(p || q_cs) in nats against eps11 (%): dense blue, loose red; forward solid, reversal dashed; band = 95 % CI; common y-range (5-95 % quantiles of all panels, widened); lines run to the edge marker of an off-scale point' noenhanced margins 0.04,0.99,0.03,0.95 spacing 0.035,0.05
+unset key; set format y '%g'; set yrange [$ylo:$yhi]; set xrange [*:*]"
   for q in $quantities; do
     e=$(pick "$q"); s=""
     for d in dense loose; do for p in 1 2; do
-      g=$tmp/ent_${d}__${q}__${e}__${p}.dat; [ -s "$g" ] && finite "$g" 4 || continue
+      g=$tmp/ent_${d}__${q}__${e}__${p}.clip; [ -s "$g" ] || continue
       col=$([ $d = dense ] && echo "#1f77b4" || echo "#d62728"); dt=$([ $p = 1 ] && echo 1 || echo 2)
-      s="$s${s:+, }'$g' using 1:4 with linespoints pt 7 ps 0.4 lw 1.5 lc rgb '$col' dt $dt"
+      s="$s${s:+, }'$g' using 1:3:4 with filledcurves fs transparent solid 0.12 noborder lc rgb '$col'"
+      s="$s, '$g' using 1:2 with linespoints pt 7 ps 0.4 lw 1.5 lc rgb '$col' dt $dt"
+      s="$s, '$g' using 1:5 with points pt 10 ps 1.4 lw 1.5 lc rgb '$col', '$g' using 1:6 with points pt 8 ps 1.4 lw 1.5 lc rgb '$col'"
+      s="$s, '$g' using 1:7 with points pt 2 ps 1.4 lw 2 lc rgb '$col', '$g' using 1:8 with points pt 6 ps 1.2 lw 1.5 lc rgb '$col'"
     done; done
-    if [ -n "$s" ]; then body="$body
-set title '${q//\~//} ($e)' noenhanced; plot $s"
-    else body="$body
-set title '${q//\~//} ($e)' noenhanced; set label 1 'no finite H^{cs}' at graph 0.5,0.5 center
-set xrange [0:1]; set yrange [0:1]; plot -1 notitle; unset label 1; set autoscale"
-    fi
+    body="$body
+set title '${q//\~//} ($e)' noenhanced; set ylabel 'H_cs (nats)' noenhanced offset 1.5,0; plot 0 lc rgb '#888888' dt 3 lw 1, $s"
   done
+  # the last row: the key to the markers, once for the whole grid
+  body="$body
+unset title; unset ylabel; unset border; unset tics; unset grid; set xrange [0:1]; set yrange [0:1]
+set label 11 'markers on the panel edge:' at graph 0,0.85 left
+set label 12 'open triangle down / up = H_cs below / above the common y-range (value off scale)' at graph 0,0.65 left noenhanced
+set label 13 'cross x = H_cs = -inf (p has mass where q_cs has none)' at graph 0,0.45 left noenhanced
+set label 14 'open circle = H_cs not estimated (no q_cs or too few values)' at graph 0,0.25 left noenhanced
+plot -1 notitle"
   plot hcs_grid "set datafile separator whitespace
 $body
-unset multiplot" 1800,1500
-  # one quantity, every estimator, with CIs
-  one() {  # name quantity column title
-    local name=$1 q=$2 c=$3 ttl=$4 s=""
-    for d in dense loose; do for g in "$tmp"/ent_${d}__${q}__*__1.dat; do
-      [ -s "$g" ] && finite "$g" "$c" || continue
-      e=${g#*__${q}__}; e=${e%__1.dat}
-      if [ $c = 4 ]; then s="$s${s:+, }'$g' using 1:4:5:6 with yerrorlines lw 1.5 title '$d $e'"
-      else s="$s${s:+, }'$g' using 1:$c with linespoints lw 1.5 title '$d $e'"; fi
-    done; done
-    [ -z "$s" ] || plot "$name" "set datafile separator whitespace
-set xlabel 'eps11 (%)'; set ylabel '$ttl'; set key outside right; set title '$ttl of ${q//\~//}, forward loading' noenhanced
-plot $s"
+unset multiplot" 1800,$((300 * rows + 80))
+  # one quantity, every estimator of the forward phase; colour = estimator, dash = density, band = 95 % CI
+  one() {  # name quantity measure(H_cs|H_u) -> H_cs: column 4, CI 5-6; H_u: column 3, CI = H's CI shifted by H_u - H
+    local name=$1 q=$2 m=$3 s="" note="" k=0 ests
+    local pal=("#1f77b4" "#ff7f0e" "#2ca02c" "#9467bd" "#8c564b" "#e377c2" "#17becf" "#bcbd22")
+    ests=$(ls "$tmp"/ent_*__"${q}"__*__1.dat 2>/dev/null | sed "s/.*__${q}__\(.*\)__1\.dat/\1/" | sort -u)
+    for e in $ests; do
+      col=${pal[$((k % ${#pal[@]}))]}; k=$((k + 1))
+      for d in dense loose; do
+        g=$tmp/ent_${d}__${q}__${e}__1.dat; [ -s "$g" ] || continue
+        awk -v m="$m" '{ if (m == "H_cs") print $1, $4, $5, $6; else print $1, $3, ($8 == "NaN" ? "NaN" : $8 - $2 + $3), ($9 == "NaN" ? "NaN" : $9 - $2 + $3) }' "$g" > "$g.$m"
+        finite "$g.$m" 2 || { note="$note${note:+; }$d $e: no finite $m (left out)"; continue; }  # no empty series in the key
+        miss=$(awk '$2 == "NaN" { n++ } END { print n + 0 }' "$g.$m"); all=$(wc -l < "$g.$m")
+        ninf=$(awk -v m="$m" 'm == "H_cs" && $4 == "NaN" && $7 == 1 { n++ } END { print n + 0 }' "$g")
+        [ "$miss" = 0 ] || note="$note${note:+; }$d $e: $miss of $all strains without a finite value ($ninf of them -inf)"
+        dt=$([ $d = dense ] && echo 1 || echo 2)
+        s="$s${s:+, }'$g.$m' using 1:3:4 with filledcurves fs transparent solid 0.15 noborder lc rgb '$col' notitle"
+        s="$s, '$g.$m' using 1:2 with linespoints pt 7 ps 0.5 lw 1.8 dt $dt lc rgb '$col' title '$d $e'"
+      done
+    done
+    [ -n "$s" ] || return 0
+    [ -n "$note" ] || note="every strain has a finite value"
+    [ "$m" = H_cs ] && ttl='H_cs = -KL(p || q_cs) (nats)' || ttl='H_u = H - log vol(Omega) (nats)'
+    plot "$name" "set datafile separator whitespace
+set xlabel 'eps11 (%)'; set ylabel '$ttl' noenhanced; set key outside right; set bmargin 7
+set title '$ttl of ${q//\~//}, forward loading; colour = estimator, solid dense, dashed loose, band = 95 % CI' noenhanced
+set label 1 'gaps$([ $m = H_cs ] && echo ' (-inf = p has mass where q_cs has none)'): $note' at screen 0.01,0.02 left noenhanced font ',9'
+plot $s" 1400,800
   }
-  one hcs_particle_deviator 'particles~stress_deviator' 4 'H^{cs}'
-  one hu_particle_velocity 'particles~velocity' 3 'H^{u}'
+  one hcs_particle_deviator 'particles~stress_deviator' H_cs
+  one hu_particle_velocity 'particles~velocity' H_u
 fi
 echo "figures.sh: figures in $fig/" >&2
 # the report as one self-contained page, figures inlined (once the figures exist)
