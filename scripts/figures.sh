@@ -30,7 +30,7 @@ GP
   done
 }
 
-# ---- bulk means: q/p, e, fabric anisotropy, coordination vs eps11 (dense/loose, both phases)
+# ---- bulk means: q/p, e, fabric anisotropy, coordination vs eps11 (dense/loose, both phases), band = +-1 sd
 if [ -s "$tab/series_mean.csv" ]; then
   split_csv "$tab/series_mean.csv" mean 1 2 4
   lines() {  # quantity
@@ -38,17 +38,26 @@ if [ -s "$tab/series_mean.csv" ]; then
     for d in dense loose; do for p in forward reverse; do
       f=$tmp/mean_${d}_${p}_$q.dat; [ -s "$f" ] || continue
       col=$([ $d = dense ] && echo "#1f77b4" || echo "#d62728"); dt=$([ $p = forward ] && echo 1 || echo 2)
-      ph=$([ $p = forward ] && echo forward || echo reversal)
-      s="$s${s:+, }'$f' using 3:6 with lines lw 2 lc rgb '$col' dt $dt title '$d $ph'"
+      s="$s${s:+, }'$f' using 3:(\$6 - \$7):(\$6 + \$7) with filledcurves fs transparent solid 0.15 noborder lc rgb '$col'"
+      s="$s, '$f' using 3:6 with lines lw 2 lc rgb '$col' dt $dt"
     done; done; echo "$s"
   }
+  # specimens per density: distinct specimen ids of qp_all.csv
+  nspec() { [ -s "$tab/qp_all.csv" ] && awk -F, -v d="$1" 'NR > 1 && $1 == d && !($2 in s) { s[$2]; n++ } END { print n + 0 }' "$tab/qp_all.csv" || echo "?"; }
+  # coordination: the isotropic start (2M/N ~ 4) would squash the rest, so the range is that of the bins
+  # beyond eps11 = 0.5 % (mean +- sd, widened by a tenth); the first points are then named in a label
+  crange=$(awk -F, 'NR > 1 && $4 == "coordination" { if ($3 > 0.5) { lo = (lo == "" || $6 - $7 < lo) ? $6 - $7 : lo; hi = (hi == "" || $6 + $7 > hi) ? $6 + $7 : hi }
+      else if ($6 > top) { top = $6; at = $3 } }
+    END { if (lo == "") exit; m = 0.1 * (hi - lo); printf "set yrange [%g:%g]", lo - m, hi + m
+          if (top > hi + m) printf "; set label 1 \"off scale: 2M/N = %.2f at eps11 = %g %%\" at graph 0.98,0.93 right", top, at }' "$tab/series_mean.csv")
   plot bulk_means "
-set multiplot layout 2,2 title 'Mean of all specimens (forward solid, reversal dashed)'
+set multiplot layout 2,2 title 'Mean over specimens ($(nspec dense) dense blue, $(nspec loose) loose red; forward solid, reversal dashed); band = mean +- 1 sd of the samples (all specimens) in a strain bin' noenhanced
+unset key
 set xlabel 'eps11 (%)'
 set ylabel 'q/p'; plot $(lines q_over_p)
 set ylabel 'void ratio e'; plot $(lines void_ratio)
 set ylabel 'fabric anisotropy F11 - F22'; plot $(lines fabric_anisotropy)
-set ylabel 'coordination 2M/N'; plot $(lines coordination)
+set ylabel 'coordination 2M/N'; $crange; plot $(lines coordination)
 unset multiplot"
 fi
 
