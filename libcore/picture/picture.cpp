@@ -33,6 +33,11 @@ std::string escape(const std::string& s) {
   return o;
 }
 
+// Disk fills, shared by the disks and their key.
+constexpr const char* kSmallFill = "#9ecae1";
+constexpr const char* kLargeFill = "#fdae6b";
+constexpr const char* kRattlerFill = "#f0f0f0";
+
 struct Box {
   double x0, y0, x1, y1;
   bool meets(const Box& b) const { return x0 < b.x1 && b.x0 < x1 && y0 < b.y1 && b.y0 < y1; }
@@ -57,8 +62,10 @@ std::string assembly_svg(const Assembly& a, const std::vector<Contact>& contacts
   for (double r : a.radius) dmean += 2 * r;
   dmean = a.size() ? dmean / a.size() : 1.0;
   const double pad = 0.02 * std::max(W, Hh);
-  const bool legend = st.voids && topo;
-  const double caption = (st.title.empty() ? 0.0 : 0.06 * Hh) + (legend ? 0.05 * Hh : 0.0);
+  const bool legend = st.voids && topo;           // void valence key
+  const bool key = st.disks || st.force_chains;   // species, rattlers, force-chain width key
+  const double caption =
+      (st.title.empty() ? 0.0 : 0.06 * Hh) + (legend ? 0.05 * Hh : 0.0) + (key ? 0.05 * Hh : 0.0);
   const double px = st.width_px / (W + 2 * pad);
 
   std::vector<Vec2> offsets;
@@ -110,7 +117,7 @@ std::string assembly_svg(const Assembly& a, const std::vector<Contact>& contacts
     o << "<g id=\"disks\" stroke=\"#333333\" stroke-width=\"" << num(0.02 * dmean) << "\">\n";
     for (std::size_t p = 0; p < a.size(); ++p) {
       const bool rattler = topo && topo->rattler.size() == a.size() && topo->rattler[p];
-      const char* fill = rattler ? "#f0f0f0" : (a.species[p] == kLarge ? "#fdae6b" : "#9ecae1");
+      const char* fill = rattler ? kRattlerFill : (a.species[p] == kLarge ? kLargeFill : kSmallFill);
       const double r = a.radius[p];
       for (const Vec2& off : offsets) {
         const Vec2 x = a.position[p] + off;
@@ -178,6 +185,49 @@ std::string assembly_svg(const Assembly& a, const std::vector<Contact>& contacts
         << "\"/>\n<text x=\"" << num(x + box + 0.3 * fs) << "\" y=\"" << num(y + 0.75 * h) << "\">" << m
         << (m == 8 ? "+" : "") << "</text>\n";
       x += box + 2.5 * fs;
+    }
+    o << "</g>\n";
+    y += h;
+  }
+  if (key) {  // species and rattlers as drawn; chain widths at 1, 2, 4 mean normal forces
+    // entries and their widths in font sizes (a glyph ~ 0.55 font size), so the row can be fitted to W
+    const bool rattlers = st.disks && topo && topo->rattler.size() == a.size();
+    const bool chains = st.force_chains && fmean > 0;
+    const char* chain_label = "chain f_n/&lt;f_n&gt;";  // 15 glyphs
+    std::vector<int> widths;
+    for (int k : {1, 2, 4})
+      if (k >= st.chain_threshold) widths.push_back(k);  // only widths that can appear
+    auto disk_units = [](std::size_t glyphs) { return 2.3 + 0.55 * static_cast<double>(glyphs); };
+    double units = 0;
+    if (st.disks) units += disk_units(5) + disk_units(5) + (rattlers ? disk_units(7) : 0.0);
+    if (chains) units += 0.55 * 15 + 0.5 + 3.15 * static_cast<double>(widths.size());
+    const double h = 0.05 * Hh, fs = std::min(0.55 * h, units > 0 ? W / units : h), r = 0.5 * fs, sw = 0.02 * dmean;
+    const double cy = y + 0.5 * h, ty = cy + 0.35 * fs;
+    double x = cell.x0;
+    o << "<g id=\"key\" font-family=\"sans-serif\" font-size=\"" << num(fs) << "\">\n";
+    auto disk = [&](const char* fill, const char* label, bool dashed) {
+      o << "<circle cx=\"" << num(x + r) << "\" cy=\"" << num(cy) << "\" r=\"" << num(r) << "\" fill=\"" << fill
+        << "\" fill-opacity=\"0.75\" stroke=\"#333333\" stroke-width=\"" << num(sw) << "\""
+        << (dashed ? " stroke-dasharray=\"0.1 0.1\"" : "") << "/>\n<text x=\"" << num(x + 2 * r + 0.3 * fs)
+        << "\" y=\"" << num(ty) << "\">" << label << "</text>\n";
+      x += fs * disk_units(std::char_traits<char>::length(label));
+    };
+    if (st.disks) {
+      disk(kSmallFill, "small", false);
+      disk(kLargeFill, "large", false);
+      if (rattlers) disk(kRattlerFill, "rattler", true);
+    }
+    if (chains) {
+      o << "<text x=\"" << num(x) << "\" y=\"" << num(ty) << "\">" << chain_label << "</text>\n";
+      x += (0.55 * 15 + 0.5) * fs;
+      for (int k : widths) {
+        // round caps reach half a width past the ends: inset them so the sample spans [x, x + len]
+        const double len = 1.2 * fs, w = st.chain_width * dmean * k, inset = std::min(0.5 * w, 0.5 * len);
+        o << "<line x1=\"" << num(x + inset) << "\" y1=\"" << num(cy) << "\" x2=\"" << num(x + len - inset)
+          << "\" y2=\"" << num(cy) << "\" stroke=\"#a50f15\" stroke-linecap=\"round\" stroke-width=\"" << num(w)
+          << "\"/>\n<text x=\"" << num(x + len + 0.4 * fs) << "\" y=\"" << num(ty) << "\">" << k << "</text>\n";
+        x += 3.15 * fs;
+      }
     }
     o << "</g>\n";
   }

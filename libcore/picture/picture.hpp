@@ -2,7 +2,9 @@
 // force chains and voids"): disks coloured by species (rattlers paler), the contact network,
 // force chains (line width proportional to the normal force) and, optionally, voids shaded by
 // valence. Periodic images are drawn where disks, links or voids cross the cell boundary, and
-// everything is clipped to the cell.
+// everything is clipped to the cell. Below the cell: the void valence key (with a topology) and
+// a key of what is drawn: small / large disks, rattlers (with a topology), and chain samples at
+// 1, 2, 4 mean normal forces (those at or above chain_threshold), as wide as the chains drawn.
 //
 // Inputs : Assembly, contacts (model.hpp conventions), optional Topology of the same frame.
 // Output : the SVG document as a string (deterministic: fixed number formatting).

@@ -34,7 +34,7 @@ int main(int argc, char** argv) {
   return gran::cli::run(
       argc, argv, "draw-assembly",
       "SVG picture of an assembly frame: disks by species (rattlers pale), contact network, "
-      "force chains (line width proportional to the normal force), voids shaded by valence",
+      "force chains (line width proportional to the normal force), voids shaded by valence; a key below names species, rattlers, chain widths and valences",
       [&](CLI::App& app) {
         app.add_option("input", in, "trajectory or assembly (H5MD)")->required();
         app.add_option("-o,--output", out, "SVG file to write ('-' = stdout)")->required()->group(gran::cli::kOutputGroup);
