@@ -3,7 +3,8 @@
 # steps and CPU time per specimen. Prints a Markdown table.
 #   usage: tests/bench/dem_compaction.sh [BUILD_DIR] [SEEDS] [N]
 #   e.g.   tests/bench/dem_compaction.sh build-dem 10 676
-# MU_TABLE=1 also prints e against mu_c and the gas damping (seed 1, dem_compaction_probe).
+# MU_TABLE=1 also prints e after seizing against mu_c and the protocol (seed 1, dem_compaction_probe):
+# the rows of the README's protocol table.
 set -euo pipefail
 B=${1:-build}
 SEEDS=${2:-10}
@@ -28,14 +29,39 @@ for preset in dense loose; do
   done
   printf "%s" "$rows" | awk -v p=$preset -v n="$SEEDS" '{e[NR]=$1; s+=$1; st+=$2; c+=$3; mu=$4}
     END {m=s/NR; for(i=1;i<=NR;i++){v+=(e[i]-m)^2; if(i==1||e[i]<lo)lo=e[i]; if(i==1||e[i]>hi)hi=e[i]}
-         printf "| %s | %s | %d | %.4f | %.4f | %.4f | %.4f | %.0f | %.1f |\n", p, mu, NR, m, sqrt(v/(NR-1)), lo, hi, st/NR, c/NR}'
+         sd = NR > 1 ? sprintf("%.4f", sqrt(v/(NR-1))) : "-"
+         printf "| %s | %s | %d | %.4f | %s | %.4f | %.4f | %.0f | %.1f |\n", p, mu, NR, m, sd, lo, hi, st/NR, c/NR}'
 done
 echo
 echo "command: tests/bench/dem_compaction.sh $B $SEEDS $N  (N=$N disks, kappa 1e4, gen-assembly defaults)"
 if [ "${MU_TABLE:-0}" = 1 ]; then
+  # e after seizing against the compaction friction mu_c and the protocol (seed 1, N disks): every
+  # row of the README's protocol table. Damping "gas / seize" in 1/time, shrink rate 1e-3 and gas
+  # rms speed 1 unless the row sets them (rate, speed); the dense preset's protocol is rate 1e-2,
+  # speed 2, damping 0.003 / 0.02; the loose preset's is damping 0.04 at mu_c 0.5.
   echo
-  echo "e against compaction friction and gas damping (seed 1, shrink rate 1e-3):"
-  for mu in 0 0.1 0.2 0.5; do for d in 0.01 0.1 1; do
-    "$B/bin/dem_compaction_probe" mu $mu damp $d sdamp 1 seed 1 | cut -d' ' -f1-3,7,8
-  done; done
+  echo "| mu_c | protocol | e after seizing | steps to seize | probe arguments |"
+  echo "|---|---|---|---|---|"
+  dense_protocol="speed 2 rate 1e-2 damp 0.003 sdamp 0.02"
+  while IFS='|' read -r mu label args; do
+    out=$("$B/bin/dem_compaction_probe" mu "$mu" $args seed 1 n "$N")
+    e=$(printf "%s" "$out" | sed -n 's/.*e_seized=\([0-9.]*\).*/\1/p')
+    st=$(printf "%s" "$out" | sed -n 's/.*steps=\([0-9]*\)+.*/\1/p')
+    echo "| $mu | $label | $e | $st | mu $mu $args |"
+  done <<ROWS
+0.2|damping 0.01 / 0.01|damp 0.01 sdamp 0.01
+0.2|damping 0.1 / 0.1|damp 0.1 sdamp 0.1
+0.2|damping 1 / 1|damp 1 sdamp 1
+0.2|dense preset's protocol|$dense_protocol
+0.1|damping 0.01 / 0.01|damp 0.01 sdamp 0.01
+0.1|dense preset's protocol|$dense_protocol
+0.0|damping 0.01 / 0.01|damp 0.01 sdamp 0.01
+0.0|damping 0.01 / 0.02|damp 0.01 sdamp 0.02
+0.0|damping 1 / 1|damp 1 sdamp 1
+0.0|dense preset's protocol (the dense preset)|$dense_protocol
+0.5|damping 0.01 / 0.01|damp 0.01 sdamp 0.01
+0.5|damping 0.04 (the loose preset)|damp 0.04
+0.5|damping 0.3 / 0.3|damp 0.3 sdamp 0.3
+0.5|damping 1 / 1|damp 1 sdamp 1
+ROWS
 fi
