@@ -127,10 +127,12 @@ if [ -n "$quantities" ]; then
               (v == "NaN" && $7 == 1) ? lo : "NaN", (v == "NaN" && $7 != 1) ? lo : "NaN" }' "$g" > "${g%.dat}.clip"
   done
   [ $((nq % cols)) -ne 0 ] || rows=$((rows + 1))  # a free slot for the marker key
-  body="set multiplot layout $rows,$cols title 'H_cs = -KL(p || q_cs) in nats against eps11 (%): dense blue, loose red; forward solid, reversal dashed; band = 95 % CI; common y-range (5-95 % quantiles of all panels, widened); lines run to the edge marker of an off-scale point' noenhanced margins 0.04,0.99,0.03,0.95 spacing 0.035,0.05
+  body="set multiplot layout $rows,$cols title 'H_cs = -KL(p || q_cs) in nats against eps11 (%): dense blue, loose red; forward solid, reversal dashed; band = 95 % CI; common y-range (5-95 % quantiles of all panels, widened); lines run to the edge marker of an off-scale point' noenhanced margins 0.055,0.99,0.03,0.95 spacing 0.035,0.05
 unset key; set format y '%g'; set yrange [$ylo:$yhi]; set xrange [*:*]"
+  i=0
   for q in $quantities; do
-    e=$(pick "$q"); s=""
+    e=$(pick "$q"); s=""; i=$((i + 1))
+    yl=$([ $(( (i - 1) % cols )) = 0 ] && echo "set ylabel 'H_cs (nats)' noenhanced" || echo "unset ylabel")  # first column only
     for d in dense loose; do for p in 1 2; do
       g=$tmp/ent_${d}__${q}__${e}__${p}.clip; [ -s "$g" ] || continue
       col=$([ $d = dense ] && echo "#1f77b4" || echo "#d62728"); dt=$([ $p = 1 ] && echo 1 || echo 2)
@@ -140,7 +142,7 @@ unset key; set format y '%g'; set yrange [$ylo:$yhi]; set xrange [*:*]"
       s="$s, '$g' using 1:7 with points pt 2 ps 1.4 lw 2 lc rgb '$col', '$g' using 1:8 with points pt 6 ps 1.2 lw 1.5 lc rgb '$col'"
     done; done
     body="$body
-set title '${q//\~//} ($e)' noenhanced; set ylabel 'H_cs (nats)' noenhanced offset 1.5,0; plot 0 lc rgb '#888888' dt 3 lw 1, $s"
+set title '${q//\~//} ($e)' noenhanced; $yl; plot 0 lc rgb '#888888' dt 3 lw 1, $s"
   done
   # the last row: the key to the markers, once for the whole grid
   body="$body
