@@ -156,6 +156,11 @@ void DemSystem::rebuild() {
   wrapy_.resize(n);
   for (std::size_t k = 0; k < n; ++k) {
     const double fxk = std::floor(sx_[k]), fyk = std::floor(sy_[k]);
+    // a particle more than 1e9 cell widths away (or NaN) means the state diverged; casting its
+    // wrap count to int would be undefined (found by fuzz_checkpoint: a huge finite velocity)
+    if (!(std::abs(fxk) < 1e9) || !(std::abs(fyk) < 1e9))
+      throw std::runtime_error("particle " + std::to_string(k) + " is " + std::to_string(std::max(std::abs(fxk), std::abs(fyk))) +
+                               " cell widths away: the state diverged");
     int wx = static_cast<int>(fxk), wy = static_cast<int>(fyk);
     sx_[k] -= fxk;
     sy_[k] -= fyk;

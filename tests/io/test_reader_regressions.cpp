@@ -299,3 +299,15 @@ TEST_CASE("biaxial checkpoint state with a particle 1e23 cells away is refused",
   std::size_t off = 0;
   CHECK_THROWS_WITH(run.deserialize(b, off), Contains("particle state"));
 }
+
+TEST_CASE("biaxial checkpoint state whose particle diverges in the next steps stops with an error", "[io][corrupt]") {
+  // the input fuzz_checkpoint found (UBSan, 4880 executions): a finite but huge velocity moved a
+  // particle 5e90 cells away within 3 steps, and the neighbour rebuild cast that to int
+  std::ifstream in(std::string(TEST_DATA_DIR) + "/fuzz_checkpoint_diverged_velocity.bin", std::ios::binary);
+  const std::vector<char> b((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  REQUIRE(b.size() > 1000);
+  dem::BiaxialRun run;
+  std::size_t off = 0;
+  run.deserialize(b, off);
+  CHECK_THROWS_WITH(run.advance(3), Contains("the state diverged"));
+}
