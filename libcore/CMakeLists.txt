@@ -1,7 +1,7 @@
 # One static library per room; rooms depend only on the rooms below them:
-#   model <- geometry <- dem, topology <- micro, picture ;  entropy, stats (arrays only) ;  io <- cli
+#   base (errors, version) under everything;  model <- geometry <- dem, topology <- micro, picture ;  entropy, stats (arrays only) ;  io <- cli
 # Each room's own CMakeLists.txt defines target gran_<room> and alias gran::<room>.
-foreach(room model geometry io cli dem topology micro picture entropy stats)
+foreach(room base model geometry io cli dem topology micro picture entropy stats)
   gran_skipped(${room} _skip)
   if(NOT _skip AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${room}/CMakeLists.txt)
     add_subdirectory(${room})

@@ -19,7 +19,8 @@
 #include <string>
 #include <vector>
 
-#include "cli/errors.hpp"
+#include "base/errors.hpp"
+#include "base/version.hpp"
 #include "io/atomic_file.hpp"
 
 namespace gran::cli {
@@ -102,8 +103,5 @@ class Context {
 int run(int argc, char** argv, const std::string& name, const std::string& summary,
         const std::function<void(CLI::App&)>& declare,
         const std::function<int(Context&)>& body);
-
-// Version string of the toolkit (git describe at configure time).
-const char* toolkit_version();
 
 }  // namespace gran::cli

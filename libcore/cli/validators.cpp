@@ -5,7 +5,7 @@
 #include <cstdio>
 #include <cstdlib>
 
-#include "cli/errors.hpp"
+#include "base/errors.hpp"
 
 namespace gran::cli {
 namespace {

@@ -1,10 +1,6 @@
-add_library(gran_io STATIC atomic_file.cpp h5.cpp h5md.cpp lammps_data.cpp provenance.cpp sha256.cpp version.cpp)
+add_library(gran_io STATIC atomic_file.cpp h5.cpp h5md.cpp lammps_data.cpp provenance.cpp sha256.cpp)
 add_library(gran::io ALIAS gran_io)
-target_link_libraries(gran_io PUBLIC gran_model hdf5::hdf5 nlohmann_json::nlohmann_json
-                      PRIVATE CLI11::CLI11)
+target_link_libraries(gran_io PUBLIC gran_base gran_model hdf5::hdf5 nlohmann_json::nlohmann_json)
 # CGAL only for its version macro (header); no CGAL code, so no -frounding-math leak.
 target_include_directories(gran_io PRIVATE ${CGAL_INCLUDE_DIRS})
-target_compile_definitions(gran_io PRIVATE GRAN_VERSION="${GRAN_GIT_DESCRIBE}")
-# version.cpp includes cli/runner.hpp (declaration only)
-target_link_libraries(gran_io PRIVATE CLI11::CLI11)
 gran_warnings(gran_io)

@@ -20,7 +20,7 @@
 #include <sstream>
 #include <vector>
 
-#include "cli/errors.hpp"
+#include "base/errors.hpp"
 
 namespace gran::io {
 namespace {
@@ -73,7 +73,7 @@ bool write_all(int fd, const char* data, std::size_t n) {
 // Copy file `from` into the open descriptor `to` (direct and stream outputs).
 void copy_into(const std::string& from, int to, const std::string& name) {
   int in = ::open(from.c_str(), O_RDONLY | O_CLOEXEC);
-  if (in < 0) throw cli::DataError(name, std::string("cannot write: ") + std::strerror(errno));
+  if (in < 0) throw DataError(name, std::string("cannot write: ") + std::strerror(errno));
   std::vector<char> buf(1 << 16);
   while (true) {
     ssize_t r = ::read(in, buf.data(), buf.size());
@@ -81,13 +81,13 @@ void copy_into(const std::string& from, int to, const std::string& name) {
     if (r < 0) {
       int e = errno;
       ::close(in);
-      throw cli::DataError(name, std::string("cannot write: ") + std::strerror(e));
+      throw DataError(name, std::string("cannot write: ") + std::strerror(e));
     }
     if (r == 0) break;
     if (!write_all(to, buf.data(), static_cast<std::size_t>(r))) {
       int e = errno;
       ::close(in);
-      throw cli::DataError(name, write_error_text(e));
+      throw DataError(name, write_error_text(e));
     }
   }
   ::close(in);
@@ -107,7 +107,7 @@ void finalize(const std::string& given, const std::string& tmp, const OutputTarg
   auto fail = [&](const std::string& why) {
     ::unlink(tmp.c_str());
     unregister_path(slot);
-    throw cli::DataError(given, why);
+    throw DataError(given, why);
   };
   if (t.kind == OutputTarget::kFile) {
     if (std::rename(tmp.c_str(), t.target.c_str()) != 0) fail(std::string("cannot write: ") + std::strerror(errno));
@@ -152,7 +152,7 @@ std::string write_error_text(int err) {
 }
 
 OutputTarget resolve_output(const std::string& path) {
-  if (path.empty()) throw cli::DataError("output path is empty");
+  if (path.empty()) throw DataError("output path is empty");
   OutputTarget t;
   t.given = path;
   if (path == "-") {
@@ -163,7 +163,7 @@ OutputTarget resolve_output(const std::string& path) {
   struct stat st;
   if (::stat(path.c_str(), &st) == 0) {  // what the path finally names (the kernel follows links,
                                          // also /proc/self/fd/N of a pipe, e.g. /dev/stdout)
-    if (S_ISDIR(st.st_mode)) throw cli::DataError(path, "is a directory");
+    if (S_ISDIR(st.st_mode)) throw DataError(path, "is a directory");
     if (!S_ISREG(st.st_mode)) {
       t.kind = OutputTarget::kDirect;
       t.target = path;
@@ -181,17 +181,17 @@ OutputTarget resolve_output(const std::string& path) {
     if (S_ISLNK(st.st_mode)) {
       std::vector<char> buf(PATH_MAX + 1);
       ssize_t n = ::readlink(p.c_str(), buf.data(), buf.size() - 1);
-      if (n < 0) throw cli::DataError(path, std::string("cannot resolve symlink: ") + std::strerror(errno));
+      if (n < 0) throw DataError(path, std::string("cannot resolve symlink: ") + std::strerror(errno));
       std::string to(buf.data(), static_cast<std::size_t>(n));
       p = (to.empty() || to[0] == '/') ? to : dir_of(p) + "/" + to;
       continue;
     }
-    if (S_ISDIR(st.st_mode)) throw cli::DataError(path, "is a directory");
+    if (S_ISDIR(st.st_mode)) throw DataError(path, "is a directory");
     t.kind = S_ISREG(st.st_mode) ? OutputTarget::kFile : OutputTarget::kDirect;
     t.target = p;
     return t;
   }
-  throw cli::DataError(path, "too many levels of symbolic links");
+  throw DataError(path, "too many levels of symbolic links");
 }
 
 bool FileId::operator==(const FileId& o) const {
@@ -246,7 +246,7 @@ AtomicFile::AtomicFile(std::string path) : path_(std::move(path)), target_(resol
     remove_stale_temporaries(target_.target);
     tmp_ = target_.target + ".tmp." + std::to_string(::getpid());
     fd_ = ::open(tmp_.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0666);
-    if (fd_ < 0) throw cli::DataError(path_, std::string("cannot write: ") + std::strerror(errno));
+    if (fd_ < 0) throw DataError(path_, std::string("cannot write: ") + std::strerror(errno));
     struct stat st;  // a replaced file keeps its permissions
     if (::stat(target_.target.c_str(), &st) == 0) ::fchmod(fd_, st.st_mode & 07777);
   } else {  // special file or stdout: the content waits in $TMPDIR, then is written through
@@ -255,7 +255,7 @@ AtomicFile::AtomicFile(std::string path) : path_(std::move(path)), target_(resol
     std::vector<char> buf(tmpl.begin(), tmpl.end());
     buf.push_back('\0');
     fd_ = ::mkstemp(buf.data());
-    if (fd_ < 0) throw cli::DataError(path_, std::string("cannot create a temporary: ") + std::strerror(errno));
+    if (fd_ < 0) throw DataError(path_, std::string("cannot create a temporary: ") + std::strerror(errno));
     tmp_ = buf.data();
   }
   slot_ = register_path(tmp_);
@@ -266,11 +266,11 @@ AtomicFile::~AtomicFile() {
 }
 
 void AtomicFile::write(const char* data, std::size_t n) {
-  if (fd_ < 0) throw cli::DataError(path_, "internal: write after commit");
+  if (fd_ < 0) throw DataError(path_, "internal: write after commit");
   if (!write_all(fd_, data, n)) {
     const int e = errno;
     abandon();
-    throw cli::DataError(path_, write_error_text(e));
+    throw DataError(path_, write_error_text(e));
   }
 }
 
@@ -282,7 +282,7 @@ void AtomicFile::close_fd() {
   fd_ = -1;
   if (e != 0) {
     abandon();
-    throw cli::DataError(path_, write_error_text(e));
+    throw DataError(path_, write_error_text(e));
   }
 }
 
@@ -352,7 +352,7 @@ OutputLock::OutputLock(const std::string& output) {
   lock_ = t.target + ".lock";
   for (int attempt = 0; attempt < 10; ++attempt) {
     fd_ = ::open(lock_.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
-    if (fd_ < 0) throw cli::DataError(output, std::string("cannot write: ") + std::strerror(errno));
+    if (fd_ < 0) throw DataError(output, std::string("cannot write: ") + std::strerror(errno));
     if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
       char buf[32] = {0};
       ssize_t n = ::pread(fd_, buf, sizeof buf - 1, 0);
@@ -360,7 +360,7 @@ OutputLock::OutputLock(const std::string& output) {
       fd_ = -1;
       std::string who = n > 0 ? "pid " + std::string(buf, static_cast<std::size_t>(n)) : "another process";
       while (!who.empty() && (who.back() == '\n' || who.back() == ' ')) who.pop_back();
-      throw cli::DataError(output, "is being written by another process (" + who + " holds " + lock_ + ")");
+      throw DataError(output, "is being written by another process (" + who + " holds " + lock_ + ")");
     }
     // the holder we waited for may have removed the file: lock the one on disk
     struct stat a, b;
@@ -373,7 +373,7 @@ OutputLock::OutputLock(const std::string& output) {
     ::close(fd_);
     fd_ = -1;
   }
-  throw cli::DataError(output, "cannot take the lock " + lock_);
+  throw DataError(output, "cannot take the lock " + lock_);
 }
 
 OutputLock::~OutputLock() {
@@ -390,9 +390,9 @@ std::string read_text(const std::string& path) {
     return ss.str();
   }
   std::ifstream is(path, std::ios::binary);
-  if (!is) throw cli::DataError(path, std::strerror(errno));
+  if (!is) throw DataError(path, std::strerror(errno));
   std::string s((std::istreambuf_iterator<char>(is)), std::istreambuf_iterator<char>());
-  if (is.bad()) throw cli::DataError(path, "read error");
+  if (is.bad()) throw DataError(path, "read error");
   return s;
 }
 

@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "cli/errors.hpp"
+#include "base/errors.hpp"
 
 namespace gran::io {
 
@@ -17,20 +17,20 @@ template <class Int>
 void check_offsets(const std::string& file, const std::string& what, const std::vector<Int>& offsets,
                    std::size_t frames, std::size_t rows) {
   if (offsets.size() != frames + 1 || offsets.empty())
-    throw cli::DataError(file, what + ": " + std::to_string(offsets.size()) + " offsets for " + std::to_string(frames) +
+    throw DataError(file, what + ": " + std::to_string(offsets.size()) + " offsets for " + std::to_string(frames) +
                                    " frames (expected frames + 1)");
-  if (offsets[0] != 0) throw cli::DataError(file, what + " does not start at 0");
+  if (offsets[0] != 0) throw DataError(file, what + " does not start at 0");
   for (std::size_t k = 0; k < frames; ++k)
-    if (offsets[k + 1] < offsets[k]) throw cli::DataError(file, what + " decreases at frame " + std::to_string(k));
+    if (offsets[k + 1] < offsets[k]) throw DataError(file, what + " decreases at frame " + std::to_string(k));
   if (static_cast<std::uint64_t>(offsets[frames]) != rows)  // (offsets[frames] >= offsets[0] = 0 here)
-    throw cli::DataError(file, what + " ends at " + std::to_string(offsets[frames]) + ", the data have " +
+    throw DataError(file, what + " ends at " + std::to_string(offsets[frames]) + ", the data have " +
                                    std::to_string(rows) + " rows");
 }
 
 // An integer read as int64 that the reader stores as an int (indices, counts, flags).
 inline int to_int(const std::string& file, const std::string& what, std::int64_t v) {
   if (v < std::numeric_limits<int>::min() || v > std::numeric_limits<int>::max())
-    throw cli::DataError(file, what + " = " + std::to_string(v) + " is out of range");
+    throw DataError(file, what + " = " + std::to_string(v) + " is out of range");
   return static_cast<int>(v);
 }
 

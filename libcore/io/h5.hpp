@@ -1,5 +1,5 @@
 // Small RAII layer over the HDF5 C API (the C++ API throws non-std exceptions; style.md).
-// Every failure becomes gran::cli::DataError("file: what"), HDF5's own error stack is silenced.
+// Every failure becomes gran::DataError("file: what"), HDF5's own error stack is silenced.
 //
 // H5Writer writes a NEW file atomically (tmp + rename on commit()), with object timestamps off so
 // identical runs give identical bytes; groups along a dataset path are created on demand; arrays

@@ -4,8 +4,8 @@
 #include <cmath>
 #include <sstream>
 
-#include "cli/errors.hpp"
-#include "cli/runner.hpp"
+#include "base/errors.hpp"
+#include "base/version.hpp"
 #include "io/atomic_file.hpp"
 #include "io/csr.hpp"
 #include "io/h5.hpp"
@@ -14,7 +14,7 @@ namespace gran::io {
 namespace {
 
 using json = nlohmann::json;
-using cli::DataError;
+using gran::DataError;
 
 const char* kUnitsNote =
     "reduced units: small-disk diameter d_s = 1 (length), 2D density rho = 1 (mass/area), "
@@ -55,7 +55,7 @@ void write_h5md_header(H5Writer& w, const std::string& creator, const std::strin
   w.attr("/h5md", "version", std::vector<std::int32_t>{1, 1});
   w.attr("/h5md/author", "name", author.empty() ? std::string(kUnknownAuthor) : author);
   w.attr("/h5md/creator", "name", creator);
-  w.attr("/h5md/creator", "version", std::string(cli::toolkit_version()));
+  w.attr("/h5md/creator", "version", std::string(toolkit_version()));
   w.attr("/h5md/modules/granular", "version", std::vector<std::int32_t>{kGranularVersionMajor, kGranularVersionMinor});
   w.attr("/h5md/modules/granular", "units", std::string(kUnitsNote));
   w.attr("/h5md/modules/granular", "sign_convention", std::string(kSignNote));

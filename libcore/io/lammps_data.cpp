@@ -5,7 +5,7 @@
 #include <map>
 #include <sstream>
 
-#include "cli/errors.hpp"
+#include "base/errors.hpp"
 #include "io/atomic_file.hpp"
 
 namespace gran::io {
@@ -15,7 +15,7 @@ double sphere_volume(double r) { return 4.0 / 3.0 * M_PI * r * r * r; }
 
 std::string lammps_data_text(const Assembly& a, const std::string& title) {
   if (a.cell.H(0, 1) != 0.0 || a.cell.H(1, 0) != 0.0)
-    throw cli::DataError("LAMMPS export supports rectangular cells only");
+    throw DataError("LAMMPS export supports rectangular cells only");
   std::ostringstream o;
   o << std::setprecision(17);
   o << "LAMMPS data file (atom_style sphere, 2D): " << title << "\n\n"
@@ -53,7 +53,7 @@ Assembly read_lammps_data(const std::string& path) {
   std::map<long, Row> atoms;
   std::map<long, std::array<double, 3>> vels;
   std::string section;
-  auto bad = [&](const std::string& what) { throw cli::DataError(path, "line " + std::to_string(lineno) + ": " + what); };
+  auto bad = [&](const std::string& what) { throw DataError(path, "line " + std::to_string(lineno) + ": " + what); };
   std::getline(in, line); ++lineno;  // title line
   while (std::getline(in, line)) {
     ++lineno;
@@ -98,15 +98,15 @@ Assembly read_lammps_data(const std::string& path) {
       vels[id] = {vx, vy, wz};
     }
   }
-  if (natoms < 0) throw cli::DataError(path, "no 'N atoms' header: not a LAMMPS data file");
-  if (!hx || !hy) throw cli::DataError(path, "missing xlo xhi / ylo yhi");
+  if (natoms < 0) throw DataError(path, "no 'N atoms' header: not a LAMMPS data file");
+  if (!hx || !hy) throw DataError(path, "missing xlo xhi / ylo yhi");
   if (static_cast<long>(atoms.size()) != natoms)
-    throw cli::DataError(path, "header says " + std::to_string(natoms) + " atoms, Atoms section has " + std::to_string(atoms.size()));
-  if (natoms < 2) throw cli::DataError(path, "an assembly needs at least 2 particles");
+    throw DataError(path, "header says " + std::to_string(natoms) + " atoms, Atoms section has " + std::to_string(atoms.size()));
+  if (natoms < 2) throw DataError(path, "an assembly needs at least 2 particles");
   const double Lx = xhi - xlo, Ly = yhi - ylo;
-  if (!(Lx > 0) || !(Ly > 0)) throw cli::DataError(path, "empty box");
+  if (!(Lx > 0) || !(Ly > 0)) throw DataError(path, "empty box");
   if (!std::isfinite(xlo) || !std::isfinite(ylo) || !std::isfinite(Lx) || !std::isfinite(Ly))
-    throw cli::DataError(path, "non-finite box bounds");
+    throw DataError(path, "non-finite box bounds");
   Assembly a;
   a.cell.H << Lx, 0, 0, Ly;
   // Species from diameter rank: the smaller diameter is species 0 (types may be numbered either way).
@@ -117,13 +117,13 @@ Assembly read_lammps_data(const std::string& path) {
     double m = r.rho * sphere_volume(rad);  // LAMMPS 2D quirk: sphere volume
     const double inertia = 0.5 * m * rad * rad;
     if (!(m > 0) || !std::isfinite(m) || !(inertia > 0) || !std::isfinite(inertia))
-      throw cli::DataError(path, "atom " + std::to_string(id) + ": diameter and density give a zero or non-finite mass or inertia");
+      throw DataError(path, "atom " + std::to_string(id) + ": diameter and density give a zero or non-finite mass or inertia");
     double sx = (r.x - xlo) / Lx, sy = (r.y - ylo) / Ly;
     // wrapped into the box; an atom millions of box lengths away is a corrupt file, and its
     // image count must fit an int
     if (!(std::abs(sx) < 1e6) || !(std::abs(sy) < 1e6) || std::abs(static_cast<long>(r.ix)) > 1000000000L ||
         std::abs(static_cast<long>(r.iy)) > 1000000000L)
-      throw cli::DataError(path, "atom " + std::to_string(id) + " lies implausibly far outside the box");
+      throw DataError(path, "atom " + std::to_string(id) + " lies implausibly far outside the box");
     int wx = static_cast<int>(std::floor(sx)), wy = static_cast<int>(std::floor(sy));
     sx -= wx; sy -= wy;
     a.radius.push_back(rad);

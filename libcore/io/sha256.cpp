@@ -6,7 +6,7 @@
 #include <fstream>
 #include <vector>
 
-#include "cli/errors.hpp"
+#include "base/errors.hpp"
 
 namespace gran::io {
 namespace {
@@ -86,7 +86,7 @@ std::string sha256_hex(const std::string& bytes) {
 
 std::string sha256_file(const std::string& path, std::uint64_t* size) {
   std::ifstream is(path, std::ios::binary);
-  if (!is) throw cli::DataError(path, std::strerror(errno));
+  if (!is) throw DataError(path, std::strerror(errno));
   Sha256 s;
   std::vector<char> buf(1 << 16);
   std::uint64_t n = 0;
@@ -95,7 +95,7 @@ std::string sha256_file(const std::string& path, std::uint64_t* size) {
     auto got = is.gcount();
     if (got > 0) { s.update(reinterpret_cast<unsigned char*>(buf.data()), static_cast<std::size_t>(got)); n += static_cast<std::uint64_t>(got); }
   }
-  if (is.bad()) throw cli::DataError(path, "read error");
+  if (is.bad()) throw DataError(path, "read error");
   if (size) *size = n;
   return s.hex();
 }

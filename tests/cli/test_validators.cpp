@@ -4,10 +4,11 @@
 
 #include <cmath>
 
-#include "cli/errors.hpp"
+#include "base/errors.hpp"
 #include "cli/validators.hpp"
 
 using namespace gran::cli;
+using gran::UsageError;
 
 namespace {
 // Parses `args` into one option checked by `v`; returns "" or the CLI11 error text.

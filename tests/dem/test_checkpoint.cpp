@@ -3,10 +3,10 @@
 #include <catch2/catch.hpp>
 
 #include "checkpoint.hpp"
-#include "cli/errors.hpp"
+#include "base/errors.hpp"
 
 using namespace gran::biaxial_checkpoint;
-using gran::cli::DataError;
+using gran::DataError;
 
 namespace {
 Binding sample_binding() {

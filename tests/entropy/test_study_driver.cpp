@@ -4,7 +4,7 @@
 #include <cmath>
 
 #include "../../tools/entropy-estimate/study.hpp"
-#include "cli/errors.hpp"
+#include "base/errors.hpp"
 
 using namespace gran::entropy_tool;
 using gran::entropy::Axis;
@@ -47,9 +47,9 @@ TEST_CASE("q^cs windows match snapshots by nominal strain (30.00003 %, 0.99994 %
   CHECK(l[1].nominal == Approx(8.0).margin(1e-12));
   CHECK(select_window(c.eps11, c.phase, 1, parse_windows("30:30", "w")).size() == 1);
   CHECK(select_window(c.eps11, c.phase, 1, parse_windows("26:29", "w")).empty());
-  CHECK_THROWS_AS(parse_windows("30:25", "--cs-forward"), gran::cli::UsageError);
-  CHECK_THROWS_AS(parse_windows("25", "--cs-forward"), gran::cli::UsageError);
-  CHECK_THROWS_AS(parse_windows("", "--cs-forward"), gran::cli::UsageError);
+  CHECK_THROWS_AS(parse_windows("30:25", "--cs-forward"), gran::UsageError);
+  CHECK_THROWS_AS(parse_windows("25", "--cs-forward"), gran::UsageError);
+  CHECK_THROWS_AS(parse_windows("", "--cs-forward"), gran::UsageError);
 }
 
 TEST_CASE("nominal strain and tolerance", "[study]") {
@@ -109,6 +109,6 @@ TEST_CASE("boxes chosen from the study's data", "[study]") {
   CHECK(back.lo == s.lo);
   CHECK(back.hi == s.hi);
   CHECK(back.kind == s.kind);
-  CHECK_THROWS_AS(axis_from_json(nlohmann::json{{"lo", 1}, {"hi", 0}, {"kind", "open"}}, "t"), gran::cli::DataError);
-  CHECK_THROWS_AS(axis_from_json(nlohmann::json{{"lo", 0}, {"hi", 1}, {"kind", "torus"}}, "t"), gran::cli::DataError);
+  CHECK_THROWS_AS(axis_from_json(nlohmann::json{{"lo", 1}, {"hi", 0}, {"kind", "open"}}, "t"), gran::DataError);
+  CHECK_THROWS_AS(axis_from_json(nlohmann::json{{"lo", 0}, {"hi", 1}, {"kind", "torus"}}, "t"), gran::DataError);
 }

@@ -24,8 +24,8 @@ int main(int argc, char** argv) {
       },
       [&](gran::cli::Context& ctx) {
         if (count_large < 0) ctx.extra_parameters()["count_large"] = 7;
-        if (mode == "data") throw gran::cli::DataError("in.h5", "bad things");
-        if (mode == "usage") throw gran::cli::UsageError("--mode usage: contradictory options");
+        if (mode == "data") throw gran::DataError("in.h5", "bad things");
+        if (mode == "usage") throw gran::UsageError("--mode usage: contradictory options");
         if (mode == "crash") throw std::runtime_error("boom");
         if (mode == "hang") {  // a writer is open when the signal arrives
           gran::io::H5Writer w(out);
@@ -48,7 +48,7 @@ int main(int argc, char** argv) {
           gran::io::write_h5md_header(w, "runner-probe");
           w.write_string("/provenance", ctx.provenance().dump());
           w.write("/data", std::vector<double>(10, x));
-          if (x > 2) throw gran::cli::DataError(out, "failed after partial write");
+          if (x > 2) throw gran::DataError(out, "failed after partial write");
           w.commit();
         }
         std::cout << ctx.options().dump() << "\n";

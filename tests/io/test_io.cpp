@@ -8,7 +8,7 @@
 #include <regex>
 #include <sstream>
 
-#include "cli/errors.hpp"
+#include "base/errors.hpp"
 #include "io/h5.hpp"
 #include "io/h5md.hpp"
 #include "io/lammps_data.hpp"
@@ -134,7 +134,7 @@ TEST_CASE("foreign, truncated and corrupt files are refused with a clear message
   io::write_trajectory("full.h5", small_trajectory(), "probe");
   std::string bytes = slurp("full.h5");
   { std::ofstream("trunc.h5", std::ios::binary) << bytes.substr(0, bytes.size() / 2); }
-  CHECK_THROWS_AS(io::read_trajectory("trunc.h5"), cli::DataError);
+  CHECK_THROWS_AS(io::read_trajectory("trunc.h5"), DataError);
 }
 
 TEST_CASE("invalid contents are refused: negative radius, contact naming a missing particle") {

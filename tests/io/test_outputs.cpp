@@ -13,7 +13,7 @@
 #include <iterator>
 #include <thread>
 
-#include "cli/errors.hpp"
+#include "base/errors.hpp"
 #include "io/atomic_file.hpp"
 #include "io/h5.hpp"
 
@@ -228,7 +228,7 @@ TEST_CASE("an output lock refuses a second writer, is released on exit and survi
       try {
         io::OutputLock theirs(out);
         ::_exit(0);
-      } catch (const cli::DataError& e) {
+      } catch (const DataError& e) {
         ::_exit(std::string(e.what()).find("is being written by another process (pid " + std::to_string(::getppid())) !=
                         std::string::npos
                     ? 3

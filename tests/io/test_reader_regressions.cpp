@@ -10,7 +10,7 @@
 #include <iterator>
 
 #include "../fuzz/seeds.hpp"
-#include "cli/errors.hpp"
+#include "base/errors.hpp"
 #include "dem/biaxial.hpp"
 #include "dem/system.hpp"
 #include "io/h5.hpp"

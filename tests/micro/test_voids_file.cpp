@@ -6,7 +6,7 @@
 #include <string>
 
 #include "../topology/fixtures.hpp"
-#include "cli/errors.hpp"
+#include "base/errors.hpp"
 #include "jammed.hpp"
 #include "topology/topology.hpp"
 #include "voids_file.hpp"
@@ -59,5 +59,5 @@ TEST_CASE("voids file: write then read gives the same topology", "[micro][voids_
 }
 
 TEST_CASE("voids file: a file of another kind is refused", "[micro][voids_file]") {
-  CHECK_THROWS_AS(voids_file::read("/nonexistent/file.h5"), cli::DataError);
+  CHECK_THROWS_AS(voids_file::read("/nonexistent/file.h5"), DataError);
 }

@@ -3,7 +3,7 @@
 #include <cstdint>
 #include <cstring>
 
-#include "cli/errors.hpp"
+#include "base/errors.hpp"
 #include "io/sha256.hpp"
 
 namespace gran::biaxial_checkpoint {
@@ -41,7 +41,7 @@ std::string encode(const Binding& binding, const nlohmann::json& provenance, con
 }
 
 Contents decode(const std::string& b, const std::string& path) {
-  using cli::DataError;
+  using gran::DataError;
   if (b.size() < 8 || std::memcmp(b.data(), kMagic, 7) != 0)
     throw DataError(path, "not a biaxial-load checkpoint");
   if (b[7] != kMagic[7])

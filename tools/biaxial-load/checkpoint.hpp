@@ -32,7 +32,7 @@ struct Contents {
 
 std::string encode(const Binding& binding, const nlohmann::json& provenance, const std::vector<char>& state);
 
-// Checks magic, length and checksum, then parses. Throws cli::DataError(path, ...) on any defect.
+// Checks magic, length and checksum, then parses. Throws DataError(path, ...) on any defect.
 Contents decode(const std::string& bytes, const std::string& path);
 
 // How `now` differs from `saved`, one phrase per difference (empty: the checkpoint belongs to

@@ -44,16 +44,16 @@ gran::dem::BiaxialRun resume_from(const std::string& path, const ckpt_io::Bindin
   if (!diff.empty()) {
     std::string m = "checkpoint belongs to another run, not resumed: ";
     for (std::size_t k = 0; k < diff.size(); ++k) m += (k ? "; " : "") + diff[k];
-    throw gran::cli::UsageError(path + ": " + m + " (--restart discards it and starts afresh)");
+    throw gran::UsageError(path + ": " + m + " (--restart discards it and starts afresh)");
   }
   gran::dem::BiaxialRun run;
   std::size_t off = 0;
   try {
     run.deserialize(c.state, off);
   } catch (const std::exception& e) {
-    throw gran::cli::DataError(path, std::string("corrupt checkpoint: ") + e.what());
+    throw gran::DataError(path, std::string("corrupt checkpoint: ") + e.what());
   }
-  if (off != c.state.size()) throw gran::cli::DataError(path, "corrupt checkpoint: trailing bytes after the state");
+  if (off != c.state.size()) throw gran::DataError(path, "corrupt checkpoint: trailing bytes after the state");
   prov = c.provenance;
   return run;
 }
@@ -155,36 +155,36 @@ int main(int argc, char** argv) {
           a.frames.emplace_back();
           try {
             a.frames.back().assembly = gran::io::read_lammps_data(in);
-          } catch (const gran::cli::DataError& e) {
+          } catch (const gran::DataError& e) {
             if (!exists(in)) throw;
             const std::string why = e.what();
-            throw gran::cli::DataError(in, "not an HDF5 file, nor a LAMMPS data file (" +
+            throw gran::DataError(in, "not an HDF5 file, nor a LAMMPS data file (" +
                                                (why.rfind(in + ": ", 0) == 0 ? why.substr(in.size() + 2) : why) + ")");
           }
         } else {
           a = gran::io::read_frame(in, -1);
         }
-        if (a.frames.empty()) throw gran::cli::DataError(in, "no frame in the assembly file");
+        if (a.frames.empty()) throw gran::DataError(in, "no frame in the assembly file");
         if (!*opt_kappa) {
           p.kappa = 1e4;
           if (a.parameters.contains("gen-assembly") && a.parameters["gen-assembly"].contains("kappa") &&
               a.parameters["gen-assembly"]["kappa"].is_number())
             p.kappa = a.parameters["gen-assembly"]["kappa"].get<double>();
           if (!(p.kappa > 0 && p.kappa <= 1e9))
-            throw gran::cli::DataError(in, "gen-assembly kappa " + gran::cli::format_number(p.kappa) + " is not in (0, 1e9]: give --kappa");
+            throw gran::DataError(in, "gen-assembly kappa " + gran::cli::format_number(p.kappa) + " is not in (0, 1e9]: give --kappa");
         }
         p.eps_max = eps_max_pct / 100;
         p.eps_end = eps_end_pct / 100;
         p.reverse = !no_reverse;
-        if (p.reverse && !(p.eps_end < p.eps_max)) throw gran::cli::UsageError("--eps-end must be below --eps-max");
+        if (p.reverse && !(p.eps_end < p.eps_max)) throw gran::UsageError("--eps-end must be below --eps-max");
         for (double e : snaps_f)
           if (e > eps_max_pct)
-            throw gran::cli::UsageError("--snapshots-forward: " + gran::cli::format_number(e) + " lies beyond --eps-max " +
+            throw gran::UsageError("--snapshots-forward: " + gran::cli::format_number(e) + " lies beyond --eps-max " +
                                         gran::cli::format_number(eps_max_pct) + " (never reached)");
         if (p.reverse)
           for (double e : snaps_r)
             if (e > eps_max_pct || e < eps_end_pct)
-              throw gran::cli::UsageError("--snapshots-reverse: " + gran::cli::format_number(e) + " lies outside [--eps-end " +
+              throw gran::UsageError("--snapshots-reverse: " + gran::cli::format_number(e) + " lies outside [--eps-end " +
                                           gran::cli::format_number(eps_end_pct) + ", --eps-max " +
                                           gran::cli::format_number(eps_max_pct) + "] (never reached)");
         if (!snaps_f.empty()) p.snapshots_forward = percent_to_strain(snaps_f);
@@ -194,27 +194,27 @@ int main(int argc, char** argv) {
         bound.erase("input");
         bound.erase("output");
         bound.erase("author");  // metadata, not physics
-        const gran::biaxial_checkpoint::Binding binding{gran::cli::toolkit_version(), gran::io::sha256_file(in), bound};
+        const gran::biaxial_checkpoint::Binding binding{gran::toolkit_version(), gran::io::sha256_file(in), bound};
 
         nlohmann::json prov;
         gran::dem::BiaxialRun run;
         const bool have_ckpt = exists(ckpt);
         if (have_ckpt && !resume && !restart)
-          throw gran::cli::UsageError(ckpt + ": a checkpoint of an interrupted run exists: --resume continues it, "
+          throw gran::UsageError(ckpt + ": a checkpoint of an interrupted run exists: --resume continues it, "
                                       "--restart discards it");
         if (have_ckpt && resume) {
           run = resume_from(ckpt, binding, in, prov);
           ctx.progress("resuming from " + ckpt + " at step " + std::to_string(run.step()));
         } else {
           if (have_ckpt) {  // --restart
-            if (std::remove(ckpt.c_str()) != 0) throw gran::cli::DataError(ckpt, "cannot remove the old checkpoint");
+            if (std::remove(ckpt.c_str()) != 0) throw gran::DataError(ckpt, "cannot remove the old checkpoint");
             ctx.progress("discarded " + ckpt + " (--restart)");
           }
           const gran::Snapshot& s = a.frames.back();
           try {
             run = gran::dem::BiaxialRun(s.assembly, s.contacts, p);
           } catch (const std::invalid_argument& e) {
-            throw gran::cli::DataError(in, e.what());
+            throw gran::DataError(in, e.what());
           }
           prov = ctx.provenance();
           // the pre-settling (DemSystem at p0 with this contact law) is part of the run: say so
@@ -239,7 +239,7 @@ int main(int argc, char** argv) {
           try {
             run.advance(2000);
           } catch (const std::runtime_error& e) {
-            throw gran::cli::DataError(in, std::string("loading stopped: ") + e.what());
+            throw gran::DataError(in, std::string("loading stopped: ") + e.what());
           }
           const auto now = std::chrono::steady_clock::now();
           const double wall = std::chrono::duration<double>(now - t0).count();
@@ -258,7 +258,7 @@ int main(int argc, char** argv) {
           if (gran::cli::interrupt_requested()) {
             ctx.end_status();
             write_checkpoint(ckpt, binding, prov, run);
-            throw gran::cli::DataError(out, "interrupted by signal " + std::to_string(gran::cli::interrupt_signal()) +
+            throw gran::DataError(out, "interrupted by signal " + std::to_string(gran::cli::interrupt_signal()) +
                                                 "; checkpoint written to " + ckpt + " (rerun with --resume)");
           }
           if (!run.finished() &&

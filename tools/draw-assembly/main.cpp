@@ -53,7 +53,7 @@ int main(int argc, char** argv) {
       },
       [&](gran::cli::Context& ctx) {
         if (!png.empty() && out == "-")
-          throw gran::cli::UsageError("--png needs an SVG file (-o FILE), not stdout");
+          throw gran::UsageError("--png needs an SVG file (-o FILE), not stdout");
         ctx.add_output(out);
         if (!png.empty()) ctx.add_output(png);
         st.contacts = !no_contacts;
@@ -61,7 +61,7 @@ int main(int argc, char** argv) {
         st.voids = !no_voids;
         ctx.add_input(in);
         const gran::io::Trajectory t = gran::io::read_frame(in, frame);
-        if (t.frames.empty()) throw gran::cli::DataError(in, "no frame to draw");
+        if (t.frames.empty()) throw gran::DataError(in, "no frame to draw");
         const gran::Snapshot& s = t.frames.front();
         gran::topology::Topology topo;
         const gran::topology::Topology* tp = nullptr;
@@ -74,7 +74,7 @@ int main(int argc, char** argv) {
               tp = &topo;
             }
           if (!tp)
-            throw gran::cli::DataError(voids, "no frame with step " + std::to_string(s.step) + " and " +
+            throw gran::DataError(voids, "no frame with step " + std::to_string(s.step) + " and " +
                                                   std::to_string(s.assembly.size()) + " particles");
         }
         // SVG and PNG are prepared as temporaries (the converter reads the SVG's) and put in place
@@ -89,9 +89,9 @@ int main(int argc, char** argv) {
           else if (have("convert"))
             cmd = "convert svg:" + quote(svg.tmp_path()) + " png:" + quote(pic.tmp_path());
           else
-            throw gran::cli::DataError(png, "neither rsvg-convert nor ImageMagick convert is installed "
+            throw gran::DataError(png, "neither rsvg-convert nor ImageMagick convert is installed "
                                               "(Debian: apt-get install librsvg2-bin, or scripts/deps.sh study)");
-          if (std::system(cmd.c_str()) != 0) throw gran::cli::DataError(png, "PNG conversion failed (" + cmd + ")");
+          if (std::system(cmd.c_str()) != 0) throw gran::DataError(png, "PNG conversion failed (" + cmd + ")");
           pic.commit();
         }
         svg.commit();

@@ -20,8 +20,8 @@
 #include "samples_io.hpp"
 #include "study.hpp"
 
-using gran::cli::DataError;
-using gran::cli::UsageError;
+using gran::DataError;
+using gran::UsageError;
 using gran::entropy::Axis;
 using gran::entropy::Box;
 using gran::entropy::Samples;

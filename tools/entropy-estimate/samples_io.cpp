@@ -3,7 +3,7 @@
 #include <cmath>
 #include <sstream>
 
-#include "cli/errors.hpp"
+#include "base/errors.hpp"
 #include "io/atomic_file.hpp"
 #include "io/csr.hpp"
 #include "io/h5.hpp"
@@ -12,7 +12,7 @@
 
 namespace gran::entropy_tool {
 
-using cli::DataError;
+using gran::DataError;
 
 namespace {
 

@@ -4,13 +4,13 @@
 #include <cmath>
 #include <sstream>
 
-#include "cli/errors.hpp"
+#include "base/errors.hpp"
 #include "io/atomic_file.hpp"
 
 namespace gran::entropy_tool {
 
-using cli::DataError;
-using cli::UsageError;
+using gran::DataError;
+using gran::UsageError;
 using entropy::Axis;
 
 namespace {

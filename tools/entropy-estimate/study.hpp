@@ -17,7 +17,7 @@ namespace gran::entropy_tool {
 // ------------------------------------------------------------------ q^cs windows
 // An eps11 window LO:HI in percent, ends included (LO = HI selects one nominal strain).
 struct StrainWindow { double lo, hi; };
-// "25:30" or a comma list "22:22,25:30,30:30" (throws cli::UsageError naming `what`).
+// "25:30" or a comma list "22:22,25:30,30:30" (throws UsageError naming `what`).
 std::vector<StrainWindow> parse_windows(const std::string& s, const std::string& what);
 
 // biaxial-load takes a snapshot at the first step at or past each requested strain, so the

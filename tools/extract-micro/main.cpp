@@ -38,7 +38,7 @@ int main(int argc, char** argv) {
         const gran::io::Trajectory traj = gran::io::read_trajectory(in);
         const gran::voids_file::Frames vf = gran::voids_file::read(voids);
         if (vf.topo.size() != traj.frames.size())
-          throw gran::cli::DataError(voids, "has " + std::to_string(vf.topo.size()) + " frames, " + in +
+          throw gran::DataError(voids, "has " + std::to_string(vf.topo.size()) + " frames, " + in +
                                                 " has " + std::to_string(traj.frames.size()));
         gran::micro::Options opt;
         opt.movements = movements == "require"    ? gran::micro::MovementSource::kRequire
@@ -50,13 +50,13 @@ int main(int argc, char** argv) {
           std::ostringstream label;
           label << "frame " << k << " (step " << s.step << ")";
           if (vf.step[k] != s.step)
-            throw gran::cli::DataError(voids, label.str() + ": voids file frame is step " +
+            throw gran::DataError(voids, label.str() + ": voids file frame is step " +
                                                   std::to_string(vf.step[k]) + " (not made from " + in + "?)");
           gran::micro::Micro m;
           try {
             m = gran::micro::extract_micro(s, vf.topo[k], label.str(), opt);
           } catch (const gran::micro::MicroError& e) {
-            throw gran::cli::DataError(in, e.what());
+            throw gran::DataError(in, e.what());
           }
           // Exact identities: beyond tolerance is a defect of the input (or of this code).
           const auto& id = m.identities;
@@ -65,7 +65,7 @@ int main(int argc, char** argv) {
               std::ostringstream os;
               os << label.str() << ": identity " << what << " violated, relative residual " << v
                  << " > " << identity_tol;
-              throw gran::cli::DataError(in, os.str());
+              throw gran::DataError(in, os.str());
             }
           };
           check(id.particle_stress, "sum A_p sigma_p = A sigma");

@@ -86,20 +86,20 @@ int main(int argc, char** argv) {
         if (*opt_damp) q.damping = damp;
         if (mu_c >= 0) q.mu_compaction = mu_c;
         if (n_total >= 0 && (n_small >= 0 || n_large >= 0))
-          throw gran::cli::UsageError("give either -n/--count or --count-small/--count-large, not both");
+          throw gran::UsageError("give either -n/--count or --count-small/--count-large, not both");
         if (n_total >= 0) {
           q.n_small = static_cast<int>(std::lround(n_total * 468.0 / 676.0));
           q.n_large = n_total - q.n_small;
         }
         if (n_small >= 0) q.n_small = n_small;
         if (n_large >= 0) q.n_large = n_large;
-        if (q.n_small + q.n_large < 2) throw gran::cli::UsageError("need at least 2 disks (N < 2)");
-        if (!(q.d_small > 0) || !(q.d_large > 0)) throw gran::cli::UsageError("diameters must be > 0");
+        if (q.n_small + q.n_large < 2) throw gran::UsageError("need at least 2 disks (N < 2)");
+        if (!(q.d_small > 0) || !(q.d_large > 0)) throw gran::UsageError("diameters must be > 0");
         if (!(q.d_large / q.d_small >= 0.01 && q.d_large / q.d_small <= 100))
-          throw gran::cli::UsageError("--d-large / --d-small = " + gran::cli::format_number(q.d_large / q.d_small) +
+          throw gran::UsageError("--d-large / --d-small = " + gran::cli::format_number(q.d_large / q.d_small) +
                                       " is not in [0.01, 100]");
         if (!(q.gas_fraction > 0 && q.gas_fraction < 0.5))
-          throw gran::cli::UsageError("--gas-fraction must be in (0, 0.5)");
+          throw gran::UsageError("--gas-fraction must be in (0, 0.5)");
         q.seed = seed;
         ctx.set_seed(seed);
         auto prog = [&](const gran::dem::CompactionProgress& g) {
@@ -113,9 +113,9 @@ int main(int argc, char** argv) {
         try {
           r = gran::dem::compact(q, prog);
         } catch (const std::invalid_argument& e) {
-          throw gran::cli::UsageError(e.what());
+          throw gran::UsageError(e.what());
         } catch (const std::runtime_error& e) {
-          throw gran::cli::DataError(out, std::string("compaction failed: ") + e.what());
+          throw gran::DataError(out, std::string("compaction failed: ") + e.what());
         }
         ctx.end_status();
 

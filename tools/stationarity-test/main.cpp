@@ -17,8 +17,8 @@
 #include "io/h5md.hpp"
 #include "stats/stationarity.hpp"
 
-using gran::cli::DataError;
-using gran::cli::UsageError;
+using gran::DataError;
+using gran::UsageError;
 using json = nlohmann::json;
 
 namespace {

@@ -18,7 +18,7 @@
 #include "report.hpp"
 
 using json = nlohmann::json;
-using gran::cli::DataError;
+using gran::DataError;
 using gran::kForward;
 using gran::kReverse;
 

@@ -6,7 +6,7 @@
 #include <tuple>
 #include <algorithm>
 
-#include "cli/errors.hpp"
+#include "base/errors.hpp"
 #include "geometry/bulk.hpp"
 #include "io/csr.hpp"
 #include "io/h5.hpp"
@@ -110,7 +110,7 @@ MicroFrames read_micro_quantity(const std::string& path, const std::string& quan
   auto strain = r.read_double("/micro/strain");
   auto phase = r.read_int64("/micro/phase");
   const std::size_t T = phase.size();
-  if (strain.size() != 2 * T) throw cli::DataError(path, "/micro/strain: expected one [2] row per frame");
+  if (strain.size() != 2 * T) throw DataError(path, "/micro/strain: expected one [2] row per frame");
   io::check_offsets(path, "/micro/" + obj + "/offset", off, T, v.size());
   MicroFrames m;
   for (std::size_t k = 0; k < T; ++k) {

@@ -34,11 +34,11 @@ int main(int argc, char** argv) {
           std::ostringstream label;
           label << "frame " << k << " (step " << s.step << ")";
           if (s.contacts.empty())
-            throw gran::cli::DataError(in, label.str() + ": empty contact list (no particle graph)");
+            throw gran::DataError(in, label.str() + ": empty contact list (no particle graph)");
           try {
             f.topo.push_back(gran::topology::build_topology(s, label.str(), opt));
           } catch (const gran::topology::TopologyError& e) {
-            throw gran::cli::DataError(in, e.what());
+            throw gran::DataError(in, e.what());
           }
           f.step.push_back(s.step);
           f.time.push_back(s.time);

@@ -4,7 +4,7 @@
 #include <cmath>
 #include <cstdint>
 
-#include "cli/errors.hpp"
+#include "base/errors.hpp"
 #include "io/csr.hpp"
 #include "io/h5.hpp"
 #include "io/h5md.hpp"
@@ -142,10 +142,10 @@ Frames read(const std::string& path) {
   H5Reader r(path);
   const std::string G = "/voids";
   if (!r.exists(G) || !r.has_attr(G, "schema"))
-    throw cli::DataError(path, "not a voids file (no /voids group; written by topo-voids?)");
+    throw DataError(path, "not a voids file (no /voids group; written by topo-voids?)");
   const std::string schema = r.attr_string(G, "schema");
   if (schema.rfind("voids/1", 0) != 0)
-    throw cli::DataError(path, "unsupported voids schema '" + schema + "' (this build reads voids/1)");
+    throw DataError(path, "unsupported voids schema '" + schema + "' (this build reads voids/1)");
   Frames f;
   const I64 step = r.read_int64(G + "/step");
   f.step.assign(step.begin(), step.end());
@@ -154,7 +154,7 @@ Frames read(const std::string& path) {
   auto ints = [&](const std::string& p) { return r.read_int64(G + p); };
   const I64 po = ints("/particles/offset"), lo = ints("/links/offset"), ro = ints("/rotation/offset"),
             fo = ints("/faces/offset"), bo = ints("/boundary/offset");
-  if (f.time.size() != T) throw cli::DataError(path, "/voids/time and /voids/step differ in length");
+  if (f.time.size() != T) throw DataError(path, "/voids/time and /voids/step differ in length");
   const I64 rattler = ints("/particles/rattler"), degree = ints("/particles/degree"),
             rstart = ints("/particles/rotation_start"), lcontact = ints("/links/contact"),
             lpair = ints("/links/pair"), lshift = ints("/links/shift"), lface = ints("/links/face"),
@@ -163,7 +163,7 @@ Frames read(const std::string& path) {
             wind = ints("/faces/winding"), bnd = ints("/boundary/halfedge");
   const F64 area = r.read_double(G + "/faces/area"), solid = r.read_double(G + "/faces/solid_area"),
             ev = r.read_double(G + "/faces/void_ratio");
-  auto bad = [&](const std::string& what) { throw cli::DataError(path, "corrupt voids file: " + what); };
+  auto bad = [&](const std::string& what) { throw DataError(path, "corrupt voids file: " + what); };
   // Every offset table spans its arrays (starts at 0, never decreases, ends at their length) and
   // every array has one row (or one [2] row) per entry: checked before any is used as an index.
   io::check_offsets(path, G + "/particles/offset", po, T, rattler.size());

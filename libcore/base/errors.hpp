@@ -1,10 +1,10 @@
-// The two error kinds every tool reports (style.md: exit 1 data/runtime error, 2 usage error).
+// The base room (below io and cli): the two error kinds every tool reports (style.md: exit 1 data/runtime error, 2 usage error).
 // Thrown anywhere below a tool's main; the runner prints "tool: file: reason" and exits.
 #pragma once
 #include <stdexcept>
 #include <string>
 
-namespace gran::cli {
+namespace gran {
 
 // Bad or unreadable input, failed computation, failed write: exit code 1.
 struct DataError : std::runtime_error {
@@ -18,4 +18,4 @@ struct UsageError : std::runtime_error {
   explicit UsageError(const std::string& msg) : std::runtime_error(msg) {}
 };
 
-}  // namespace gran::cli
+}  // namespace gran
