@@ -25,12 +25,17 @@ t0=$(date +%s%N)
 ref_ms=$(( ($(date +%s%N) - t0) / 1000000 ))
 cd "$W/storm"
 RANDOM=20261217  # seeded: the same kill moments on every run of the test
+# The storm needs at least 10 kills before the run ends. The machine's load can make the stormed
+# runs much faster than the reference run that set the delays; if the run finishes first, the storm
+# starts over from the assembly with delays half as long (at most three times).
+for divisor in 8 16 32 64; do
+rm -f out.h5 out.h5.ckpt out.h5.xdmf out.h5.strain.xdmf
 kills=0 finished_early=0 attempt=0 resumed=0
 while [ $kills -lt "$KILLS" ]; do
   attempt=$((attempt + 1))
   [ $attempt -le $((3 * KILLS)) ] || fail "no progress after $attempt attempts"
   sig=$([ $((attempt % 2)) -eq 1 ] && echo KILL || echo TERM)
-  delay_ms=$((20 + RANDOM % (ref_ms / 8 + 1)))  # from start-up to an eighth of the whole run
+  delay_ms=$((20 + RANDOM % (ref_ms / divisor + 1)))  # from start-up to a fraction of the run
   "$BIAX" -q "${ARGS[@]}" --resume 2> err.txt &
   pid=$!
   sleep "$(printf '%d.%03d' $((delay_ms / 1000)) $((delay_ms % 1000)))"
@@ -53,6 +58,9 @@ while [ $kills -lt "$KILLS" ]; do
   [ ! -e out.h5 ] || fail "output exists after an interrupted run (SIG$sig, exit $rc)"
   kills=$((kills + 1))
   echo "kill $kills: SIG$sig after ${delay_ms} ms, exit $rc"
+done
+[ $kills -lt 10 ] || break
+echo "the run finished after $kills kills (delays up to 1/$divisor of the reference run): storm again"
 done
 if [ $finished_early -eq 0 ]; then
   "$BIAX" "${ARGS[@]}" --resume 2> res.txt || { cat res.txt; fail "final resume failed"; }
