@@ -1,7 +1,8 @@
 # One static library per room; rooms depend only on the rooms below them:
 #   base (errors, version) under everything;  model <- geometry <- dem, topology <- micro, picture ;  entropy, stats (arrays only) ;  io <- cli
+#   formats (every on-disk format) over io, micro, stats
 # Each room's own CMakeLists.txt defines target gran_<room> and alias gran::<room>.
-foreach(room base model geometry io cli dem topology micro picture entropy stats)
+foreach(room base model geometry io cli dem topology micro picture entropy stats formats)
   gran_skipped(${room} _skip)
   if(NOT _skip AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${room}/CMakeLists.txt)
     add_subdirectory(${room})

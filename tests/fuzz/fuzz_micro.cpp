@@ -1,12 +1,10 @@
-// Fuzz target: the micro file readers (entropy-estimate's open_micro / micro_frame for every
-// quantity and frame, study-report's read_micro_quantity). Input: an edit script
+// Fuzz target: the micro file readers (the micro/1 reader of libcore/formats: open / frame for every
+// quantity and frame, read_quantity). Input: an edit script
 // (fuzz_util.hpp) on the micro file of the two-frame seed trajectory.
 #include <hdf5.h>
 
+#include "formats/micro_file.hpp"
 #include "micro/quantities.hpp"
-#include "micro_file.hpp"
-#include "report.hpp"
-#include "samples_io.hpp"
 #include "seeds.hpp"
 #include "topology/topology.hpp"
 
@@ -34,12 +32,12 @@ extern "C" int LLVMFuzzerInitialize(int*, char***) {
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const std::string p = fuzz::mutated_copy(g_micro, data, size);
   try {
-    const auto f = gran::entropy_tool::open_micro(p);
+    const auto f = gran::micro_file::open(p);
     for (const auto& q : gran::micro::kQuantities) {
       const std::string name = std::string(q.group) + "/" + std::string(q.name);
       for (std::size_t k = 0; k < 3; ++k) {
         try {
-          (void)gran::entropy_tool::micro_frame(f, name, k);
+          (void)gran::micro_file::frame(f, name, k);
         } catch (const std::exception&) {
         }
       }
@@ -47,7 +45,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     for (const auto& [joint, members] : f.joints)
       for (const auto& m : members) {
         try {
-          (void)gran::entropy_tool::micro_frame(f, m, 0);
+          (void)gran::micro_file::frame(f, m, 0);
         } catch (const std::exception&) {
         }
       }
@@ -55,7 +53,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   }
   for (const char* q : {"particles/stress_pressure", "contacts/orientation", "contacts/journal"}) {
     try {
-      (void)gran::report::read_micro_quantity(p, q);
+      (void)gran::micro_file::read_quantity(p, q);
     } catch (const std::exception&) {
     }
   }

@@ -11,15 +11,11 @@ target_link_libraries(runner_probe PRIVATE gran_cli)
 add_test(NAME cli_runner_exit_codes
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_runner.sh $<TARGET_FILE:runner_probe>)
 
-# Readers against corrupt files: the regressions of the fuzz targets (tests/fuzz/README.md). The
-# readers of entropy-estimate, extract-micro and study-report are compiled in from their tools.
-set(_tools ${PROJECT_SOURCE_DIR}/tools)
-add_executable(reader_regression_tests test_reader_regressions.cpp ${_tools}/extract-micro/micro_file.cpp
-               ${_tools}/entropy-estimate/samples_io.cpp ${_tools}/study-report/report.cpp)
-target_include_directories(reader_regression_tests PRIVATE ${_tools}/entropy-estimate ${_tools}/extract-micro
-                           ${_tools}/study-report)
-target_link_libraries(reader_regression_tests PRIVATE gran_voids_file gran::micro gran::topology gran::dem gran::io
-                      gran::cli gran::entropy gran::stats gran::geometry Catch2::Catch2WithMain)
+# Readers against corrupt files: the regressions of the fuzz targets (tests/fuzz/README.md); the
+# readers are those of the formats room (micro/1, plain samples) and of topo-voids.
+add_executable(reader_regression_tests test_reader_regressions.cpp)
+target_link_libraries(reader_regression_tests PRIVATE gran::formats gran_voids_file gran::micro gran::topology gran::dem
+                      gran::io gran::cli gran::geometry Catch2::Catch2WithMain)
 target_compile_definitions(reader_regression_tests PRIVATE TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
 gran_warnings(reader_regression_tests)
 catch_discover_tests(reader_regression_tests TEST_PREFIX "io: ")

@@ -13,12 +13,10 @@
 #include "base/errors.hpp"
 #include "dem/biaxial.hpp"
 #include "dem/system.hpp"
+#include "formats/micro_file.hpp"
 #include "io/h5.hpp"
 #include "io/lammps_data.hpp"
 #include "micro/micro.hpp"
-#include "micro_file.hpp"
-#include "report.hpp"
-#include "samples_io.hpp"
 #include "topology/topology.hpp"
 #include "voids_file.hpp"
 
@@ -129,15 +127,15 @@ TEST_CASE("micro file: decreasing offsets are refused by both readers", "[io][co
   std::vector<std::int64_t> o = ints(p, "/micro/contacts/offset");
   REQUIRE(o == std::vector<std::int64_t>{0, 72, 144});
   replace(p, "/micro/contacts/offset", std::vector<std::int64_t>{0, 150, 144}, {3});
-  const auto f = entropy_tool::open_micro(p);
-  CHECK_THROWS_WITH(entropy_tool::micro_frame(f, "contacts/orientation", 1), Contains("decreases at frame 1"));
-  CHECK_THROWS_WITH(report::read_micro_quantity(p, "contacts/orientation"), Contains("decreases at frame 1"));
+  const auto f = micro_file::open(p);
+  CHECK_THROWS_WITH(micro_file::frame(f, "contacts/orientation", 1), Contains("decreases at frame 1"));
+  CHECK_THROWS_WITH(micro_file::read_quantity(p, "contacts/orientation"), Contains("decreases at frame 1"));
 }
 
 TEST_CASE("micro file: a NaN phase and a joint naming a number are refused", "[io][corrupt]") {
   std::string p = write_micro();
   replace(p, "/micro/phase", std::vector<double>{NAN, 1}, {2});
-  CHECK_THROWS_WITH(entropy_tool::open_micro(p), Contains("/micro/phase holds a non-integer value"));
+  CHECK_THROWS_WITH(micro_file::open(p), Contains("/micro/phase holds a non-integer value"));
   p = write_micro();
   {
     const hid_t fid = H5Fopen(p.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
@@ -146,7 +144,7 @@ TEST_CASE("micro file: a NaN phase and a joint naming a number are refused", "[i
     H5Gclose(g);
     H5Fclose(fid);
   }
-  CHECK_THROWS_WITH(entropy_tool::open_micro(p), Contains("members must be dataset names"));
+  CHECK_THROWS_WITH(micro_file::open(p), Contains("members must be dataset names"));
 }
 
 TEST_CASE("H5MD: a string dataset or attribute holding two strings is refused", "[io][corrupt]") {

@@ -14,10 +14,11 @@
 #include "cli/runner.hpp"
 #include "cli/validators.hpp"
 #include "entropy/estimate.hpp"
+#include "formats/micro_file.hpp"
+#include "formats/samples.hpp"
 #include "io/atomic_file.hpp"
 #include "io/h5.hpp"
 #include "micro/quantities.hpp"
-#include "samples_io.hpp"
 #include "study.hpp"
 
 using gran::DataError;
@@ -61,17 +62,10 @@ std::pair<double, double> parse_range(const std::string& s, const std::string& w
   }
 }
 
-// The file behind a sample spec ("FILE.h5:/dataset" -> FILE.h5).
-std::string file_of(const std::string& spec) {
-  const auto c = spec.rfind(':');
-  if (c != std::string::npos && c > 0 && gran::io::is_hdf5(spec.substr(0, c))) return spec.substr(0, c);
-  return spec;
-}
-
 // The quantities of a study run: the twenty (non-auxiliary) and the joints, or the --quantities
 // list; each with its joint members (empty = a single quantity).
 std::vector<std::pair<std::string, std::vector<std::string>>> study_selection(
-    const gran::entropy_tool::MicroFile& f, const std::vector<std::string>& quantities, bool no_joints) {
+    const gran::micro_file::MicroFile& f, const std::vector<std::string>& quantities, bool no_joints) {
   std::vector<std::pair<std::string, std::vector<std::string>>> sel;
   if (quantities.empty()) {
     for (const auto& q : gran::micro::kQuantities)
@@ -92,8 +86,8 @@ std::vector<std::pair<std::string, std::vector<std::string>>> study_selection(
 // choose_axis), written as a boxes file for --boxes.
 int write_boxes(gran::cli::Context& ctx, const std::vector<std::string>& paths, const std::string& out) {
   using gran::entropy_tool::DataRange;
-  std::vector<gran::entropy_tool::MicroFile> files;
-  for (const auto& p : paths) { ctx.add_input(p); files.push_back(gran::entropy_tool::open_micro(p)); }
+  std::vector<gran::micro_file::MicroFile> files;
+  for (const auto& p : paths) { ctx.add_input(p); files.push_back(gran::micro_file::open(p)); }
   json boxes = json::object();
   for (const auto& q : gran::micro::kQuantities) {
     if (q.kind == "auxiliary") continue;
@@ -106,7 +100,7 @@ int write_boxes(gran::cli::Context& ctx, const std::vector<std::string>& paths, 
       present = true;
       for (std::size_t k = 0; k < f.phase.size(); ++k) {
         if (q.kind == "movement" && !f.has_movements[k]) continue;
-        const Samples X = gran::entropy_tool::micro_frame(f, name, k);
+        const Samples X = gran::micro_file::frame(f, name, k);
         if (range.size() < std::size_t(X.cols())) range.resize(std::size_t(X.cols()));
         for (Eigen::Index j = 0; j < X.cols(); ++j)
           for (Eigen::Index i = 0; i < X.rows(); ++i) range[std::size_t(j)].add(X(i, j));
@@ -306,11 +300,11 @@ int main(int argc, char** argv) {
         };
         if (!samples.empty()) {
           // ------------------------------------------------------------- plain samples
-          if (samples != "-") ctx.add_input(file_of(samples));
-          Samples X = gran::entropy_tool::read_samples(samples);
+          if (samples != "-") ctx.add_input(gran::samples::file_of(samples));
+          Samples X = gran::samples::read(samples);
           Samples Y;
           if (!reference.empty()) {
-            Y = gran::entropy_tool::read_samples(reference);
+            Y = gran::samples::read(reference);
             if (Y.cols() != X.cols()) throw DataError(reference, "has " + std::to_string(Y.cols()) + " columns, the sample " + std::to_string(X.cols()));
           }
           const std::size_t d = std::size_t(X.cols());
@@ -353,15 +347,15 @@ int main(int argc, char** argv) {
             if (Y.size()) Y = gran::entropy::dequantise(Y, w, seed + 1);
             ctx.progress("dequantised with U(-w/2, w/2): h = H_discrete + sum ln w");
           }
-          if (!reference.empty() && reference != "-") ctx.add_input(file_of(reference));
+          if (!reference.empty() && reference != "-") ctx.add_input(gran::samples::file_of(reference));
           Row base;
           base.quantity = samples;
           base.reference = reference;
           run_one(X, reference.empty() ? nullptr : &Y, box, base);
         } else {
           // ------------------------------------------------------------- study
-          std::vector<gran::entropy_tool::MicroFile> files;
-          for (const auto& f : study) { ctx.add_input(f); files.push_back(gran::entropy_tool::open_micro(f)); }
+          std::vector<gran::micro_file::MicroFile> files;
+          for (const auto& f : study) { ctx.add_input(f); files.push_back(gran::micro_file::open(f)); }
           const std::size_t T = files[0].phase.size();
           for (const auto& f : files) {
             if (f.phase.size() != T) throw DataError(f.path, "has " + std::to_string(f.phase.size()) + " frames, " + files[0].path + " has " + std::to_string(T));
@@ -439,7 +433,7 @@ int main(int argc, char** argv) {
                 if (movement && !f.has_movements[k]) continue;
                 Samples P;
                 for (std::size_t c = 0; c < cols.size(); ++c) {
-                  Samples S = gran::entropy_tool::micro_frame(f, cols[c], k);
+                  Samples S = gran::micro_file::frame(f, cols[c], k);
                   if (c == 0) P = S;
                   else {
                     if (S.rows() != P.rows()) throw DataError(f.path, "joint members differ in rows");

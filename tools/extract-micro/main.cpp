@@ -6,8 +6,8 @@
 #include "cli/runner.hpp"
 #include "cli/validators.hpp"
 #include "io/h5md.hpp"
+#include "formats/micro_file.hpp"
 #include "micro/micro.hpp"
-#include "micro_file.hpp"
 #include "voids_file.hpp"
 
 int main(int argc, char** argv) {

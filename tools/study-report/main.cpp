@@ -365,8 +365,8 @@ int main(int argc, char** argv) {
           std::string csv;  // both densities in one table, one header
           for (auto [d, files] : {std::pair{"dense", &dense_micro}, std::pair{"loose", &loose_micro}}) {
             if (files->empty()) continue;
-            std::vector<gran::report::MicroFrames> m;
-            for (auto& f : *files) m.push_back(gran::report::read_micro_quantity(f, q));
+            std::vector<gran::micro_file::QuantityFrames> m;
+            for (auto& f : *files) m.push_back(gran::micro_file::read_quantity(f, q));
             std::vector<double> fr;
             for (double e : density_strains) fr.push_back(e / 100);
             csv += gran::report::density_csv(d, q, m, fr, 60);

@@ -8,8 +8,6 @@
 
 #include "base/errors.hpp"
 #include "geometry/bulk.hpp"
-#include "io/csr.hpp"
-#include "io/h5.hpp"
 
 namespace gran::report {
 
@@ -101,28 +99,8 @@ std::string entropy_csv(const std::string& density, const nlohmann::json& result
   return o.str();
 }
 
-MicroFrames read_micro_quantity(const std::string& path, const std::string& quantity) {
-  io::H5Reader r(path);
-  auto obj = quantity.substr(0, quantity.find('/'));
-  r.require("/micro/" + quantity);
-  auto off = r.read_int64("/micro/" + obj + "/offset");
-  auto v = r.read_double("/micro/" + quantity);
-  auto strain = r.read_double("/micro/strain");
-  auto phase = r.read_int64("/micro/phase");
-  const std::size_t T = phase.size();
-  if (strain.size() != 2 * T) throw DataError(path, "/micro/strain: expected one [2] row per frame");
-  io::check_offsets(path, "/micro/" + obj + "/offset", off, T, v.size());
-  MicroFrames m;
-  for (std::size_t k = 0; k < T; ++k) {
-    m.strain.push_back(strain[2 * k]);
-    m.phase.push_back(static_cast<int>(phase[k]));
-    m.values.emplace_back(v.begin() + off[k], v.begin() + off[k + 1]);
-  }
-  return m;
-}
-
 std::string density_csv(const std::string& density, const std::string& quantity,
-                        const std::vector<MicroFrames>& files, const std::vector<double>& strains, int bins) {
+                        const std::vector<micro_file::QuantityFrames>& files, const std::vector<double>& strains, int bins) {
   // pooled values per requested strain: the forward frame nearest to it in each file
   std::vector<std::vector<double>> pooled(strains.size());
   std::vector<double> all;

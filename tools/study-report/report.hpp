@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "formats/micro_file.hpp"
 #include "io/h5md.hpp"
 
 namespace gran::report {
@@ -36,14 +37,8 @@ std::string entropy_csv(const std::string& density, const nlohmann::json& result
 // rows density,quantity,strain_percent,x,pdf,bin_width without header (x = bin centre; range:
 // 0.5-99.5 percentiles of everything pooled for the density, so a few extreme values do not flatten
 // the picture; pdf = count / (n w), so a curve integrates to its share inside the range).
-struct MicroFrames {  // one micro file's frames of one quantity
-  std::vector<double> strain;  // eps11 per frame
-  std::vector<int> phase;
-  std::vector<std::vector<double>> values;  // per frame
-};
-MicroFrames read_micro_quantity(const std::string& path, const std::string& quantity);
 std::string density_csv(const std::string& density, const std::string& quantity,
-                        const std::vector<MicroFrames>& files, const std::vector<double>& strains, int bins);
+                        const std::vector<micro_file::QuantityFrames>& files, const std::vector<double>& strains, int bins);
 
 // tables/README.md: the units and meaning of every column (the CSVs carry none)
 std::string tables_readme(double bin);

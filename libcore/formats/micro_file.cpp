@@ -1,10 +1,13 @@
-// Micro file output (layout in micro_file.hpp and QUANTITIES.md).
-#include "micro_file.hpp"
+// micro/1 writer and reader (layout in micro_file.hpp and QUANTITIES.md).
+#include "formats/micro_file.hpp"
 
+#include <cmath>
 #include <cstdint>
 #include <functional>
 #include <stdexcept>
 
+#include "base/errors.hpp"
+#include "io/csr.hpp"
 #include "io/h5.hpp"
 #include "io/h5md.hpp"
 #include "micro/quantities.hpp"
@@ -192,6 +195,90 @@ void write(const std::string& path, const Frames& f, const std::string& creator)
   w.write_string("/provenance", f.provenance.dump(),
                  {"", "", "JSON array, one record per tool run (data-model.md Provenance)"});
   w.commit();
+}
+
+// ---------------------------------------------------------------------------- reader
+
+MicroFile open(const std::string& path) {
+  io::H5Reader r(path);
+  if (!r.exists("/micro")) throw DataError(path, "no /micro group: not an extract-micro file");
+  // a file without the attribute is read as micro/1 (hand-made files of the tests carry none)
+  if (r.has_attr("/micro", "schema") && r.attr_string("/micro", "schema") != kSchema)
+    throw DataError(path, "/micro@schema is '" + r.attr_string("/micro", "schema") + "', this reader reads " + kSchema);
+  MicroFile f;
+  f.path = path;
+  // phase and has_movements are small integers; a NaN or 1e300 cast to int is undefined
+  auto small_int = [&](double x, const char* what) {
+    if (!(std::abs(x) <= 1e6) || x != std::floor(x)) throw DataError(path, std::string(what) + " holds a non-integer value");
+    return static_cast<int>(x);
+  };
+  for (double p : r.read_double("/micro/phase")) f.phase.push_back(small_int(p, "/micro/phase"));
+  const std::size_t T = f.phase.size();
+  const std::vector<double> e = r.read_double("/micro/strain");
+  if (e.size() != 2 * T) throw DataError(path, "/micro/strain: expected one [2] row per frame");
+  for (std::size_t k = 0; k < T; ++k) { f.eps11.push_back(e[2 * k]); f.eps22.push_back(e[2 * k + 1]); }
+  if (r.exists("/micro/has_movements")) {
+    for (double h : r.read_double("/micro/has_movements")) f.has_movements.push_back(small_int(h, "/micro/has_movements"));
+    if (f.has_movements.size() != T) throw DataError(path, "/micro/has_movements: expected one value per frame");
+  } else {
+    f.has_movements.assign(T, 1);
+  }
+  for (const char* g : {"particles", "voids", "contacts"}) {
+    const std::string p = std::string("/micro/") + g + "/offset";
+    if (!r.exists(p)) continue;
+    auto& o = f.offsets[g];
+    for (auto x : r.read_int64(p)) o.push_back(x);
+    if (o.size() != T + 1) throw DataError(path, p + ": expected T+1 offsets");
+  }
+  if (r.has_attr("/micro", "joints")) {
+    const auto j = nlohmann::json::parse(r.attr_string("/micro", "joints"), nullptr, false);
+    if (j.is_object())
+      for (auto it = j.begin(); it != j.end(); ++it)
+        if (it.value().is_array())
+          for (auto& m : it.value()) {
+            if (!m.is_string()) throw DataError(path, "/micro@joints: members must be dataset names");
+            f.joints[it.key()].push_back(m.get<std::string>());
+          }
+  }
+  return f;
+}
+
+Eigen::MatrixXd frame(const MicroFile& f, const std::string& quantity, std::size_t k) {
+  const auto slash = quantity.find('/');
+  if (slash == std::string::npos) throw DataError(f.path, "quantity '" + quantity + "' is not group/name");
+  const std::string group = quantity.substr(0, slash);
+  auto it = f.offsets.find(group);
+  if (it == f.offsets.end()) throw DataError(f.path, "no /micro/" + group + "/offset");
+  if (k + 1 >= it->second.size()) throw DataError(f.path, "frame " + std::to_string(k) + " out of range");
+  auto c = f.cache.find(quantity);
+  if (c == f.cache.end()) {
+    io::H5Reader r(f.path);
+    r.require("/micro/" + quantity);
+    io::Shape sh;
+    std::vector<double> data = r.read_double("/micro/" + quantity, &sh);
+    c = f.cache.emplace(quantity, std::make_pair(std::move(data), sh.size() == 2 ? long(sh[1]) : 1L)).first;
+  }
+  const std::vector<double>& v = c->second.first;
+  const Eigen::Index d = c->second.second;
+  if (d <= 0 || v.size() % std::size_t(d) != 0) throw DataError(f.path, quantity + ": rows do not match the offsets");
+  io::check_offsets(f.path, "/micro/" + group + "/offset", it->second, it->second.size() - 1, v.size() / std::size_t(d));
+  const long long a = it->second[k], b = it->second[k + 1];
+  Eigen::MatrixXd X(Eigen::Index(b - a), d);
+  for (long long i = a; i < b; ++i)
+    for (Eigen::Index j = 0; j < d; ++j) X(Eigen::Index(i - a), j) = v[std::size_t(i * d + j)];
+  return X;
+}
+
+QuantityFrames read_quantity(const std::string& path, const std::string& quantity) {
+  const MicroFile f = open(path);
+  QuantityFrames m;
+  for (std::size_t k = 0; k < f.frames(); ++k) {
+    const Eigen::MatrixXd X = frame(f, quantity, k);
+    m.strain.push_back(f.eps11[k]);
+    m.phase.push_back(f.phase[k]);
+    m.values.emplace_back(X.col(0).data(), X.col(0).data() + X.rows());
+  }
+  return m;
 }
 
 }  // namespace gran::micro_file
