@@ -1,6 +1,6 @@
 # One static library per room; rooms depend only on the rooms below them:
 #   base (errors, version) under everything;  model <- geometry <- dem, topology <- micro, picture ;  entropy, stats (arrays only) ;  io <- cli
-#   formats (every on-disk format) over io, micro, stats
+#   formats (every on-disk format: H5MD, LAMMPS data, micro/1, plain samples) over io and the rooms whose values it stores
 # Each room's own CMakeLists.txt defines target gran_<room> and alias gran::<room>.
 foreach(room base model geometry io cli dem topology micro picture entropy stats formats)
   gran_skipped(${room} _skip)

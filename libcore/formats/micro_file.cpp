@@ -7,9 +7,9 @@
 #include <stdexcept>
 
 #include "base/errors.hpp"
+#include "formats/h5md.hpp"
 #include "io/csr.hpp"
 #include "io/h5.hpp"
-#include "io/h5md.hpp"
 #include "micro/quantities.hpp"
 
 namespace gran::micro_file {
@@ -55,7 +55,7 @@ void write(const std::string& path, const Frames& f, const std::string& creator)
   const std::size_t T = f.micro.size();
   const hsize_t hT = T, hT1 = T + 1;
   H5Writer w(path);
-  io::write_h5md_header(w, creator);
+  h5md::write_header(w, creator);
   const std::string G = "/micro";
   w.create_group(G);
   w.attr(G, "schema", std::string(kSchema));

@@ -4,11 +4,11 @@
 #include <cstdio>
 #include <cstdlib>
 
-#include "io/h5md.hpp"
+#include "formats/h5md.hpp"
 
 int main(int argc, char** argv) {
   if (argc < 2) { std::fprintf(stderr, "usage: %s traj.h5 [phase] [lo] [hi]\n", argv[0]); return 2; }
-  const auto t = gran::io::read_trajectory(argv[1]);
+  const auto t = gran::h5md::read_trajectory(argv[1]);
   const int phase = argc > 2 ? std::atoi(argv[2]) : 1;
   const double lo = argc > 3 ? std::atof(argv[3]) : 0.2, hi = argc > 4 ? std::atof(argv[4]) : 0.3;
   double qp = 0, e = 0, qp2 = 0;

@@ -10,8 +10,8 @@
 
 #include "dem/biaxial.hpp"
 #include "dem/system.hpp"
-#include "io/h5md.hpp"
-#include "io/lammps_data.hpp"
+#include "formats/h5md.hpp"
+#include "formats/lammps_data.hpp"
 
 int main(int argc, char** argv) {
   if (argc == 2 && std::string(argv[1]) == "--kernel") {  // which pair pass this build runs
@@ -29,7 +29,7 @@ int main(int argc, char** argv) {
   const std::string data = argv[5];
   const double kappa = argc > 6 ? std::atof(argv[6]) : 1e4;
   const double skin = argc > 7 ? std::atof(argv[7]) : 0.1;
-  const gran::io::Trajectory t = gran::io::read_frame(in, -1);
+  const gran::h5md::Trajectory t = gran::h5md::read_frame(in, -1);
   const gran::Assembly& a = t.frames.back().assembly;
   gran::Assembly b;
   const double L1 = a.cell.H(0, 0), L2 = a.cell.H(1, 1);
@@ -47,7 +47,7 @@ int main(int argc, char** argv) {
         b.angular_velocity.push_back(0.0);
         b.rotation.push_back(0.0);
       }
-  gran::io::write_lammps_data(data, b, "dem_throughput tile " + std::to_string(tile));
+  gran::lammps::write_data(data, b, "dem_throughput tile " + std::to_string(tile));
   gran::dem::BiaxialParams p;
   p.kappa = kappa;
   p.dt = dt;

@@ -16,9 +16,9 @@
 #include <vector>
 
 #include "../micro/jammed.hpp"
+#include "formats/h5md.hpp"
+#include "formats/lammps_data.hpp"
 #include "geometry/bulk.hpp"
-#include "io/h5md.hpp"
-#include "io/lammps_data.hpp"
 #include "micro/micro.hpp"
 #include "topology/topology.hpp"
 
@@ -75,10 +75,10 @@ int main(int argc, char** argv) {
   }
   try {
     Snapshot own;
-    if (!h5.empty()) own = io::read_frame(h5, -1).frames.at(0);
+    if (!h5.empty()) own = h5md::read_frame(h5, -1).frames.at(0);
     const Assembly base = synthetic ? fixtures::jammed(676, 0.86, 1).assembly
                           : !h5.empty() ? own.assembly
-                                        : io::read_lammps_data(data);
+                                        : lammps::read_data(data);
     Snapshot s;
     s.assembly = tile(base, k);
     Assembly& a = s.assembly;
@@ -123,10 +123,10 @@ int main(int argc, char** argv) {
       tt.push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());
       tm.push_back(std::chrono::duration<double, std::milli>(t2 - t1).count());
     }
-    io::Trajectory traj;
+    h5md::Trajectory traj;
     traj.frames = {s};
-    io::write_trajectory(out + ".h5", traj, "micro_bench");
-    io::write_lammps_data(out + ".data", a, "micro_bench tile " + std::to_string(k));
+    h5md::write_trajectory(out + ".h5", traj, "micro_bench");
+    lammps::write_data(out + ".data", a, "micro_bench tile " + std::to_string(k));
     std::printf("%zu %.3f %.3f %d %d %d %.4f %.3f %.4f\n", a.size(), median(tt), median(tm), topo.inv.n_nodes,
                 topo.inv.n_links, topo.inv.n_voids, m.bulk.rattler_fraction, m.bulk.coordination_rattler_free,
                 m.bulk.void_ratio);

@@ -17,9 +17,9 @@ add_test(NAME dem_gen_assembly_cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/gen_
 add_test(NAME dem_biaxial_load_kill_resume COMMAND bash
          ${CMAKE_CURRENT_SOURCE_DIR}/biaxial_resume.sh $<TARGET_FILE:gen-assembly> $<TARGET_FILE:biaxial-load>)
 add_executable(dem_throughput ${PROJECT_SOURCE_DIR}/tests/bench/dem_throughput.cpp)
-target_link_libraries(dem_throughput PRIVATE gran::dem gran::io)
+target_link_libraries(dem_throughput PRIVATE gran::dem gran::formats gran::io)
 add_executable(dem_series_stats ${PROJECT_SOURCE_DIR}/tests/bench/dem_series_stats.cpp)
-target_link_libraries(dem_series_stats PRIVATE gran::io)
+target_link_libraries(dem_series_stats PRIVATE gran::formats gran::io)
 add_test(NAME dem_biaxial_checkpoint_binding COMMAND bash
          ${CMAKE_CURRENT_SOURCE_DIR}/biaxial_checkpoint_binding.sh $<TARGET_FILE:gen-assembly> $<TARGET_FILE:biaxial-load>)
 add_test(NAME dem_biaxial_kill_storm COMMAND bash

@@ -16,7 +16,7 @@ using Catch::Contains;
 namespace {
 
 micro_file::Frames seed_frames() {
-  const io::Trajectory t = fuzz::seed_trajectory(true);
+  const h5md::Trajectory t = fuzz::seed_trajectory(true);
   micro_file::Frames f;
   for (const auto& s : t.frames) {
     f.step.push_back(s.step);
@@ -97,6 +97,6 @@ TEST_CASE("micro/1: a file of another schema is refused naming the file", "[form
   CHECK_THROWS_WITH(micro_file::open(p), Contains(p + ": /micro@schema is 'micro/2'"));
   // and a trajectory is not a micro file
   const std::string t = fuzz::scratch_path("not-micro.h5");
-  io::write_trajectory(t, fuzz::seed_trajectory(true), "test");
+  h5md::write_trajectory(t, fuzz::seed_trajectory(true), "test");
   CHECK_THROWS_WITH(micro_file::open(t), Contains(t + ": no /micro group"));
 }

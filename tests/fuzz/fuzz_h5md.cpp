@@ -1,4 +1,4 @@
-// Fuzz target: the H5MD reader (assemblies and trajectories: io::read_trajectory, read_frame,
+// Fuzz target: the H5MD reader (assemblies and trajectories: h5md::read_trajectory, read_frame,
 // check_granular_file), then what the tools do with an accepted file (topology and micro
 // quantities of each frame). Input: first byte picks the seed (assembly / trajectory), the rest
 // is an edit script (fuzz_util.hpp). Contract: a DataError (any std::exception) or a result
@@ -15,7 +15,7 @@ namespace {
 
 std::vector<char> g_assembly, g_trajectory;
 
-void check_promises(const gran::io::Trajectory& t) {
+void check_promises(const gran::h5md::Trajectory& t) {
   for (const gran::Snapshot& s : t.frames) {
     const std::size_t n = s.assembly.size();
     if (s.assembly.radius.size() != n) __builtin_trap();
@@ -26,7 +26,7 @@ void check_promises(const gran::io::Trajectory& t) {
   }
 }
 
-void consume(const gran::io::Trajectory& t) {
+void consume(const gran::h5md::Trajectory& t) {
   check_promises(t);
   for (std::size_t k = 0; k < t.frames.size() && k < 3; ++k) {
     try {
@@ -52,15 +52,15 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   if (size < 1) return 0;
   const std::string p = fuzz::mutated_copy((data[0] & 1) ? g_trajectory : g_assembly, data + 1, size - 1);
   try {
-    gran::io::check_granular_file(p);
+    gran::h5md::check_granular_file(p);
   } catch (const std::exception&) {
   }
   try {
-    consume(gran::io::read_trajectory(p));
+    consume(gran::h5md::read_trajectory(p));
   } catch (const std::exception&) {
   }
   try {
-    consume(gran::io::read_frame(p, (data[0] & 2) ? -1 : 0));
+    consume(gran::h5md::read_frame(p, (data[0] & 2) ? -1 : 0));
   } catch (const std::exception&) {
   }
   return 0;

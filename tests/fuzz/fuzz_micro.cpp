@@ -14,7 +14,7 @@ std::vector<char> g_micro;
 
 extern "C" int LLVMFuzzerInitialize(int*, char***) {
   H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
-  const gran::io::Trajectory t = fuzz::seed_trajectory(true);
+  const gran::h5md::Trajectory t = fuzz::seed_trajectory(true);
   gran::micro_file::Frames f;
   for (const auto& s : t.frames) {
     f.step.push_back(s.step);

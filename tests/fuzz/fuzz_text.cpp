@@ -1,15 +1,15 @@
 // Fuzz target: the plain-text readers, chosen by the first input byte: entropy-estimate's
 // samples (samples::read of libcore/formats: whitespace/comma columns, comments, header), the LAMMPS data reader
-// (io::read_lammps_data), and the provenance reader of JSON files (io::read_chain, merge_chain).
+// (lammps::read_data), and the provenance reader of JSON files (io::read_chain, merge_chain).
 // The rest of the input is the file. Contract: a DataError (any std::exception) or a value that
 // keeps the reader's promises (samples of one width; an assembly with positive finite
 // radii, masses and inertias, finite positions inside an invertible cell).
 #include <cmath>
 
 #include "entropy/common.hpp"
+#include "formats/lammps_data.hpp"
 #include "formats/samples.hpp"
 #include "fuzz_util.hpp"
-#include "io/lammps_data.hpp"
 #include "io/provenance.hpp"
 
 namespace {
@@ -43,7 +43,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   try {
     switch (data[0] % 3) {
       case 0: check_samples(gran::samples::read(p)); break;
-      case 1: check_assembly(gran::io::read_lammps_data(p)); break;
+      case 1: check_assembly(gran::lammps::read_data(p)); break;
       default: {
         nlohmann::json chain = gran::io::read_chain(p);
         gran::io::merge_chain(chain, gran::io::read_chain(p));

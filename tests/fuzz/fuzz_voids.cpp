@@ -9,7 +9,7 @@
 #include "voids_file.hpp"
 
 namespace {
-gran::io::Trajectory g_traj;
+gran::h5md::Trajectory g_traj;
 std::vector<char> g_voids;
 }  // namespace
 

@@ -7,15 +7,15 @@
 #include <vector>
 
 #include "../topology/fixtures.hpp"
+#include "formats/h5md.hpp"
 #include "fuzz_util.hpp"
 #include "geometry/bulk.hpp"
-#include "io/h5md.hpp"
 
 namespace fuzz {
 
-inline gran::io::Trajectory seed_trajectory(bool movements) {
+inline gran::h5md::Trajectory seed_trajectory(bool movements) {
   using namespace gran;
-  io::Trajectory t;
+  h5md::Trajectory t;
   for (int k = 0; k < (movements ? 2 : 1); ++k) {
     Snapshot s = fixtures::snapshot(fixtures::triangular(6, 4, 0.5, Vec2(-0.3, -0.2)), {});
     s.contacts = fixtures::find_contacts(s.assembly);
@@ -51,9 +51,9 @@ inline gran::io::Trajectory seed_trajectory(bool movements) {
 }
 
 // Writes `t` to the scratch folder and returns the file's bytes.
-inline std::vector<char> seed_file_bytes(const std::string& name, const gran::io::Trajectory& t) {
+inline std::vector<char> seed_file_bytes(const std::string& name, const gran::h5md::Trajectory& t) {
   const std::string p = scratch_path(name);
-  gran::io::write_trajectory(p, t, "fuzz-seed");
+  gran::h5md::write_trajectory(p, t, "fuzz-seed");
   return read_bytes(p);
 }
 

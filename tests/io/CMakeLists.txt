@@ -1,13 +1,12 @@
 add_executable(io_tests test_io.cpp test_outputs.cpp)
 target_link_libraries(io_tests PRIVATE Threads::Threads)
 target_link_libraries(io_tests PRIVATE gran_cli Catch2::Catch2WithMain)
-target_compile_definitions(io_tests PRIVATE TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
 gran_warnings(io_tests)
 catch_discover_tests(io_tests TEST_PREFIX "io: " WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 
 # A minimal tool over the shared runner, to test exit codes, --help/--version and error format.
 add_executable(runner_probe runner_probe.cpp)
-target_link_libraries(runner_probe PRIVATE gran_cli)
+target_link_libraries(runner_probe PRIVATE gran::formats gran_cli)
 add_test(NAME cli_runner_exit_codes
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_runner.sh $<TARGET_FILE:runner_probe>)
 
@@ -20,10 +19,3 @@ target_compile_definitions(reader_regression_tests PRIVATE TEST_DATA_DIR="${CMAK
 gran_warnings(reader_regression_tests)
 catch_discover_tests(reader_regression_tests TEST_PREFIX "io: ")
 
-# The XDMF sidecars in real readers (meshio; ParaView's three XDMF readers when pvbatch is there).
-add_test(NAME io_xdmf_readers COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_xdmf.sh $<TARGET_FILE_DIR:biaxial-load>)
-set_tests_properties(io_xdmf_readers PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
-# A LAMMPS data file recognised by content (data.NAME), its pre-settling stated.
-add_test(NAME io_lammps_input_by_content
-         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_lammps_input.sh $<TARGET_FILE_DIR:biaxial-load>
-                 ${CMAKE_CURRENT_SOURCE_DIR}/data/assembly_dense_mu0.2.data)

@@ -5,8 +5,8 @@
 #include <iostream>
 
 #include "cli/runner.hpp"
+#include "formats/h5md.hpp"
 #include "io/h5.hpp"
-#include "io/h5md.hpp"
 
 int main(int argc, char** argv) {
   std::string mode = "ok", out;
@@ -45,7 +45,7 @@ int main(int argc, char** argv) {
         }
         if (mode == "write") {
           gran::io::H5Writer w(out);
-          gran::io::write_h5md_header(w, "runner-probe");
+          gran::h5md::write_header(w, "runner-probe");
           w.write_string("/provenance", ctx.provenance().dump());
           w.write("/data", std::vector<double>(10, x));
           if (x > 2) throw gran::DataError(out, "failed after partial write");

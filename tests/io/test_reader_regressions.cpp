@@ -13,9 +13,9 @@
 #include "base/errors.hpp"
 #include "dem/biaxial.hpp"
 #include "dem/system.hpp"
+#include "formats/lammps_data.hpp"
 #include "formats/micro_file.hpp"
 #include "io/h5.hpp"
-#include "io/lammps_data.hpp"
 #include "micro/micro.hpp"
 #include "topology/topology.hpp"
 #include "voids_file.hpp"
@@ -26,7 +26,7 @@ using Catch::Contains;
 namespace {
 
 std::string write_voids() {
-  const io::Trajectory t = fuzz::seed_trajectory(true);
+  const h5md::Trajectory t = fuzz::seed_trajectory(true);
   voids_file::Frames f;
   for (const auto& s : t.frames) {
     f.step.push_back(s.step);
@@ -39,7 +39,7 @@ std::string write_voids() {
 }
 
 std::string write_micro() {
-  const io::Trajectory t = fuzz::seed_trajectory(true);
+  const h5md::Trajectory t = fuzz::seed_trajectory(true);
   micro_file::Frames f;
   for (const auto& s : t.frames) {
     f.step.push_back(s.step);
@@ -55,7 +55,7 @@ std::string write_micro() {
 
 std::string write_trajectory() {
   const std::string p = fuzz::scratch_path("trajectory.h5");
-  io::write_trajectory(p, fuzz::seed_trajectory(true), "test");
+  h5md::write_trajectory(p, fuzz::seed_trajectory(true), "test");
   return p;
 }
 
@@ -158,7 +158,7 @@ TEST_CASE("H5MD: a string dataset or attribute holding two strings is refused", 
     H5Tclose(t);
     H5Fclose(fid);
   }
-  CHECK_THROWS_WITH(io::read_trajectory(p), Contains("/provenance is not a single string"));
+  CHECK_THROWS_WITH(h5md::read_trajectory(p), Contains("/provenance is not a single string"));
 }
 
 TEST_CASE("H5MD: a dataset declaring more values than it stores is refused before allocating", "[io][corrupt]") {
@@ -174,13 +174,13 @@ TEST_CASE("H5MD: a dataset declaring more values than it stores is refused befor
     H5Sclose(sp);
     H5Fclose(fid);
   }
-  CHECK_THROWS_WITH(io::read_trajectory(p), Contains("/particles/all/radius declares 1099511627776 values but stores 0 bytes"));
+  CHECK_THROWS_WITH(h5md::read_trajectory(p), Contains("/particles/all/radius declares 1099511627776 values but stores 0 bytes"));
 }
 
 TEST_CASE("H5MD: a bulk series stress of shape [S][1][1] is refused", "[io][corrupt]") {
   const std::string p = write_trajectory();
   replace(p, "/observables/stress/value", std::vector<double>{1, 2}, {2, 1, 1});
-  CHECK_THROWS_WITH(io::read_trajectory(p), Contains("/observables/stress/value must be [S][2][2]"));
+  CHECK_THROWS_WITH(h5md::read_trajectory(p), Contains("/observables/stress/value must be [S][2][2]"));
 }
 
 TEST_CASE("LAMMPS data: infinite boxes, far-away atoms and vanishing masses are refused", "[io][corrupt]") {
@@ -189,7 +189,7 @@ TEST_CASE("LAMMPS data: infinite boxes, far-away atoms and vanishing masses are 
   const std::string p = fuzz::scratch_path("in.data");
   auto read = [&](const std::string& text) {
     std::ofstream(p) << text;
-    return io::read_lammps_data(p);
+    return lammps::read_data(p);
   };
   REQUIRE(read(head + "0 4 xlo xhi\n0 4 ylo yhi\n" + atoms).size() == 2);
   CHECK_THROWS_WITH(read(head + "-1e308 1e308 xlo xhi\n0 4 ylo yhi\n" + atoms), Contains("non-finite box bounds"));

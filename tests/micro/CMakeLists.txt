@@ -5,7 +5,7 @@ catch_discover_tests(test_micro TEST_PREFIX "micro.")
 
 # Test helper writing hand-made trajectories for the shell tests of the tools.
 add_executable(micro_make_trajectory make_trajectory.cpp)
-target_link_libraries(micro_make_trajectory PRIVATE gran::io gran::geometry)
+target_link_libraries(micro_make_trajectory PRIVATE gran::formats gran::io gran::geometry)
 gran_warnings(micro_make_trajectory)
 
 add_test(NAME micro.tools_shell
@@ -19,7 +19,7 @@ catch_discover_tests(test_picture TEST_PREFIX "micro.")
 
 # Benchmark helper (not a test; run by tests/bench/micro_bench.sh).
 add_executable(micro_bench ${PROJECT_SOURCE_DIR}/tests/bench/micro_bench.cpp)
-target_link_libraries(micro_bench PRIVATE gran::micro gran::topology gran::geometry gran::io)
+target_link_libraries(micro_bench PRIVATE gran::micro gran::topology gran::geometry gran::formats gran::io)
 gran_warnings(micro_bench)
 
 add_executable(test_voids_file test_voids_file.cpp)

@@ -1,4 +1,4 @@
-// Test helper: writes hand-made trajectories with gran::io::write_trajectory (until the DEM
+// Test helper: writes hand-made trajectories with gran::h5md::write_trajectory (until the DEM
 // produces them). Usage: micro_make_trajectory KIND OUT.h5 [N] [SEED]
 //   tri      triangular packing (6 x 4, voids across the boundary), 2 frames, affine movements
 //   jammed   synthetic jammed packing of N disks (default 676), 1 frame, movements
@@ -13,8 +13,8 @@
 #include <string>
 
 #include "../topology/fixtures.hpp"
+#include "formats/h5md.hpp"
 #include "geometry/bulk.hpp"
-#include "io/h5md.hpp"
 #include "jammed.hpp"
 
 using namespace gran;
@@ -27,7 +27,7 @@ int main(int argc, char** argv) {
   const std::string kind = argv[1], out = argv[2];
   const int n = argc > 3 ? std::atoi(argv[3]) : 676;
   const unsigned seed = argc > 4 ? static_cast<unsigned>(std::atoi(argv[4])) : 1;
-  io::Trajectory t;
+  h5md::Trajectory t;
   auto lattice = [&]() {
     Snapshot s = fixtures::snapshot(fixtures::triangular(6, 4, 0.5, Vec2(-0.3, -0.2)), {});
     s.contacts = fixtures::find_contacts(s.assembly);
@@ -80,7 +80,7 @@ int main(int argc, char** argv) {
     return 2;
   }
   try {
-    io::write_trajectory(out, t, "micro_make_trajectory");
+    h5md::write_trajectory(out, t, "micro_make_trajectory");
   } catch (const std::exception& e) {
     std::cerr << "micro_make_trajectory: " << e.what() << "\n";
     return 1;

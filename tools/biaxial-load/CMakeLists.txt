@@ -5,5 +5,5 @@ target_link_libraries(gran_biaxial_checkpoint PUBLIC gran::io gran::cli nlohmann
 gran_warnings(gran_biaxial_checkpoint)
 
 add_executable(biaxial-load main.cpp)
-target_link_libraries(biaxial-load PRIVATE gran_biaxial_checkpoint gran::dem gran::io gran::cli)
+target_link_libraries(biaxial-load PRIVATE gran_biaxial_checkpoint gran::dem gran::formats gran::io gran::cli)
 gran_warnings(biaxial-load)

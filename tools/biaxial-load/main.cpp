@@ -13,10 +13,10 @@
 #include "cli/runner.hpp"
 #include "cli/validators.hpp"
 #include "dem/biaxial.hpp"
+#include "formats/h5md.hpp"
+#include "formats/lammps_data.hpp"
 #include "io/atomic_file.hpp"
 #include "io/h5.hpp"
-#include "io/h5md.hpp"
-#include "io/lammps_data.hpp"
 #include "io/sha256.hpp"
 
 namespace {
@@ -146,7 +146,7 @@ int main(int argc, char** argv) {
         opts.erase("checkpoint-minutes");
         // everything below is resolved exactly as a fresh start would, so that a resume can be
         // compared with the run it continues
-        gran::io::Trajectory a;
+        gran::h5md::Trajectory a;
         // by content, not by name (LAMMPS writes data.NAME): HDF5 signature, else LAMMPS data
         const bool lammps = !gran::io::is_hdf5(in);
         if (lammps) {
@@ -154,7 +154,7 @@ int main(int argc, char** argv) {
           // handled by the reader
           a.frames.emplace_back();
           try {
-            a.frames.back().assembly = gran::io::read_lammps_data(in);
+            a.frames.back().assembly = gran::lammps::read_data(in);
           } catch (const gran::DataError& e) {
             if (!exists(in)) throw;
             const std::string why = e.what();
@@ -162,7 +162,7 @@ int main(int argc, char** argv) {
                                                (why.rfind(in + ": ", 0) == 0 ? why.substr(in.size() + 2) : why) + ")");
           }
         } else {
-          a = gran::io::read_frame(in, -1);
+          a = gran::h5md::read_frame(in, -1);
         }
         if (a.frames.empty()) throw gran::DataError(in, "no frame in the assembly file");
         if (!*opt_kappa) {
@@ -268,7 +268,7 @@ int main(int argc, char** argv) {
           }
         }
         ctx.end_status();
-        gran::io::Trajectory t;
+        gran::h5md::Trajectory t;
         t.frames = run.frames();
         t.series = run.series();
         nlohmann::json par = opts;
@@ -294,12 +294,12 @@ int main(int argc, char** argv) {
                          {"servo_runaway_abs", run.params().servo_runaway},
                          {"checked", "every " + std::to_string(run.params().check_every) + " steps, at every snapshot and at each phase end; servo runaway every step"}};
         t.author = author.empty() ? a.author : author;  // --author, else the input's
-        par["author"] = t.author.empty() ? gran::io::kUnknownAuthor : t.author;
+        par["author"] = t.author.empty() ? gran::h5md::kUnknownAuthor : t.author;
         t.parameters["biaxial-load"] = par;
         t.provenance = prov;
-        gran::io::write_trajectory(out, t, "biaxial-load");
-        gran::io::write_xdmf(out + ".xdmf", out, t, gran::io::XdmfTime::time);
-        gran::io::write_xdmf(out + ".strain.xdmf", out, t, gran::io::XdmfTime::strain);
+        gran::h5md::write_trajectory(out, t, "biaxial-load");
+        gran::h5md::write_xdmf(out + ".xdmf", out, t, gran::h5md::XdmfTime::time);
+        gran::h5md::write_xdmf(out + ".strain.xdmf", out, t, gran::h5md::XdmfTime::strain);
         ctx.commit_outputs();  // trajectory and sidecars in place (or none): only then drop the checkpoint
         std::remove(ckpt.c_str());
         std::ostringstream os;

@@ -6,8 +6,8 @@
 
 #include "cli/runner.hpp"
 #include "cli/validators.hpp"
+#include "formats/h5md.hpp"
 #include "io/atomic_file.hpp"
-#include "io/h5md.hpp"
 #include "picture/picture.hpp"
 #include "voids_file.hpp"
 
@@ -60,7 +60,7 @@ int main(int argc, char** argv) {
         st.force_chains = !no_chains;
         st.voids = !no_voids;
         ctx.add_input(in);
-        const gran::io::Trajectory t = gran::io::read_frame(in, frame);
+        const gran::h5md::Trajectory t = gran::h5md::read_frame(in, frame);
         if (t.frames.empty()) throw gran::DataError(in, "no frame to draw");
         const gran::Snapshot& s = t.frames.front();
         gran::topology::Topology topo;

@@ -5,7 +5,7 @@
 
 #include "cli/runner.hpp"
 #include "cli/validators.hpp"
-#include "io/h5md.hpp"
+#include "formats/h5md.hpp"
 #include "formats/micro_file.hpp"
 #include "micro/micro.hpp"
 #include "voids_file.hpp"
@@ -35,7 +35,7 @@ int main(int argc, char** argv) {
         ctx.add_input(in);
         ctx.add_input(voids);
         ctx.add_output(out, gran::cli::Context::Format::kHdf5);
-        const gran::io::Trajectory traj = gran::io::read_trajectory(in);
+        const gran::h5md::Trajectory traj = gran::h5md::read_trajectory(in);
         const gran::voids_file::Frames vf = gran::voids_file::read(voids);
         if (vf.topo.size() != traj.frames.size())
           throw gran::DataError(voids, "has " + std::to_string(vf.topo.size()) + " frames, " + in +

@@ -6,9 +6,9 @@
 #include "cli/runner.hpp"
 #include "cli/validators.hpp"
 #include "dem/compaction.hpp"
+#include "formats/h5md.hpp"
+#include "formats/lammps_data.hpp"
 #include "geometry/bulk.hpp"
-#include "io/h5md.hpp"
-#include "io/lammps_data.hpp"
 
 int main(int argc, char** argv) {
   using gran::cli::Integer;
@@ -119,7 +119,7 @@ int main(int argc, char** argv) {
         }
         ctx.end_status();
 
-        gran::io::Trajectory t;
+        gran::h5md::Trajectory t;
         gran::Snapshot s;
         s.step = r.steps_compaction + r.steps_relaxation;
         s.time = static_cast<double>(s.step) * r.dt;
@@ -168,9 +168,9 @@ int main(int argc, char** argv) {
         for (auto it = x.begin(); it != x.end(); ++it) t.parameters["gen-assembly"][it.key()] = it.value();
         t.provenance = ctx.provenance();
         t.author = author;
-        gran::io::write_trajectory(out, t, "gen-assembly");
+        gran::h5md::write_trajectory(out, t, "gen-assembly");
         if (!lammps_out.empty())
-          gran::io::write_lammps_data(lammps_out, r.assembly, "gen-assembly --preset " + preset + " --seed " + std::to_string(seed));
+          gran::lammps::write_data(lammps_out, r.assembly, "gen-assembly --preset " + preset + " --seed " + std::to_string(seed));
         std::ostringstream os;
         os.precision(5);
         os << "wrote " << out << ": N=" << r.assembly.size() << " e=" << r.void_ratio

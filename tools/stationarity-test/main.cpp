@@ -12,9 +12,9 @@
 
 #include "cli/runner.hpp"
 #include "cli/validators.hpp"
+#include "formats/h5md.hpp"
 #include "geometry/bulk.hpp"
 #include "io/atomic_file.hpp"
-#include "io/h5md.hpp"
 #include "stats/stationarity.hpp"
 
 using gran::DataError;
@@ -36,7 +36,7 @@ std::pair<double, double> parse_window(const std::string& s, const std::string& 
 }
 
 gran::stats::SpecimenSeries load_series(const std::string& path) {
-  auto t = gran::io::read_trajectory(path);
+  auto t = gran::h5md::read_trajectory(path);
   if (t.series.empty()) throw DataError(path, "no bulk series (/observables): not a biaxial-load trajectory?");
   gran::stats::SpecimenSeries s;
   s.name = path;

@@ -12,9 +12,9 @@
 
 #include "cli/runner.hpp"
 #include "cli/validators.hpp"
+#include "formats/h5md.hpp"
 #include "io/atomic_file.hpp"
 #include "io/h5.hpp"
-#include "io/h5md.hpp"
 #include "report.hpp"
 
 using json = nlohmann::json;
@@ -314,7 +314,7 @@ int main(int argc, char** argv) {
           int k = 0;
           for (auto& f : files) {
             ctx.add_input(f);
-            auto t = gran::io::read_trajectory(f);
+            auto t = gran::h5md::read_trajectory(f);
             if (t.series.empty()) throw DataError(f, "no bulk series (not a biaxial-load trajectory?)");
             auto r = gran::report::series_rows(t, d, ++k);
             rows.insert(rows.end(), r.begin(), r.end());

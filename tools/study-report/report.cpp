@@ -13,7 +13,7 @@ namespace gran::report {
 
 const char* phase_name(int phase) { return phase == kReverse ? "reverse" : "forward"; }
 
-std::vector<SeriesRow> series_rows(const io::Trajectory& t, const std::string& density, int specimen) {
+std::vector<SeriesRow> series_rows(const h5md::Trajectory& t, const std::string& density, int specimen) {
   std::vector<SeriesRow> rows;
   for (auto& b : t.series) {
     const double p = geometry::mean_stress(b.stress);

@@ -6,8 +6,8 @@
 #include <string>
 #include <vector>
 
+#include "formats/h5md.hpp"
 #include "formats/micro_file.hpp"
-#include "io/h5md.hpp"
 
 namespace gran::report {
 
@@ -18,7 +18,7 @@ struct SeriesRow {  // one bulk sample of one specimen
 };
 
 const char* phase_name(int phase);  // "forward" (kForward) or "reverse"
-std::vector<SeriesRow> series_rows(const io::Trajectory& t, const std::string& density, int specimen);
+std::vector<SeriesRow> series_rows(const h5md::Trajectory& t, const std::string& density, int specimen);
 // Tables are tidy CSV (one header row, one row per observation, no comments: units and
 // meanings are in the tables/README.md that study-report writes beside them). Phases are named
 // forward/reverse; strain_percent = 100 eps11.

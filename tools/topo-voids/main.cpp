@@ -4,7 +4,7 @@
 
 #include "cli/runner.hpp"
 #include "cli/validators.hpp"
-#include "io/h5md.hpp"
+#include "formats/h5md.hpp"
 #include "topology/topology.hpp"
 #include "voids_file.hpp"
 
@@ -25,7 +25,7 @@ int main(int argc, char** argv) {
       [&](gran::cli::Context& ctx) {
         ctx.add_input(in);
         ctx.add_output(out, gran::cli::Context::Format::kHdf5);
-        const gran::io::Trajectory traj = gran::io::read_trajectory(in);
+        const gran::h5md::Trajectory traj = gran::h5md::read_trajectory(in);
         gran::topology::Options opt;
         opt.area_rel_tol = area_tol;
         gran::voids_file::Frames f;

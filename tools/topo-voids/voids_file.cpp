@@ -5,9 +5,9 @@
 #include <cstdint>
 
 #include "base/errors.hpp"
+#include "formats/h5md.hpp"
 #include "io/csr.hpp"
 #include "io/h5.hpp"
-#include "io/h5md.hpp"
 
 namespace gran::voids_file {
 namespace {
@@ -37,7 +37,7 @@ std::vector<double> inv_values(const topology::Invariants& v) {
 void write(const std::string& path, const Frames& f, const std::string& creator) {
   const std::size_t T = f.topo.size();
   H5Writer w(path);
-  io::write_h5md_header(w, creator);
+  h5md::write_header(w, creator);
   const std::string G = "/voids";
   w.create_group(G);
   w.attr(G, "schema", std::string(kSchema));
@@ -138,7 +138,7 @@ void write(const std::string& path, const Frames& f, const std::string& creator)
 }
 
 Frames read(const std::string& path) {
-  io::check_granular_file(path);
+  h5md::check_granular_file(path);
   H5Reader r(path);
   const std::string G = "/voids";
   if (!r.exists(G) || !r.has_attr(G, "schema"))

@@ -1,7 +1,7 @@
 // The voids file written by topo-voids and read by extract-micro and draw-assembly.
 // Layout (all frame-local indices 0-based; CSR offsets have T+1 entries, frame k owns rows
 // offset[k] .. offset[k+1]):
-//   /h5md ...                         header with module granular (io/h5md.hpp)
+//   /h5md ...                         header with module granular (formats/h5md.hpp)
 //   /voids/step [T], /voids/time [T]  clock of the trajectory frames
 //   /voids/particles/{offset, rattler, degree, rotation_start}     one row per particle
 //   /voids/links/{offset, contact, pair [.][2], shift [.][2], face [.][2], journal [.][2]}

@@ -1,4 +1,4 @@
-#include "io/h5md.hpp"
+#include "formats/h5md.hpp"
 
 #include <climits>
 #include <cmath>
@@ -10,11 +10,15 @@
 #include "io/csr.hpp"
 #include "io/h5.hpp"
 
-namespace gran::io {
+namespace gran::h5md {
 namespace {
 
 using json = nlohmann::json;
 using gran::DataError;
+using io::Attrs;
+using io::H5Reader;
+using io::H5Writer;
+using io::Shape;
 
 const char* kUnitsNote =
     "reduced units: small-disk diameter d_s = 1 (length), 2D density rho = 1 (mass/area), "
@@ -50,7 +54,7 @@ Mat2 get_mat(const std::vector<double>& v, std::size_t k) {
 
 }  // namespace
 
-void write_h5md_header(H5Writer& w, const std::string& creator, const std::string& author) {
+void write_header(H5Writer& w, const std::string& creator, const std::string& author) {
   w.create_group("/h5md");
   w.attr("/h5md", "version", std::vector<std::int32_t>{1, 1});
   w.attr("/h5md/author", "name", author.empty() ? std::string(kUnknownAuthor) : author);
@@ -70,7 +74,7 @@ void write_trajectory(const std::string& path, const Trajectory& t, const std::s
   const hsize_t hT = T, hN = N;
 
   H5Writer w(path);
-  write_h5md_header(w, creator, t.author);
+  write_header(w, creator, t.author);
   w.attr("/h5md/modules/units", "version", std::vector<std::int32_t>{1, 0});
   w.attr_vlen("/h5md/modules/units", "system", kUnitSystem);
 
@@ -356,7 +360,7 @@ Trajectory read_impl(const std::string& path, long only) {
   Shape cs = r.shape("/contacts/normal_force");
   if (cs.size() != 1) throw DataError(path, "/contacts/normal_force must be 1-D");
   const std::size_t M = cs[0];
-  check_offsets(path, "/contacts/offset", off, T, M);
+  io::check_offsets(path, "/contacts/offset", off, T, M);
   // contact rows of frames k0 .. k1-1 only; indices below are relative to c0
   const hsize_t c0 = static_cast<hsize_t>(off[k0]), nc = static_cast<hsize_t>(off[k1] - off[k0]);
   auto crows_d = [&](const std::string& ds, Shape want) {
@@ -553,7 +557,7 @@ void write_xdmf(const std::string& xdmf_path, const std::string& h5path, const T
       << "   </Grid>\n";
   }
   x << "  </Grid>\n </Domain>\n</Xdmf>\n";
-  write_text_atomic(xdmf_path, x.str());
+  io::write_text_atomic(xdmf_path, x.str());
 }
 
-}  // namespace gran::io
+}  // namespace gran::h5md

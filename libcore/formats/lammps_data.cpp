@@ -1,4 +1,4 @@
-#include "io/lammps_data.hpp"
+#include "formats/lammps_data.hpp"
 
 #include <cmath>
 #include <iomanip>
@@ -8,12 +8,12 @@
 #include "base/errors.hpp"
 #include "io/atomic_file.hpp"
 
-namespace gran::io {
+namespace gran::lammps {
 namespace {
 double sphere_volume(double r) { return 4.0 / 3.0 * M_PI * r * r * r; }
 }  // namespace
 
-std::string lammps_data_text(const Assembly& a, const std::string& title) {
+std::string data_text(const Assembly& a, const std::string& title) {
   if (a.cell.H(0, 1) != 0.0 || a.cell.H(1, 0) != 0.0)
     throw DataError("LAMMPS export supports rectangular cells only");
   std::ostringstream o;
@@ -39,12 +39,12 @@ std::string lammps_data_text(const Assembly& a, const std::string& title) {
   return o.str();
 }
 
-void write_lammps_data(const std::string& path, const Assembly& a, const std::string& title) {
-  write_text_atomic(path, lammps_data_text(a, title));
+void write_data(const std::string& path, const Assembly& a, const std::string& title) {
+  io::write_text_atomic(path, data_text(a, title));
 }
 
-Assembly read_lammps_data(const std::string& path) {
-  std::istringstream in(read_text(path));
+Assembly read_data(const std::string& path) {
+  std::istringstream in(io::read_text(path));
   std::string line;
   long natoms = -1, lineno = 0;
   double xlo = 0, xhi = 0, ylo = 0, yhi = 0;
@@ -140,4 +140,4 @@ Assembly read_lammps_data(const std::string& path) {
   return a;
 }
 
-}  // namespace gran::io
+}  // namespace gran::lammps

@@ -35,6 +35,10 @@
 #include "model/model.hpp"
 
 namespace gran::io {
+class H5Writer;
+}  // namespace gran::io
+
+namespace gran::h5md {
 
 inline constexpr int kGranularVersionMajor = 1;
 inline constexpr int kGranularVersionMinor = 1;  // 1.1: unit strings, frame chunks, /xdmf views
@@ -60,8 +64,7 @@ void check_granular_file(const std::string& path);
 
 // Writes the H5MD header (/h5md with module) into any file being created by our tools, so voids
 // and micro files are self-describing too.
-class H5Writer;
-void write_h5md_header(H5Writer& w, const std::string& creator, const std::string& author = "");
+void write_header(io::H5Writer& w, const std::string& creator, const std::string& author = "");
 
 // XDMF 3 sidecar of a trajectory written by write_trajectory to `h5path` (it references the
 // /xdmf views by the file's base name, so keep both in one folder). Two temporal collections:
@@ -77,4 +80,4 @@ void write_xdmf(const std::string& xdmf_path, const std::string& h5path, const T
 // The loading-path strain of each frame (percent), the time axis of XdmfTime::strain.
 std::vector<double> path_strain_percent(const Trajectory& t);
 
-}  // namespace gran::io
+}  // namespace gran::h5md
