@@ -75,7 +75,7 @@ seed_of   = $(shell expr $(SEED_BASE) \* $(if $(filter dense,$(1)),1,2) + $(2))
 strain_opts = $(if $(FORWARD_STRAINS),--snapshots-forward $(subst $(comma), ,$(FORWARD_STRAINS))) $(if $(REVERSE_STRAINS),--snapshots-reverse $(subst $(comma), ,$(REVERSE_STRAINS)))
 comma := ,
 
-.PHONY: help study build test deps bench tools clean-study figures check-sanitize fuzz
+.PHONY: help study build test deps bench tools clean-study figures check-sanitize fuzz golden-update
 .DEFAULT_GOAL := help
 
 help:
@@ -88,6 +88,7 @@ help:
 	@echo "  make bench        benchmarks in tests/bench (installs the peers: LAMMPS, scipy, R ks);"
 	@echo "                    BENCH_DATA=DIR adds verdicts.sh and hcs_null_coverage.sh on a study output"
 	@echo "  make check-sanitize  the test suite built with ASan + UBSan (build-sanitize/)"
+	@echo "  make golden-update   rewrite tests/golden's digests (GOLDEN=dem|downstream) after an intended output change"
 	@echo "  make fuzz         libFuzzer runs of the file readers (clang, build-fuzz/; tests/fuzz/run.sh)"
 	@echo "  make clean-study  remove OUT=$(OUT)/"
 	@echo
@@ -109,6 +110,13 @@ build: deps
 test: build
 	@scripts/deps.sh test
 	@cd $(BUILD) && ctest --output-on-failure -j $(JOBS) --timeout 900
+
+# The golden digests (tests/golden/README.md): rewrite them from this build's tools after an
+# intended change of outputs; the commit that does it states the reason. GOLDEN=dem or downstream.
+GOLDEN ?= downstream dem
+golden-update: build
+	@for g in $(GOLDEN); do bash tests/golden/run.sh update $$g $(BIN) || exit 1; done
+	@git --no-pager diff --stat -- tests/golden/ || true
 
 # The whole suite under AddressSanitizer + UndefinedBehaviorSanitizer, in its own build directory
 # (a finding aborts the test with exit 86, cmake/sanitizer_defaults.cpp); a failed build stops here.
