@@ -3,10 +3,10 @@
 // Input: an edit script (fuzz_util.hpp) on a voids file of the two-frame seed trajectory.
 #include <hdf5.h>
 
+#include "formats/voids_file.hpp"
 #include "micro/micro.hpp"
 #include "seeds.hpp"
 #include "topology/topology.hpp"
-#include "voids_file.hpp"
 
 namespace {
 gran::h5md::Trajectory g_traj;

@@ -13,7 +13,7 @@ add_test(NAME cli_runner_exit_codes
 # Readers against corrupt files: the regressions of the fuzz targets (tests/fuzz/README.md); the
 # readers are those of the formats room (micro/1, plain samples) and of topo-voids.
 add_executable(reader_regression_tests test_reader_regressions.cpp)
-target_link_libraries(reader_regression_tests PRIVATE gran::formats gran_voids_file gran::micro gran::topology gran::dem
+target_link_libraries(reader_regression_tests PRIVATE gran::formats gran::micro gran::topology gran::dem
                       gran::io gran::cli gran::geometry Catch2::Catch2WithMain)
 target_compile_definitions(reader_regression_tests PRIVATE TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
 gran_warnings(reader_regression_tests)

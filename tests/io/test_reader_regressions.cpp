@@ -15,10 +15,10 @@
 #include "dem/system.hpp"
 #include "formats/lammps_data.hpp"
 #include "formats/micro_file.hpp"
+#include "formats/voids_file.hpp"
 #include "io/h5.hpp"
 #include "micro/micro.hpp"
 #include "topology/topology.hpp"
-#include "voids_file.hpp"
 
 using namespace gran;
 using Catch::Contains;

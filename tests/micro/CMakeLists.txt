@@ -22,11 +22,6 @@ add_executable(micro_bench ${PROJECT_SOURCE_DIR}/tests/bench/micro_bench.cpp)
 target_link_libraries(micro_bench PRIVATE gran::micro gran::topology gran::geometry gran::formats gran::io)
 gran_warnings(micro_bench)
 
-add_executable(test_voids_file test_voids_file.cpp)
-target_link_libraries(test_voids_file PRIVATE gran_voids_file gran::geometry Catch2::Catch2WithMain)
-gran_warnings(test_voids_file)
-catch_discover_tests(test_voids_file TEST_PREFIX "micro.")
-
 # End to end on real DEM output (only when the DEM tools are part of the build).
 if(TARGET gen-assembly AND TARGET biaxial-load)
   add_test(NAME micro.dem_pipeline

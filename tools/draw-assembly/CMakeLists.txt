@@ -1,3 +1,3 @@
 add_executable(draw-assembly main.cpp)
-target_link_libraries(draw-assembly PRIVATE gran::picture gran_voids_file gran::formats gran::io gran::cli)
+target_link_libraries(draw-assembly PRIVATE gran::picture gran::formats gran::io gran::cli)
 gran_warnings(draw-assembly)

@@ -7,9 +7,9 @@
 #include "cli/runner.hpp"
 #include "cli/validators.hpp"
 #include "formats/h5md.hpp"
+#include "formats/voids_file.hpp"
 #include "io/atomic_file.hpp"
 #include "picture/picture.hpp"
-#include "voids_file.hpp"
 
 namespace {
 

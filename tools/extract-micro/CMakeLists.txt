@@ -1,3 +1,3 @@
 add_executable(extract-micro main.cpp)
-target_link_libraries(extract-micro PRIVATE gran_voids_file gran::formats gran::micro gran::io gran::cli)
+target_link_libraries(extract-micro PRIVATE gran::formats gran::micro gran::io gran::cli)
 gran_warnings(extract-micro)

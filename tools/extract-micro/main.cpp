@@ -7,8 +7,8 @@
 #include "cli/validators.hpp"
 #include "formats/h5md.hpp"
 #include "formats/micro_file.hpp"
+#include "formats/voids_file.hpp"
 #include "micro/micro.hpp"
-#include "voids_file.hpp"
 
 int main(int argc, char** argv) {
   std::string in, voids, out, movements = "require";

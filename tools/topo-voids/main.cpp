@@ -1,12 +1,12 @@
-// topo-voids: trajectory (H5MD) in -> voids file out (voids_file.hpp); study.md section 3.
+// topo-voids: trajectory (H5MD) in -> voids file out (formats/voids_file.hpp); study.md section 3.
 // parse -> read -> gran::topology::build_topology per frame -> write.
 #include <sstream>
 
 #include "cli/runner.hpp"
 #include "cli/validators.hpp"
 #include "formats/h5md.hpp"
+#include "formats/voids_file.hpp"
 #include "topology/topology.hpp"
-#include "voids_file.hpp"
 
 int main(int argc, char** argv) {
   std::string in, out;

@@ -1,19 +1,19 @@
-// Voids file round trip (tools/topo-voids/voids_file.hpp): what topo-voids writes, extract-micro
+// voids/1 round trip (libcore/formats/voids_file.hpp): what topo-voids writes, extract-micro
 // and draw-assembly read back unchanged.
 #include <catch2/catch.hpp>
 
 #include <cstdio>
 #include <string>
 
-#include "../topology/fixtures.hpp"
 #include "base/errors.hpp"
-#include "jammed.hpp"
+#include "formats/voids_file.hpp"
+#include "micro/jammed.hpp"
+#include "topology/fixtures.hpp"
 #include "topology/topology.hpp"
-#include "voids_file.hpp"
 
 using namespace gran;
 
-TEST_CASE("voids file: write then read gives the same topology", "[micro][voids_file]") {
+TEST_CASE("voids file: write then read gives the same topology", "[formats][voids_file]") {
   voids_file::Frames f;
   const Assembly tri = fixtures::triangular(6, 4, 0.5, Vec2(-0.3, -0.2));
   f.topo.push_back(topology::build_topology(tri, fixtures::find_contacts(tri), "tri"));
@@ -58,6 +58,6 @@ TEST_CASE("voids file: write then read gives the same topology", "[micro][voids_
   CHECK(g.topo[2].inv.n_wrapping == 2);
 }
 
-TEST_CASE("voids file: a file of another kind is refused", "[micro][voids_file]") {
+TEST_CASE("voids file: a file of another kind is refused", "[formats][voids_file]") {
   CHECK_THROWS_AS(voids_file::read("/nonexistent/file.h5"), DataError);
 }

@@ -1,4 +1,5 @@
-// The voids file written by topo-voids and read by extract-micro and draw-assembly.
+// voids/1, the voids file of topo-voids: its one writer and one typed reader (read by extract-micro
+// and draw-assembly).
 // Layout (all frame-local indices 0-based; CSR offsets have T+1 entries, frame k owns rows
 // offset[k] .. offset[k+1]):
 //   /h5md ...                         header with module granular (formats/h5md.hpp)

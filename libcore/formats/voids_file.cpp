@@ -1,5 +1,5 @@
-// Voids file I/O (layout in voids_file.hpp).
-#include "voids_file.hpp"
+// voids/1 I/O (layout in voids_file.hpp).
+#include "formats/voids_file.hpp"
 
 #include <cmath>
 #include <cstdint>
