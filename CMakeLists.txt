@@ -21,6 +21,7 @@ find_package(nlohmann_json 3.9 REQUIRED)
 find_package(CGAL REQUIRED)
 find_package(Catch2 2 REQUIRED)
 find_package(Threads REQUIRED)
+find_package(HWY 1.0 REQUIRED)                   # Highway: SIMD with run-time dispatch (dem pair pass)
 
 # Warnings on for our own code only (a helper function, so third-party headers stay quiet).
 function(gran_warnings target)

@@ -6,7 +6,7 @@
 #   fuzz: + clang and its libFuzzer runtime (make fuzz, tests/fuzz).
 set -euo pipefail
 level=${1:-build}
-build=(g++ cmake make pkg-config git libeigen3-dev libcgal-dev libhdf5-dev hdf5-tools libcli11-dev
+build=(g++ cmake make pkg-config git libeigen3-dev libhwy-dev libcgal-dev libhdf5-dev hdf5-tools libcli11-dev
        nlohmann-json3-dev catch2 libnanoflann-dev libboost-dev python3)
 study=(gnuplot-nox librsvg2-bin)
 test=(python3-numpy python3-h5py python3-meshio chromium)  # chromium: the report.html render test only

@@ -1,7 +1,8 @@
 // Contact law for 2D disks (study.md section 2): linear normal spring, repulsion only, optional
 // normal dashpot; incremental linear tangential spring with Coulomb cap (Cundall & Strack 1979).
 //
-// A tiny value type, evaluated per contact and tested on its own. Sign conventions (model.hpp):
+// A tiny value type, evaluated per contact and tested on its own; the formulas are in
+// contact_law-inl.h. Sign conventions (model.hpp):
 // n from i to j, t = (-n2, n1); forces are those exerted BY i ON j: f = fn n + ft t, fn > 0
 // repulsive. Inputs per update:
 //   delta  overlap r_i + r_j - |l| (> 0 in contact), length
@@ -14,8 +15,6 @@
 // into ut t_new); vt itself must be objective (relative velocity minus the spin of the contact
 // frame, see dem/system.cpp), which makes a superimposed rigid motion leave fn and ft unchanged.
 #pragma once
-#include <algorithm>
-#include <cmath>
 
 namespace gran::dem {
 
@@ -31,18 +30,10 @@ struct ContactLaw {
   };
 
   // One incremental update; ut is updated in place. Out of contact (delta <= 0) the caller drops
-  // the history (ut = 0) and no force acts.
-  Result update(double delta, double vn, double vt, double dt, double& ut) const {
-    // written with selects instead of branches (sliding is frequent and unpredictable)
-    const double fn = std::max(0.0, kn * delta - cn * vn);  // dashpot; repulsion only
-    const double u = ut + vt * dt;     // incremental tangential displacement
-    const double trial = -kt * u;      // spring force on j opposes j's tangential displacement
-    const double cap = mu * fn;
-    const bool sliding = std::abs(trial) > cap;  // Coulomb: |ft| <= mu fn, spring reset to the cap
-    const double ft = sliding ? std::copysign(cap, trial) : trial;
-    ut = sliding ? -ft / kt : u;
-    return {fn, ft, sliding};
-  }
+  // the history (ut = 0) and no force acts. The law itself is written once, as a template over the
+  // lane type (contact_law-inl.h); this is its double instance, the one the SIMD pass matches
+  // bit for bit.
+  Result update(double delta, double vn, double vt, double dt, double& ut) const;
 };
 
 }  // namespace gran::dem

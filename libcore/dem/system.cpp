@@ -8,39 +8,20 @@
 #include <numeric>
 #include <stdexcept>
 
+#include "dem/integrator.hpp"
+#include "dem/pair_force.hpp"
 #include "geometry/periodic.hpp"
-
-#if defined(__AVX512F__) && !defined(GRAN_DEM_NO_AVX512)
-#include <immintrin.h>
-#define GRAN_DEM_AVX512 1
-#endif
 
 namespace gran::dem {
 
 namespace {
-bool g_generic_pair_pass = false;
-#if GRAN_DEM_AVX512
-// kSpread[m]: byte l of the word is bit l of the lane mask m (mask -> eight 0/1 flag bytes)
-struct SpreadTable {
-  std::uint64_t v[256];
-  SpreadTable() {
-    for (int m = 0; m < 256; ++m) {
-      v[m] = 0;
-      for (int l = 0; l < 8; ++l) v[m] |= static_cast<std::uint64_t>((m >> l) & 1) << (8 * l);
-    }
-  }
-};
-const SpreadTable kSpread;
-#endif
+PairKernel g_pair_kernel = PairKernel::simd;
+
 }  // namespace
 
-void set_generic_pair_pass(bool generic) { g_generic_pair_pass = generic; }
-const char* pair_pass_kernel() {
-#if GRAN_DEM_AVX512
-  return g_generic_pair_pass ? "generic (omp simd)" : "avx512 (records + transpose)";
-#else
-  return "generic (omp simd)";
-#endif
+void set_scalar_pair_pass(bool scalar) { g_pair_kernel = scalar ? PairKernel::scalar : PairKernel::simd; }
+std::string pair_pass_kernel() {
+  return g_pair_kernel == PairKernel::scalar ? std::string("scalar") : "simd " + simd_target();
 }
 
 double critical_time_step(double kn, double kt, double m_min) {
@@ -138,6 +119,7 @@ DemSystem::DemSystem(const Assembly& a, const DemParams& p, const Mat2& L,
   // forces at t = 0 without a tangential increment (pure evaluation of the stored state)
   const double dt = p_.dt;
   p_.dt = 0;
+  pack_records(arrays());
   compute_forces(0.0);
   p_.dt = dt;
 }
@@ -343,224 +325,80 @@ bool DemSystem::need_rebuild() const {
   return false;
 }
 
-#if GRAN_DEM_AVX512
-// The pair pass of compute_forces in AVX-512 intrinsics, eight pairs per iteration (the last group
-// masked); adds the stress sums. Same arithmetic as the generic loop (which runs on other CPUs)
-// but no gathers: each particle's state is one 64-byte record (sx, sy, ux, uy, w, w, r, r), two
-// aligned loads per pair give rec_j - rec_i (with w_j, w_i and the radii r_j, r_i kept), and an
-// 8 x 8 transpose turns eight pairs into rows. Gathers of ten particle fields per eight pairs were
-// ~half the cost of the generic loop.
-// (GCC 12's avx512fintrin.h trips -Wmaybe-uninitialized on its own _mm512_undefined_pd())
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
-namespace {
-// 8 x 8 transpose of doubles, rows a[0..8) -> columns c[0..8) (unpack, then two 128-bit shuffles)
-inline void transpose8(const __m512d* a, __m512d* c) {
-  const __m512d t0 = _mm512_unpacklo_pd(a[0], a[1]), t1 = _mm512_unpackhi_pd(a[0], a[1]);
-  const __m512d t2 = _mm512_unpacklo_pd(a[2], a[3]), t3 = _mm512_unpackhi_pd(a[2], a[3]);
-  const __m512d t4 = _mm512_unpacklo_pd(a[4], a[5]), t5 = _mm512_unpackhi_pd(a[4], a[5]);
-  const __m512d t6 = _mm512_unpacklo_pd(a[6], a[7]), t7 = _mm512_unpackhi_pd(a[6], a[7]);
-  const __m512d u0 = _mm512_shuffle_f64x2(t0, t2, 0x88), u1 = _mm512_shuffle_f64x2(t0, t2, 0xDD);
-  const __m512d u2 = _mm512_shuffle_f64x2(t1, t3, 0x88), u3 = _mm512_shuffle_f64x2(t1, t3, 0xDD);
-  const __m512d u4 = _mm512_shuffle_f64x2(t4, t6, 0x88), u5 = _mm512_shuffle_f64x2(t4, t6, 0xDD);
-  const __m512d u6 = _mm512_shuffle_f64x2(t5, t7, 0x88), u7 = _mm512_shuffle_f64x2(t5, t7, 0xDD);
-  c[0] = _mm512_shuffle_f64x2(u0, u4, 0x88); c[4] = _mm512_shuffle_f64x2(u0, u4, 0xDD);
-  c[1] = _mm512_shuffle_f64x2(u2, u6, 0x88); c[5] = _mm512_shuffle_f64x2(u2, u6, 0xDD);
-  c[2] = _mm512_shuffle_f64x2(u1, u5, 0x88); c[6] = _mm512_shuffle_f64x2(u1, u5, 0xDD);
-  c[3] = _mm512_shuffle_f64x2(u3, u7, 0x88); c[7] = _mm512_shuffle_f64x2(u3, u7, 0xDD);
-}
-}  // namespace
-
+// ---------------------------------------------------------------- forces
+// particle records of the pair pass (pair_force.hpp), 64-byte aligned in rec_
 double* DemSystem::records() {
   const std::size_t n = r_.size();
-  if (rec_.size() < 8 * n + 8) rec_.assign(8 * n + 8, 0.0);
+  if (rec_.size() < kRecordDoubles * n + 8) rec_.assign(kRecordDoubles * n + 8, 0.0);
   double* R = rec_.data();
-  return R + (64 - reinterpret_cast<std::uintptr_t>(R) % 64) % 64 / sizeof(double);  // 64-byte aligned
+  return R + (64 - reinterpret_cast<std::uintptr_t>(R) % 64) % 64 / sizeof(double);
 }
 
-void DemSystem::pack_records() {
-  const std::size_t n = r_.size();
-  double* R = records();
-  std::size_t k = 0;
-  for (; k + 8 <= n; k += 8) {  // eight particles' fields as rows, transposed into eight records
-    const __m512d w = _mm512_loadu_pd(w_.data() + k), rad = _mm512_loadu_pd(r_.data() + k);
-    const __m512d rows[8] = {_mm512_loadu_pd(sx_.data() + k), _mm512_loadu_pd(sy_.data() + k),
-                             _mm512_loadu_pd(ux_.data() + k), _mm512_loadu_pd(uy_.data() + k),
-                             w, w, rad, rad};
-    __m512d recs[8];
-    transpose8(rows, recs);
-    for (int l = 0; l < 8; ++l) _mm512_store_pd(R + 8 * (k + l), recs[l]);
-  }
-  for (; k < n; ++k) {
-    double* r = R + 8 * k;
-    r[0] = sx_[k]; r[1] = sy_[k]; r[2] = ux_[k]; r[3] = uy_[k]; r[4] = w_[k]; r[5] = w_[k];
-    r[6] = r_[k]; r[7] = r_[k];
-  }
+ParticleArrays DemSystem::arrays() {
+  ParticleArrays a;
+  a.n = r_.size();
+  a.ux = ux_.data(); a.uy = uy_.data(); a.w = w_.data(); a.sx = sx_.data(); a.sy = sy_.data();
+  a.theta = theta_.data();
+  a.fx = fx_.data(); a.fy = fy_.data(); a.torque = tq_.data();
+  a.inv_m = inv_m_.data(); a.inv_I = inv_I_.data(); a.radius = r_.data();
+  a.sx0 = sx0_.data(); a.sy0 = sy0_.data();
+  a.records = records();
+  return a;
 }
 
-// every listed pair; the stress sums l (x) f are added to a11..a22
-void DemSystem::pair_pass_avx512(double& a11, double& a12, double& a21, double& a22) {
-  const std::size_t np = pi_.size();
-  const double* R = records();
-  const ContactLaw law = p_.law;
-  const __m512d h00 = _mm512_set1_pd(H_(0, 0)), h01 = _mm512_set1_pd(H_(0, 1));
-  const __m512d h10 = _mm512_set1_pd(H_(1, 0)), h11 = _mm512_set1_pd(H_(1, 1));
-  const __m512d L00 = _mm512_set1_pd(L_(0, 0)), L01 = _mm512_set1_pd(L_(0, 1));
-  const __m512d L10 = _mm512_set1_pd(L_(1, 0)), L11 = _mm512_set1_pd(L_(1, 1));
-  const __m512d kn = _mm512_set1_pd(law.kn), cn = _mm512_set1_pd(law.cn), mu = _mm512_set1_pd(law.mu);
-  const __m512d mkt = _mm512_set1_pd(-law.kt), dt = _mm512_set1_pd(p_.dt);
-  const __m512d half = _mm512_set1_pd(0.5), one = _mm512_set1_pd(1.0), zero = _mm512_setzero_pd();
-  const __m512i sign = _mm512_set1_epi64(static_cast<long long>(0x8000000000000000ull));
-  const int* PI = pi_.data();
-  const int* PJ = pj_.data();
-  double* UT = put_.data();
-  double* FN = pfn_.data();
-  double* FT = pft_.data();
-  double* PFXI = pfx_.data();
-  double* PFXJ = pfx_.data() + np;
-  double* PFYI = pfy_.data();
-  double* PFYJ = pfy_.data() + np;
-  double* PTI = pt_.data();
-  double* PTJ = pt_.data() + np;
-  __m512d A11 = zero, A12 = zero, A21 = zero, A22 = zero;
-  for (std::size_t q = 0; q < np; q += 8) {
-    const int m = static_cast<int>(std::min<std::size_t>(8, np - q));  // pairs in this group
-    const __mmask8 valid = static_cast<__mmask8>((1u << m) - 1);
-    __m512d v[8];
-    for (int l = 0; l < 8; ++l) {  // lanes 0-3: rec_j - rec_i; 4: w_j; 5: w_i; 6: r_j; 7: r_i
-      const int i = l < m ? PI[q + l] : 0, j = l < m ? PJ[q + l] : 0;  // past the end: 0 - 0
-      const __m512d ri = _mm512_load_pd(R + 8 * i);
-      const __m512d rj = _mm512_load_pd(R + 8 * j);
-      v[l] = _mm512_mask_mov_pd(_mm512_mask_sub_pd(rj, 0x0F, rj, ri), 0xA0, ri);
-    }
-    __m512d row[8];
-    transpose8(v, row);
-    const __m512d dsx = row[0], dsy = row[1], dux = row[2], duy = row[3];
-    const __m512d wj = row[4], wi = row[5], radj = row[6], radi = row[7];
-    // branch vector, overlap, normal
-    // (lanes past the end: d2 = 1 > rs^2 = 0, never touching, nothing stored)
-    const __m512d dx = _mm512_add_pd(dsx, _mm512_maskz_loadu_pd(valid, pkxd_.data() + q));
-    const __m512d dy = _mm512_add_pd(dsy, _mm512_maskz_loadu_pd(valid, pkyd_.data() + q));
-    const __m512d lx = _mm512_fmadd_pd(h00, dx, _mm512_mul_pd(h01, dy));
-    const __m512d ly = _mm512_fmadd_pd(h10, dx, _mm512_mul_pd(h11, dy));
-    const __m512d rs = _mm512_maskz_add_pd(valid, radi, radj);
-    const __m512d d2 = _mm512_mask_mov_pd(one, valid, _mm512_fmadd_pd(lx, lx, _mm512_mul_pd(ly, ly)));
-    const __mmask8 touch = _mm512_cmp_pd_mask(d2, _mm512_mul_pd(rs, rs), _CMP_LT_OQ);
-    const __m512d d = _mm512_sqrt_pd(d2);
-    const __m512d inv = _mm512_div_pd(one, d);
-    const __m512d nx = _mm512_mul_pd(lx, inv), ny = _mm512_mul_pd(ly, inv);
-    const __m512d delta = _mm512_sub_pd(rs, d);
-    // contact points at mid-overlap (a_i + a_j = |l|: vt objective)
-    const __m512d ai = _mm512_fnmadd_pd(half, delta, radi);
-    const __m512d aj = _mm512_fnmadd_pd(half, delta, radj);
-    const __m512d dvx = _mm512_add_pd(dux, _mm512_fmadd_pd(L00, lx, _mm512_mul_pd(L01, ly)));
-    const __m512d dvy = _mm512_add_pd(duy, _mm512_fmadd_pd(L10, lx, _mm512_mul_pd(L11, ly)));
-    const __m512d vn = _mm512_fmadd_pd(dvx, nx, _mm512_mul_pd(dvy, ny));
-    const __m512d vt = _mm512_sub_pd(_mm512_fmsub_pd(dvy, nx, _mm512_mul_pd(dvx, ny)),
-                                     _mm512_fmadd_pd(ai, wi, _mm512_mul_pd(aj, wj)));
-    // contact law (ContactLaw::update), history dropped out of contact
-    const __m512d ut0 = _mm512_maskz_loadu_pd(touch, UT + q);
-    const __m512d fn = _mm512_maskz_max_pd(touch, zero, _mm512_fmsub_pd(kn, delta, _mm512_mul_pd(cn, vn)));
-    const __m512d u = _mm512_fmadd_pd(vt, dt, ut0);
-    const __m512d trial = _mm512_mul_pd(mkt, u);
-    const __m512d cap = _mm512_mul_pd(mu, fn);
-    const __mmask8 slide = _mm512_mask_cmp_pd_mask(touch, _mm512_abs_pd(trial), cap, _CMP_GT_OQ);
-    const __m512d capsigned = _mm512_castsi512_pd(
-        _mm512_or_si512(_mm512_and_si512(_mm512_castpd_si512(trial), sign), _mm512_castpd_si512(cap)));
-    const __m512d ft = _mm512_maskz_mov_pd(touch, _mm512_mask_mov_pd(trial, slide, capsigned));
-    const __m512d ut = _mm512_maskz_mov_pd(touch, _mm512_mask_div_pd(u, slide, ft, mkt));
-    _mm512_mask_storeu_pd(UT + q, valid, ut);
-    _mm512_mask_storeu_pd(FN + q, valid, fn);
-    _mm512_mask_storeu_pd(FT + q, valid, ft);
-    if (m == 8) {
-      std::memcpy(touch_.data() + q, &kSpread.v[touch], 8);
-      std::memcpy(pslide_.data() + q, &kSpread.v[slide], 8);
-    } else {
-      for (int l = 0; l < m; ++l) {
-        touch_[q + l] = (touch >> l) & 1;
-        pslide_[q + l] = (slide >> l) & 1;
-      }
-    }
-    const __m512d fx = _mm512_fmsub_pd(fn, nx, _mm512_mul_pd(ft, ny));
-    const __m512d fy = _mm512_fmadd_pd(fn, ny, _mm512_mul_pd(ft, nx));
-    const __m512d nfx = _mm512_sub_pd(zero, fx), nfy = _mm512_sub_pd(zero, fy);
-    _mm512_mask_storeu_pd(PFXI + q, valid, nfx);
-    _mm512_mask_storeu_pd(PFXJ + q, valid, fx);
-    _mm512_mask_storeu_pd(PFYI + q, valid, nfy);
-    _mm512_mask_storeu_pd(PFYJ + q, valid, fy);
-    _mm512_mask_storeu_pd(PTI + q, valid, _mm512_fnmadd_pd(ai, ft, zero));  // (a_i n) x (-f) = -a_i ft
-    _mm512_mask_storeu_pd(PTJ + q, valid, _mm512_fnmadd_pd(aj, ft, zero));  // (-a_j n) x f = -a_j ft
-    A11 = _mm512_fmadd_pd(lx, fx, A11);
-    A12 = _mm512_fmadd_pd(lx, fy, A12);
-    A21 = _mm512_fmadd_pd(ly, fx, A21);
-    A22 = _mm512_fmadd_pd(ly, fy, A22);
-  }
-  // lane sums in a fixed order (as the caller's loop did before)
-  alignas(64) double acc[32];
-  _mm512_store_pd(acc, A11);
-  _mm512_store_pd(acc + 8, A12);
-  _mm512_store_pd(acc + 16, A21);
-  _mm512_store_pd(acc + 24, A22);
-  for (int l = 0; l < 8; ++l) {
-    a11 += acc[l]; a12 += acc[8 + l]; a21 += acc[16 + l]; a22 += acc[24 + l];
-  }
+StepConstants DemSystem::step_constants() const {
+  StepConstants c;
+  c.dt = p_.dt;
+  c.h = 0.5 * p_.dt;
+  c.damping = p_.damping;
+  c.L[0] = L_(0, 0); c.L[1] = L_(0, 1); c.L[2] = L_(1, 0); c.L[3] = L_(1, 1);
+  c.H[0] = H_(0, 0); c.H[1] = H_(0, 1); c.H[2] = H_(1, 0); c.H[3] = H_(1, 1);
+  const Mat2 Hi = H_.inverse();
+  c.Hinv[0] = Hi(0, 0); c.Hinv[1] = Hi(0, 1); c.Hinv[2] = Hi(1, 0); c.Hinv[3] = Hi(1, 1);
+  return c;
 }
-#pragma GCC diagnostic pop
-#endif
 
-// ---------------------------------------------------------------- forces
 void DemSystem::compute_forces(double h) {
   const std::size_t n = r_.size();
-  const double h00 = H_(0, 0), h01 = H_(0, 1), h10 = H_(1, 0), h11 = H_(1, 1);
-  const double L00 = L_(0, 0), L01 = L_(0, 1), L10 = L_(1, 0), L11 = L_(1, 1);
-  const ContactLaw law = p_.law;
-  const double dt = p_.dt;
   const std::size_t np = pi_.size();
   if (touch_.size() < np) touch_.resize(np);
   if (pfx_.size() < 2 * np) { pfx_.resize(2 * np); pfy_.resize(2 * np); }
   if (pt_.size() < 2 * np) pt_.resize(2 * np);
-  const int* __restrict PI = pi_.data();
-  const int* __restrict PJ = pj_.data();
-  const double* __restrict KX = pkxd_.data();
-  const double* __restrict KY = pkyd_.data();
-  const double* __restrict RS = prs_.data();
-  const double* __restrict RI = pri_.data();  // radii of i and j per pair: loads, not gathers
-  const double* __restrict RJ = prj_.data();
-  const double* __restrict SX = sx_.data();
-  const double* __restrict SY = sy_.data();
-  const double* __restrict UX = ux_.data();
-  const double* __restrict UY = uy_.data();
-  const double* __restrict W = w_.data();
+  // pass 1: every listed pair through the contact law (pair_force.hpp), masked by the touching
+  // flag: pairs of the list out of contact get zero force and lose their history. Computing the
+  // ~15 % of listed pairs that do not touch costs less than compacting them first.
+  PairJob job;
+  job.np = np;
+  job.pi = pi_.data();
+  job.pj = pj_.data();
+  job.kx = pkxd_.data();
+  job.ky = pkyd_.data();
+  job.records = records();  // written by the last kick_drift or pack_records
+  job.H[0] = H_(0, 0); job.H[1] = H_(0, 1); job.H[2] = H_(1, 0); job.H[3] = H_(1, 1);
+  job.L[0] = L_(0, 0); job.L[1] = L_(0, 1); job.L[2] = L_(1, 0); job.L[3] = L_(1, 1);
+  job.law = p_.law;
+  job.dt = p_.dt;
+  job.ut = put_.data();
+  job.fn = pfn_.data();
+  job.ft = pft_.data();
+  job.touch = touch_.data();
+  job.sliding = pslide_.data();
+  job.fx = pfx_.data();
+  job.fy = pfy_.data();
+  job.torque = pt_.data();
+  run_pair_pass(job, g_pair_kernel);
+  // pass 2: per particle, gather its pairs from the particle -> pair lists built at rebuild (CSR
+  // of direct offsets into the side-major outputs, increasing q): no scattered read-modify-write.
+  // Two running sums per component halve the add-latency chain.
+  const int* __restrict PS = pstart_.data();
+  const int* __restrict PE = ppair_.data();
+  const double* __restrict GX = pfx_.data();
+  const double* __restrict GY = pfy_.data();
+  const double* __restrict GT = pt_.data();
   double* __restrict FX = fx_.data();
   double* __restrict FY = fy_.data();
   double* __restrict TQ = tq_.data();
-  double* __restrict UT = put_.data();
-  double* __restrict FN = pfn_.data();
-  double* __restrict FT = pft_.data();
-  std::uint8_t* __restrict SL = pslide_.data();
-  // per-pair outputs, side-major: on i at [q], on j at [np + q] (read back by the gather pass)
-  double* __restrict PFXI = pfx_.data();
-  double* __restrict PFXJ = pfx_.data() + np;
-  double* __restrict PFYI = pfy_.data();
-  double* __restrict PFYJ = pfy_.data() + np;
-  double* __restrict PTI = pt_.data();
-  double* __restrict PTJ = pt_.data() + np;
-  std::uint8_t* __restrict TOUCH = touch_.data();
-  // pass 1, SIMD over every listed pair (gathers only, no branches, no scatter): branch vector
-  // and contact law, masked by the touching flag. Pairs of the list out of contact get zero force
-  // and lose their history. Computing the ~15 % of listed pairs that do not touch costs less than
-  // compacting them first, which would serialise the loop.
-  double a11 = 0, a12 = 0, a21 = 0, a22 = 0;  // stress sum l (x) f
-  // pass 2 (after pass 1): per particle, gather its pairs from the particle -> pair lists built at
-  // rebuild (CSR of direct offsets into the side-major outputs, increasing q): no scattered
-  // read-modify-write. Two running sums per component halve the add-latency chain.
-  const int* __restrict PS = pstart_.data();
-  const int* __restrict PE = ppair_.data();
-  // (not __restrict: the same memory is written through PFXI.. and by the AVX-512 pass)
-  const double* GX = pfx_.data();
-  const double* GY = pfy_.data();
-  const double* GT = pt_.data();
-  auto gather = [&](std::size_t k) {
+  for (std::size_t k = 0; k < n; ++k) {
     double fx0 = 0, fy0 = 0, tq0 = 0, fx1 = 0, fy1 = 0, tq1 = 0;
     const int e1 = PS[k + 1];
     int e = PS[k];
@@ -576,126 +414,30 @@ void DemSystem::compute_forces(double h) {
     FX[k] = fx0 + fx1;
     FY[k] = fy0 + fy1;
     TQ[k] = tq0 + tq1;
-  };
-#if GRAN_DEM_AVX512
-  if (!g_generic_pair_pass) {
-    // (interleaving passes 1 and 2 in chunks of pairs, to gather pair outputs while in L1, was
-    // measured: no gain at 676 or 10,816 disks)
-    pack_records();
-    pair_pass_avx512(a11, a12, a21, a22);
-  } else
-#endif
-  {
-#pragma omp simd reduction(+ : a11, a12, a21, a22)
-  for (std::size_t q = 0; q < np; ++q) {
-    const int i = PI[q], j = PJ[q];
-    const double dx = SX[j] + KX[q] - SX[i], dy = SY[j] + KY[q] - SY[i];
-    const double lx = h00 * dx + h01 * dy, ly = h10 * dx + h11 * dy;
-    const double rs = RS[q];
-    const double d2 = lx * lx + ly * ly;
-    const bool touch = d2 < rs * rs;
-    const double d = std::sqrt(d2);
-    const double inv = 1.0 / d;
-    const double nx = lx * inv, ny = ly * inv;
-    const double delta = rs - d;
-    // contact points at mid-overlap: a_i + a_j = |l| makes vt objective
-    const double ai = RI[q] - 0.5 * delta, aj = RJ[q] - 0.5 * delta;
-    const double dvx = UX[j] - UX[i] + L00 * lx + L01 * ly;
-    const double dvy = UY[j] - UY[i] + L10 * lx + L11 * ly;
-    const double vn = dvx * nx + dvy * ny;
-    const double vt = -dvx * ny + dvy * nx - (ai * W[i] + aj * W[j]);
-    const double ut0 = UT[q];  // unconditional load: keeps the loop free of control flow
-    double ut = touch ? ut0 : 0.0;
-    const ContactLaw::Result f = law.update(delta, vn, vt, dt, ut);
-    const double fn = touch ? f.fn : 0.0, ft = touch ? f.ft : 0.0;
-    UT[q] = touch ? ut : 0.0;
-    FN[q] = fn;
-    FT[q] = ft;
-    SL[q] = touch & f.sliding;
-    TOUCH[q] = touch;
-    const double fxq = fn * nx - ft * ny, fyq = fn * ny + ft * nx;
-    PFXI[q] = -fxq;
-    PFXJ[q] = fxq;
-    PFYI[q] = -fyq;
-    PFYJ[q] = fyq;
-    PTI[q] = -ai * ft;  // (a_i n) x (-f) = -a_i ft
-    PTJ[q] = -aj * ft;  // (-a_j n) x f = -a_j ft
-    a11 += lx * fxq; a12 += lx * fyq; a21 += ly * fxq; a22 += ly * fyq;
   }
-  }
-  for (std::size_t k = 0; k < n; ++k) gather(k);  // pass 2
-  s11_ = a11; s12_ = a12; s21_ = a21; s22_ = a22;
-  act_fresh_ = false;  // the list of touching pairs is made from TOUCH when observed
-  double* __restrict UXw = ux_.data();
-  double* __restrict UYw = uy_.data();
-  double* __restrict Ww = w_.data();
-  const double* __restrict IM = inv_m_.data();
-  const double* __restrict II = inv_I_.data();
-  const double c = p_.damping;
-  if (h > 0) {  // closing half kick of velocity Verlet: du = h (F/m - L u - c u), dw = h (T/I - c w)
-#pragma omp simd
-    for (std::size_t k = 0; k < n; ++k) {
-      const double ux = UXw[k], uy = UYw[k];
-      UXw[k] = ux + h * (FX[k] * IM[k] - L00 * ux - L01 * uy - c * ux);
-      UYw[k] = uy + h * (FY[k] * IM[k] - L10 * ux - L11 * uy - c * uy);
-      Ww[k] += h * (TQ[k] * II[k] - c * Ww[k]);
-    }
-  }
+  s11_ = job.stress[0]; s12_ = job.stress[1]; s21_ = job.stress[2]; s22_ = job.stress[3];
+  act_fresh_ = false;  // the list of touching pairs is made from the touching flags when observed
+  if (h > 0) closing_kick(arrays(), step_constants());  // the closing half kick of velocity Verlet
 }
 
 void DemSystem::step() {
-  const double dt = p_.dt, h = 0.5 * dt;
-  const double c = p_.damping;
-  const double L00 = L_(0, 0), L01 = L_(0, 1), L10 = L_(1, 0), L11 = L_(1, 1);
-  // cell update H(t+dt) = (I + L dt) H(t); drift of fluctuations in the new cell
+  const double dt = p_.dt;
+  // cell update H(t+dt) = (I + L dt) H(t); then kick and drift of the fluctuations in the new cell
   H_ = (Mat2::Identity() + dt * L_) * H_;
-  const Mat2 Hi = H_.inverse();
-  const double i00 = Hi(0, 0), i01 = Hi(0, 1), i10 = Hi(1, 0), i11 = Hi(1, 1);
-  const double h00 = H_(0, 0), h01 = H_(0, 1), h10 = H_(1, 0), h11 = H_(1, 1);
   // skin budget of the list (see need_rebuild)
   const Mat2 F = H_ * H0_.inverse();
   const Mat2 C = F.transpose() * F;
   const double tr = C.trace(), det = C.determinant();
   const double sigma = std::sqrt(std::max(0.0, 0.5 * (tr - std::sqrt(std::max(0.0, tr * tr - 4 * det)))));
   const double budget = sigma * p_.skin - std::max(0.0, 1.0 - sigma) * 2.0 * rmax_;
-  const std::size_t n = r_.size();
-  double* __restrict UX = ux_.data();
-  double* __restrict UY = uy_.data();
-  double* __restrict W = w_.data();
-  double* __restrict SX = sx_.data();
-  double* __restrict SY = sy_.data();
-  double* __restrict TH = theta_.data();
-  const double* __restrict FX = fx_.data();
-  const double* __restrict FY = fy_.data();
-  const double* __restrict TQ = tq_.data();
-  const double* __restrict IM = inv_m_.data();
-  const double* __restrict II = inv_I_.data();
-  const double* __restrict SX0 = sx0_.data();
-  const double* __restrict SY0 = sy0_.data();
-  // one pass: half kick (as kick()), drift, largest displacement since the last rebuild
-  double dmax2 = 0;
-#pragma omp simd reduction(max : dmax2)
-  for (std::size_t k = 0; k < n; ++k) {
-    const double ux = UX[k], uy = UY[k];
-    const double vx = ux + h * (FX[k] * IM[k] - L00 * ux - L01 * uy - c * ux);
-    const double vy = uy + h * (FY[k] * IM[k] - L10 * ux - L11 * uy - c * uy);
-    const double w = W[k] + h * (TQ[k] * II[k] - c * W[k]);
-    UX[k] = vx;
-    UY[k] = vy;
-    W[k] = w;
-    const double sx = SX[k] + dt * (i00 * vx + i01 * vy);
-    const double sy = SY[k] + dt * (i10 * vx + i11 * vy);
-    SX[k] = sx;
-    SY[k] = sy;
-    TH[k] += dt * w;
-    const double dx = sx - SX0[k], dy = sy - SY0[k];
-    const double ex = h00 * dx + h01 * dy, ey = h10 * dx + h11 * dy;
-    dmax2 = std::max(dmax2, ex * ex + ey * ey);
-  }
+  const double dmax2 = kick_drift(arrays(), step_constants());  // also writes the records
   ++step_;
   time_ += dt;
-  if (budget <= 0 || dmax2 >= 0.25 * budget * budget) rebuild();
-  compute_forces(h);  // forces at t + dt, then the closing half kick
+  if (budget <= 0 || dmax2 >= 0.25 * budget * budget) {
+    rebuild();
+    pack_records(arrays());  // positions were wrapped
+  }
+  compute_forces(0.5 * dt);  // forces at t + dt, then the closing half kick
 }
 
 // ---------------------------------------------------------------- observation

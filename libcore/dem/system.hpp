@@ -15,7 +15,7 @@
 // dv = u_j - u_i + L l (which for an image pair includes dH/dt * shift, since L H k = dH/dt k).
 //
 // Force pass (compute_forces): pass 1 over every listed pair (branch vector, masked contact law,
-// stress sum) in hand-written AVX-512 where the CPU has it, else one `omp simd` loop; pass 2
+// stress sum: pair_force.hpp, one template for the scalar pass and every SIMD target); pass 2
 // gathers each particle's pair forces through a CSR particle -> pairs table (no scattered writes).
 //
 // Time step: dt = dt_fraction * t_crit with t_crit = 2 / omega_max and omega_max^2 =
@@ -28,6 +28,7 @@
 #include <vector>
 
 #include "dem/contact_law.hpp"
+#include "dem/integrator.hpp"
 #include "model/model.hpp"
 
 namespace gran::dem {
@@ -41,10 +42,10 @@ struct DemParams {
   double skin = 0.1;           // Verlet skin, length (d_small = 1)
 };
 
-// The pair pass runs hand-written AVX-512 code where the CPU has it (built with -march=native),
-// the generic `omp simd` loop elsewhere; tests switch to the generic loop to compare the two.
-void set_generic_pair_pass(bool generic);
-const char* pair_pass_kernel();
+// The pair pass (pair_force.hpp) runs SIMD code for the best instruction set of the CPU (Highway's
+// dynamic dispatch) or, when set here, the scalar pass; both give the same bits (tests compare).
+void set_scalar_pair_pass(bool scalar);
+std::string pair_pass_kernel();  // "scalar" or "simd <target>"
 
 // Critical step of velocity Verlet for the stiffest contact mode (see header comment).
 double critical_time_step(double kn, double kt, double m_min);
@@ -116,9 +117,9 @@ class DemSystem {
   // contact forces and torques at the current state; h > 0 then applies the closing half kick
   // du = h (F/m - L u - c u), dw = h (T/I - c w) of velocity Verlet in the same pass
   void compute_forces(double h);
-  double* records();
-  void pack_records();
-  void pair_pass_avx512(double& a11, double& a12, double& a21, double& a22);
+  double* records();  // the particle records of the pair pass (in rec_, aligned)
+  ParticleArrays arrays();
+  StepConstants step_constants() const;
   void derive_pair_copies();
   void build_particle_pairs();
   void refresh_active() const;
@@ -157,7 +158,7 @@ class DemSystem {
   std::vector<std::uint8_t> touch_;     // touching flag of the listed pairs
   std::vector<double> pfx_, pfy_, pt_;   // per-pair force and torque on i at [q], on j at [np + q]
   std::vector<int> pstart_, ppair_, pfill_;  // particle -> pair lists (see build_particle_pairs)
-  std::vector<double> rec_;              // particle records of the AVX-512 pair pass (scratch)
+  std::vector<double> rec_;              // particle records of the pair pass (scratch)
 };
 
 }  // namespace gran::dem

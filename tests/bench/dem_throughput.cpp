@@ -9,13 +9,26 @@
 #include <string>
 
 #include "dem/biaxial.hpp"
+#include "dem/pair_force.hpp"
 #include "dem/system.hpp"
 #include "formats/h5md.hpp"
 #include "formats/lammps_data.hpp"
 
 int main(int argc, char** argv) {
+  // --dem-target NAME first: restrict the SIMD dispatch of the pair pass to one Highway target
+  // (AVX3, AVX2, SSE4, SSSE3, SCALAR), to time each path of the same binary
+  if (argc >= 3 && std::string(argv[1]) == "--dem-target") {
+    try {
+      gran::dem::set_simd_target(argv[2]);
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "dem_throughput: %s\n", e.what());
+      return 2;
+    }
+    argv += 2;
+    argc -= 2;
+  }
   if (argc == 2 && std::string(argv[1]) == "--kernel") {  // which pair pass this build runs
-    std::printf("%s\n", gran::dem::pair_pass_kernel());
+    std::printf("%s\n", gran::dem::pair_pass_kernel().c_str());
     return 0;
   }
   if (argc < 6) {

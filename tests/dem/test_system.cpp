@@ -1,5 +1,6 @@
 #include <catch2/catch.hpp>
 
+#include "dem/pair_force.hpp"
 #include "dem/rng.hpp"
 #include "dem/system.hpp"
 #include "geometry/periodic.hpp"
@@ -101,9 +102,9 @@ TEST_CASE("Coulomb cap in the engine: |ft| = -kt ut below mu fn, sliding at |ft|
   // ft ~ -0.1 * k (k steps) until |ft| reaches the cap after about 500 steps (|l| barely
   // changes: the y offset is 1e-5 k, delta = 1 - sqrt(0.99^2 + (1e-5 k)^2)). From then on the
   // contact slides with ft = -mu fn exactly. Both kernels of the pair pass.
-  for (const bool generic : {true, false}) {
-    INFO("generic pair pass: " << generic);
-    dem::set_generic_pair_pass(generic);
+  for (const bool scalar : {true, false}) {
+    INFO("scalar pair pass: " << scalar);
+    dem::set_scalar_pair_pass(scalar);
     const double kn = 1e4, mu = 0.5, dt = 1e-4;
     Assembly a = make_assembly(diag(10, 10), {Vec2(4.5, 5), Vec2(5.49, 5)}, {0.5, 0.5});
     a.mass = {1e12, 1e12};
@@ -129,7 +130,7 @@ TEST_CASE("Coulomb cap in the engine: |ft| = -kt ut below mu fn, sliding at |ft|
         CHECK(c.ut == Approx(mu * c.fn / kn).epsilon(1e-12));  // spring reset to the cap
       }
     }
-    dem::set_generic_pair_pass(false);
+    dem::set_scalar_pair_pass(false);
   }
 }
 
@@ -296,12 +297,14 @@ TEST_CASE("serialized state resumes to identical bytes") {
   CHECK_THROWS(u.deserialize(bad, off));
 }
 
-// The hand-written AVX-512 pair pass (where the CPU has it) must do the generic loop's arithmetic:
-// a sheared, compressed frictional gas with many sliding contacts, run from one state with each
-// kernel. They differ only by FMA contraction (a few ulp per step), so after 200 steps positions,
-// contact forces and flags agree to 1e-9.
-TEST_CASE("AVX-512 pair pass agrees with the generic loop (positions, forces, sliding flags)") {
-  Assembly a = random_gas(20, 300, 0.35, 0.5, 21);  // area fraction 0.47
+// The contact law and the pair evaluation are one template (pair_force-inl.h) over the lane type:
+// the scalar pass (double) and the SIMD pass on every Highway target this CPU runs (AVX3, AVX2,
+// SSE4, SSSE3, the one-lane fallback) must give the same bits. A sheared, compressed frictional
+// gas with many sliding contacts, run 200 steps from one state with each kernel: the whole engine
+// state (positions, velocities, forces, springs, flags, stress sums: the checkpoint block) is
+// byte-identical.
+TEST_CASE("scalar pass and every SIMD target give byte-identical trajectories") {
+  Assembly a = random_gas(20, 299, 0.35, 0.5, 21);  // area fraction 0.47
   Mat2 L;
   L << -0.2, 0.3, 0.0, -0.1;  // area x 0.55 over the 4000 steps below: about 0.85
   DemParams p = params(1e4, 0.3, 0.1);
@@ -310,39 +313,50 @@ TEST_CASE("AVX-512 pair pass agrees with the generic loop (positions, forces, sl
   s.run(4000);  // compressed until contacts carry load
   std::vector<char> mid;
   s.serialize(mid);
-  auto run_with = [&](bool generic) {
-    dem::set_generic_pair_pass(generic);
+  auto run_with = [&](const std::string& target) {  // "" = the scalar pass
+    dem::set_scalar_pair_pass(target.empty());
+    if (!target.empty()) dem::set_simd_target(target);
+    INFO("kernel: " << dem::pair_pass_kernel());
     DemSystem t;
     std::size_t off = 0;
     t.deserialize(mid, off);
     t.run(200);
-    dem::set_generic_pair_pass(false);
+    dem::set_scalar_pair_pass(false);
+    dem::set_simd_target("");
     return t;
   };
-  const DemSystem g = run_with(true), v = run_with(false);
-  INFO("kernel: " << dem::pair_pass_kernel());
-  const std::vector<Contact> cg = g.contacts(), cv = v.contacts();
-  REQUIRE(cg.size() > 300);
-  REQUIRE(cg.size() == cv.size());
-  std::size_t sliding = 0, flag_mismatch = 0;
-  double fmax = 0, dfmax = 0;
-  for (std::size_t k = 0; k < cg.size(); ++k) {
-    REQUIRE(cg[k].i == cv[k].i);
-    REQUIRE(cg[k].j == cv[k].j);
-    sliding += cg[k].sliding;
-    flag_mismatch += cg[k].sliding != cv[k].sliding;
-    fmax = std::max(fmax, std::abs(cg[k].fn));
-    dfmax = std::max({dfmax, std::abs(cg[k].fn - cv[k].fn), std::abs(cg[k].ft - cv[k].ft)});
-  }
+  const DemSystem ref = run_with("");
+  std::vector<char> ref_bytes;
+  ref.serialize(ref_bytes);
+  const std::vector<Contact> cr = ref.contacts();
+  REQUIRE(cr.size() > 300);
+  std::size_t sliding = 0;
+  for (const Contact& c : cr) sliding += c.sliding;
   CHECK(sliding > 10);
-  CHECK(flag_mismatch == 0);
-  CHECK(dfmax <= 1e-9 * fmax);
-  double dx = 0;
-  for (std::size_t k = 0; k < a.size(); ++k)
-    dx = std::max(dx, (g.unwrapped_position(k) - v.unwrapped_position(k)).norm());
-  CHECK(dx < 1e-9);
-  CHECK((g.stress() - v.stress()).norm() <= 1e-9 * g.stress().norm());
-  CHECK(std::abs(g.kinetic_energy() - v.kinetic_energy()) <= 1e-9 * g.kinetic_energy());
+  CHECK(ref.pair_count() % 8 != 0);  // the SIMD passes' scalar tail is exercised too
+  const std::vector<std::string> targets = dem::available_simd_targets();
+  REQUIRE(!targets.empty());
+  for (const std::string& target : targets) {
+    INFO("SIMD target " << target);
+    const DemSystem t = run_with(target);
+    std::vector<char> bytes;
+    t.serialize(bytes);
+    CHECK(bytes == ref_bytes);
+    const std::vector<Contact> ct = t.contacts();
+    REQUIRE(ct.size() == cr.size());
+    for (std::size_t k = 0; k < ct.size(); ++k) {
+      CHECK(ct[k].fn == cr[k].fn);  // exactly
+      CHECK(ct[k].ft == cr[k].ft);
+      CHECK(ct[k].sliding == cr[k].sliding);
+    }
+    CHECK(t.stress() == ref.stress());
+  }
+  // the dispatch can be restricted to one target and restored; an unknown name is refused
+  dem::set_simd_target(targets.back());
+  CHECK(dem::simd_target() == targets.back());
+  dem::set_simd_target("");
+  CHECK(dem::simd_target() == targets.front());
+  CHECK_THROWS_AS(dem::set_simd_target("NEON"), std::invalid_argument);
 }
 
 TEST_CASE("overlap census: count, deepest ratio and pair, closest centres (hand-computed)") {
