@@ -84,7 +84,7 @@ set +e
 "$tool" -q --entropy "$tmp/bad.json" -o "$tmp/out.json" 2> "$tmp/err"; rc=$?
 set -e
 [ "$rc" -eq 1 ] || fail "bad entropy table: exit $rc, expected 1"
-grep -q "bad.json: not an entropy-estimate JSON" "$tmp/err" || fail "unclear error: $(cat "$tmp/err")"
+grep -q "bad.json: not an entropy-estimate output" "$tmp/err" || fail "unclear error: $(cat "$tmp/err")"
 [ ! -e "$tmp/out.json" ] || fail "a failed run left an output file"
 set +e
 "$tool" -q -o "$tmp/out.json" 2> "$tmp/err"; rc=$?

@@ -144,7 +144,7 @@ mkdir -p "$T/study/tables"; echo old >"$T/study/tables/qp_all.csv"; echo old >"$
 printf '{"a":' >"$T/trunc.json"
 expect 1 'trunc.json: not a JSON object' -m "study-report: truncated --entropy JSON, tables and report kept" -- \
   "$B/study-report" -q --dense "$t" --entropy "$T/trunc.json" --out-dir "$T/study"
-expect 1 'not a entropy-estimate output' -m "study-report: --entropy file of another tool refused" -- \
+expect 1 'not an entropy-estimate output' -m "study-report: --entropy file of another tool refused" -- \
   "$B/study-report" -q --dense "$t" --entropy "$st" --out-dir "$T/study"
 expect 1 'missing.json: No such file' -m "study-report: missing --stationarity, tables and report kept" -- \
   "$B/study-report" -q --dense "$t" --stationarity "$T/missing.json" --out-dir "$T/study"

@@ -9,11 +9,13 @@
 #include <iostream>
 #include <cmath>
 #include <iomanip>
+#include <optional>
 #include <sstream>
 
 #include "cli/runner.hpp"
 #include "cli/validators.hpp"
 #include "entropy/estimate.hpp"
+#include "formats/entropy_file.hpp"
 #include "formats/micro_file.hpp"
 #include "formats/samples.hpp"
 #include "io/atomic_file.hpp"
@@ -130,8 +132,6 @@ int write_boxes(gran::cli::Context& ctx, const std::vector<std::string>& paths, 
   return 0;
 }
 
-json num(const gran::entropy::Value& v) { return v.ok ? json(v.v) : json(nullptr); }
-
 struct Row {
   std::string quantity;
   json joint = nullptr;
@@ -142,47 +142,40 @@ struct Row {
   gran::entropy::EstimateRecord r;
 };
 
-json to_json(const Row& w, bool timings) {
+// One estimate as the file records it (entropy_file.hpp); wall time only on request, so the
+// default output is a pure function of inputs, options and seed.
+gran::entropy_file::Record record_of(const Row& w, bool timings) {
   const auto& r = w.r;
-  json flags = json::object();
+  gran::entropy_file::Record o;
+  auto value = [](const gran::entropy::Value& v) { return v.ok ? std::optional<double>(v.v) : std::nullopt; };
+  o.quantity = w.quantity;
+  if (w.joint.is_array()) o.joint = w.joint.get<std::vector<std::string>>();
+  if (w.snapshot >= 0) o.snapshot = w.snapshot;
+  if (w.phase >= 0) o.phase = w.phase;
+  if (std::isfinite(w.strain)) o.strain = w.strain;
+  o.N = r.n;
+  o.M_cs = r.m;
+  o.dim = r.dim;
+  o.estimator = r.estimator;
+  o.variant = r.variant;
+  o.H = value(r.H);
+  o.H_u = value(r.Hu);
+  o.H_cs = value(r.Hcs);
+  if (r.has_ci) o.H_ci = std::array<double, 2>{r.ci_lo, r.ci_hi};
+  if (r.has_cs_ci) o.H_cs_ci = std::array<double, 2>{r.cs_ci_lo, r.cs_ci_hi};
+  if (r.has_ci) o.ci_method = r.ci_method;
+  o.outside_omega = r.outside_omega;
+  if (r.cs_unsupported_mass >= 0) o.H_cs_unsupported_mass = r.cs_unsupported_mass;
+  if (!w.reference.empty()) o.reference = w.reference;
   // a flag is shown whether or not the value is null (a finite value may carry one)
-  if (!r.H.flag.empty()) flags["H"] = r.H.flag;
-  if (!r.Hu.flag.empty()) flags["H_u"] = r.Hu.flag;
-  if (!r.Hcs.flag.empty()) flags["H_cs"] = r.Hcs.flag;
-  if (!r.ci_flag.empty()) flags["ci"] = r.ci_flag;
-  json j = {{"quantity", w.quantity}, {"joint", w.joint},
-            {"snapshot", w.snapshot < 0 ? json(nullptr) : json(w.snapshot)},
-            {"phase", w.phase < 0 ? json(nullptr) : json(w.phase)},
-            {"strain", std::isfinite(w.strain) ? json(w.strain) : json(nullptr)},
-            {"N", r.n}, {"M_cs", r.m}, {"dim", r.dim}, {"estimator", r.estimator}, {"variant", r.variant},
-            {"H", num(r.H)}, {"H_u", num(r.Hu)}, {"H_cs", num(r.Hcs)},
-            {"H_ci", r.has_ci ? json::array({r.ci_lo, r.ci_hi}) : json(nullptr)},
-            {"H_cs_ci", r.has_cs_ci ? json::array({r.cs_ci_lo, r.cs_ci_hi}) : json(nullptr)},
-            {"ci_method", r.has_ci ? json(r.ci_method) : json(nullptr)},
-            {"outside_omega", r.outside_omega},
-            {"H_cs_unsupported_mass", r.cs_unsupported_mass < 0 ? json(nullptr) : json(r.cs_unsupported_mass)},
-            {"reference", w.reference.empty() ? json(nullptr) : json(w.reference)},
-            {"flags", flags}, {"note", r.note}, {"error", r.error.empty() ? json(nullptr) : json(r.error)}};
-  // wall time only on request: the default output is a pure function of inputs, options, seed
-  if (timings) j["time_s"] = r.seconds;
-  return j;
-}
-
-std::string csv_num(const gran::entropy::Value& v) {
-  if (!v.ok) return "";
-  std::ostringstream o;
-  o << std::setprecision(10) << v.v;
-  return o.str();
-}
-std::string csv_d(double x, bool has) {
-  if (!has || !std::isfinite(x)) return "";
-  std::ostringstream o;
-  o << std::setprecision(10) << x;
-  return o.str();
-}
-std::string csv_text(std::string s) {
-  for (char& c : s) if (c == '"') c = '\'';
-  return "\"" + s + "\"";
+  if (!r.H.flag.empty()) o.flags["H"] = r.H.flag;
+  if (!r.Hu.flag.empty()) o.flags["H_u"] = r.Hu.flag;
+  if (!r.Hcs.flag.empty()) o.flags["H_cs"] = r.Hcs.flag;
+  if (!r.ci_flag.empty()) o.flags["ci"] = r.ci_flag;
+  o.note = r.note;
+  if (!r.error.empty()) o.error = r.error;
+  if (timings) o.time_s = r.seconds;
+  return o;
 }
 
 }  // namespace
@@ -539,29 +532,13 @@ int main(int argc, char** argv) {
               if (!w.r.error.empty() && (pass == 1 || !mismatch(w.r.error))) { why = w.r.estimator + ": " + w.r.error; break; }
           throw DataError(samples.empty() ? study[0] : samples, "no estimator produced a value (" + why + ")");
         }
-        json res = json::array();
-        for (const auto& w : rows) res.push_back(to_json(w, timings));
-        json doc = {{"schema", "entropy-estimate/1"}, {"provenance", ctx.provenance()},
-                    {"parameters", ctx.options()}, {"results", res}};
-        doc["parameters"]["resolved"] = ctx.extra_parameters();
-        gran::io::write_text_atomic(out, doc.dump(1) + "\n");
-        if (!csv.empty()) {
-          std::ostringstream c;
-          c << "quantity,snapshot,phase,strain,N,estimator,H,H_u,H_cs,H_ci_lo,H_ci_hi,H_cs_ci_lo,H_cs_ci_hi,outside_omega," << (timings ? "time_s," : "") << "flag\n";
-          for (const auto& w : rows) {
-            const auto& r = w.r;
-            std::string flag = r.error;
-            for (const auto* v : {&r.H, &r.Hu, &r.Hcs})
-              if (r.error.empty() && !v->flag.empty()) flag += (flag.empty() ? "" : "; ") + v->flag;
-            c << csv_text(w.quantity) << "," << (w.snapshot < 0 ? "" : std::to_string(w.snapshot)) << ","
-              << (w.phase < 0 ? "" : std::to_string(w.phase)) << "," << csv_d(w.strain, true) << "," << r.n << ","
-              << r.estimator << "," << csv_num(r.H) << "," << csv_num(r.Hu) << "," << csv_num(r.Hcs) << ","
-              << csv_d(r.ci_lo, r.has_ci) << "," << csv_d(r.ci_hi, r.has_ci) << "," << csv_d(r.cs_ci_lo, r.has_cs_ci)
-              << "," << csv_d(r.cs_ci_hi, r.has_cs_ci) << "," << r.outside_omega << ","
-              << (timings ? csv_d(r.seconds, true) + "," : std::string()) << csv_text(flag) << "\n";
-          }
-          gran::io::write_text_atomic(csv, c.str());
-        }
+        gran::entropy_file::Document doc;
+        for (const auto& w : rows) doc.results.push_back(record_of(w, timings));
+        doc.provenance = ctx.provenance();
+        doc.parameters = ctx.options();
+        doc.parameters["resolved"] = ctx.extra_parameters();
+        gran::entropy_file::write(out, doc);
+        if (!csv.empty()) gran::io::write_text_atomic(csv, gran::entropy_file::csv(doc.results, timings));
         for (const auto& w : rows)
           if (w.r.outside_omega > 0) {
             ctx.progress(w.quantity + ": " + std::to_string(w.r.outside_omega) + " rows outside Omega (reported, not dropped)");

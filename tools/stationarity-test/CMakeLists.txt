@@ -1,3 +1,3 @@
 add_executable(stationarity-test main.cpp)
-target_link_libraries(stationarity-test PRIVATE gran_cli gran::formats gran::geometry gran_stats)
+target_link_libraries(stationarity-test PRIVATE gran_cli gran::study)
 gran_warnings(stationarity-test)

@@ -1,3 +1,3 @@
 add_executable(study-report main.cpp report.cpp)
-target_link_libraries(study-report PRIVATE gran_cli gran::geometry gran::formats)
+target_link_libraries(study-report PRIVATE gran_cli gran::study)
 gran_warnings(study-report)

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <array>
 #include <map>
+#include <optional>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -12,13 +13,16 @@
 
 #include "cli/runner.hpp"
 #include "cli/validators.hpp"
-#include "formats/h5md.hpp"
 #include "io/atomic_file.hpp"
-#include "io/h5.hpp"
+#include "formats/entropy_file.hpp"
+#include "formats/stationarity_file.hpp"
 #include "report.hpp"
+#include "study/bulk_series.hpp"
 
 using json = nlohmann::json;
 using gran::DataError;
+using gran::stationarity_file::Results;
+using gran::stationarity_file::ZeroRow;
 using gran::kForward;
 using gran::kReverse;
 
@@ -36,14 +40,9 @@ std::string fmt(const json& v, int prec = 4) {
   return v.dump();
 }
 
-// A JSON output of one of our tools: an object whose "schema" starts with `schema` ("tool/").
-json read_json(const std::string& f, const std::string& schema) {
-  json j = json::parse(gran::io::read_text(f), nullptr, false);
-  if (j.is_discarded() || !j.is_object()) throw DataError(f, "not a JSON object");
-  if (!j.contains("schema") || !j["schema"].is_string() || j["schema"].get<std::string>().rfind(schema, 0) != 0)
-    throw DataError(f, "not a " + schema.substr(0, schema.size() - 1) + " output (schema " +
-                           (j.contains("schema") ? j["schema"].dump() : std::string("missing")) + ")");
-  return j;
+const std::vector<gran::stationarity_file::AgreementRow>& agreement_rows(const Results& r) {
+  static const std::vector<gran::stationarity_file::AgreementRow> none;
+  return r.agreement ? *r.agreement : none;
 }
 
 std::string fraction(const json& f) {
@@ -69,39 +68,48 @@ std::string short_pct(double x) {
   return o.str();
 }
 
+// One reaches-zero block of a row: the whole path or the snapshots before the q^cs window
+// (nullptr: that row has none).
+struct Reach {
+  const gran::stats::ZeroReach& z;
+  bool in_reference_window;
+};
+std::optional<Reach> reach_of(const ZeroRow& row, bool before) {
+  if (!before) return Reach{row.reach, row.in_reference_window};
+  if (!row.before) return std::nullopt;
+  return Reach{*row.before, false};
+}
+
 // One cell of the matrix: the strain of the first covering snapshot; "<= s" covered from the
 // first snapshot on; "not reached"; markers ref (only inside the q^cs window) and w/o CI.
-std::string reach_cell(const json& b, const std::string& d, int phase, const PhaseStrain& ps) {
+std::string reach_cell(const Reach& b, const std::string& d, int phase, const PhaseStrain& ps) {
   std::string c;
-  if (b["strain"].is_null()) c = "not reached";
-  else if (b["bracket"].is_null() || b["bracket"][0].is_null()) c = "<= " + short_pct(ps(d, phase, b["strain"].get<double>()));
-  else c = short_pct(ps(d, phase, b["strain"].get<double>()));
-  if (b.value("in_reference_window", false)) c += " ref";
-  if (b.value("snapshots_without_ci", 0) > 0) c += " (" + std::to_string(b["snapshots_without_ci"].get<int>()) + " w/o CI)";
+  if (!b.z.reached) c = "not reached";
+  else if (!std::isfinite(b.z.last_excluding)) c = "<= " + short_pct(ps(d, phase, b.z.strain));
+  else c = short_pct(ps(d, phase, b.z.strain));
+  if (b.in_reference_window) c += " ref";
+  if (b.z.skipped > 0) c += " (" + std::to_string(b.z.skipped) + " w/o CI)";
   return c;
 }
 
 // The compact matrix of one density: one row per quantity; per phase one column per estimator
 // family and the families' agreement.
-// key "reach": the whole path; "reach_before_reference": the snapshots before the q^cs window.
-std::string reaches_zero_matrix(const json& r, const std::string& d, const char* key, const PhaseStrain& ps) {
-  const bool pre = std::string(key) == "reach_before_reference";
+// before = false: the whole path; true: the snapshots before the q^cs window.
+std::string reaches_zero_matrix(const Results& r, const std::string& d, bool pre, const PhaseStrain& ps) {
   std::vector<std::string> quantities, fams;
   std::map<std::tuple<std::string, int, std::string>, std::string> cell;  // (quantity, phase, estimator)
   std::map<std::pair<std::string, int>, std::string> agree;
-  for (auto& z : r["entropy_zero"]) {
-    if (z["density"] != d || !z.contains(key) || !z[key].is_object()) continue;
-    const auto q = z["quantity"].get<std::string>(), e = z["estimator"].get<std::string>();
-    const int ph = z["phase"].get<int>();
-    if (std::find(quantities.begin(), quantities.end(), q) == quantities.end()) quantities.push_back(q);
-    if (std::find(fams.begin(), fams.end(), e) == fams.end()) fams.push_back(e);
-    cell[{q, ph, e}] = reach_cell(z[key], d, ph, ps);
+  for (const auto& z : *r.entropy_zero) {
+    const auto b = reach_of(z, pre);
+    if (z.density != d || !b) continue;
+    if (std::find(quantities.begin(), quantities.end(), z.quantity) == quantities.end()) quantities.push_back(z.quantity);
+    if (std::find(fams.begin(), fams.end(), z.estimator) == fams.end()) fams.push_back(z.estimator);
+    cell[{z.quantity, z.phase, z.estimator}] = reach_cell(*b, d, z.phase, ps);
   }
-  for (auto& a : r.value("entropy_zero_agreement", json::array())) {
-    if (a["density"] != d) continue;
-    const json& ag = pre ? a.value("before_reference", json()) : a;
-    agree[{a["quantity"].get<std::string>(), a["phase"].get<int>()}] =
-        !ag.is_object() || ag["agree"].is_null() ? "n/a" : ag["agree"].get<bool>() ? "yes" : "no";
+  for (const auto& a : agreement_rows(r)) {
+    if (a.density != d) continue;
+    const json& ag = pre ? a.before_reference : a.whole;
+    agree[{a.quantity, a.phase}] = !ag.is_object() || ag["agree"].is_null() ? "n/a" : ag["agree"].get<bool>() ? "yes" : "no";
   }
   if (quantities.empty()) return "";
   std::ostringstream o;
@@ -130,25 +138,25 @@ std::string reaches_zero_matrix(const json& r, const std::string& d, const char*
 
 // How far the families agree, in one sentence per key: the share of (density, quantity, phase)
 // whose brackets share a point, and the widest spread of the strains where they do not.
-std::string agreement_sentence(const json& r, bool pre, const PhaseStrain& ps) {
+std::string agreement_sentence(const Results& r, bool pre, const PhaseStrain& ps) {
   int n = 0, yes = 0, no_reached_all = 0;
   double worst = -1;
   std::string worst_where;
   std::vector<double> spreads;
-  for (auto& a : r.value("entropy_zero_agreement", json::array())) {
-    const json& ag = pre ? a.value("before_reference", json()) : a;
+  for (const auto& a : agreement_rows(r)) {
+    const json& ag = pre ? a.before_reference : a.whole;
     if (!ag.is_object() || ag["agree"].is_null()) continue;
     ++n;
     if (ag["agree"].get<bool>()) { ++yes; continue; }
     const json& sr = ag.value("strain_range", json());
     if (!sr.is_array() || sr.size() != 2 || !sr[0].is_number()) { ++no_reached_all; continue; }
-    const auto d = a["density"].get<std::string>();
-    const int ph = a["phase"].get<int>();
+    const std::string& d = a.density;
+    const int ph = a.phase;
     const double w = std::abs(ps(d, ph, sr[1].get<double>()) - ps(d, ph, sr[0].get<double>()));
     spreads.push_back(w);
     if (w > worst) {
       worst = w;
-      worst_where = a["quantity"].get<std::string>() + ", " + d + " " + (ph == kReverse ? "reverse" : "forward") + ": " +
+      worst_where = a.quantity + ", " + d + " " + (ph == kReverse ? "reverse" : "forward") + ": " +
                     short_pct(std::min(ps(d, ph, sr[0].get<double>()), ps(d, ph, sr[1].get<double>()))) + " to " +
                     short_pct(std::max(ps(d, ph, sr[0].get<double>()), ps(d, ph, sr[1].get<double>()))) + " %";
     }
@@ -168,7 +176,7 @@ std::string agreement_sentence(const json& r, bool pre, const PhaseStrain& ps) {
   return o.str();
 }
 
-std::string reaches_zero_section(const json& r, const PhaseStrain& ps) {
+std::string reaches_zero_section(const Results& r, const PhaseStrain& ps) {
   std::ostringstream o;
   o << "\n## Strain at which H^cs reaches 0\n\nFirst snapshot from which every later 95 % CI of H^cs covers 0. Forward: "
        "eps11 in %; reverse: strain since the reversal, eps11(reversal) - eps11, in % (both count up along the phase's path). "
@@ -178,52 +186,50 @@ std::string reaches_zero_section(const json& r, const PhaseStrain& ps) {
        "one] share a point or none reaches 0; families missing more than half of their snapshots take no part. Brackets and "
        "the snapshot counts are in [tables/hcs_reaches_zero.csv](tables/hcs_reaches_zero.csv).\n\n"
     << agreement_sentence(r, false, ps);
-  for (const char* d : {"dense", "loose"}) o << reaches_zero_matrix(r, d, "reach", ps);
+  for (const char* d : {"dense", "loose"}) o << reaches_zero_matrix(r, d, false, ps);
   bool any_pre = false;
-  for (auto& z : r["entropy_zero"]) any_pre = any_pre || (z.contains("reach_before_reference") && z["reach_before_reference"].is_object());
+  for (const auto& z : *r.entropy_zero) any_pre = any_pre || z.before.has_value();
   if (any_pre) {
     o << "\n### Before the q^cs window\n\nThe same on the snapshots before the q^cs window only, where H^cs ~ 0 is evidence "
          "of convergence rather than of p being part of q^cs. "
       << agreement_sentence(r, true, ps);
-    for (const char* d : {"dense", "loose"}) o << reaches_zero_matrix(r, d, "reach_before_reference", ps);
+    for (const char* d : {"dense", "loose"}) o << reaches_zero_matrix(r, d, true, ps);
   }
   return o.str();
 }
 
 // The same, tidy: one row per density, phase, quantity, estimator and path (whole / before the
 // q^cs window); strains in the phase's own measure as in the report.
-std::string reaches_zero_csv(const json& r, const PhaseStrain& ps) {
+std::string reaches_zero_csv(const Results& r, const PhaseStrain& ps) {
   std::ostringstream o;
   o << "density,phase,quantity,estimator,path,status,strain_percent,bracket_low_percent,bracket_high_percent,"
        "in_reference_window,snapshots,snapshots_without_ci\n";
-  auto num = [](const json& v, const std::string& d, int ph, const PhaseStrain& p) {
-    if (!v.is_number()) return std::string();
+  auto num = [](double v, const std::string& d, int ph, const PhaseStrain& p) {
+    if (!std::isfinite(v)) return std::string();
     std::ostringstream x;
     x.precision(8);
-    x << p(d, ph, v.get<double>());
+    x << p(d, ph, v);
     return x.str();
   };
-  for (const char* key : {"reach", "reach_before_reference"})
-    for (auto& z : r["entropy_zero"]) {
-      if (!z.contains(key) || !z[key].is_object()) continue;
-      const json& b = z[key];
-      const auto d = z["density"].get<std::string>();
-      const int ph = z["phase"].get<int>();
-      const bool from_start = !b["strain"].is_null() && (b["bracket"].is_null() || b["bracket"][0].is_null());
-      const json br = b.value("bracket", json());
-      o << d << "," << (ph == kReverse ? "reverse" : "forward") << "," << z["quantity"].get<std::string>() << ","
-        << z["estimator"].get<std::string>() << "," << (std::string(key) == "reach" ? "whole" : "before_reference") << ","
-        << (b["strain"].is_null() ? "not_reached" : from_start ? "covered_from_start" : "reached") << ","
-        << num(b["strain"], d, ph, ps) << "," << (br.is_array() ? num(br[0], d, ph, ps) : "") << ","
-        << (br.is_array() ? num(br[1], d, ph, ps) : "") << "," << (b.value("in_reference_window", false) ? 1 : 0) << ","
-        << b.value("snapshots", 0) << "," << b.value("snapshots_without_ci", 0) << "\n";
+  for (bool pre : {false, true})
+    for (const auto& z : *r.entropy_zero) {
+      const auto b = reach_of(z, pre);
+      if (!b) continue;
+      const std::string& d = z.density;
+      const int ph = z.phase;
+      const bool reached = b->z.reached, from_start = reached && !std::isfinite(b->z.last_excluding);
+      o << d << "," << (ph == kReverse ? "reverse" : "forward") << "," << z.quantity << "," << z.estimator << ","
+        << (pre ? "before_reference" : "whole") << "," << (!reached ? "not_reached" : from_start ? "covered_from_start" : "reached")
+        << "," << (reached ? num(b->z.strain, d, ph, ps) : "") << "," << (reached ? num(b->z.last_excluding, d, ph, ps) : "")
+        << "," << (reached ? num(b->z.strain, d, ph, ps) : "") << "," << (b->in_reference_window ? 1 : 0) << ","
+        << b->z.snapshots << "," << b->z.skipped << "\n";
     }
   return o.str();
 }
 
-std::string stationarity_section(const json& st) {
+std::string stationarity_section(const Results& res) {
   std::ostringstream o;
-  const json& r = st["results"];
+  const json r = gran::stationarity_file::results_json(res);  // the stats blocks, as libcore/stats wrote them
   for (const char* d : {"dense", "loose"}) {
     if (!r.contains(d)) continue;
     const json& s = r[d]["stationarity"];
@@ -314,9 +320,7 @@ int main(int argc, char** argv) {
           int k = 0;
           for (auto& f : files) {
             ctx.add_input(f);
-            auto t = gran::h5md::read_trajectory(f);
-            if (t.series.empty()) throw DataError(f, "no bulk series (not a biaxial-load trajectory?)");
-            auto r = gran::report::series_rows(t, d, ++k);
+            auto r = gran::report::series_rows(gran::study::read_bulk_series(f), d, ++k);
             rows.insert(rows.end(), r.begin(), r.end());
           }
         };
@@ -331,13 +335,12 @@ int main(int argc, char** argv) {
         std::string st_text = "\n(no stationarity-test output given)\n", zero_text;
         if (!stationarity.empty()) {
           ctx.add_input(stationarity);
-          const json st = read_json(stationarity, "stationarity-test/");
+          const gran::stationarity_file::Document st = gran::stationarity_file::read(stationarity);
           try {
-            st_text = stationarity_section(st);
-            const json& r = st["results"];
-            if (r.contains("entropy_zero") && !r["entropy_zero"].empty()) {
-              zero_text = reaches_zero_section(r, ps);
-              tables.emplace_back("hcs_reaches_zero.csv", reaches_zero_csv(r, ps));
+            st_text = stationarity_section(st.results);
+            if (st.results.entropy_zero && !st.results.entropy_zero->empty()) {
+              zero_text = reaches_zero_section(st.results, ps);
+              tables.emplace_back("hcs_reaches_zero.csv", reaches_zero_csv(st.results, ps));
             }
           } catch (const json::exception& e) {
             throw DataError(stationarity, std::string("unexpected structure (") + e.what() + ")");
@@ -349,13 +352,7 @@ int main(int argc, char** argv) {
           const std::string f = eq == std::string::npos ? arg : arg.substr(eq + 1);
           std::string d = eq == std::string::npos ? fs::absolute(f).parent_path().filename().string() : arg.substr(0, eq);
           ctx.add_input(f);
-          const json e = read_json(f, "entropy-estimate/");
-          if (!e.contains("results") || !e["results"].is_array()) throw DataError(f, "no \"results\" array");
-          try {
-            entropy_rows += gran::report::entropy_csv(d, e["results"]);
-          } catch (const json::exception& x) {
-            throw DataError(f, std::string("unexpected structure (") + x.what() + ")");
-          }
+          entropy_rows += gran::report::entropy_csv(d, gran::entropy_file::read(f).results);
         }
         if (!entropy_rows.empty()) tables.emplace_back("entropy.csv", gran::report::entropy_csv_header() + entropy_rows);
         for (auto& f : dense_micro) ctx.add_input(f);

@@ -7,25 +7,23 @@
 #include <algorithm>
 
 #include "base/errors.hpp"
-#include "geometry/bulk.hpp"
 
 namespace gran::report {
 
 const char* phase_name(int phase) { return phase == kReverse ? "reverse" : "forward"; }
 
-std::vector<SeriesRow> series_rows(const h5md::Trajectory& t, const std::string& density, int specimen) {
+std::vector<SeriesRow> series_rows(const std::vector<study::BulkSample>& samples, const std::string& density, int specimen) {
   std::vector<SeriesRow> rows;
-  for (auto& b : t.series) {
-    const double p = geometry::mean_stress(b.stress);
-    if (!(p > 0) || (b.phase != kForward && b.phase != kReverse)) continue;
+  for (const auto& b : samples) {
+    if (b.phase != kForward && b.phase != kReverse) continue;
     SeriesRow r;
     r.density = density;
     r.specimen = specimen;
     r.phase = b.phase;
-    r.strain = b.strain.x();
-    r.stress_ratio = geometry::deviator_stress(b.stress) / p;
+    r.strain = b.strain;
+    r.stress_ratio = b.stress_ratio;
     r.void_ratio = b.void_ratio;
-    r.fabric_anisotropy = b.fabric(0, 0) - b.fabric(1, 1);
+    r.fabric_anisotropy = b.fabric_anisotropy;
     r.coordination = b.coordination;
     r.servo_error = b.servo_error;
     rows.push_back(r);
@@ -68,10 +66,8 @@ std::string mean_series_csv(const std::vector<SeriesRow>& rows, double bin) {
 }
 
 namespace {
-// a CSV number both pandas and R read as one: empty for null, inf/-inf for infinities
-std::string csv_number(const nlohmann::json& v) {
-  if (!v.is_number()) return "";
-  const double x = v.get<double>();
+// a CSV number both pandas and R read as one: empty for a missing value, inf/-inf for infinities
+std::string csv_number(double x) {
   if (std::isnan(x)) return "";
   if (std::isinf(x)) return x > 0 ? "inf" : "-inf";
   std::ostringstream o;
@@ -83,17 +79,20 @@ std::string csv_number(const nlohmann::json& v) {
 
 std::string entropy_csv_header() { return "density,phase,strain_percent,quantity,estimator,measure,value,ci_low,ci_high\n"; }
 
-std::string entropy_csv(const std::string& density, const nlohmann::json& results) {
+std::string entropy_csv(const std::string& density, const std::vector<entropy_file::Record>& results) {
   std::ostringstream o;
-  for (auto& r : results) {
-    if (!r.is_object() || !r.contains("quantity") || !r["strain"].is_number()) continue;
-    const std::string head = density + "," + phase_name(r.value("phase", 1)) + "," + csv_number(100 * r["strain"].get<double>()) +
-                             "," + r["quantity"].get<std::string>() + "," + r.value("estimator", std::string()) + ",";
-    for (const char* m : {"H", "H_u", "H_cs"}) {
-      const nlohmann::json v = r.value(m, nlohmann::json()), ci = r.value(std::string(m) + "_ci", nlohmann::json());
-      if (v.is_null()) continue;  // not estimated (e.g. no q^cs): no observation
-      o << head << m << "," << csv_number(v) << "," << (ci.is_array() && ci.size() == 2 ? csv_number(ci[0]) + "," + csv_number(ci[1]) : ",")
-        << "\n";
+  for (const auto& r : results) {
+    if (!r.quantity || !r.strain) continue;  // plain-sample records: not on the study's path
+    const std::string head = density + "," + phase_name(r.phase.value_or(1)) + "," + csv_number(100 * *r.strain) + "," +
+                             *r.quantity + "," + r.estimator.value_or("") + ",";
+    const std::pair<const char*, const std::optional<double>*> values[3] = {{"H", &r.H}, {"H_u", &r.H_u}, {"H_cs", &r.H_cs}};
+    const std::optional<std::array<double, 2>>* cis[3] = {&r.H_ci, nullptr, &r.H_cs_ci};
+    for (int m = 0; m < 3; ++m) {
+      const auto& v = *values[m].second;
+      if (!v) continue;  // not estimated (e.g. no q^cs): no observation
+      const auto* ci = cis[m];
+      o << head << values[m].first << "," << csv_number(*v) << ","
+        << (ci && *ci ? csv_number((**ci)[0]) + "," + csv_number((**ci)[1]) : ",") << "\n";
     }
   }
   return o.str();

@@ -1,13 +1,12 @@
 // study-report: turns the study's outputs into plot-ready tables (CSV, for scripts/figures.sh)
 // and a Markdown report (study.md section 7). Reading and tabulating only: no physics here.
 #pragma once
-#include <nlohmann/json.hpp>
-
 #include <string>
 #include <vector>
 
-#include "formats/h5md.hpp"
+#include "formats/entropy_file.hpp"
 #include "formats/micro_file.hpp"
+#include "study/bulk_series.hpp"
 
 namespace gran::report {
 
@@ -18,7 +17,8 @@ struct SeriesRow {  // one bulk sample of one specimen
 };
 
 const char* phase_name(int phase);  // "forward" (kForward) or "reverse"
-std::vector<SeriesRow> series_rows(const h5md::Trajectory& t, const std::string& density, int specimen);
+// the forward and reverse samples of one specimen
+std::vector<SeriesRow> series_rows(const std::vector<study::BulkSample>& samples, const std::string& density, int specimen);
 // Tables are tidy CSV (one header row, one row per observation, no comments: units and
 // meanings are in the tables/README.md that study-report writes beside them). Phases are named
 // forward/reverse; strain_percent = 100 eps11.
@@ -31,7 +31,7 @@ std::string mean_series_csv(const std::vector<SeriesRow>& rows, double bin);
 // density,phase,strain_percent,quantity,estimator,measure,value,ci_low,ci_high (header separate,
 // so densities share one file; infinities as inf/-inf, missing CI bounds empty)
 std::string entropy_csv_header();
-std::string entropy_csv(const std::string& density, const nlohmann::json& results);
+std::string entropy_csv(const std::string& density, const std::vector<entropy_file::Record>& results);
 
 // Histogram densities of one micro quantity at selected forward strains, pooled over specimens:
 // rows density,quantity,strain_percent,x,pdf,bin_width without header (x = bin centre; range:

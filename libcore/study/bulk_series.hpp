@@ -1,0 +1,29 @@
+// The bulk series of a biaxial-load trajectory as the study reads it (study.md section 6): one
+// sample per recorded /observables row with a contact stress, derived once here for
+// stationarity-test (its per-specimen series) and study-report (its tables).
+#pragma once
+#include <string>
+#include <vector>
+
+#include "stats/stationarity.hpp"
+
+namespace gran::study {
+
+struct BulkSample {
+  int phase = 0;                 // 0 preparation, 1 forward, 2 reverse
+  double strain = 0;             // eps11 (fraction, compression positive)
+  double stress_ratio = 0;       // q/p, q = s11 - s22, p = (s11 + s22)/2
+  double void_ratio = 0;
+  double fabric_anisotropy = 0;  // F11 - F22
+  double coordination = 0;       // 2M/N
+  double servo_error = 0;        // relative error of the held mean stress
+};
+
+// The samples of the trajectory at `path` with p > 0 (a sample without contact stress carries no
+// stress ratio), every phase; DataError when the file has no bulk series.
+std::vector<BulkSample> read_bulk_series(const std::string& path);
+
+// The series of one specimen as libcore/stats takes it (name = the file).
+stats::SpecimenSeries specimen_series(const std::string& name, const std::vector<BulkSample>& samples);
+
+}  // namespace gran::study
