@@ -1,7 +1,7 @@
 # DEM core: contact law, neighbour list, integrator in a deforming periodic cell, protocols.
 add_library(gran_dem STATIC system.cpp pair_force.cpp integrator.cpp compaction.cpp biaxial.cpp)
 add_library(gran::dem ALIAS gran_dem)
-target_link_libraries(gran_dem PUBLIC gran::geometry gran::model PRIVATE hwy::hwy)
+target_link_libraries(gran_dem PUBLIC gran::geometry gran::model PRIVATE hwy::hwy gran::numeric)
 gran_warnings(gran_dem)
 # `#pragma omp simd` on the hot loops (vectorisation only: no OpenMP runtime, no threads);
 # sqrt without errno so it vectorises (nothing here reads errno; IEEE results unchanged).

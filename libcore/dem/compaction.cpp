@@ -4,7 +4,7 @@
 #include <cmath>
 #include <stdexcept>
 
-#include "dem/rng.hpp"
+#include "numeric/rng.hpp"
 #include "geometry/bulk.hpp"
 
 namespace gran::dem {
@@ -52,7 +52,7 @@ Assembly granular_gas(const CompactionParams& p) {
     as += M_PI * r[k] * r[k];
   }
   const double side = std::sqrt(as / p.gas_fraction);
-  Rng rng(p.seed);
+  numeric::Rng rng(p.seed);
   Assembly a;
   a.cell.H << side, 0, 0, side;
   a.radius = r;

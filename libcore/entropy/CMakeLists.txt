@@ -3,5 +3,5 @@ add_library(gran_entropy STATIC
   common.cpp discrete.cpp knn.cpp spacing.cpp binning.cpp kde.cpp voronoi.cpp bootstrap.cpp estimate.cpp)
 add_library(gran::entropy ALIAS gran_entropy)
 target_include_directories(gran_entropy PUBLIC ${PROJECT_SOURCE_DIR}/libcore)
-target_link_libraries(gran_entropy PUBLIC Eigen3::Eigen PRIVATE CGAL::CGAL)
+target_link_libraries(gran_entropy PUBLIC Eigen3::Eigen gran::numeric PRIVATE CGAL::CGAL)
 gran_warnings(gran_entropy)

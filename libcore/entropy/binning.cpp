@@ -1,5 +1,8 @@
 #include "entropy/binning.hpp"
 
+#include "numeric/periodic.hpp"
+#include "numeric/quantile.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <sstream>
@@ -8,14 +11,6 @@ namespace gran::entropy {
 
 const char* to_string(BinRule r) {
   return r == BinRule::scott ? "scott: w = 3.49 sd N^(-1/(d+2))" : "freedman-diaconis: w = 2 IQR N^(-1/(d+2))";
-}
-
-static double quantile_sorted(const std::vector<double>& v, double p) {
-  // type-7 (R default) linear interpolation
-  const double h = (double(v.size()) - 1) * p;
-  const std::size_t lo = std::size_t(std::floor(h));
-  const std::size_t hi = std::min(lo + 1, v.size() - 1);
-  return v[lo] + (h - double(lo)) * (v[hi] - v[lo]);
 }
 
 double BinGrid::log_bin_volume() const {
@@ -28,7 +23,7 @@ State BinGrid::cell(const double* row, Eigen::Index stride) const {
   State s(width.size());
   for (std::size_t j = 0; j < width.size(); ++j) {
     double v = row[Eigen::Index(j) * stride];
-    if (periodic[j]) v = origin[j] + std::fmod(std::fmod(v - origin[j], period[j]) + period[j], period[j]);
+    if (periodic[j]) v = numeric::wrap(v, origin[j], period[j]);
     long long b = static_cast<long long>(std::floor((v - origin[j]) / width[j]));
     if (periodic[j]) {
       const long long nb = std::llround(period[j] / width[j]);
@@ -49,7 +44,7 @@ BinGrid make_grid(const Samples& X, const Box& box, BinRule rule) {
     std::sort(v.begin(), v.end());
     const double mean = X.col(j).mean();
     const double sd = std::sqrt((X.col(j).array() - mean).square().sum() / double(n - 1));
-    const double iqr = quantile_sorted(v, 0.75) - quantile_sorted(v, 0.25);
+    const double iqr = numeric::quantile7_sorted(v, 0.75) - numeric::quantile7_sorted(v, 0.25);
     const double rate = std::pow(double(n), -1.0 / double(d + 2));
     double w = (rule == BinRule::freedman_diaconis && iqr > 0) ? 2 * iqr * rate : 3.49 * sd * rate;
     if (!(w > 0)) throw EntropyError("binning: column " + std::to_string(j) + " is constant (an atom; use --discrete)");

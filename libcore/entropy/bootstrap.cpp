@@ -1,5 +1,7 @@
 #include "entropy/bootstrap.hpp"
 
+#include "numeric/quantile.hpp"
+
 #include <boost/math/distributions/students_t.hpp>
 
 #include <algorithm>
@@ -10,24 +12,12 @@
 namespace gran::entropy {
 namespace {
 
+// The rows of one replicate (numeric/resample.hpp: bootstrap in draw order, subsample in row order).
 Samples resample(const Samples& X, Rng& rng, Resampling method) {
-  const std::size_t n = std::size_t(X.rows());
-  if (method == Resampling::bootstrap) {
-    Samples R(X.rows(), X.cols());
-    for (std::size_t i = 0; i < n; ++i) R.row(Eigen::Index(i)) = X.row(Eigen::Index(rng.below(n)));
-    return R;
-  }
-  const std::size_t b = n / 2;
-  std::vector<std::size_t> idx(n);
-  std::iota(idx.begin(), idx.end(), 0);
-  for (std::size_t i = 0; i < b; ++i) std::swap(idx[i], idx[i + rng.below(n - i)]);  // partial Fisher-Yates
-  // the chosen rows in their original order (a mark per row: O(n), no sort of the indices)
-  std::vector<char> chosen(n, 0);
-  for (std::size_t i = 0; i < b; ++i) chosen[idx[i]] = 1;
-  Samples R(Eigen::Index(b), X.cols());
+  const std::vector<std::size_t> rows = numeric::draw(std::size_t(X.rows()), rng, method);
+  Samples R(Eigen::Index(rows.size()), X.cols());
   for (Eigen::Index j = 0; j < X.cols(); ++j)
-    for (std::size_t i = 0, r = 0; i < n; ++i)
-      if (chosen[i]) R(Eigen::Index(r++), j) = X(Eigen::Index(i), j);
+    for (std::size_t r = 0; r < rows.size(); ++r) R(Eigen::Index(r), j) = X(Eigen::Index(rows[r]), j);
   return R;
 }
 
@@ -43,23 +33,6 @@ std::vector<std::vector<std::size_t>> rows_of(const std::vector<std::uint32_t>& 
   return r;
 }
 
-// The clusters of one replicate: G with replacement (bootstrap) or floor(G/2) without
-// (subsampling, in label order).
-std::vector<std::size_t> draw_clusters(std::size_t G, Rng& rng, Resampling method) {
-  std::vector<std::size_t> c;
-  if (method == Resampling::bootstrap) {
-    for (std::size_t i = 0; i < G; ++i) c.push_back(rng.below(G));
-    return c;
-  }
-  std::vector<std::size_t> idx(G);
-  std::iota(idx.begin(), idx.end(), 0);
-  const std::size_t b = G / 2;
-  for (std::size_t i = 0; i < b; ++i) std::swap(idx[i], idx[i + rng.below(G - i)]);
-  c.assign(idx.begin(), idx.begin() + long(b));
-  std::sort(c.begin(), c.end());
-  return c;
-}
-
 // The rows of the drawn clusters, pooled.
 Samples gather(const Samples& X, const std::vector<std::vector<std::size_t>>& rows,
                const std::vector<std::size_t>& drawn) {
@@ -70,13 +43,6 @@ Samples gather(const Samples& X, const std::vector<std::vector<std::size_t>>& ro
   for (std::size_t c : drawn)
     for (std::size_t i : rows[c]) R.row(r++) = X.row(Eigen::Index(i));
   return R;
-}
-
-double quantile(std::vector<double> v, double p) {
-  std::sort(v.begin(), v.end());
-  const double h = (double(v.size()) - 1) * p;
-  const std::size_t lo = std::size_t(std::floor(h)), hi = std::min(lo + 1, v.size() - 1);
-  return v[lo] + (h - double(lo)) * (v[hi] - v[lo]);
 }
 
 // n: rows, or clusters when G > 0 (the resampled units).
@@ -118,12 +84,12 @@ Interval finish(std::vector<double>& reps, int failed, double estimate, std::siz
   } else if (method == Resampling::bootstrap) {
     // basic (reflected) bootstrap: the replicates' bias relative to the estimate mirrors the
     // estimate's bias relative to the truth (plug-in entropies are biased down)
-    ci.lo = 2 * estimate - quantile(reps, 1 - a);
-    ci.hi = 2 * estimate - quantile(reps, a);
+    ci.lo = 2 * estimate - numeric::quantile7(reps, 1 - a);
+    ci.hi = 2 * estimate - numeric::quantile7(reps, a);
   } else {
     for (double& r : reps) r = tau_b * (r - estimate);
-    ci.lo = estimate - quantile(reps, 1 - a) / rn;
-    ci.hi = estimate - quantile(reps, a) / rn;
+    ci.lo = estimate - numeric::quantile7(reps, 1 - a) / rn;
+    ci.hi = estimate - numeric::quantile7(reps, a) / rn;
   }
   return ci;
 }
@@ -140,9 +106,9 @@ Interval confidence_interval(const Samples& X, const Estimator1& f, double estim
   std::vector<double> reps;
   int failed = 0;
   for (int r = 0; r < B; ++r) {
-    Rng rng(seed + std::uint64_t(r));
+    Rng rng = numeric::replicate_rng(seed, r);
     try {
-      const double v = f(by_cluster ? gather(X, rows, draw_clusters(G, rng, method)) : resample(X, rng, method));
+      const double v = f(by_cluster ? gather(X, rows, numeric::draw(G, rng, method)) : resample(X, rng, method));
       if (std::isfinite(v)) reps.push_back(v); else ++failed;
     } catch (const EntropyError&) {
       ++failed;
@@ -164,11 +130,11 @@ Interval confidence_interval(const Samples& X, const Samples& Y, const Estimator
   std::vector<double> reps;
   int failed = 0;
   for (int r = 0; r < B; ++r) {
-    Rng rng(seed + std::uint64_t(r));
+    Rng rng = numeric::replicate_rng(seed, r);
     try {
       double v;
       if (by_cluster) {
-        const auto drawn = draw_clusters(G, rng, method);  // the same specimens for p and q^cs
+        const auto drawn = numeric::draw(G, rng, method);  // the same specimens for p and q^cs
         v = f(gather(X, rx, drawn), gather(Y, ry, drawn));
       } else {
         const Samples Xr = resample(X, rng, method);

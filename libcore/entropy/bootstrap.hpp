@@ -28,6 +28,7 @@
 // seed gives the same bytes.  Replicates that throw are counted; > 10 % failed -> EntropyError.
 #pragma once
 #include "entropy/common.hpp"
+#include "numeric/resample.hpp"
 
 #include <cstdint>
 #include <functional>
@@ -35,7 +36,7 @@
 
 namespace gran::entropy {
 
-enum class Resampling { bootstrap, subsampling };
+using Resampling = numeric::Resampling;  // the draws: numeric/resample.hpp
 
 // How the replicates become an interval.
 //   normal (default): theta +- t_{R-1, 1-a/2} se, se the replicates' sd (rescaled to N for

@@ -5,6 +5,8 @@
 // dimension.  All entropies are in nats.  H^u = -KL(p || q^u) with q^u uniform on Omega,
 // i.e. H^u = h - ln vol(Omega) (continuous) or H - ln |Omega| (discrete), study.md section 5.
 #pragma once
+#include "numeric/rng.hpp"
+
 #include <Eigen/Core>
 #include <cstdint>
 #include <limits>
@@ -97,19 +99,7 @@ Whitening whitening(const Samples& X, bool full, const char* who);
 double digamma(double x);
 double log_unit_ball_volume(int d);  // ln( pi^{d/2} / Gamma(d/2 + 1) )
 
-// Small deterministic generator (xoshiro256**, seeded by splitmix64; Blackman & Vigna 2018) with
-// our own uniform/normal maps, so the same seed gives the same bytes on every platform.
-class Rng {
- public:
-  explicit Rng(std::uint64_t seed);
-  std::uint64_t next();
-  double uniform();                       // [0, 1) with 53 random bits
-  std::size_t below(std::size_t n);       // uniform integer in [0, n)
-  double normal();                        // Box-Muller
- private:
-  std::uint64_t s_[4];
-  bool has_spare_ = false;
-  double spare_ = 0;
-};
+// The toolkit's generator (xoshiro256** seeded by SplitMix64; numeric/rng.hpp).
+using Rng = numeric::Rng;
 
 }  // namespace gran::entropy

@@ -1,5 +1,8 @@
 #include "entropy/kde.hpp"
 
+#include "numeric/periodic.hpp"
+#include "numeric/quantile.hpp"
+
 #include "entropy/kdtree.hpp"
 
 #include <algorithm>
@@ -132,15 +135,6 @@ double bkfe(const std::vector<double>& c, int drv, double h, double a, double b)
     s += c[std::size_t(k)] * conv;
   }
   return s / (n * n);
-}
-
-double quantile7(std::vector<double> v, double p) {  // R's type 7; two order statistics, no full sort
-  const double h = (double(v.size()) - 1) * p;
-  const std::size_t lo = std::size_t(std::floor(h));
-  std::nth_element(v.begin(), v.begin() + std::ptrdiff_t(lo), v.end());
-  const double vlo = v[lo];
-  const double vhi = lo + 1 < v.size() ? *std::min_element(v.begin() + std::ptrdiff_t(lo) + 1, v.end()) : vlo;
-  return vlo + (h - double(lo)) * (vhi - vlo);
 }
 
 // ------------------------------------------------------- d-dim sphered two-stage plug-in
@@ -303,7 +297,7 @@ class BinnedFunctionals {
       for (int j = 0; j < d_; ++j) {
         const std::size_t J = std::size_t(j);
         double t = (Z(i, j) - origin_[J]) / delta_[J];
-        if (periodic_[J]) t = std::fmod(std::fmod(t, double(M_[J])) + M_[J], double(M_[J]));
+        if (periodic_[J]) t = numeric::wrap_offset(t, 0.0, double(M_[J]));
         int k = int(std::floor(t));
         if (!periodic_[J]) k = std::clamp(k, 0, M_[J] - 2);
         i0[j] = k; fr[j] = std::clamp(t - k, 0.0, 1.0);
@@ -463,7 +457,7 @@ double psi_exact(const Samples& Z, const std::vector<ZAxis>& ax, const std::vect
       double dz = Z(i, c) - Z(j, c);
       if (ax[std::size_t(c)].kind == Axis::Kind::periodic) {
         const double L = ax[std::size_t(c)].period();
-        dz -= L * std::round(dz / L);
+        dz = numeric::minimum_image(dz, L);
       }
       const double u = dz / g, e = phi(u);
       double h0 = 1, h1 = u;  // He_r(u) by the recurrence
@@ -954,7 +948,7 @@ void stencil(const Grid& g, const double* row, Eigen::Index rstride, F&& f) {
     double v = row[j * rstride];
     if (g.periodic[std::size_t(j)]) {
       const double L = g.delta[std::size_t(j)] * g.M[std::size_t(j)];
-      v = g.origin[std::size_t(j)] + std::fmod(std::fmod(v - g.origin[std::size_t(j)], L) + L, L);
+      v = numeric::wrap(v, g.origin[std::size_t(j)], L);
     }
     double t = (v - g.origin[std::size_t(j)]) / g.delta[std::size_t(j)];
     int i = int(std::floor(t));
@@ -1098,7 +1092,7 @@ class ExactDensity {
         const double v = S(i, j);
         if (a.kind == Axis::Kind::periodic) {
           const double L = a.period();
-          const double w = a.lo + std::fmod(std::fmod(v - a.lo, L) + L, L);
+          const double w = numeric::wrap(v, a.lo, L);
           const int mmax = int(std::ceil(reach / L)) + 1;
           for (int m = -mmax; m <= mmax; ++m) {
             const double x = w + m * L;
@@ -1305,7 +1299,7 @@ class BinnedSelf {
       double v = z[j * stride];
       if (g.periodic[J]) {
         const double L = dl * M;
-        v = g.origin[J] + std::fmod(std::fmod(v - g.origin[J], L) + L, L);
+        v = numeric::wrap(v, g.origin[J], L);
       }
       double t = (v - g.origin[J]) / dl;
       int i0 = int(std::floor(t));
@@ -1587,7 +1581,7 @@ double dpik(const Eigen::VectorXd& x) {
   double ss = 0;
   for (double t : v) ss += (t - mean) * (t - mean);
   const double sd = std::sqrt(ss / double(n - 1));
-  const double iqr = (quantile7(v, 0.75) - quantile7(v, 0.25)) / 1.349;
+  const double iqr = (numeric::quantile7(v, 0.75) - numeric::quantile7(v, 0.25)) / 1.349;
   const double scalest = std::min(iqr, sd);
   if (!(scalest > 0)) throw EntropyError("dpik: scale estimate is zero (IQR = 0: heavily tied data)");
   const double a = *std::min_element(v.begin(), v.end()), b = *std::max_element(v.begin(), v.end());

@@ -1,5 +1,7 @@
 #include "entropy/knn.hpp"
 
+#include "numeric/periodic.hpp"
+
 #include "entropy/kdtree.hpp"
 
 #include <algorithm>
@@ -29,7 +31,7 @@ Samples with_images(const Samples& Z, const Box& zbox, std::size_t& n_orig) {
     const auto& a = zbox.axes[j];
     if (a.kind != Axis::Kind::periodic) continue;
     const double L = a.length();
-    for (Eigen::Index i = 0; i < A.rows(); ++i) A(i, j) = a.lo + std::fmod(std::fmod(A(i, j) - a.lo, L) + L, L);
+    for (Eigen::Index i = 0; i < A.rows(); ++i) A(i, j) = numeric::wrap(A(i, j), a.lo, L);
     Samples B(A.rows() * 3, A.cols());
     B << A, A, A;
     B.block(A.rows(), j, A.rows(), 1).array() += L;
@@ -155,7 +157,7 @@ Samples wrapped(const Samples& Z, const Box& zbox) {
     const auto& a = zbox.axes[j];
     if (a.kind != Axis::Kind::periodic) continue;
     const double L = a.length();
-    for (Eigen::Index i = 0; i < W.rows(); ++i) W(i, Eigen::Index(j)) = a.lo + std::fmod(std::fmod(W(i, Eigen::Index(j)) - a.lo, L) + L, L);
+    for (Eigen::Index i = 0; i < W.rows(); ++i) W(i, Eigen::Index(j)) = numeric::wrap(W(i, Eigen::Index(j)), a.lo, L);
   }
   return W;
 }

@@ -1,5 +1,7 @@
 #include "entropy/spacing.hpp"
 
+#include "numeric/periodic.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <sstream>
@@ -25,7 +27,7 @@ SpacingResult m_spacing_entropy(const Samples& x, const Axis& axis, int m) {
   if (axis.kind == Axis::Kind::periodic) {
     const double L = axis.length();
     if (!(L > 0) || !std::isfinite(L)) throw EntropyError(std::string(who) + ": periodic axis needs a finite period");
-    for (auto& t : v) t = std::fmod(std::fmod(t - axis.lo, L) + L, L);
+    for (auto& t : v) t = numeric::wrap_offset(t, axis.lo, L);
     std::sort(v.begin(), v.end());
     // ties: checked on the sorted values (one sort instead of find_ties' index sort); the
     // standard message of refuse_ties if the raw values tie, else a tie on the circle

@@ -3,6 +3,8 @@
 #pragma GCC diagnostic ignored "-Warray-bounds"
 #include "entropy/voronoi.hpp"
 
+#include "numeric/periodic.hpp"
+
 #include "entropy/kdtree.hpp"
 
 #include <CGAL/Delaunay_triangulation.h>
@@ -88,7 +90,7 @@ std::vector<double> volumes_1d(const Samples& X, const Axis& a) {
   if (a.kind == Axis::Kind::periodic) {
     const double L = a.length();
     std::vector<double> w(n);
-    for (std::size_t i = 0; i < n; ++i) w[i] = a.lo + std::fmod(std::fmod(X(Eigen::Index(i), 0) - a.lo, L) + L, L);
+    for (std::size_t i = 0; i < n; ++i) w[i] = numeric::wrap(X(Eigen::Index(i), 0), a.lo, L);
     std::sort(idx.begin(), idx.end(), [&](std::size_t p, std::size_t q) { return w[p] < w[q]; });
     for (std::size_t r = 0; r < n; ++r) {
       const double prev = r == 0 ? w[idx[n - 1]] - L : w[idx[r - 1]];
@@ -755,7 +757,7 @@ void kl_terms(VoronoiResult& r, const Samples& Z, const Box& box, const std::vec
         const auto& a = box.axes[j];
         const double v = z(Eigen::Index(j));
         if (v < a.lo || v >= a.hi)  // wrap only outside: keeps exact coincidences with q points
-          z(Eigen::Index(j)) = a.lo + std::fmod(std::fmod(v - a.lo, a.length()) + a.length(), a.length());
+          z(Eigen::Index(j)) = numeric::wrap(v, a.lo, a.length());
       }
     ql.tree->knn(z.data(), 1, &idx, &d2);
     // a p point that IS a q point (p pooled into q^cs) sits in a typical, not a size-biased, cell

@@ -1,5 +1,5 @@
 add_library(gran_stats STATIC stats.cpp stationarity.cpp)
 add_library(gran::stats ALIAS gran_stats)
 target_include_directories(gran_stats PUBLIC ${PROJECT_SOURCE_DIR}/libcore)
-target_link_libraries(gran_stats PUBLIC nlohmann_json::nlohmann_json)
+target_link_libraries(gran_stats PUBLIC nlohmann_json::nlohmann_json PRIVATE gran::numeric)
 gran_warnings(gran_stats)

@@ -7,7 +7,7 @@
 
 #include <boost/math/distributions/students_t.hpp>
 
-#include "stats/rng.hpp"
+#include "numeric/rng.hpp"
 #include "stats/stats.hpp"
 
 namespace gran::stats {
@@ -149,7 +149,7 @@ json split_data_size(const std::vector<SpecimenSeries>& sp, const StationarityOp
         if (n % 2 == 1 || pick[0] == 1) splits.push_back(pick);
       } while (std::next_permutation(pick.begin(), pick.end()));
     } else {
-      SplitMix64 rng{o.seed ^ 0x5eed5eedULL};
+      numeric::Rng rng(o.seed ^ 0x5eed5eedULL);
       std::vector<int> base(n, 0);
       std::fill(base.begin(), base.begin() + static_cast<std::ptrdiff_t>(h), 1);
       for (int s = 0; s < o.max_splits; ++s) {
@@ -266,7 +266,7 @@ WindowComparison compare_windows(const Windows& a, const Windows& b, double alph
 SizeResult synthetic_size(const SizeModel& m, double alpha, int reps, unsigned long long seed) {
   if (m.specimens < 2 || m.n_a < 2 || m.n_b < 2 || !(m.tau >= 1) || !(m.var_within > 0) || !(m.var_between >= 0))
     throw std::invalid_argument("synthetic size: needs >= 2 specimens, >= 2 samples per window, tau >= 1, variances >= 0");
-  SplitMix64 rng{seed};
+  numeric::Rng rng(seed);
   const double phi = (m.tau - 1) / (m.tau + 1), sd = std::sqrt(m.var_within), sd_b = std::sqrt(m.var_between);
   const double innov = sd * std::sqrt(1 - phi * phi);
   SizeResult r;

@@ -8,7 +8,8 @@
 #include <numeric>
 #include <stdexcept>
 
-#include "stats/rng.hpp"
+#include "numeric/quantile.hpp"
+#include "numeric/resample.hpp"
 
 namespace gran::stats {
 namespace {
@@ -25,25 +26,21 @@ double median_of(Sample x) {
   return n % 2 ? x[n / 2] : 0.5 * (x[n / 2 - 1] + x[n / 2]);
 }
 
-double quantile_sorted(const Sample& s, double q) {  // linear interpolation (type 7)
-  double h = (static_cast<double>(s.size()) - 1) * q;
-  auto lo = static_cast<std::size_t>(std::floor(h));
-  std::size_t hi = std::min(lo + 1, s.size() - 1);
-  return s[lo] + (h - static_cast<double>(lo)) * (s[hi] - s[lo]);
-}
-
+// Percentile bootstrap: replicate b resamples the values with its own generator
+// (numeric/resample.hpp, the engine of the entropy CIs).
 template <class F>
 Interval bootstrap(const Sample& x, double level, int reps, std::uint64_t seed, F stat) {
   require_finite(x, 2, "bootstrap sample");
-  SplitMix64 rng{seed};
   Sample draws(static_cast<std::size_t>(reps)), r(x.size());
   for (int b = 0; b < reps; ++b) {
-    for (auto& v : r) v = x[rng.below(x.size())];
+    numeric::Rng rng = numeric::replicate_rng(seed, b);
+    const auto idx = numeric::draw(x.size(), rng, numeric::Resampling::bootstrap);
+    for (std::size_t i = 0; i < r.size(); ++i) r[i] = x[idx[i]];
     draws[static_cast<std::size_t>(b)] = stat(r);
   }
   std::sort(draws.begin(), draws.end());
   double a = 0.5 * (1 - level);
-  return {stat(x), quantile_sorted(draws, a), quantile_sorted(draws, 1 - a)};
+  return {stat(x), numeric::quantile7_sorted(draws, a), numeric::quantile7_sorted(draws, 1 - a)};
 }
 
 }  // namespace
@@ -182,16 +179,17 @@ Interval bootstrap_pooled_variance(const std::vector<Sample>& groups, double lev
   };
   std::vector<const Sample*> orig;
   for (auto& g : groups) { require_finite(g, 1, "group bootstrap group"); orig.push_back(&g); }
-  SplitMix64 rng{seed};
   Sample draws(static_cast<std::size_t>(reps));
   std::vector<const Sample*> r(groups.size());
-  for (auto& d : draws) {
-    for (auto& g : r) g = &groups[rng.below(groups.size())];
-    d = pooled_var(r);
+  for (int b = 0; b < reps; ++b) {
+    numeric::Rng rng = numeric::replicate_rng(seed, b);
+    const auto idx = numeric::draw(groups.size(), rng, numeric::Resampling::bootstrap);
+    for (std::size_t i = 0; i < r.size(); ++i) r[i] = &groups[idx[i]];
+    draws[static_cast<std::size_t>(b)] = pooled_var(r);
   }
   std::sort(draws.begin(), draws.end());
   double a = 0.5 * (1 - level);
-  return {pooled_var(orig), quantile_sorted(draws, a), quantile_sorted(draws, 1 - a)};
+  return {pooled_var(orig), numeric::quantile7_sorted(draws, a), numeric::quantile7_sorted(draws, 1 - a)};
 }
 
 double integrated_autocorrelation_time(const Sample& x) {

@@ -1,5 +1,5 @@
 add_executable(test_dem test_contact_law.cpp test_system.cpp test_biaxial.cpp)
-target_link_libraries(test_dem PRIVATE gran::dem Catch2::Catch2WithMain)
+target_link_libraries(test_dem PRIVATE gran::dem gran::numeric Catch2::Catch2WithMain)
 gran_warnings(test_dem)
 catch_discover_tests(test_dem TEST_PREFIX "dem: ")
 add_executable(test_checkpoint test_checkpoint.cpp)

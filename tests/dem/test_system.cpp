@@ -1,7 +1,7 @@
 #include <catch2/catch.hpp>
 
 #include "dem/pair_force.hpp"
-#include "dem/rng.hpp"
+#include "numeric/rng.hpp"
 #include "dem/system.hpp"
 #include "geometry/periodic.hpp"
 #include "helpers.hpp"
@@ -21,12 +21,12 @@ static DemParams params(double kn, double mu, double frac) {
 
 // random non-overlapping gas (rejection sampling), radii r and 1.5 r, velocities of rms ~ v0
 static Assembly random_gas(double L, int n, double r, double v0, std::uint64_t seed) {
-  dem::Rng rng(seed);
+  numeric::Rng rng(seed);
   std::vector<Vec2> x;
   std::vector<double> rad;
   while (static_cast<int>(x.size()) < n) {
     const double rr = (x.size() % 2) ? r : 1.5 * r;
-    Vec2 p(rng.uniform(0, L), rng.uniform(0, L));
+    Vec2 p(L * rng.uniform(), L * rng.uniform());
     bool ok = true;
     Cell c;
     c.H = diag(L, L);

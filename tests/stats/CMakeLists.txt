@@ -1,5 +1,5 @@
 add_executable(stats_tests test_stats.cpp)
-target_link_libraries(stats_tests PRIVATE gran_stats Catch2::Catch2WithMain)
+target_link_libraries(stats_tests PRIVATE gran_stats gran::numeric Catch2::Catch2WithMain)
 gran_warnings(stats_tests)
 catch_discover_tests(stats_tests TEST_PREFIX "stats: ")
 add_test(NAME stats.tool COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_tool.sh $<TARGET_FILE:stationarity-test>)

@@ -73,11 +73,11 @@ TEST_CASE("effective sample size: white noise ~ n, AR(1) ~ n (1-phi)/(1+phi)") {
   CHECK(effective_sample_size(ar) / 20000 == Approx(0.2 / 1.8).epsilon(0.25));
 }
 
-#include "stats/rng.hpp"
+#include "numeric/rng.hpp"
 
 namespace {
 // Gaussian AR(1) started in its stationary law (unit marginal variance).
-Sample ar1(std::size_t n, double phi, SplitMix64& rng) {
+Sample ar1(std::size_t n, double phi, gran::numeric::Rng& rng) {
   Sample x(n);
   double y = rng.normal();
   for (auto& v : x) { v = y; y = phi * y + std::sqrt(1 - phi * phi) * rng.normal(); }
@@ -86,7 +86,7 @@ Sample ar1(std::size_t n, double phi, SplitMix64& rng) {
 }  // namespace
 
 TEST_CASE("tau_int of AR(1) series: analytic (1 + phi) / (1 - phi)") {
-  SplitMix64 rng{7};
+  gran::numeric::Rng rng(7);
   for (double phi : {0.0, 0.5, 0.8}) {
     const double tau = (1 + phi) / (1 - phi);
     // Sokal's estimate has relative sd ~ sqrt(2 (2W + 1) / n), W ~ 5 tau: <= 4 % here; 12 % is 3 sd
@@ -103,7 +103,7 @@ TEST_CASE("batch means: variance of the mean of AR(1) against the exact value") 
   double exact = 1;
   for (std::size_t k = 1; k < n; ++k) exact += 2 * (1 - static_cast<double>(k) / n) * std::pow(phi, static_cast<double>(k));
   exact /= n;
-  SplitMix64 rng{11};
+  gran::numeric::Rng rng(11);
   double sum = 0;
   const int reps = 400;
   for (int r = 0; r < reps; ++r) sum += batch_means_variance(ar1(n, phi, rng), 20);  // batches of 200 = 22 tau
@@ -207,7 +207,7 @@ TEST_CASE("size of the equal-means test on synthetic dependent series") {
 }
 
 TEST_CASE("window comparison: paired over specimens, offsets cancel") {
-  SplitMix64 rng{5};
+  gran::numeric::Rng rng(5);
   std::vector<Sample> A, B, Bs;
   for (int i = 0; i < 8; ++i) {
     const double u = 0.5 * rng.normal();  // specimen level, far larger than the within noise of a mean
@@ -233,7 +233,7 @@ namespace {
 SpecimenSeries offset_specimen(std::uint64_t seed, double level, double noise, double phi) {
   SpecimenSeries s;
   s.name = "o" + std::to_string(seed);
-  SplitMix64 rng{seed};
+  gran::numeric::Rng rng(seed);
   auto x = ar1(3001, phi, rng);
   for (int k = 0; k <= 3000; ++k) {
     s.strain.push_back(0.3 * k / 3000.0);
@@ -252,7 +252,7 @@ TEST_CASE("stationarity on specimens: offsets between specimens do not make a st
   o.bootstrap_reps = 200;
   o.size_reps = 200;
   std::vector<SpecimenSeries> sp;
-  SplitMix64 lv{99};
+  gran::numeric::Rng lv(99);
   for (std::uint64_t k = 1; k <= 8; ++k) sp.push_back(offset_specimen(k, 0.5 + 0.05 * lv.normal(), 0.05, 0.95));
   auto r = stationarity_and_ergodicity(sp, o)["stationarity"];
   auto& i0 = r["intervals"][0];

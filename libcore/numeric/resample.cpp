@@ -1,0 +1,28 @@
+#include "numeric/resample.hpp"
+
+#include <numeric>
+#include <utility>
+
+namespace gran::numeric {
+
+std::vector<std::size_t> draw(std::size_t n, Rng& rng, Resampling method) {
+  std::vector<std::size_t> c;
+  if (method == Resampling::bootstrap) {
+    c.reserve(n);
+    for (std::size_t i = 0; i < n; ++i) c.push_back(rng.below(n));
+    return c;
+  }
+  std::vector<std::size_t> idx(n);
+  std::iota(idx.begin(), idx.end(), 0);
+  const std::size_t b = n / 2;
+  for (std::size_t i = 0; i < b; ++i) std::swap(idx[i], idx[i + rng.below(n - i)]);  // partial Fisher-Yates
+  // the chosen units in ascending order (a mark per unit: O(n), no sort)
+  std::vector<char> chosen(n, 0);
+  for (std::size_t i = 0; i < b; ++i) chosen[idx[i]] = 1;
+  c.reserve(b);
+  for (std::size_t i = 0; i < n; ++i)
+    if (chosen[i]) c.push_back(i);
+  return c;
+}
+
+}  // namespace gran::numeric

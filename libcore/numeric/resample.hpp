@@ -1,0 +1,24 @@
+// The resampling engine shared by the entropy CIs and the stats bootstrap: the draw of one
+// replicate and the seeding of replicates.
+//   bootstrap: n units with replacement (Efron 1979), in draw order;
+//   subsampling: floor(n/2) units without replacement (Politis, Romano & Wolf 1999), by a partial
+//     Fisher-Yates shuffle, returned in ascending order (a replicate keeps the units' order).
+// Replicate r draws from its own generator Rng(seed + r), so a replicate's value depends on its
+// index only, never on the order or the thread that runs it.
+#pragma once
+#include "numeric/rng.hpp"
+
+#include <cstdint>
+#include <vector>
+
+namespace gran::numeric {
+
+enum class Resampling { bootstrap, subsampling };
+
+// Units (rows, or clusters) of one replicate out of n.
+std::vector<std::size_t> draw(std::size_t n, Rng& rng, Resampling method);
+
+// The generator of replicate r.
+inline Rng replicate_rng(std::uint64_t seed, int r) { return Rng(seed + std::uint64_t(r)); }
+
+}  // namespace gran::numeric
