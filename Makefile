@@ -90,6 +90,8 @@ help:
 	@echo "  make check-sanitize  the test suite built with ASan + UBSan (build-sanitize/)"
 	@echo "  make golden-update   rewrite tests/golden's digests (GOLDEN=dem|downstream) after an intended output change"
 	@echo "  make fuzz         libFuzzer runs of the file readers (clang, build-fuzz/; tests/fuzz/run.sh)"
+	@echo "  make crosscheck   CROSSCHECK=K dense + K loose specimens through biaxial-load and LAMMPS, paired"
+	@echo "                    differences with 95 % CIs (OUT/crosscheck/; README \"Cross-check against LAMMPS\")"
 	@echo "  make clean-study  remove OUT=$(OUT)/"
 	@echo
 	@echo "knobs (current value):"
@@ -98,6 +100,7 @@ help:
 	@echo "  EMAX=$(EMAX) % forward   EREV=$(EREV) % end of reversal   SEED_BASE=$(SEED_BASE)"
 	@echo "  JOBS=$(JOBS)   RUN='$(RUN)' (prefix of heavy recipes, e.g. RUN=\"srun -n1 -c1 --exact\")"
 	@echo "  ESTIMATORS=$(ESTIMATORS)"
+	@echo "  CROSSCHECK=$(CROSSCHECK) specimens per density   XC_WINDOW=$(XC_WINDOW) XC_REVERSE=$(XC_REVERSE) (eps11 %, forward/reverse means)"
 
 # ---------------------------------------------------------------- build and tests
 deps:
@@ -212,6 +215,52 @@ $(OUT)/report.md: $(OUT)/stationarity.json $(SPECIMEN_FILES) $(BIN)/study-report
 	  --entropy $(OUT)/dense/entropy.json $(OUT)/loose/entropy.json --stationarity $(OUT)/stationarity.json \
 	  --density-strains $(DENSITY_STRAINS) --out-dir $(OUT)
 	bash scripts/figures.sh $(OUT)
+
+# ---------------------------------------------------------------- cross-check against LAMMPS (issue 18)
+# The study's specimens (same gen-assembly command and seeds, so specimen k is the study's k) loaded
+# by biaxial-load exactly as the study does, and by LAMMPS from the export of the same isotropic
+# state (gen-assembly --lammps-data) with the aligned deck tests/crosscheck/in.biax.crosscheck
+# (time step, rate, servo, damping, contact law read from the toolkit's trajectory by
+# tests/bench/crosscheck.py); then paired differences over specimens. Outputs in OUT/crosscheck/.
+CROSSCHECK ?= 3
+XC_WINDOW  ?= 20:30
+XC_REVERSE ?= $(CS_REVERSE)
+XC_OUT     := $(OUT)/crosscheck
+XC_IDS     := $(shell seq -f '%03g' 1 $(CROSSCHECK))
+XC_DECK    := tests/crosscheck/in.biax.crosscheck
+XC_PAIR    := tests/bench/crosscheck.py
+PYTHON     ?= /usr/bin/python3
+# (Debian's python: python3-h5py and python3-scipy live there, not in a virtualenv's)
+
+.PHONY: crosscheck crosscheck-deps
+crosscheck-deps:
+	@command -v lmp >/dev/null || scripts/deps.sh bench
+
+define crosscheck_rules
+$(XC_OUT)/$(1)/assembly-%.h5: $(BIN)/gen-assembly
+	@mkdir -p $$(@D)
+	$(RUN) $(BIN)/gen-assembly -q --preset $(1) --seed $$(call seed_of,$(1),$$*) -n $(N) --kappa $(KAPPA) -o $$@ \
+	  --lammps-data $$(@:.h5=.data)
+
+$(XC_OUT)/$(1)/traj-%.h5: $(XC_OUT)/$(1)/assembly-%.h5 $(BIN)/biaxial-load
+	$(RUN) $(BIN)/biaxial-load -q $$< -o $$@ --resume --inertial-number $(INERTIAL) --kappa $(KAPPA) \
+	  --eps-max $(EMAX) --eps-end $(EREV) --series-every $(SERIES_EVERY) $(strain_opts)
+
+$(XC_OUT)/$(1)/lammps-%.log: $(XC_OUT)/$(1)/traj-%.h5 $(XC_DECK) $(XC_PAIR) | crosscheck-deps
+	$(RUN) $(PYTHON) $(XC_PAIR) lammps $$< $(XC_OUT)/$(1)/assembly-$$*.data $$@ --deck $(XC_DECK)
+endef
+$(foreach d,$(DENSITIES),$(eval $(call crosscheck_rules,$(d))))
+
+XC_PAIRS = $(foreach k,$(XC_IDS),$(XC_OUT)/$(1)/traj-$(k).h5 $(XC_OUT)/$(1)/lammps-$(k).log)
+
+$(XC_OUT)/crosscheck.json: $(call XC_PAIRS,dense) $(call XC_PAIRS,loose) $(XC_PAIR)
+	$(PYTHON) $(XC_PAIR) pair --dense $(call XC_PAIRS,dense) --loose $(call XC_PAIRS,loose) \
+	  --window $(XC_WINDOW) --reverse-window $(XC_REVERSE) --json $@ --csv $(XC_OUT)/crosscheck.csv \
+	  --table $(XC_OUT)/crosscheck.md > /dev/null
+
+crosscheck: $(XC_OUT)/crosscheck.json
+	@cat $(XC_OUT)/crosscheck.md
+	@echo "crosscheck: $(CROSSCHECK) + $(CROSSCHECK) specimens; table, CSV and JSON (with units) in $(XC_OUT)/"
 
 clean-study:
 	rm -rf $(OUT)
