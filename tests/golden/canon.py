@@ -5,8 +5,8 @@ runs of the same tools on the same inputs (data-model.md "Provenance"): the prov
 version attribute (/h5md/creator@version = git describe).  Paths of the output tree are
 replaced by <OUT> (--root R, repeatable), so trees made in different folders compare equal.
 
-usage: canon.py json-diff OLD.json NEW.json [--old-root R]... [--new-root R]...
-           exit 0 equal, 1 different (first difference on stdout)
+usage: canon.py json-diff OLD.json NEW.json [--old-root R]... [--new-root R]... [--all]
+           exit 0 equal, 1 different (the first difference on stdout; --all: every one)
        canon.py text-diff OLD NEW [--old-root R]... [--new-root R]...   (line-wise, same exits)
        canon.py h5-text FILE [--root R]...      h5dump text of FILE without the provenance
        canon.py digest DIR FILE...              one line per object: FILE[:OBJECT] sha256[:16]
@@ -81,6 +81,21 @@ def first_json_difference(a, b, path=""):
         if len(a) != len(b): return f"{path or '/'}: {len(a)} elements vs {len(b)}"
         return None
     return None if a == b else f"{path or '/'}: {_show(a)} vs {_show(b)}"
+
+
+def all_json_differences(a, b, path="", out=None):
+    """Every differing leaf path (canon.py json-diff --all)."""
+    out = [] if out is None else out
+    if type(a) is not type(b) or not isinstance(a, (dict, list)):
+        if type(a) is not type(b) or a != b: out.append(first_json_difference(a, b, path))
+    elif isinstance(a, dict):
+        for k in sorted(set(a) | set(b)):
+            if k not in a or k not in b: out.append(f"{path}/{k}: only in {'new' if k not in a else 'old'}")
+            else: all_json_differences(a[k], b[k], f"{path}/{k}", out)
+    else:
+        for i, (x, y) in enumerate(zip(a, b)): all_json_differences(x, y, f"{path}[{i}]", out)
+        if len(a) != len(b): out.append(f"{path or '/'}: {len(a)} elements vs {len(b)}")
+    return out
 
 
 def load_json(path):
@@ -188,6 +203,7 @@ def _split_roots(argv):
     files, old, new, roots = [], [], [], []
     it = iter(argv)
     for a in it:
+        if a == "--all": continue
         if a == "--old-root": old.append(next(it))
         elif a == "--new-root": new.append(next(it))
         elif a == "--root": roots.append(next(it))
@@ -208,6 +224,10 @@ def main(argv):
             b = canon_json(load_json(files[1]), _roots(new))
         except (OSError, ValueError) as e:
             print(f"unreadable JSON: {e}"); return 1
+        if "--all" in argv:
+            d = all_json_differences(a, b)
+            if d: print("\n".join(d)); return 1
+            return 0
         d = first_json_difference(a, b)
         if d: print(d); return 1
         return 0
