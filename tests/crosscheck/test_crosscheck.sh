@@ -33,20 +33,22 @@ rc=0; $XC pair --dense "$W/mu025.h5" "$W/aligned.log" --window 1:3 >/dev/null 2>
   || { cat "$W/err"; fail "a log of other parameters was not refused (exit $rc)"; }
 $XC pair --dense "$W/mu025.h5" "$W/aligned.log" --window 1:3 --reverse-window 2:2.8 --allow-mismatch \
   --json "$W/mu025.json" >/dev/null
-# Tolerances: 4 x the root-mean-square paired difference of 6 dense specimens (seeds 1001-1006) on
-# this path (make crosscheck CROSSCHECK=6 EMAX=3 EREV=2 XC_WINDOW=1:3 XC_REVERSE=2:2.8; README):
-# the RMS takes in the specimen-to-specimen noise of the differences (the two engines' trajectories
-# part chaotically, as any change of rounding does) and the measured mean offset; seed 1001 itself
-# measured q/p +0.045, e +5.9e-4, Z +0.020, reverse q/p -0.020, s11 -1.4e-5 (README's build); the
-# toolkit at mu = 0.25 on it: q/p -0.066, e -3.9e-3, Z +0.39 (caught by e and Z).
+# Tolerances: 4 x the root-mean-square paired difference of 12 dense specimens on this path: seeds
+# 1001-1006 on two builds (before and after the DEM's SIMD rewrite, whose other rounding gives other
+# specimens and trajectories), `make crosscheck CROSSCHECK=6 EMAX=3 EREV=2 XC_WINDOW=1:3
+# XC_REVERSE=2:2.8` (README, "Cross-check against LAMMPS"). The RMS takes in the noise of the
+# differences (the two engines' trajectories part chaotically, as any change of rounding makes
+# them do) and the measured mean offset (e: +3e-4). Seed 1001 measured q/p +0.003, e +1.4e-4,
+# Z +0.014, reverse q/p +0.045, s11 +6.5e-6; the toolkit at mu = 0.25 on it: q/p -0.082,
+# e -4.3e-3, Z +0.41 (all three caught).
 "$PY" - "$W/aligned.json" "$W/mu025.json" <<'EOF'
 import json, sys
 TOL = {  # quantity: tolerance on |toolkit - LAMMPS| (see the comment above)
-    "qp_window": 0.077,   # q/p over eps11 = 1-3 %: RMS 0.019
-    "e_window": 1.5e-3,   # e over 1-3 %: RMS 3.8e-4 (mean +3.1e-4, sd 2.4e-4)
-    "Z_window": 0.042,    # 2C/N over 1-3 %: RMS 0.011
-    "qp_reverse": 0.17,   # q/p over eps11 = 2.8-2 % of the reverse phase: RMS 0.043
-    "s11_start": 2e-4,    # the export carries no tangential history: RMS 5.1e-5 (dense)
+    "qp_window": 0.06,    # q/p over eps11 = 1-3 %: RMS 0.015
+    "e_window": 1.5e-3,   # e over 1-3 %: RMS 3.8e-4 (mean +3.0e-4, sd 2.5e-4)
+    "Z_window": 0.058,    # 2C/N over 1-3 %: RMS 0.015
+    "qp_reverse": 0.18,   # q/p over eps11 = 2.8-2 % of the reverse phase: RMS 0.045
+    "s11_start": 2e-4,    # the export carries no tangential history: RMS 4.7e-5
     "Z_start": 1e-12,     # the same touching pairs at the start (exact export: 17 digits)
 }
 def rows(path):
@@ -65,6 +67,7 @@ for who, key in (("toolkit", "toolkit_mean"), ("LAMMPS", "lammps_mean")):
         errors.append(f"{who} holds p {p:+.2f} % off p0 (servo not aligned)")
 # the misaligned run must be caught by the same tolerances
 caught = [q for q in ("qp_window", "e_window", "Z_window") if abs(bad[q]["difference_mean"]) > TOL[q]]
+print("toolkit at mu = 0.25 - LAMMPS: " + ", ".join(f"{q} {bad[q]['difference_mean']:+.3g}" for q in ("qp_window", "e_window", "Z_window")))
 print("toolkit at mu = 0.25: caught by " + (", ".join(caught) or "nothing"))
 if not caught:
     errors.append("a toolkit run with mu = 0.25 passes the tolerances: the check cannot fail")
