@@ -2,10 +2,6 @@ add_executable(test_dem test_contact_law.cpp test_system.cpp test_biaxial.cpp)
 target_link_libraries(test_dem PRIVATE gran::dem gran::numeric Catch2::Catch2WithMain)
 gran_warnings(test_dem)
 catch_discover_tests(test_dem TEST_PREFIX "dem: ")
-add_executable(test_checkpoint test_checkpoint.cpp)
-target_link_libraries(test_checkpoint PRIVATE gran_biaxial_checkpoint Catch2::Catch2WithMain)
-gran_warnings(test_checkpoint)
-catch_discover_tests(test_checkpoint TEST_PREFIX "dem: checkpoint: ")
 
 # Benchmark helpers (sources in tests/bench/dem_*; built here, not registered with ctest).
 add_executable(dem_compaction_probe ${PROJECT_SOURCE_DIR}/tests/bench/dem_compaction_probe.cpp)

@@ -1,6 +1,6 @@
 # The formats room: each format's writer and typed reader round-trip (write, read, equal), its
 # layout, and a file of another schema is refused with `file: what is wrong`.
-add_executable(test_formats test_micro_file.cpp test_h5md.cpp test_voids_file.cpp test_json_files.cpp)
+add_executable(test_formats test_checkpoint.cpp test_h5md.cpp test_json_files.cpp test_micro_file.cpp test_voids_file.cpp)
 target_include_directories(test_formats PRIVATE ${PROJECT_SOURCE_DIR}/tests)
 target_link_libraries(test_formats PRIVATE gran::formats gran::topology gran::micro Catch2::Catch2WithMain)
 target_compile_definitions(test_formats PRIVATE TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")

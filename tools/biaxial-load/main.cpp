@@ -8,54 +8,24 @@
 #include <iterator>
 #include <sstream>
 #include <sys/stat.h>
+#include <utility>
 
-#include "checkpoint.hpp"
 #include "cli/runner.hpp"
 #include "cli/validators.hpp"
 #include "dem/biaxial.hpp"
+#include "formats/checkpoint.hpp"
 #include "formats/h5md.hpp"
 #include "formats/lammps_data.hpp"
-#include "io/atomic_file.hpp"
 #include "io/h5.hpp"
 #include "io/sha256.hpp"
 
 namespace {
 
-namespace ckpt_io = gran::biaxial_checkpoint;
+namespace checkpoint = gran::biaxial_checkpoint;
 
 bool exists(const std::string& p) {
   struct stat st;
   return ::stat(p.c_str(), &st) == 0;
-}
-
-void write_checkpoint(const std::string& path, const ckpt_io::Binding& binding, const nlohmann::json& prov,
-                      const gran::dem::BiaxialRun& run) {
-  std::vector<char> state;
-  run.serialize(state);
-  gran::io::write_text_atomic(path, ckpt_io::encode(binding, prov, state));
-}
-
-// The run of a checkpoint that belongs to `now`; refuses (usage error, naming every difference)
-// one of another input, options or version, and a corrupt one (data error).
-gran::dem::BiaxialRun resume_from(const std::string& path, const ckpt_io::Binding& now, const std::string& input,
-                                  nlohmann::json& prov) {
-  const ckpt_io::Contents c = ckpt_io::decode(gran::io::read_text(path), path);
-  const std::vector<std::string> diff = ckpt_io::differences(c.binding, now, input);
-  if (!diff.empty()) {
-    std::string m = "checkpoint belongs to another run, not resumed: ";
-    for (std::size_t k = 0; k < diff.size(); ++k) m += (k ? "; " : "") + diff[k];
-    throw gran::UsageError(path + ": " + m + " (--restart discards it and starts afresh)");
-  }
-  gran::dem::BiaxialRun run;
-  std::size_t off = 0;
-  try {
-    run.deserialize(c.state, off);
-  } catch (const std::exception& e) {
-    throw gran::DataError(path, std::string("corrupt checkpoint: ") + e.what());
-  }
-  if (off != c.state.size()) throw gran::DataError(path, "corrupt checkpoint: trailing bytes after the state");
-  prov = c.provenance;
-  return run;
 }
 
 std::vector<double> percent_to_strain(const std::vector<double>& v) {
@@ -194,7 +164,7 @@ int main(int argc, char** argv) {
         bound.erase("input");
         bound.erase("output");
         bound.erase("author");  // metadata, not physics
-        const gran::biaxial_checkpoint::Binding binding{gran::toolkit_version(), gran::io::sha256_file(in), bound};
+        const checkpoint::Binding binding{gran::toolkit_version(), gran::io::sha256_file(in), bound};
 
         nlohmann::json prov;
         gran::dem::BiaxialRun run;
@@ -203,7 +173,9 @@ int main(int argc, char** argv) {
           throw gran::UsageError(ckpt + ": a checkpoint of an interrupted run exists: --resume continues it, "
                                       "--restart discards it");
         if (have_ckpt && resume) {
-          run = resume_from(ckpt, binding, in, prov);
+          checkpoint::Resumed r = checkpoint::read(ckpt, binding, in);
+          run = std::move(r.run);
+          prov = std::move(r.provenance);
           ctx.progress("resuming from " + ckpt + " at step " + std::to_string(run.step()));
         } else {
           if (have_ckpt) {  // --restart
@@ -257,13 +229,13 @@ int main(int argc, char** argv) {
           last_phase = run.phase();
           if (gran::cli::interrupt_requested()) {
             ctx.end_status();
-            write_checkpoint(ckpt, binding, prov, run);
+            checkpoint::write(ckpt, binding, prov, run);
             throw gran::DataError(out, "interrupted by signal " + std::to_string(gran::cli::interrupt_signal()) +
                                                 "; checkpoint written to " + ckpt + " (rerun with --resume)");
           }
           if (!run.finished() &&
               (phase_end || std::chrono::duration<double>(now - last_ckpt).count() > 60.0 * ckpt_minutes)) {
-            write_checkpoint(ckpt, binding, prov, run);
+            checkpoint::write(ckpt, binding, prov, run);
             last_ckpt = now;
           }
         }
@@ -281,7 +253,7 @@ int main(int argc, char** argv) {
         par["kt"] = sys.params().law.kt;
         par["skin"] = sys.params().skin;
         par["initial_edges"] = {run.initial_edges()[0], run.initial_edges()[1]};
-        par["servo_law"] = "L22 = -L11 + G*rate*(p/p0 - 1), p = mean contact stress (no kinetic part)";
+        par["servo_law"] = "L22 = -L11 + alpha*(p/p0 - 1)/(kappa*dt), alpha = servo-alpha, kappa = kn/p0, p = mean contact stress (no kinetic part)";  // dem/biaxial.hpp
         par["servo_error_forward"] = {{"mean_abs", sf.mean_abs()}, {"max_abs", sf.max_abs}, {"steps", sf.count}};
         par["servo_error_reverse"] = {{"mean_abs", sr.mean_abs()}, {"max_abs", sr.max_abs}, {"steps", sr.count}};
         par["steps"] = run.step();

@@ -1,9 +1,11 @@
-#include "checkpoint.hpp"
+#include "formats/checkpoint.hpp"
 
 #include <cstdint>
 #include <cstring>
+#include <exception>
 
 #include "base/errors.hpp"
+#include "io/atomic_file.hpp"
 #include "io/sha256.hpp"
 
 namespace gran::biaxial_checkpoint {
@@ -97,6 +99,33 @@ std::vector<std::string> differences(const Binding& saved, const Binding& now, c
     if (!saved.options.contains(k) || !now.options.contains(k) || saved.options[k] != now.options[k])
       d.push_back("--" + k + " is " + shown(now.options, k) + ", the checkpoint's " + shown(saved.options, k));
   return d;
+}
+
+void write(const std::string& path, const Binding& binding, const nlohmann::json& provenance,
+           const dem::BiaxialRun& run) {
+  std::vector<char> state;
+  run.serialize(state);
+  io::write_text_atomic(path, encode(binding, provenance, state));
+}
+
+Resumed read(const std::string& path, const Binding& now, const std::string& input) {
+  const Contents c = decode(io::read_text(path), path);
+  const std::vector<std::string> diff = differences(c.binding, now, input);
+  if (!diff.empty()) {
+    std::string m = "checkpoint belongs to another run, not resumed: ";
+    for (std::size_t k = 0; k < diff.size(); ++k) m += (k ? "; " : "") + diff[k];
+    throw UsageError(path + ": " + m + " (--restart discards it and starts afresh)");
+  }
+  Resumed r;
+  std::size_t off = 0;
+  try {
+    r.run.deserialize(c.state, off);
+  } catch (const std::exception& e) {
+    throw DataError(path, std::string("corrupt checkpoint: ") + e.what());
+  }
+  if (off != c.state.size()) throw DataError(path, "corrupt checkpoint: trailing bytes after the state");
+  r.provenance = c.provenance;
+  return r;
 }
 
 }  // namespace gran::biaxial_checkpoint

@@ -10,11 +10,16 @@
 //   body = u64 len | binding JSON | u64 len | provenance JSON | BiaxialRun::serialize bytes
 // The checksum covers every byte before it, so any change (a flipped bit, a truncation, an
 // appended byte) is refused before a single number is used.
+//
+// write() and read() are the one writer and the typed reader biaxial-load uses; encode(), decode()
+// and differences() are the byte-level pieces they are built of (tested on their own).
 #pragma once
 #include <nlohmann/json.hpp>
 
 #include <string>
 #include <vector>
+
+#include "dem/biaxial.hpp"
 
 namespace gran::biaxial_checkpoint {
 
@@ -38,5 +43,20 @@ Contents decode(const std::string& bytes, const std::string& path);
 // How `now` differs from `saved`, one phrase per difference (empty: the checkpoint belongs to
 // this run). `input` names the input file in the phrases.
 std::vector<std::string> differences(const Binding& saved, const Binding& now, const std::string& input);
+
+// Writes the checkpoint of `run` atomically (a kill during the write leaves the previous one).
+void write(const std::string& path, const Binding& binding, const nlohmann::json& provenance,
+           const dem::BiaxialRun& run);
+
+struct Resumed {
+  nlohmann::json provenance;  // as of the run's first start
+  dem::BiaxialRun run;        // exactly where the checkpoint left it
+};
+
+// Reads the checkpoint at `path` for the run bound by `now` (`input` names its input file in the
+// messages). The binding is compared before the state is decoded: one of another run (input,
+// options, version) is refused with a UsageError naming every difference; a corrupt one (defect
+// of the envelope, a state the DEM refuses, trailing bytes) with a DataError naming the file.
+Resumed read(const std::string& path, const Binding& now, const std::string& input);
 
 }  // namespace gran::biaxial_checkpoint

@@ -1,9 +1,16 @@
-// biaxial-load checkpoint format (tools/biaxial-load/checkpoint.hpp): round trip, every single-bit
-// flip and every truncation refused, binding differences named.
+// biaxial-load checkpoint format (libcore/formats/checkpoint.hpp): round trip, every single-bit
+// flip and every truncation refused, binding differences named; the typed write/read of a real
+// run: the state comes back byte for byte, the binding is checked before the state is decoded.
 #include <catch2/catch.hpp>
 
-#include "checkpoint.hpp"
+#include <stdlib.h>
+
+#include <fstream>
+#include <iterator>
+
 #include "base/errors.hpp"
+#include "dem/compaction.hpp"
+#include "formats/checkpoint.hpp"
 
 using namespace gran::biaxial_checkpoint;
 using gran::DataError;
@@ -82,4 +89,71 @@ TEST_CASE("binding differences name the version, the input and each option") {
   CHECK(d[2] == "--eps-max is 4, the checkpoint's 3");
   CHECK(d[3] == "--inertial-number is (none), the checkpoint's 0.0002");
   CHECK(d[4] == "--mu is 0.3, the checkpoint's (none)");
+}
+
+namespace {
+// A 30-disk specimen 200 steps into its loading (as the fuzz_checkpoint seed).
+gran::dem::BiaxialRun small_run() {
+  gran::dem::CompactionParams c = gran::dem::compaction_preset("loose");
+  c.n_small = 20;
+  c.n_large = 10;
+  c.kappa = 1e3;
+  c.shrink_rate = 1e-2;
+  c.seed = 3;
+  const gran::dem::CompactionResult r = gran::dem::compact(c);
+  gran::dem::BiaxialParams p;
+  p.kappa = 1e3;
+  p.eps_max = 0.01;
+  p.eps_end = 0.005;
+  p.series_every = 50;
+  p.snapshots_forward = {0, 0.01};
+  p.snapshots_reverse = {0.005};
+  gran::dem::BiaxialRun run(r.assembly, r.contacts, p);
+  run.advance(200);
+  return run;
+}
+std::vector<char> state_of(const gran::dem::BiaxialRun& run) {
+  std::vector<char> b;
+  run.serialize(b);
+  return b;
+}
+std::string temp_dir() {
+  char tmpl[] = "/tmp/test_checkpoint_XXXXXX";
+  REQUIRE(mkdtemp(tmpl) != nullptr);
+  return tmpl;
+}
+}  // namespace
+
+TEST_CASE("write then read of a run's checkpoint gives the same state and provenance") {
+  const gran::dem::BiaxialRun run = small_run();
+  const std::string dir = temp_dir(), path = dir + "/out.h5.ckpt";
+  const nlohmann::json prov = nlohmann::json::array({{{"tool", "biaxial-load"}, {"start", "t0"}}});
+  write(path, sample_binding(), prov, run);
+  const Resumed r = read(path, sample_binding(), "a.h5");
+  CHECK(r.run.step() == 200);
+  CHECK(r.run.step() == run.step());
+  CHECK(state_of(r.run) == state_of(run));
+  CHECK(r.provenance == prov);
+  std::remove(path.c_str());
+  std::remove(dir.c_str());
+}
+
+TEST_CASE("read refuses another run before decoding its state, and a state with trailing bytes") {
+  const std::string dir = temp_dir(), path = dir + "/out.h5.ckpt";
+  Binding other = sample_binding();
+  other.options["mu"] = 0.3;
+  // the state is garbage: the binding difference must be what is reported (a usage error)
+  { std::ofstream(path, std::ios::binary) << encode(sample_binding(), nlohmann::json::array(), std::vector<char>(40, 'q')); }
+  CHECK_THROWS_AS(read(path, other, "a.h5"), gran::UsageError);
+  CHECK_THROWS_WITH(read(path, other, "a.h5"),
+                    path + ": checkpoint belongs to another run, not resumed: --mu is 0.3, the checkpoint's (none)"
+                           " (--restart discards it and starts afresh)");
+  // same binding: the garbage state is a corrupt checkpoint (a data error)
+  CHECK_THROWS_AS(read(path, sample_binding(), "a.h5"), DataError);
+  std::vector<char> state = state_of(small_run());
+  state.push_back('x');
+  { std::ofstream(path, std::ios::binary | std::ios::trunc) << encode(sample_binding(), nlohmann::json::array(), state); }
+  CHECK_THROWS_WITH(read(path, sample_binding(), "a.h5"), path + ": corrupt checkpoint: trailing bytes after the state");
+  std::remove(path.c_str());
+  std::remove(dir.c_str());
 }
