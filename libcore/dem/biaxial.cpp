@@ -1,6 +1,7 @@
 #include "dem/biaxial.hpp"
 
 #include "dem/bytes.hpp"
+#include "dem/servo.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -49,9 +50,7 @@ BiaxialRun::BiaxialRun(const Assembly& a, const std::vector<Contact>& history, c
   if (std::abs(a.cell.H(0, 1)) > 0 || std::abs(a.cell.H(1, 0)) > 0)
     throw std::invalid_argument("biaxial loading needs a rectangular cell");
   DemParams dp;
-  dp.law.kn = p.kappa * p.p0;
-  dp.law.kt = p.kt_ratio * dp.law.kn;
-  dp.law.mu = p.mu;
+  dp.law = stiffness_scaled_law(p.kappa, p.p0, p.kt_ratio, p.mu);
   dp.normal_damping_ratio = p.normal_damping_ratio;
   dp.damping = p.damping;
   dp.dt_fraction = p.dt_fraction;
@@ -69,10 +68,9 @@ BiaxialRun::BiaxialRun(const Assembly& a, const std::vector<Contact>& history, c
   };
   if (!settled()) {
     sys_.set_damping(p.presettle_damping);
+    const IsotropicBarostat barostat{p.p0, p.presettle_rate};
     for (long k = 1;; ++k) {
-      const double err = sys_.mean_stress() / p.p0 - 1.0;
-      const double l = std::clamp(p.presettle_rate * err, -p.presettle_rate, p.presettle_rate);
-      sys_.set_velocity_gradient(l * Mat2::Identity());
+      barostat.apply(sys_);
       sys_.step();
       if (k % 100 == 0) {
         if (!sys_.finite()) throw std::runtime_error("pre-settling at p0: non-finite state");

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "dem/servo.hpp"
 #include "numeric/rng.hpp"
 #include "geometry/bulk.hpp"
 
@@ -123,9 +124,7 @@ CompactionResult compact(const CompactionParams& p,
     if (!std::isfinite(x)) throw std::invalid_argument("compaction parameters must be finite");
   const Assembly gas = granular_gas(p);
   DemParams dp;
-  dp.law.kn = p.kappa * p.p0;  // 2D: kn [force/length / length] = kappa p0
-  dp.law.kt = p.kt_ratio * dp.law.kn;
-  dp.law.mu = p.mu_compaction;
+  dp.law = stiffness_scaled_law(p.kappa, p.p0, p.kt_ratio, p.mu_compaction);
   dp.damping = p.damping;
   dp.dt_fraction = p.dt_fraction;
   dp.skin = p.skin;
@@ -140,11 +139,7 @@ CompactionResult compact(const CompactionParams& p,
       throw std::runtime_error(std::string(stage) + ": not converged within " +
                                std::to_string(p.max_steps) + " steps");
   };
-  auto barostat = [&]() {
-    const double err = s.mean_stress() / p.p0 - 1.0;
-    const double l = std::clamp(p.shrink_rate * err, -p.shrink_rate, p.shrink_rate);
-    s.set_velocity_gradient(l * Mat2::Identity());
-  };
+  const IsotropicBarostat barostat{p.p0, p.shrink_rate};
   auto report = [&](int stage) {
     if (progress && s.step_count() % 10000 == 0)
       progress({stage, s.step_count(), s.void_ratio(), s.mean_stress() / p.p0,
@@ -152,7 +147,7 @@ CompactionResult compact(const CompactionParams& p,
   };
   // stage 2a: compaction (damping `damping`) until p first reaches p0 (within seize_tolerance)
   for (;;) {
-    barostat();
+    barostat.apply(s);
     s.step();
     report(1);
     if (s.step_count() % p.check_every == 0) {
@@ -160,11 +155,11 @@ CompactionResult compact(const CompactionParams& p,
       if (s.mean_stress() / p.p0 > 1 - p.seize_tolerance) break;
     }
   }
-  // stage 2b: still at mu_c, settle (damping relax_damping) until seized: p at p0 and
+  // stage 2b: still at mu_c, settle (damping seize_damping) until seized: p at p0 and
   // unbalanced-force ratio below seize_unbalanced
   s.set_damping(p.seize_damping);
   for (;;) {
-    barostat();
+    barostat.apply(s);
     s.step();
     report(1);
     if (s.step_count() % p.check_every == 0) {
@@ -179,9 +174,8 @@ CompactionResult compact(const CompactionParams& p,
   // stage 3: loading friction, relaxation at p0
   s.set_friction(p.mu_load);
   s.set_damping(p.relax_damping);
-  s.set_damping(p.relax_damping);
   for (;;) {
-    barostat();
+    barostat.apply(s);
     s.step();
     report(2);
     if (s.step_count() % p.check_every == 0) {

@@ -4,7 +4,9 @@
 # forward biaxial loading at constant mean stress, on 676, 2704 and 10816 disks (the 676-disk
 # specimen tiled 1x1, 2x2, 4x4). One core each (LAMMPS serial, our engine single-threaded).
 # Rates are also given per CPU-second (LAMMPS: its "% CPU use" line).
-#   usage: tests/bench/dem_throughput.sh [BUILD_DIR] [ASSEMBLY.h5] [STEPS_676]
+# DEM_TARGET=AVX2 (or AVX3, SSE4, SSSE3, SCALAR) restricts our pair pass and integrator to that
+# Highway target (dem_throughput --dem-target), to time each SIMD path of the same binary.
+#   usage: [DEM_TARGET=NAME] tests/bench/dem_throughput.sh [BUILD_DIR] [ASSEMBLY.h5] [STEPS_676]
 set -euo pipefail
 B=${1:-build}
 A=${2:-}
@@ -18,6 +20,8 @@ if [ -z "$A" ]; then
   "$B/bin/gen-assembly" -q --preset loose --seed 1 -o "$A"
 fi
 export OMP_NUM_THREADS=1
+TARGET=()
+[ -n "${DEM_TARGET:-}" ] && TARGET=(--dem-target "$DEM_TARGET")
 # The machine is a shared VM whose speed drifts between runs: each size is run REPS times (default
 # 3), ours and LAMMPS back to back in each round, and the table gives medians over the rounds
 # (the ratio column is the median of the per-round ratios).
@@ -29,7 +33,7 @@ for tile in 1 2 4; do
   steps=$((S / (tile * tile)))
   : > "$W/rounds"
   for r in $(seq "$REPS"); do
-    read -r n _ _ ours_w _ ours_c _ _ < <("$B/bin/dem_throughput" "$A" $tile $steps 1e-3 "$W/t$tile.data")
+    read -r n _ _ ours_w _ ours_c _ _ < <("$B/bin/dem_throughput" ${TARGET[@]+"${TARGET[@]}"} "$A" $tile $steps 1e-3 "$W/t$tile.data")
     lmp -in "$IN" -var data "$W/t$tile.data" -var kn 1e4 -var dt 1e-3 -var nsteps $steps -log "$W/log$tile" -screen none > /dev/null 2>&1
     lw=$(grep -o "tau/day, [0-9.]* timesteps/s" "$W/log$tile" | awk '{print $2}')
     cpu=$(grep -o "[0-9.]*% CPU use" "$W/log$tile" | cut -d% -f1)
@@ -44,5 +48,5 @@ for tile in 1 2 4; do
     printf "| %d | %d | %d | %.0f | %.0f | %.2f | %.0f | %.0f | %.2f | %.1f |\n", n, s, R, ow, lw, rw, oc, lc, rc, 1e9/(oc*n)}'
 done
 echo
-echo "command: REPS=$REPS tests/bench/dem_throughput.sh $B ${2:-<loose seed 1>} $S ; LAMMPS: lmp -in in.bench -var data FILE -var kn 1e4 -var dt 1e-3 -var nsteps STEPS"
-echo "kernel: $("$B/bin/dem_throughput" --kernel 2>/dev/null || echo unknown)"
+echo "command: ${DEM_TARGET:+DEM_TARGET=$DEM_TARGET }REPS=$REPS tests/bench/dem_throughput.sh $B ${2:-<loose seed 1>} $S ; LAMMPS: lmp -in in.bench -var data FILE -var kn 1e4 -var dt 1e-3 -var nsteps STEPS"
+echo "kernel: $("$B/bin/dem_throughput" ${TARGET[@]+"${TARGET[@]}"} --kernel 2>/dev/null || echo unknown)"
