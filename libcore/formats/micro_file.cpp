@@ -243,6 +243,10 @@ MicroFile open(const std::string& path) {
   return f;
 }
 
+bool has_quantity(const MicroFile& f, const std::string& quantity) {
+  return f.cache.count(quantity) > 0 || io::H5Reader(f.path).exists("/micro/" + quantity);
+}
+
 Eigen::MatrixXd frame(const MicroFile& f, const std::string& quantity, std::size_t k) {
   const auto slash = quantity.find('/');
   if (slash == std::string::npos) throw DataError(f.path, "quantity '" + quantity + "' is not group/name");

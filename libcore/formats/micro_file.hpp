@@ -53,6 +53,8 @@ struct MicroFile {
   std::size_t frames() const { return phase.size(); }
 };
 MicroFile open(const std::string& path);
+// Whether the file holds the dataset of "group/name".
+bool has_quantity(const MicroFile& f, const std::string& quantity);
 // Rows of frame k of "group/name" (a [rows][c] dataset gives c columns).
 Eigen::MatrixXd frame(const MicroFile& f, const std::string& quantity, std::size_t k);
 

@@ -10,13 +10,6 @@ catch_discover_tests(test_entropy TEST_PREFIX "entropy.")
 add_executable(entropy_voronoi_constants ${PROJECT_SOURCE_DIR}/tests/bench/entropy_voronoi_constants.cpp)
 target_link_libraries(entropy_voronoi_constants PRIVATE gran::entropy)
 
-# the study driver of entropy-estimate (q^cs windows, box choice): pure functions of the tool
-add_executable(test_study_driver test_study_driver.cpp ${PROJECT_SOURCE_DIR}/tools/entropy-estimate/study.cpp)
-target_include_directories(test_study_driver PRIVATE ${PROJECT_SOURCE_DIR}/tools/entropy-estimate)
-target_link_libraries(test_study_driver PRIVATE gran::entropy gran_io gran_cli Catch2::Catch2WithMain)
-gran_warnings(test_study_driver)
-catch_discover_tests(test_study_driver TEST_PREFIX "entropy.study.")
-
 add_test(NAME entropy.tool COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_tool.sh $<TARGET_FILE:entropy-estimate>)
 add_executable(entropy_bench_run ${PROJECT_SOURCE_DIR}/tests/bench/entropy_bench_run.cpp)
 target_link_libraries(entropy_bench_run PRIVATE gran::entropy)

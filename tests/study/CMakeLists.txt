@@ -1,3 +1,9 @@
+# the entropy study driver (libcore/study: q^cs windows, box choice, boxes file) and the H^cs
+# reaches-zero analysis
+add_executable(test_study_driver test_study_driver.cpp test_hcs_zero.cpp)
+target_link_libraries(test_study_driver PRIVATE gran::study Catch2::Catch2WithMain)
+gran_warnings(test_study_driver)
+catch_discover_tests(test_study_driver TEST_PREFIX "study.driver.")
 # The tiny study end to end (issue: study Makefile): make study SCALE=tiny on the built tools.
 add_test(NAME study_tiny_end_to_end
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_tiny_study.sh ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR})

@@ -1,12 +1,17 @@
-// entropy-estimate's study driver: q^cs windows matched by nominal strain, and the box choice.
+// The entropy study driver (libcore/study): q^cs windows matched by nominal strain, the box
+// choice, and the boxes file (formats/boxes_file.hpp).
 #include <catch2/catch.hpp>
 
 #include <cmath>
 
-#include "../../tools/entropy-estimate/study.hpp"
 #include "base/errors.hpp"
+#include "formats/boxes_file.hpp"
+#include "study/boxes.hpp"
+#include "study/qcs_windows.hpp"
 
-using namespace gran::entropy_tool;
+using namespace gran::study;
+using gran::boxes_file::axis_from_json;
+using gran::boxes_file::axis_json;
 using gran::entropy::Axis;
 
 namespace {
