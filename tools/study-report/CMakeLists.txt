@@ -1,3 +1,3 @@
-add_executable(study-report main.cpp report.cpp)
+add_executable(study-report main.cpp)
 target_link_libraries(study-report PRIVATE gran_cli gran::study)
 gran_warnings(study-report)

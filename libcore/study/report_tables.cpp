@@ -1,4 +1,4 @@
-#include "report.hpp"
+#include "study/report_tables.hpp"
 
 #include <cmath>
 #include <map>

@@ -1,5 +1,5 @@
-// study-report: turns the study's outputs into plot-ready tables (CSV, for scripts/figures.sh)
-// and a Markdown report (study.md section 7). Reading and tabulating only: no physics here.
+// study-report's tables: the study's outputs as plot-ready tables (CSV, for scripts/figures.sh)
+// (study.md section 7; the Markdown is report_markdown.hpp). Tabulating only: no physics here.
 #pragma once
 #include <string>
 #include <vector>

@@ -1,0 +1,36 @@
+// study-report's Markdown (study.md section 7): the stationarity, ergodicity and convergence
+// tables of a stationarity-test output, the H^cs reaches-zero matrix and its tidy table, and the
+// report around them. Rendering only: every number comes from the files.
+#pragma once
+#include <cstddef>
+#include <map>
+#include <string>
+
+#include "formats/stationarity_file.hpp"
+#include "model/model.hpp"
+
+namespace gran::report {
+
+// Strain measure of each phase in the reaches-zero matrix (issue 17): forward = eps11 (%);
+// reverse = strain since the reversal, eps11_rev - eps11 (%), so the reverse phase also counts
+// up from 0 (the former "29.9" is 0.1 % after the reversal at 30 %).
+struct PhaseStrain {
+  std::map<std::string, double> reversal;  // density -> eps11 at the reversal (fraction)
+  double operator()(const std::string& d, int phase, double eps) const {
+    if (phase != gran::kReverse) return 100 * eps;
+    auto it = reversal.find(d);
+    return 100 * ((it == reversal.end() ? 0.0 : it->second) - eps);
+  }
+};
+
+
+std::string stationarity_section(const stationarity_file::Results& r);
+std::string reaches_zero_section(const stationarity_file::Results& r, const PhaseStrain& ps);
+// hcs_reaches_zero.csv: one row per density, phase, quantity, estimator and path (whole / before
+// the q^cs window); strains in the phase's own measure as in the report.
+std::string reaches_zero_csv(const stationarity_file::Results& r, const PhaseStrain& ps);
+// report.md around the sections (empty zero_text: no reaches-zero section)
+std::string report_markdown(std::size_t dense, std::size_t loose, const std::string& stationarity_text,
+                            const std::string& zero_text);
+
+}  // namespace gran::report
