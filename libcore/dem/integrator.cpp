@@ -109,7 +109,7 @@ DriftLanes<V> drift_lanes(const StepConstants& c, Set set) {
           set(c.H[0]), set(c.H[1]),    set(c.H[2]),    set(c.H[3])};
 }
 
-HWY_NOINLINE double KickDrift(const ParticleArrays& p, const StepConstants& c) {
+HWY_NOINLINE double KickDrift(const ParticleArrays p, const StepConstants c) {  // (copies: no aliasing with the stores)
   const D d;
   const std::size_t N = hn::Lanes(d);
   auto vset = [](double x) HWY_ATTR { return hn::Set(D(), x); };
@@ -148,7 +148,7 @@ HWY_NOINLINE double KickDrift(const ParticleArrays& p, const StepConstants& c) {
   return dmax2;
 }
 
-HWY_NOINLINE void ClosingKick(const ParticleArrays& p, const StepConstants& c) {
+HWY_NOINLINE void ClosingKick(const ParticleArrays p, const StepConstants c) {
   const D d;
   const std::size_t N = hn::Lanes(d);
   const KickLanes<V> kv = kick_lanes<V>(c, [](double x) HWY_ATTR { return hn::Set(D(), x); });
@@ -166,7 +166,7 @@ HWY_NOINLINE void ClosingKick(const ParticleArrays& p, const StepConstants& c) {
     half_kick(ks, p.fx[k], p.fy[k], p.torque[k], p.inv_m[k], p.inv_I[k], p.ux[k], p.uy[k], p.w[k]);
 }
 
-HWY_NOINLINE void PackRecords(const ParticleArrays& p) {
+HWY_NOINLINE void PackRecords(const ParticleArrays p) {
   const D d;
   const std::size_t N = hn::Lanes(d);
   std::size_t k = 0;

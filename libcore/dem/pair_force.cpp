@@ -53,25 +53,26 @@ PairFrame<V> make_frame(const PairJob& job, V (*set)(double)) {
 // Pairs q0 .. np with lane type double; pair q adds its stress terms to slot q mod 8 of acc.
 HWY_NOINLINE void scalar_pairs(PairJob& job, std::size_t q0, double acc[4][8]) {
   const PairFrame<double> c = make_frame<double>(job, [](double x) { return x; });
-  const double* R = job.records;
+  const double* HWY_RESTRICT R = job.records;
   const std::size_t np = job.np;
+  const PairJob j = job;  // (a local copy: the stores below cannot alias its pointers)
   for (std::size_t q = q0; q < np; ++q) {
-    const double* ri = R + kRecordDoubles * job.pi[q];
-    const double* rj = R + kRecordDoubles * job.pj[q];
+    const double* ri = R + kRecordDoubles * j.pi[q];
+    const double* rj = R + kRecordDoubles * j.pj[q];
     const PairState<double> s{rj[0] - ri[0], rj[1] - ri[1], rj[2] - ri[2], rj[3] - ri[3],
                               ri[4], rj[4], ri[6], rj[6]};
-    const auto f = evaluate_pair(c, s, job.kx[q], job.ky[q], job.ut[q]);
-    job.ut[q] = f.ut;
-    job.fn[q] = f.fn;
-    job.ft[q] = f.ft;
-    job.touch[q] = f.touch;
-    job.sliding[q] = f.sliding;
-    job.fx[q] = Neg(f.fx);
-    job.fx[np + q] = f.fx;
-    job.fy[q] = Neg(f.fy);
-    job.fy[np + q] = f.fy;
-    job.torque[q] = f.ti;
-    job.torque[np + q] = f.tj;
+    const auto f = evaluate_pair(c, s, j.kx[q], j.ky[q], j.ut[q]);
+    j.ut[q] = f.ut;
+    j.fn[q] = f.fn;
+    j.ft[q] = f.ft;
+    j.touch[q] = f.touch;
+    j.sliding[q] = f.sliding;
+    j.fx[q] = Neg(f.fx);
+    j.fx[np + q] = f.fx;
+    j.fy[q] = Neg(f.fy);
+    j.fy[np + q] = f.fy;
+    j.torque[q] = f.ti;
+    j.torque[np + q] = f.tj;
     const std::size_t slot = q % 8;
     acc[0][slot] = acc[0][slot] + f.lx * f.fx;
     acc[1][slot] = acc[1][slot] + f.lx * f.fy;
@@ -161,6 +162,24 @@ HWY_NOINLINE void simd_pairs(PairJob& job) {
   constexpr std::size_t K = 8 / N;
   const PairFrame<V> c = make_frame<V>(job, [](double x) HWY_ATTR { return hn::Set(D(), x); });
   const std::size_t np = job.np;
+  // local restrict copies: the stores below cannot then alias the job's own fields (which the
+  // compiler would otherwise reload after every store)
+  const int* HWY_RESTRICT PI = job.pi;
+  const int* HWY_RESTRICT PJ = job.pj;
+  const double* HWY_RESTRICT KX = job.kx;
+  const double* HWY_RESTRICT KY = job.ky;
+  const double* HWY_RESTRICT R = job.records;
+  double* HWY_RESTRICT UT = job.ut;
+  double* HWY_RESTRICT FN = job.fn;
+  double* HWY_RESTRICT FT = job.ft;
+  double* HWY_RESTRICT FXI = job.fx;
+  double* HWY_RESTRICT FXJ = job.fx + np;
+  double* HWY_RESTRICT FYI = job.fy;
+  double* HWY_RESTRICT FYJ = job.fy + np;
+  double* HWY_RESTRICT TI = job.torque;
+  double* HWY_RESTRICT TJ = job.torque + np;
+  std::uint8_t* HWY_RESTRICT TOUCH = job.touch;
+  std::uint8_t* HWY_RESTRICT SLIDE = job.sliding;
   V A11[K], A12[K], A21[K], A22[K];
   for (std::size_t k = 0; k < K; ++k) A11[k] = A12[k] = A21[k] = A22[k] = hn::Zero(d);
   std::size_t q = 0;
@@ -168,18 +187,17 @@ HWY_NOINLINE void simd_pairs(PairJob& job) {
     unsigned touch_bits = 0, slide_bits = 0;
     for (std::size_t k = 0; k < K; ++k) {
       const std::size_t p = q + k * N;
-      const PairState<V> s = load_pairs(d, job.records, job.pi + p, job.pj + p);
-      const auto f = evaluate_pair(c, s, hn::LoadU(d, job.kx + p), hn::LoadU(d, job.ky + p),
-                                   hn::LoadU(d, job.ut + p));
-      hn::StoreU(f.ut, d, job.ut + p);
-      hn::StoreU(f.fn, d, job.fn + p);
-      hn::StoreU(f.ft, d, job.ft + p);
-      hn::StoreU(hn::Neg(f.fx), d, job.fx + p);
-      hn::StoreU(f.fx, d, job.fx + np + p);
-      hn::StoreU(hn::Neg(f.fy), d, job.fy + p);
-      hn::StoreU(f.fy, d, job.fy + np + p);
-      hn::StoreU(f.ti, d, job.torque + p);
-      hn::StoreU(f.tj, d, job.torque + np + p);
+      const PairState<V> s = load_pairs(d, R, PI + p, PJ + p);
+      const auto f = evaluate_pair(c, s, hn::LoadU(d, KX + p), hn::LoadU(d, KY + p), hn::LoadU(d, UT + p));
+      hn::StoreU(f.ut, d, UT + p);
+      hn::StoreU(f.fn, d, FN + p);
+      hn::StoreU(f.ft, d, FT + p);
+      hn::StoreU(hn::Neg(f.fx), d, FXI + p);
+      hn::StoreU(f.fx, d, FXJ + p);
+      hn::StoreU(hn::Neg(f.fy), d, FYI + p);
+      hn::StoreU(f.fy, d, FYJ + p);
+      hn::StoreU(f.ti, d, TI + p);
+      hn::StoreU(f.tj, d, TJ + p);
       std::uint8_t tb[8] = {0}, sb[8] = {0};
       hn::StoreMaskBits(d, f.touch, tb);
       hn::StoreMaskBits(d, f.sliding, sb);
@@ -190,8 +208,8 @@ HWY_NOINLINE void simd_pairs(PairJob& job) {
       A21[k] = A21[k] + f.ly * f.fx;
       A22[k] = A22[k] + f.ly * f.fy;
     }
-    std::memcpy(job.touch + q, &kSpread.v[touch_bits], 8);
-    std::memcpy(job.sliding + q, &kSpread.v[slide_bits], 8);
+    std::memcpy(TOUCH + q, &kSpread.v[touch_bits], 8);
+    std::memcpy(SLIDE + q, &kSpread.v[slide_bits], 8);
   }
   HWY_ALIGN double acc[4][8];
   for (std::size_t k = 0; k < K; ++k) {
