@@ -5,21 +5,18 @@
 // one density, pooled per snapshot, q^cs pooled over the critical-state windows).
 // parse -> read (formats: samples, micro_file, boxes_file) -> gran::entropy::estimate_all or the
 // study driver gran::study::run_study -> write (entropy_file JSON + CSV, boxes_file; atomic).
-#include <algorithm>
-#include <chrono>
-#include <iostream>
 #include <cmath>
-#include <iomanip>
-#include <optional>
+#include <iostream>
+#include <limits>
 #include <sstream>
 
 #include "cli/runner.hpp"
 #include "cli/validators.hpp"
 #include "entropy/estimate.hpp"
+#include "formats/boxes_file.hpp"
 #include "formats/entropy_file.hpp"
 #include "formats/micro_file.hpp"
 #include "formats/samples.hpp"
-#include "formats/boxes_file.hpp"
 #include "io/atomic_file.hpp"
 #include "study/boxes.hpp"
 #include "study/entropy_study.hpp"

@@ -4,13 +4,10 @@
 // data (exit 0); --fail-on-reject turns a rejected equality into exit 3.
 // parse -> read (study::read_bulk_series, entropy_file::read) -> stats / study::hcs_reaches_zero
 // -> write (stationarity_file).
-#include <algorithm>
-#include <array>
 #include <cmath>
-#include <iomanip>
-#include <map>
-#include <tuple>
-#include <sstream>
+#include <stdexcept>
+#include <string>
+#include <vector>
 
 #include "cli/runner.hpp"
 #include "cli/validators.hpp"

@@ -4,20 +4,14 @@
 // parse -> read (study::read_bulk_series, micro_file, entropy_file, stationarity_file) ->
 // tabulate and render (study/report_tables, study/report_markdown) -> write (atomic).
 #include <algorithm>
-#include <array>
-#include <map>
-#include <optional>
-#include <cmath>
 #include <filesystem>
-#include <fstream>
-#include <iomanip>
 #include <sstream>
 
 #include "cli/runner.hpp"
 #include "cli/validators.hpp"
-#include "io/atomic_file.hpp"
 #include "formats/entropy_file.hpp"
 #include "formats/stationarity_file.hpp"
+#include "io/atomic_file.hpp"
 #include "study/bulk_series.hpp"
 #include "study/report_markdown.hpp"
 #include "study/report_tables.hpp"
