@@ -14,17 +14,16 @@
 #pragma once
 #include "entropy/bootstrap.hpp"
 #include "entropy/common.hpp"
+#include "entropy/reference_cache.hpp"
 
 #include <string>
 #include <vector>
 
 namespace gran::entropy {
 
-// The estimator families, in their default order (the names --estimators accepts).
-inline const std::vector<std::string>& estimator_families() {
-  static const std::vector<std::string> f{"plugin", "binning", "kde", "spacing", "voronoi", "knn"};
-  return f;
-}
+// The estimator families, in their default order (the names --estimators accepts): the names of
+// the registry (family.hpp, registry.cpp).
+const std::vector<std::string>& estimator_families();
 // Throws EntropyError naming the first unknown family and the valid ones (a typo is a usage error).
 void check_estimator_names(const std::vector<std::string>& names);
 
@@ -80,10 +79,20 @@ struct EstimateRecord {
   std::string error;             // non-empty: the estimator refused (message), H not ok
 };
 
+struct VoronoiReference;
+// What estimate_all may reuse between calls that share a q^cs (study mode: the same q^cs at every
+// snapshot of a phase). Owned by the caller, one per study run; the values are those a fresh
+// computation gives, so results are the same with or without it (only faster).
+struct EstimateCache {
+  ReferenceCache<VoronoiReference> voronoi{8};  // q^cs cells under q's own map (voronoi_reuse_reference)
+};
+
 // X: p sample; Y: q^cs reference (nullptr: no H^cs); box: Omega and axis kinds.
 // clusters: nullptr = CIs resample rows; else the independent unit (specimen) of every row of X
 // and Y, resampled as whole clusters (bootstrap.hpp; rows if fewer than kMinClusters, flagged).
+// cache: nullptr = nothing kept between calls.
 std::vector<EstimateRecord> estimate_all(const Samples& X, const Samples* Y, const Box& box,
-                                         const EstimateSpec& spec, const Clusters* clusters = nullptr);
+                                         const EstimateSpec& spec, const Clusters* clusters = nullptr,
+                                         EstimateCache* cache = nullptr);
 
 }  // namespace gran::entropy

@@ -74,15 +74,22 @@ struct Sorted1D {
   }
 };
 
-// Squared distance from row i of A to its k-th nearest other row (the row itself left out), by the
-// sorted copy (d = 1) or a kd-tree: the rho_k of both estimators.
-class KthOther {
+// Squared distance to the k-th nearest row of A, by the sorted copy (d = 1) or a kd-tree: from a
+// point (nothing left out: nu_k, and rho_k when A holds the other specimens only), or from row i
+// of A itself with that row left out (rho_k of one sample).
+class KthNeighbour {
  public:
-  KthOther(const Samples& A, std::size_t k, bool sorted) : k_(k), idx_(k + 1), d2_(k + 1) {
+  KthNeighbour(const Samples& A, std::size_t k, bool sorted) : k_(k), rows_(std::size_t(A.rows())), idx_(k + 1), d2_(k + 1) {
     if (sorted) s1_ = std::make_unique<Sorted1D>(A);
     else tree_ = std::make_unique<detail::KdTree>(A);
   }
-  double operator()(const Samples& A, std::size_t i) {
+  double of_point(const double* x) {
+    if (rows_ < k_) throw EntropyError("kNN: fewer than k rows to search");
+    if (s1_) s1_->nearest(x[0], k_, d2_.data());
+    else tree_->knn(x, k_, idx_.data(), d2_.data());
+    return d2_[k_ - 1];
+  }
+  double of_row(const Samples& A, std::size_t i) {
     if (s1_) {
       // the first distance is the point's own (0; no ties), the k-th other is next
       if (s1_->nearest(A(Eigen::Index(i), 0), k_ + 1, d2_.data()) < k_ + 1) throw EntropyError("kNN: fewer than k + 1 points");
@@ -101,32 +108,7 @@ class KthOther {
   const double* point(std::size_t i) const { return tree_->point(i); }
 
  private:
-  std::size_t k_;
-  std::unique_ptr<Sorted1D> s1_;
-  std::unique_ptr<detail::KdTree> tree_;
-  std::vector<std::uint32_t> idx_;
-  std::vector<double> d2_;
-};
-
-// Squared distance from a point to its k-th nearest row of A (nothing left out).
-class KthNearest {
- public:
-  KthNearest(const Samples& A, std::size_t k, bool sorted) : k_(k), idx_(k), d2_(k) {
-    if (std::size_t(A.rows()) < k) throw EntropyError("kNN: fewer than k rows to search");
-    if (sorted) s1_ = std::make_unique<Sorted1D>(A);
-    else tree_ = std::make_unique<detail::KdTree>(A);
-  }
-  double operator()(const double* x) {
-    if (s1_) {
-      s1_->nearest(x[0], k_, d2_.data());
-      return d2_[k_ - 1];
-    }
-    tree_->knn(x, k_, idx_.data(), d2_.data());
-    return d2_[k_ - 1];
-  }
-
- private:
-  std::size_t k_;
+  std::size_t k_, rows_;
   std::unique_ptr<Sorted1D> s1_;
   std::unique_ptr<detail::KdTree> tree_;
   std::vector<std::uint32_t> idx_;
@@ -211,12 +193,12 @@ KnnResult knn_entropy(const Samples& X, const Box& box, const KnnOptions& opt, c
     std::size_t n_other = 0;
     const Samples A = others(Z, groups, g, zbox, n_other);
     if (n_other <= k) throw EntropyError(std::string(who) + ": fewer than k + 1 rows outside a specimen");
-    KthNearest kth(A, k, d == 1 && !opt.tree_1d);
+    KthNeighbour kth(A, k, d == 1 && !opt.tree_1d);
     const double c = digamma(double(n_other) + 1);
     for (std::size_t i = 0; i < n; ++i) {
       if (groups[i] != g) continue;
       const Eigen::RowVectorXd x = Q.row(Eigen::Index(i));
-      const double dk2 = kth(x.data());
+      const double dk2 = kth.of_point(x.data());
       if (!(dk2 > 0)) throw EntropyError(std::string(who) + ": zero k-NN distance (a row repeated in another specimen)");
       sum += c + 0.5 * d * std::log(dk2);
     }
@@ -248,12 +230,12 @@ KnnResult wkv_kl(const Samples& X, const Samples& Y, const Box& box, const KnnOp
     std::size_t n_other = 0, m_other = 0;
     const Samples AX = others(ZX, gx, g, zbox, n_other), AY = others(ZY, gy, g, zbox, m_other);
     if (n_other < k || m_other < k) throw EntropyError(std::string(who) + ": fewer than k rows of p or q outside a specimen");
-    KthNearest rho(AX, k, sorted), nu(AY, k, sorted);
+    KthNeighbour rho(AX, k, sorted), nu(AY, k, sorted);
     const double c = std::log(double(m_other) / double(n_other));
     for (std::size_t i = 0; i < n; ++i) {
       if (gx[i] != g) continue;
       const Eigen::RowVectorXd x = QX.row(Eigen::Index(i));
-      const double r2 = rho(x.data()), v2 = nu(x.data());
+      const double r2 = rho.of_point(x.data()), v2 = nu.of_point(x.data());
       if (!(r2 > 0) || !(v2 > 0)) throw EntropyError(std::string(who) + ": zero k-NN distance (a row repeated in another specimen)");
       sum += 0.5 * d * (std::log(v2) - std::log(r2)) + c;
     }
@@ -276,9 +258,9 @@ KnnResult knn_entropy(const Samples& X, const Box& box, const KnnOptions& opt) {
   const Samples A = with_images(Z, zbox, n0);
   const std::size_t k = std::size_t(opt.k);
   double sum_log = 0;
-  KthOther kth(A, k, d == 1 && !opt.tree_1d);
+  KthNeighbour kth(A, k, d == 1 && !opt.tree_1d);
   for (std::size_t i = 0; i < n; ++i) {
-    const double dk2 = kth(A, i);
+    const double dk2 = kth.of_row(A, i);
     if (!(dk2 > 0)) throw EntropyError("kNN entropy: zero k-NN distance after whitening (near-tied data)");
     sum_log += 0.5 * std::log(dk2);
   }
@@ -300,7 +282,7 @@ KnnResult wkv_kl(const Samples& X, const Samples& Y, const Box& box, const KnnOp
   const Samples AX = with_images(ZX, zbox, n0), AY = with_images(ZY, zbox, m0);
   const std::size_t k = std::size_t(opt.k);
   const bool sorted = d == 1 && !opt.tree_1d;
-  KthOther rho(AX, k, sorted);  // p's own k-th neighbour
+  KthNeighbour rho(AX, k, sorted);  // p's own k-th neighbour
   std::unique_ptr<Sorted1D> sy;
   std::unique_ptr<detail::KdTree> ty;
   if (sorted) sy = std::make_unique<Sorted1D>(AY);
@@ -313,7 +295,7 @@ KnnResult wkv_kl(const Samples& X, const Samples& Y, const Box& box, const KnnOp
   KnnResult r;
   r.n = n; r.m = m; r.k = opt.k;
   for (std::size_t i = 0; i < n; ++i) {
-    const double rho2 = rho(AX, i);
+    const double rho2 = rho.of_row(AX, i);
     double nu2 = 0;
     std::size_t coinc = 0;  // q points that are this p point (p pooled into q^cs)
     if (sorted) {

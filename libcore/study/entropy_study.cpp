@@ -93,6 +93,7 @@ std::vector<Selected> selection(const micro_file::MicroFile& f, const std::vecto
 
 StudyRun run_study(const std::vector<micro_file::MicroFile>& files, const StudyOptions& o, const Reporter& rep) {
   StudyRun run;
+  entropy::EstimateCache cache;  // what depends on q^cs alone, shared by the snapshots of a phase
   const std::size_t T = files[0].frames();
   for (const auto& f : files) {
     if (f.frames() != T)
@@ -242,7 +243,7 @@ StudyRun run_study(const std::vector<micro_file::MicroFile>& files, const StudyO
       cl.resample = by_specimen;  // the labels also serve the leave-specimen-out kNN
       std::vector<entropy::EstimateRecord> recs;
       try {
-        recs = entropy::estimate_all(X, have_q[ph] ? &Q[ph] : nullptr, box, s2, &cl);
+        recs = entropy::estimate_all(X, have_q[ph] ? &Q[ph] : nullptr, box, s2, &cl, &cache);
       } catch (const entropy::EntropyError& e) {
         throw DataError(name + " frame " + std::to_string(k), e.what());
       }

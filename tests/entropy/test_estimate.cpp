@@ -4,6 +4,7 @@
 
 #include "entropy/discrete.hpp"
 #include "entropy/estimate.hpp"
+#include "entropy/family.hpp"
 #include "samplers.hpp"
 
 using namespace gran::entropy;
@@ -147,4 +148,46 @@ TEST_CASE("plugin H^cs with specimen labels: delete-a-specimen jackknife, by han
   s.kl_specimen_jackknife = false;  // the first-order formula: 1/2 ln 3 - [1/8 + (3/4)(3/4)/(8/4) + (1/4)(1/4)/(8*3/4)]
   const auto f = estimate_all(p, &q, Box::open(1), s, &c)[0];
   CHECK(f.Hcs.v == Approx(-(0.5 * std::log(3.0) - (0.125 + 0.28125 + 0.0104166666667))).epsilon(1e-9));
+}
+
+TEST_CASE("registry: each family by name, what it supports, in the default order", "[estimate]") {
+  const auto& names = estimator_families();
+  REQUIRE(names == std::vector<std::string>{"plugin", "binning", "kde", "spacing", "voronoi", "knn"});
+  for (const auto& n : names) {
+    const Family* f = find_family(n);
+    REQUIRE(f);
+    CHECK(f->name == n);
+    CHECK(f->estimate != nullptr);
+  }
+  CHECK(find_family("kdee") == nullptr);
+  CHECK(find_family("plugin")->data == Family::Data::discrete);
+  CHECK(find_family("knn")->data == Family::Data::continuous);
+  // the declared limits are what estimate_all refuses
+  CHECK(find_family("spacing")->max_dim == 1);
+  CHECK(find_family("voronoi")->max_dim == 4);
+  EstimateSpec s;
+  s.estimators = {"spacing", "plugin"};
+  const auto r = estimate_all(normal(200, 2, 4), nullptr, Box::open(2), s);
+  CHECK(r[0].error == find_family("spacing")->dim_error);
+  CHECK_THAT(r[1].error, Catch::Contains("needs integer data"));
+}
+
+TEST_CASE("EstimateCache: the caller's cache gives the records of a fresh computation", "[estimate]") {
+  // two p snapshots against one q^cs, as in study mode; Voronoi reuses q's prepared cells
+  EstimateSpec s;
+  s.estimators = {"voronoi", "kde"};
+  s.voronoi_reuse_reference = true;
+  const Samples q = normal(800, 2, 21), p1 = normal(600, 2, 22), p2 = normal(600, 2, 23);
+  EstimateCache cache;
+  for (const Samples* p : {&p1, &p2}) {
+    const auto fresh = estimate_all(*p, &q, Box::open(2), s);
+    const auto kept = estimate_all(*p, &q, Box::open(2), s, nullptr, &cache);
+    REQUIRE(fresh.size() == kept.size());
+    for (std::size_t i = 0; i < fresh.size(); ++i) {
+      CHECK(fresh[i].Hcs.v == kept[i].Hcs.v);  // bit for bit
+      CHECK(fresh[i].H.v == kept[i].H.v);
+      CHECK(fresh[i].note == kept[i].note);
+    }
+  }
+  CHECK(cache.voronoi.size() == 1);  // q^cs prepared once, found for the second p
 }

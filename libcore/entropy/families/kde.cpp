@@ -1,0 +1,72 @@
+// kde: Gaussian-kernel leave-one-out entropy and KL with plug-in bandwidths (kde.hpp).
+#include "entropy/family.hpp"
+#include "entropy/kde.hpp"
+
+#include <cmath>
+#include <sstream>
+
+namespace gran::entropy {
+namespace {
+
+void estimate(const FamilyInput& in, EstimateRecord& r, FamilyRun& f) {
+  const Samples& X = in.X;
+  const Samples* Y = in.Y;
+  const Box& box = in.box;
+  const EstimateSpec& spec = in.spec;
+  const int d = int(X.cols());
+  KdeOptions base;
+  if (spec.kde_hpi) base.selector = KdeOptions::Selector::hpi;
+  const auto k = kde_entropy(X, box, base);
+  std::ostringstream note;
+  note << k.selector << "; h(whitened) " << k.h << (k.binned ? "; binned" : "; exact")
+       << "; isolated " << k.isolated_points;
+  if (k.binned && k.fallback_points) note << "; exact sums at " << k.fallback_points << " sparse points";
+  r.note = note.str();
+  r.variant = "leave-one-out";
+  r.H = finite_value(k.value);
+  f.resampling = Resampling::subsampling;
+  if (spec.bootstrap > 0)
+    r.note += spec.kde_ci_reselect ? "; CI: bandwidth re-selected per replicate"
+                                   : "; CI: full-sample bandwidths x (b/N)^(-1/(d+4))";
+  KdeResult kl;
+  if (Y) {
+    KdeOptions o = base;
+    o.H = k.H;  // p's plug-in bandwidth, selected above
+    kl = kde_kl(X, *Y, box, o);
+    r.Hcs = finite_value(-kl.value);
+    std::ostringstream nq;
+    nq << "; q^cs: " << kl.selector_q << "; h(whitened) " << kl.hq;
+    r.note += nq.str();
+  }
+  if (spec.kde_ci_reselect) {
+    f.h = [box, base](const Samples& S) { return kde_entropy(S, box, base).value; };
+    f.kl = [box, base](const Samples& P, const Samples& Q) { return kde_kl(P, Q, box, base).value; };
+  } else {
+    // CI replicates keep the full-sample bandwidths (whitened units), rescaled to the
+    // subsample size by the AMISE rate h ~ n^(-1/(d+4)) (ESTIMATORS.md, "Confidence intervals")
+    const double n0 = double(X.rows()), m0 = Y ? double(Y->rows()) : 1, e = -2.0 / (d + 4);
+    const Eigen::MatrixXd Hp = k.H, Hq = kl.Hq;
+    f.h = [box, Hp, n0, e](const Samples& S) {
+      KdeOptions o;
+      o.H = Hp * std::pow(double(S.rows()) / n0, e);
+      return kde_entropy(S, box, o).value;
+    };
+    f.kl = [box, Hp, Hq, n0, m0, e](const Samples& P, const Samples& Q) {
+      KdeOptions o;
+      o.H = Hp * std::pow(double(P.rows()) / n0, e);
+      o.Hq = Hq * std::pow(double(Q.rows()) / m0, e);
+      return kde_kl(P, Q, box, o).value;
+    };
+  }
+}
+
+}  // namespace
+
+Family kde_family() {
+  Family f;
+  f.name = "kde";
+  f.estimate = estimate;
+  return f;
+}
+
+}  // namespace gran::entropy
