@@ -80,11 +80,13 @@ struct EstimateRecord {
 };
 
 struct VoronoiReference;
+struct KdeQSelection;
 // What estimate_all may reuse between calls that share a q^cs (study mode: the same q^cs at every
 // snapshot of a phase). Owned by the caller, one per study run; the values are those a fresh
 // computation gives, so results are the same with or without it (only faster).
 struct EstimateCache {
   ReferenceCache<VoronoiReference> voronoi{8};  // q^cs cells under q's own map (voronoi_reuse_reference)
+  ReferenceCache<KdeQSelection> kde{32};        // q^cs plug-in bandwidths (kde.hpp)
 };
 
 // X: p sample; Y: q^cs reference (nullptr: no H^cs); box: Omega and axis kinds.

@@ -43,6 +43,9 @@
 // Refuses NaN, N < 3, ties, integer data, collinear joints, values outside a bounded axis.
 #pragma once
 #include "entropy/common.hpp"
+#include "entropy/reference_cache.hpp"
+
+#include <string>
 
 namespace gran::entropy {
 
@@ -87,7 +90,17 @@ struct KdeResult {
 // or exact pair sums.  The selectors' building block, exposed for tests and benchmarks.
 double psi_functional(const Samples& Z, const std::vector<int>& r, double g, bool binned, double per_g = 0);
 
+// q's plug-in bandwidth depends on q, the box and the selector options alone: the study asks for
+// the same q^cs at every snapshot of a phase, so the caller may keep the selections (estimate.hpp,
+// EstimateCache; reference_cache.hpp) and pass them to kde_kl. nullptr: selected on every call.
+struct KdeQSelection {
+  Eigen::MatrixXd H;     // data units
+  std::string selector;
+};
+using KdeQCache = ReferenceCache<KdeQSelection>;
+
 KdeResult kde_entropy(const Samples& X, const Box& box, const KdeOptions& opt = {});
-KdeResult kde_kl(const Samples& X, const Samples& Y, const Box& box, const KdeOptions& opt = {});
+KdeResult kde_kl(const Samples& X, const Samples& Y, const Box& box, const KdeOptions& opt = {},
+                 KdeQCache* cache = nullptr);
 
 }  // namespace gran::entropy

@@ -387,3 +387,22 @@ TEST_CASE("KDE unconstrained plug-in Hpi reproduces ks::Hpi", "[kde]") {
   CHECK(rb.selector.find("sphered") != std::string::npos);
   CHECK(rb.H(0, 1) == 0);
 }
+
+TEST_CASE("KDE q^cs bandwidth cache: owned by the caller, the same values as a fresh selection", "[kde]") {
+  const Samples q = normal(1500, 2, 31), p1 = normal(1000, 2, 32), p2 = normal(1000, 2, 33);
+  KdeQCache cache(4);
+  for (const Samples* p : {&p1, &p2}) {
+    const KdeResult fresh = kde_kl(*p, q, Box::open(2));
+    const KdeResult kept = kde_kl(*p, q, Box::open(2), {}, &cache);
+    CHECK(kept.value == fresh.value);  // bit for bit
+    CHECK((kept.Hq.array() == fresh.Hq.array()).all());
+    CHECK(kept.selector_q == fresh.selector_q);
+  }
+  CHECK(cache.size() == 1);  // selected once for q, found for the second p
+  // another selector option is another entry
+  KdeOptions o;
+  o.bandwidth_scale = 1.5;
+  const KdeResult wider = kde_kl(p1, q, Box::open(2), o, &cache);
+  CHECK(cache.size() == 2);
+  CHECK(wider.hq > kde_kl(p1, q, Box::open(2), {}, &cache).hq);
+}

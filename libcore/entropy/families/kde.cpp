@@ -32,7 +32,7 @@ void estimate(const FamilyInput& in, EstimateRecord& r, FamilyRun& f) {
   if (Y) {
     KdeOptions o = base;
     o.H = k.H;  // p's plug-in bandwidth, selected above
-    kl = kde_kl(X, *Y, box, o);
+    kl = kde_kl(X, *Y, box, o, in.cache ? &in.cache->kde : nullptr);
     r.Hcs = finite_value(-kl.value);
     std::ostringstream nq;
     nq << "; q^cs: " << kl.selector_q << "; h(whitened) " << kl.hq;
