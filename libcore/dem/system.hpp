@@ -96,11 +96,11 @@ class DemSystem {
   OverlapCensus overlaps_above(double ratio) const;
   bool finite() const;              // all positions, velocities and forces finite
   long rebuilds() const { return rebuilds_; }
-  std::size_t pair_count() const { return pi_.size(); }
+  std::size_t pair_count() const { return pair_i_.size(); }
 
   // Unwrapped real position of particle k (assembly id): H (s + image), and accumulated rotation.
   Vec2 unwrapped_position(std::size_t k) const;
-  double rotation(std::size_t k) const { return theta_[int_[k]]; }
+  double rotation(std::size_t k) const { return theta_[internal_[k]]; }
   // Full state as model types: wrapped positions, images, TOTAL velocities, spins, rotations;
   // active contacts with forces, overlap, history and sliding flag.
   Assembly assembly() const;
@@ -117,7 +117,7 @@ class DemSystem {
   // contact forces and torques at the current state; h > 0 then applies the closing half kick
   // du = h (F/m - L u - c u), dw = h (T/I - c w) of velocity Verlet in the same pass
   void compute_forces(double h);
-  double* records();  // the particle records of the pair pass (in rec_, aligned)
+  double* records();  // the particle records of the pair pass (in records_, aligned)
   ParticleArrays arrays();
   StepConstants step_constants() const;
   void derive_pair_copies();
@@ -129,21 +129,20 @@ class DemSystem {
   long step_ = 0;
   double time_ = 0;
   long rebuilds_ = 0;
-  // particles, in internal (spatial) order; ext_[k] = assembly id of internal k, int_ = inverse
-  std::vector<int> ext_, int_;
+  // particles, in internal (spatial) order; external_[k] = assembly id of internal k, internal_ = inverse
+  std::vector<int> external_, internal_;
   std::vector<double> r_, m_, inv_m_, inv_I_;
   std::vector<double> sx_, sy_, ux_, uy_, w_, theta_;
-  std::vector<int> imx_, imy_;
-  std::vector<double> fx_, fy_, tq_;   // contact forces and torques (no damping)
+  std::vector<int> image_x_, image_y_;
+  std::vector<double> fx_, fy_, torque_;   // contact forces and torques (no damping)
   // neighbour list (sorted by i, then j, then shift)
-  std::vector<int> pi_, pj_, pkx_, pky_;
-  std::vector<double> put_;               // history: tangential spring (0 when not touching)
-  std::vector<double> pkxd_, pkyd_, prs_;  // shift as doubles, r_i + r_j (hot-loop copies)
-  std::vector<double> pri_, prj_;          // r_i, r_j per pair (hot-loop copies, not serialized)
-  std::vector<double> pfn_, pft_;          // forces, valid for the touching pairs act_[0..na_)
-  std::vector<std::uint8_t> pslide_;
-  mutable std::size_t na_ = 0;
-  mutable bool act_fresh_ = true;       // act_/na_ match the flags of the last force pass
+  std::vector<int> pair_i_, pair_j_, pair_kx_, pair_ky_;
+  std::vector<double> spring_;               // history: tangential spring (0 when not touching)
+  std::vector<double> shift_x_, shift_y_, radius_sum_;  // shift as doubles, r_i + r_j (hot-loop copies)
+  std::vector<double> pair_fn_, pair_ft_;          // forces, valid for the touching pairs touching_[0..n_touching_)
+  std::vector<std::uint8_t> pair_sliding_;
+  mutable std::size_t n_touching_ = 0;
+  mutable bool touching_fresh_ = true;       // touching_/n_touching_ match the flags of the last force pass
   // reference for the skin criterion
   std::vector<double> sx0_, sy0_;
   Mat2 H0_ = Mat2::Identity();
@@ -152,13 +151,13 @@ class DemSystem {
   double s11_ = 0, s12_ = 0, s21_ = 0, s22_ = 0;
   // scratch (kept to avoid allocation)
   std::vector<int> bin_head_, bin_next_, wrapx_, wrapy_, old_start_;
-  std::vector<int> npi_, npj_, npkx_, npky_;
-  std::vector<double> nput_;
-  mutable std::vector<int> act_;        // touching pairs of the current force pass (refresh_active)
-  std::vector<std::uint8_t> touch_;     // touching flag of the listed pairs
-  std::vector<double> pfx_, pfy_, pt_;   // per-pair force and torque on i at [q], on j at [np + q]
-  std::vector<int> pstart_, ppair_, pfill_;  // particle -> pair lists (see build_particle_pairs)
-  std::vector<double> rec_;              // particle records of the pair pass (scratch)
+  std::vector<int> cand_i_, cand_j_, cand_kx_, cand_ky_;
+  std::vector<double> cand_spring_;
+  mutable std::vector<int> touching_;        // touching pairs of the current force pass (refresh_active)
+  std::vector<std::uint8_t> pair_touch_;     // touching flag of the listed pairs
+  std::vector<double> side_fx_, side_fy_, side_torque_;   // per-pair force and torque on i at [q], on j at [np + q]
+  std::vector<int> particle_start_, particle_pairs_, particle_fill_;  // particle -> pair lists (see build_particle_pairs)
+  std::vector<double> records_;              // particle records of the pair pass (scratch)
 };
 
 }  // namespace gran::dem
