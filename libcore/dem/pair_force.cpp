@@ -155,6 +155,8 @@ HWY_INLINE PairState<V> load_pairs(D d, const double* HWY_RESTRICT R, const int*
 #endif
 }
 
+constexpr std::size_t kPrefetch = 32;  // pairs
+
 HWY_NOINLINE void simd_pairs(PairJob& job) {
   const D d;
   constexpr std::size_t N = hn::MaxLanes(D());
@@ -184,6 +186,10 @@ HWY_NOINLINE void simd_pairs(PairJob& job) {
   for (std::size_t k = 0; k < K; ++k) A11[k] = A12[k] = A21[k] = A22[k] = hn::Zero(d);
   std::size_t q = 0;
   for (; q + 8 <= np; q += 8) {
+    // the j records of the block kPrefetch pairs ahead (j is scattered; i is sequential, which the
+    // hardware prefetcher follows): on large specimens the pass waits on these lines otherwise
+    if (q + kPrefetch + 8 <= np)
+      for (std::size_t l = 0; l < 8; ++l) __builtin_prefetch(R + kRecordDoubles * PJ[q + kPrefetch + l]);
     unsigned touch_bits = 0, slide_bits = 0;
     for (std::size_t k = 0; k < K; ++k) {
       const std::size_t p = q + k * N;
