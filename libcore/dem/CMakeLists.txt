@@ -3,10 +3,9 @@ add_library(gran_dem STATIC system.cpp neighbour_list.cpp pair_force.cpp integra
 add_library(gran::dem ALIAS gran_dem)
 target_link_libraries(gran_dem PUBLIC gran::geometry gran::model PRIVATE hwy::hwy gran::numeric)
 gran_warnings(gran_dem)
-# `#pragma omp simd` on the hot loops (vectorisation only: no OpenMP runtime, no threads);
-# sqrt without errno so it vectorises (nothing here reads errno; IEEE results unchanged).
+# sqrt without errno, one instruction (nothing here reads errno; IEEE results unchanged).
 # No FMA contraction: the pair pass gives the same bits on every SIMD target and in the scalar
 # pass (pair_force.hpp) only if a * b + c is rounded twice everywhere. The instruction set is
 # picked at run time by Highway (pair_force.cpp), so there is no -march=native: one binary runs on
 # any x86-64 node.
-target_compile_options(gran_dem PRIVATE -fopenmp-simd -fno-math-errno -ffp-contract=off)
+target_compile_options(gran_dem PRIVATE -fno-math-errno -ffp-contract=off)
