@@ -135,21 +135,18 @@ bool interrupt_requested() { return g_signal != 0; }
 int interrupt_signal() { return static_cast<int>(g_signal); }
 
 Context::Context(std::string tool, std::vector<std::string> argv, const CLI::App* app, int verbosity)
-    : tool_(std::move(tool)), argv_(std::move(argv)), app_(app), verbosity_(verbosity), start_time_(io::utc_now()) {}
+    : tool_(std::move(tool)),
+      argv_(std::move(argv)),
+      app_(app),
+      verbosity_(verbosity),
+      meter_(std::make_unique<Progress>(tool_, std::cerr, progress_options_from_environment(verbosity >= 1))),
+      start_time_(io::utc_now()) {}
 
 void Context::progress(const std::string& line) const {
-  if (verbosity_ >= 1) std::cerr << tool_ << ": " << line << "\n";
+  if (verbosity_ >= 1) meter_->message(line);
 }
 void Context::debug(const std::string& line) const {
-  if (verbosity_ >= 2) std::cerr << tool_ << ": " << line << "\n";
-}
-void Context::status(const std::string& line) const {
-  if (verbosity_ < 1) return;
-  if (::isatty(2)) std::cerr << "\r" << tool_ << ": " << line << "\033[K" << std::flush;
-  else std::cerr << tool_ << ": " << line << "\n";
-}
-void Context::end_status() const {
-  if (verbosity_ >= 1 && ::isatty(2)) std::cerr << "\n";
+  if (verbosity_ >= 2) meter_->message(line);
 }
 
 void Context::add_input(const std::string& path) {

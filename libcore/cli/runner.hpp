@@ -21,6 +21,7 @@
 
 #include "base/errors.hpp"
 #include "base/version.hpp"
+#include "cli/progress.hpp"
 #include "io/atomic_file.hpp"
 
 namespace gran::cli {
@@ -43,12 +44,13 @@ class Context {
   int verbosity() const { return verbosity_; }  // 0 = -q, 1 = default, 2+ = -v
   bool quiet() const { return verbosity_ <= 0; }
 
-  // Progress / info lines on stderr, prefixed "tool: "; silenced by -q. `debug` needs -v.
+  // Info lines on stderr, prefixed "tool: "; silenced by -q. `debug` needs -v.
   void progress(const std::string& line) const;
   void debug(const std::string& line) const;
-  // Progress that rewrites one stderr line when stderr is a terminal (a plain line otherwise).
-  void status(const std::string& line) const;
-  void end_status() const;
+  // The progress meter of long steps (stages with done/total, percent, elapsed, ETA; one
+  // updating line on a terminal, a line per stage and per minute otherwise; progress.hpp).
+  // Silenced by -q; info lines above go through it so they never garble its terminal line.
+  Progress& meter() const { return *meter_; }
 
   // Register an input file: size and SHA-256 go into provenance; if it is one of our HDF5/JSON
   // files its provenance chain is merged (de-duplicated) into this run's chain. An input that is
@@ -89,6 +91,7 @@ class Context {
   std::vector<std::string> argv_;
   const CLI::App* app_;
   int verbosity_;
+  std::unique_ptr<Progress> meter_;
   std::string start_time_;
   nlohmann::json inputs_ = nlohmann::json::array();
   nlohmann::json outputs_ = nlohmann::json::array();

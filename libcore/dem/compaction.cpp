@@ -140,10 +140,11 @@ CompactionResult compact(const CompactionParams& p,
                                std::to_string(p.max_steps) + " steps");
   };
   const IsotropicBarostat barostat{p.p0, p.shrink_rate};
+  int reported = 0;  // the first step of each stage is reported too, so every stage shows
   auto report = [&](int stage) {
-    if (progress && s.step_count() % 10000 == 0)
-      progress({stage, s.step_count(), s.void_ratio(), s.mean_stress() / p.p0,
-                s.unbalanced_force(), s.kinetic_energy()});
+    if (!progress || (s.step_count() % 10000 != 0 && stage == reported)) return;
+    reported = stage;
+    progress({stage, s.step_count(), s.void_ratio(), s.mean_stress() / p.p0, s.unbalanced_force(), s.kinetic_energy()});
   };
   // stage 2a: compaction (damping `damping`) until p first reaches p0 (within seize_tolerance)
   for (;;) {
@@ -161,7 +162,7 @@ CompactionResult compact(const CompactionParams& p,
   for (;;) {
     barostat.apply(s);
     s.step();
-    report(1);
+    report(2);
     if (s.step_count() % p.check_every == 0) {
       check_state("seizing");
       if (std::abs(s.mean_stress() / p.p0 - 1) < p.seize_tolerance &&
@@ -177,7 +178,7 @@ CompactionResult compact(const CompactionParams& p,
   for (;;) {
     barostat.apply(s);
     s.step();
-    report(2);
+    report(3);
     if (s.step_count() % p.check_every == 0) {
       check_state("relaxation");
       if (std::abs(s.mean_stress() / p.p0 - 1) < p.relax_tolerance &&

@@ -53,7 +53,7 @@ struct CompactionParams {
 CompactionParams compaction_preset(const std::string& name);
 
 struct CompactionProgress {
-  int stage;  // 1 compaction, 2 relaxation
+  int stage;  // 1 compaction (to p0), 2 seizing (at p0, mu_c), 3 relaxation (mu_load)
   long step;
   double void_ratio, p_over_p0, unbalanced, kinetic_energy;
 };
@@ -73,7 +73,7 @@ struct CompactionResult {
 Assembly granular_gas(const CompactionParams& p);
 
 // Runs steps 1-3. Throws std::runtime_error (naming step and cause) on non-finite state or when
-// max_steps is exceeded. `progress` (optional) is called every 10'000 steps.
+// max_steps is exceeded. `progress` (optional) is called every 10'000 steps and at the first step of each stage.
 CompactionResult compact(const CompactionParams& p,
                          const std::function<void(const CompactionProgress&)>& progress = {});
 

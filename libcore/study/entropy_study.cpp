@@ -1,10 +1,8 @@
 #include "study/entropy_study.hpp"
 
 #include <algorithm>
-#include <chrono>
 #include <cstdint>
 #include <optional>
-#include <sstream>
 
 #include "base/errors.hpp"
 #include "formats/boxes_file.hpp"
@@ -181,20 +179,35 @@ StudyRun run_study(const std::vector<micro_file::MicroFile>& files, const StudyO
     for (const auto& p : parts) { X.middleRows(r, p.rows()) = p; r += p.rows(); }
     return X;
   };
-  const auto t0 = std::chrono::steady_clock::now();
-  std::size_t done = 0;
-  for (const auto& [name, members] : sel) {
+  auto columns_of = [](const std::string& name, const std::vector<std::string>& members) {
     const std::string group = name.substr(0, name.find('/'));
     std::vector<std::string> cols;
     if (members.empty()) cols = {name};
     else for (const auto& m : members) cols.push_back(group + "/" + m);
-    bool movement = false, disc = true;
+    return cols;
+  };
+  // the plugin on discrete quantities, the other families on continuous ones
+  auto families_of = [&](const std::vector<std::string>& cols) {
+    bool disc = true;
+    for (const auto& c : cols) disc &= stated_omega(c).discrete;
+    std::vector<std::string> fam;
+    for (const auto& e : o.spec.estimators)
+      if ((e == "plugin") == disc) fam.push_back(e);
+    return fam;
+  };
+  // progress counts (quantity, snapshot, family) tasks; all known before the first estimate
+  std::size_t total = 0, done = 0;
+  for (const auto& [name, members] : sel) total += frames.size() * families_of(columns_of(name, members)).size();
+  if (rep.tasks) rep.tasks(0, total, "");
+  for (const auto& [name, members] : sel) {
+    const std::string group = name.substr(0, name.find('/'));
+    const std::vector<std::string> cols = columns_of(name, members);
+    bool movement = false;
     Box box;
     for (const auto& c : cols) {
       const auto* info = micro::find_quantity(group, c.substr(c.find('/') + 1));
       if (info && info->kind == "movement") movement = true;
       const auto st = stated_omega(c);
-      disc &= st.discrete;
       const std::size_t ncol = c == "contacts/journal" ? 2 : 1;
       if (!o.boxes_file.empty()) {
         auto it = o.boxes.find(c);
@@ -212,10 +225,8 @@ StudyRun run_study(const std::vector<micro_file::MicroFile>& files, const StudyO
     json bj = json::array();
     for (const auto& a : box.axes) bj.push_back(boxes_file::axis_json(a));
     boxes_json[name] = bj;
-    entropy::EstimateSpec s2 = o.spec;  // the plugin on discrete quantities, the other families on continuous ones
-    s2.estimators.clear();
-    for (const auto& e : o.spec.estimators)
-      if ((e == "plugin") == disc) s2.estimators.push_back(e);
+    entropy::EstimateSpec s2 = o.spec;
+    s2.estimators = families_of(cols);
     if (s2.estimators.empty()) continue;
     Samples Q[3];
     std::vector<std::uint32_t> q_label[3];
@@ -237,7 +248,11 @@ StudyRun run_study(const std::vector<micro_file::MicroFile>& files, const StudyO
       const int ph = std::clamp(base.phase, 0, 2);
       entropy::Clusters cl;
       const Samples X = pooled(cols, std::vector<std::vector<std::size_t>>(files.size(), {k}), movement, &cl.x);
-      if (X.rows() == 0) continue;
+      done += s2.estimators.size();  // an empty snapshot is done too (no row)
+      if (X.rows() == 0) {
+        if (rep.tasks) rep.tasks(done, total, name + " frame " + std::to_string(k));
+        continue;
+      }
       cl.y = q_label[ph];
       cl.count = files.size();
       cl.resample = by_specimen;  // the labels also serve the leave-specimen-out kNN
@@ -253,11 +268,7 @@ StudyRun run_study(const std::vector<micro_file::MicroFile>& files, const StudyO
         if (!r.error.empty()) say(rep.debug, w.quantity + " " + r.estimator + ": " + r.error);
         run.rows.push_back(w);
       }
-      ++done;
-      std::ostringstream st;
-      st << name << " frame " << k << " (" << done << " estimates, "
-         << std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() << " s)";
-      say(rep.status, st.str());
+      if (rep.tasks) rep.tasks(done, total, name + " frame " + std::to_string(k));
     }
   }
   run.resolved["boxes"] = {{"source", o.boxes_file.empty() ? json("stated defaults") : json(o.boxes_file)},

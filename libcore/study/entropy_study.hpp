@@ -59,7 +59,10 @@ struct StudyOptions {
 };
 
 struct Reporter {  // the tool's channels; any may be empty
-  std::function<void(const std::string&)> progress, warning, status, debug;
+  std::function<void(const std::string&)> progress, warning, debug;
+  // after each (quantity, snapshot): `done` of `total` (quantity, snapshot, family) tasks, `where`
+  // names the quantity and snapshot just done
+  std::function<void(std::size_t done, std::size_t total, const std::string& where)> tasks;
 };
 
 struct StudyRun {

@@ -1,6 +1,7 @@
 // biaxial-load: quasi-static biaxial compression at constant mean stress and its reversal
 // (study.md section 2). parse -> read assembly -> gran::dem::BiaxialRun (checkpointed) -> write
 // one H5MD trajectory + two XDMF sidecars (time and strain axes).
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <fstream>
@@ -202,10 +203,18 @@ int main(int argc, char** argv) {
                     << " pair(s) of disks overlap by more than --max-overlap " << gran::cli::format_number(p.max_overlap)
                     << " of the smaller radius, the deepest by " << gran::cli::format_number(run.input_overlaps().worst)
                     << " (near 2 or more: nearly coincident disks); the pre-settling pushes them apart before loading\n";
-        const auto t0 = std::chrono::steady_clock::now();
-        auto last_ckpt = t0;
-        const long s0 = run.step();
-        const long total = run.total_steps_estimate();
+        auto last_ckpt = std::chrono::steady_clock::now();
+        // progress: strain done of each phase's path (forward 0 -> eps-max, reverse eps-max -> eps-end)
+        auto strain_done = [&] {
+          return std::max(0.0, run.phase() == gran::kReverse ? eps_max_pct - 100 * run.eps11() : 100 * run.eps11());
+        };
+        auto open_stage = [&] {
+          if (run.phase() == gran::kForward)
+            ctx.meter().stage("forward loading", eps_max_pct, "% strain", 2, strain_done());
+          else if (run.phase() == gran::kReverse)
+            ctx.meter().stage("reverse loading", eps_max_pct - eps_end_pct, "% strain", 2, strain_done());
+        };
+        open_stage();
         int last_phase = run.phase();
         while (!run.finished()) {
           try {
@@ -214,21 +223,18 @@ int main(int argc, char** argv) {
             throw gran::DataError(in, std::string("loading stopped: ") + e.what());
           }
           const auto now = std::chrono::steady_clock::now();
-          const double wall = std::chrono::duration<double>(now - t0).count();
-          const double sps = wall > 0 ? static_cast<double>(run.step() - s0) / wall : 0.0;
-          {
-            std::ostringstream os;
-            os.precision(4);
-            os << (run.phase() == gran::kForward ? "forward" : run.phase() == gran::kReverse ? "reverse" : "done")
-               << " eps11=" << 100 * run.eps11() << "% q/p=" << run.q_over_p()
-               << " p/p0-1=" << run.p_over_p0() - 1 << " steps/s=" << static_cast<long>(sps)
-               << " ETA=" << (sps > 0 ? static_cast<long>((total - run.step()) / sps) : 0) << "s";
-            ctx.status(os.str());
-          }
           const bool phase_end = run.phase() != last_phase;
           last_phase = run.phase();
+          if (phase_end) {
+            ctx.meter().finish("step " + std::to_string(run.step()));
+            open_stage();
+          } else {
+            std::ostringstream os;
+            os.precision(4);
+            os << "step " << run.step() << " q/p=" << run.q_over_p() << " p/p0-1=" << run.p_over_p0() - 1;
+            ctx.meter().update(strain_done(), os.str());
+          }
           if (gran::cli::interrupt_requested()) {
-            ctx.end_status();
             checkpoint::write(ckpt, binding, prov, run);
             throw gran::DataError(out, "interrupted by signal " + std::to_string(gran::cli::interrupt_signal()) +
                                                 "; checkpoint written to " + ckpt + " (rerun with --resume)");
@@ -239,7 +245,7 @@ int main(int argc, char** argv) {
             last_ckpt = now;
           }
         }
-        ctx.end_status();
+        ctx.meter().finish();
         gran::h5md::Trajectory t;
         t.frames = run.frames();
         t.series = run.series();

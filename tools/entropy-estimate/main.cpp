@@ -6,7 +6,6 @@
 // parse -> read (formats: samples, micro_file, boxes_file) -> gran::entropy::estimate_all or the
 // study driver gran::study::run_study -> write (entropy_file JSON + CSV, boxes_file; atomic).
 #include <cmath>
-#include <iostream>
 #include <limits>
 #include <sstream>
 
@@ -283,13 +282,18 @@ int main(int argc, char** argv) {
           so.spec = spec;
           gran::study::Reporter rep;
           rep.progress = [&](const std::string& m) { ctx.progress(m); };
-          rep.warning = [](const std::string& m) { std::cerr << "entropy-estimate: warning: " << m << "\n"; };  // shown even with -q
-          rep.status = [&](const std::string& m) { ctx.status(m); };
+          rep.warning = [&](const std::string& m) { ctx.meter().message("warning: " + m); };  // shown even with -q
           rep.debug = [&](const std::string& m) { ctx.debug(m); };
+          bool started = false;
+          rep.tasks = [&](std::size_t done, std::size_t total, const std::string& where) {
+            if (!started) ctx.meter().stage("estimates", double(total), "estimates");
+            started = true;
+            ctx.meter().update(double(done), where);
+          };
           auto run = gran::study::run_study(files, so, rep);
           rows = std::move(run.rows);
           for (auto& [k, v] : run.resolved.items()) ctx.extra_parameters()[k] = v;
-          ctx.end_status();
+          ctx.meter().finish(std::to_string(rows.size()) + " records");
         }
         gran::study::require_a_value(rows, samples.empty() ? study[0] : samples);
         gran::entropy_file::Document doc;

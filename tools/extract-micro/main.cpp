@@ -45,6 +45,7 @@ int main(int argc, char** argv) {
                         : movements == "velocity" ? gran::micro::MovementSource::kVelocity
                                                   : gran::micro::MovementSource::kSkip;
         gran::micro_file::Frames mf;
+        ctx.meter().stage("micro quantities", double(traj.frames.size()), "frames");
         for (std::size_t k = 0; k < traj.frames.size(); ++k) {
           const gran::Snapshot& s = traj.frames[k];
           std::ostringstream label;
@@ -76,7 +77,7 @@ int main(int argc, char** argv) {
           os << label.str() << ": q/p=" << m.bulk.q_over_p << " e=" << m.bulk.void_ratio
              << " Z'=" << m.bulk.coordination_rattler_free
              << (m.has_movements ? "" : " (no movements: skipped)");
-          ctx.status(os.str());
+          ctx.meter().update(double(k + 1), os.str());
           if (!m.has_movements) ctx.progress(label.str() + ": no movements, movement quantities NaN (--movements skip)");
           mf.step.push_back(s.step);
           mf.time.push_back(s.time);
@@ -84,7 +85,7 @@ int main(int argc, char** argv) {
           mf.strain.push_back(s.strain);
           mf.micro.push_back(std::move(m));
         }
-        ctx.end_status();
+        ctx.meter().finish();
         mf.parameters["extract-micro"] = ctx.options();
         mf.provenance = ctx.provenance();
         gran::micro_file::write(out, mf, "extract-micro");

@@ -1,5 +1,6 @@
 // gen-assembly: a periodic bi-disperse disk assembly, compacted from a granular gas to p0
 // (study.md section 1). parse -> gran::dem::compact -> write one H5MD frame.
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 
@@ -102,12 +103,38 @@ int main(int argc, char** argv) {
           throw gran::UsageError("--gas-fraction must be in (0, 0.5)");
         q.seed = seed;
         ctx.set_seed(seed);
+        // Progress of the three phases (dem/compaction.hpp). They end on criteria, not after a
+        // known number of steps, so the percent says how far the criterion is: compaction, p/p0
+        // of its end value 1 - seize_tolerance; seizing and relaxation, the unbalanced-force ratio
+        // u between its peak so far in the phase and the phase's tolerance, on a log scale (u
+        // decays about exponentially once the packing is seized). A new peak resets it to 0 and
+        // the rate of the ETA counts from there: an estimate, as the phase's length is unknown.
+        const char* const phase_name[] = {"", "compaction", "seizing", "relaxation"};
+        int phase = 1;
+        double peak = 0;
+        ctx.meter().stage(phase_name[1], 1);
         auto prog = [&](const gran::dem::CompactionProgress& g) {
+          if (g.stage != phase) {
+            ctx.meter().finish("step " + std::to_string(g.step));
+            phase = std::clamp(g.stage, 1, 3);
+            peak = 0;
+            ctx.meter().stage(phase_name[phase], 1);
+          }
+          const double tol = phase == 2 ? q.seize_unbalanced : q.relax_unbalanced;
+          double fraction = g.p_over_p0 / (1 - q.seize_tolerance);
+          if (phase > 1) {
+            if (g.unbalanced >= peak) {
+              peak = g.unbalanced;
+              ctx.meter().restart_rate(0);
+            }
+            fraction = peak > tol && g.unbalanced > 0 ? std::log(peak / g.unbalanced) / std::log(peak / tol) : 1.0;
+          }
+          fraction = std::clamp(fraction, 0.0, 1.0);
           std::ostringstream os;
           os.precision(4);
-          os << (g.stage == 1 ? "compaction" : "relaxation") << " step " << g.step << " e=" << g.void_ratio
-             << " p/p0=" << g.p_over_p0 << " unbalanced=" << g.unbalanced << " KE=" << g.kinetic_energy;
-          ctx.status(os.str());
+          os << "step " << g.step << " e=" << g.void_ratio << " p/p0=" << g.p_over_p0 << " unbalanced=" << g.unbalanced;
+          if (phase > 1) os << " (to " << tol << ")";
+          ctx.meter().update(fraction, os.str());
         };
         gran::dem::CompactionResult r;
         try {
@@ -117,7 +144,7 @@ int main(int argc, char** argv) {
         } catch (const std::runtime_error& e) {
           throw gran::DataError(out, std::string("compaction failed: ") + e.what());
         }
-        ctx.end_status();
+        ctx.meter().finish("step " + std::to_string(r.steps_compaction + r.steps_relaxation));
 
         gran::h5md::Trajectory t;
         gran::Snapshot s;

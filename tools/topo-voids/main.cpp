@@ -29,6 +29,7 @@ int main(int argc, char** argv) {
         gran::topology::Options opt;
         opt.area_rel_tol = area_tol;
         gran::voids_file::Frames f;
+        ctx.meter().stage("voids", double(traj.frames.size()), "frames");
         for (std::size_t k = 0; k < traj.frames.size(); ++k) {
           const gran::Snapshot& s = traj.frames[k];
           std::ostringstream label;
@@ -46,9 +47,9 @@ int main(int argc, char** argv) {
           std::ostringstream os;
           os << label.str() << ": N'=" << v.n_nodes << " M'=" << v.n_links << " voids=" << v.n_voids
              << " wrapping=" << v.n_wrapping << " euler=" << v.euler;
-          ctx.status(os.str());
+          ctx.meter().update(double(k + 1), os.str());
         }
-        ctx.end_status();
+        ctx.meter().finish();
         f.parameters["topo-voids"] = ctx.options();
         f.provenance = ctx.provenance();
         gran::voids_file::write(out, f, "topo-voids");
