@@ -5,6 +5,7 @@
 
 #include "hwy/highway.h"
 #include "dem/lanes.hpp"
+#include "dem/transpose-inl.h"
 #include "dem/integrator.hpp"
 #include "dem/pair_force.hpp"
 
@@ -40,35 +41,19 @@ HWY_INLINE void store_records(D d, double* HWY_RESTRICT R, V sx, V sy, V ux, V u
   (void)d;
 #if HWY_ARCH_X86 && HWY_TARGET <= HWY_AVX3
   const __m512d a[8] = {sx.raw, sy.raw, ux.raw, uy.raw, w.raw, w.raw, r.raw, r.raw};
-  const __m512d t0 = _mm512_unpacklo_pd(a[0], a[1]), t1 = _mm512_unpackhi_pd(a[0], a[1]);
-  const __m512d t2 = _mm512_unpacklo_pd(a[2], a[3]), t3 = _mm512_unpackhi_pd(a[2], a[3]);
-  const __m512d t4 = _mm512_unpacklo_pd(a[4], a[5]), t5 = _mm512_unpackhi_pd(a[4], a[5]);
-  const __m512d t6 = _mm512_unpacklo_pd(a[6], a[7]), t7 = _mm512_unpackhi_pd(a[6], a[7]);
-  const __m512d u0 = _mm512_shuffle_f64x2(t0, t2, 0x88), u1 = _mm512_shuffle_f64x2(t0, t2, 0xDD);
-  const __m512d u2 = _mm512_shuffle_f64x2(t1, t3, 0x88), u3 = _mm512_shuffle_f64x2(t1, t3, 0xDD);
-  const __m512d u4 = _mm512_shuffle_f64x2(t4, t6, 0x88), u5 = _mm512_shuffle_f64x2(t4, t6, 0xDD);
-  const __m512d u6 = _mm512_shuffle_f64x2(t5, t7, 0x88), u7 = _mm512_shuffle_f64x2(t5, t7, 0xDD);
-  _mm512_store_pd(R + 0 * kRecordDoubles, _mm512_shuffle_f64x2(u0, u4, 0x88));
-  _mm512_store_pd(R + 1 * kRecordDoubles, _mm512_shuffle_f64x2(u2, u6, 0x88));
-  _mm512_store_pd(R + 2 * kRecordDoubles, _mm512_shuffle_f64x2(u1, u5, 0x88));
-  _mm512_store_pd(R + 3 * kRecordDoubles, _mm512_shuffle_f64x2(u3, u7, 0x88));
-  _mm512_store_pd(R + 4 * kRecordDoubles, _mm512_shuffle_f64x2(u0, u4, 0xDD));
-  _mm512_store_pd(R + 5 * kRecordDoubles, _mm512_shuffle_f64x2(u2, u6, 0xDD));
-  _mm512_store_pd(R + 6 * kRecordDoubles, _mm512_shuffle_f64x2(u1, u5, 0xDD));
-  _mm512_store_pd(R + 7 * kRecordDoubles, _mm512_shuffle_f64x2(u3, u7, 0xDD));
+  __m512d rec[8];
+  Transpose8x8(a, rec);
+  for (std::size_t k = 0; k < 8; ++k) _mm512_store_pd(R + k * kRecordDoubles, rec[k]);
 #elif HWY_ARCH_X86 && HWY_TARGET == HWY_AVX2
   // 4 x 4 transposes: (sx, sy, ux, uy) -> first halves, (w, w, r, r) -> second halves
-  auto transpose4 = [](const __m256d* a, double* out, std::size_t offset) HWY_ATTR {
-    const __m256d t0 = _mm256_unpacklo_pd(a[0], a[1]), t1 = _mm256_unpackhi_pd(a[0], a[1]);
-    const __m256d t2 = _mm256_unpacklo_pd(a[2], a[3]), t3 = _mm256_unpackhi_pd(a[2], a[3]);
-    _mm256_store_pd(out + 0 * kRecordDoubles + offset, _mm256_permute2f128_pd(t0, t2, 0x20));
-    _mm256_store_pd(out + 1 * kRecordDoubles + offset, _mm256_permute2f128_pd(t1, t3, 0x20));
-    _mm256_store_pd(out + 2 * kRecordDoubles + offset, _mm256_permute2f128_pd(t0, t2, 0x31));
-    _mm256_store_pd(out + 3 * kRecordDoubles + offset, _mm256_permute2f128_pd(t1, t3, 0x31));
-  };
   const __m256d lo[4] = {sx.raw, sy.raw, ux.raw, uy.raw}, hi[4] = {w.raw, w.raw, r.raw, r.raw};
-  transpose4(lo, R, 0);
-  transpose4(hi, R, 4);
+  __m256d first[4], second[4];
+  Transpose4x4(lo, first);
+  Transpose4x4(hi, second);
+  for (std::size_t k = 0; k < 4; ++k) {
+    _mm256_store_pd(R + k * kRecordDoubles, first[k]);
+    _mm256_store_pd(R + k * kRecordDoubles + 4, second[k]);
+  }
 #else
   HWY_ALIGN double f[6][hn::MaxLanes(D())];
   hn::Store(sx, d, f[0]);

@@ -12,6 +12,7 @@
 
 #include "hwy/highway.h"
 #include "dem/pair_force-inl.h"
+#include "dem/transpose-inl.h"
 
 #ifndef GRAN_DEM_PAIR_FORCE_ONCE_
 #define GRAN_DEM_PAIR_FORCE_ONCE_
@@ -88,26 +89,16 @@ using V = hn::Vec<D>;
 HWY_INLINE PairState<V> load_pairs(D d, const double* HWY_RESTRICT R, const int* pi, const int* pj) {
   (void)d;
 #if HWY_ARCH_X86 && HWY_TARGET <= HWY_AVX3
-  // record j - record i in lanes 0-3, w_j, w_i, r_j, r_i in lanes 4-7; then an 8 x 8 transpose
-  // (unpack, then two rounds of 128-bit shuffles)
+  // record j - record i in lanes 0-3, w_j, w_i, r_j, r_i in lanes 4-7; then the 8 x 8 transpose
   __m512d a[8];
   for (int l = 0; l < 8; ++l) {
     const __m512d ri = _mm512_load_pd(R + kRecordDoubles * pi[l]);
     const __m512d rj = _mm512_load_pd(R + kRecordDoubles * pj[l]);
     a[l] = _mm512_mask_mov_pd(_mm512_mask_sub_pd(rj, 0x0F, rj, ri), 0xA0, ri);
   }
-  const __m512d t0 = _mm512_unpacklo_pd(a[0], a[1]), t1 = _mm512_unpackhi_pd(a[0], a[1]);
-  const __m512d t2 = _mm512_unpacklo_pd(a[2], a[3]), t3 = _mm512_unpackhi_pd(a[2], a[3]);
-  const __m512d t4 = _mm512_unpacklo_pd(a[4], a[5]), t5 = _mm512_unpackhi_pd(a[4], a[5]);
-  const __m512d t6 = _mm512_unpacklo_pd(a[6], a[7]), t7 = _mm512_unpackhi_pd(a[6], a[7]);
-  const __m512d u0 = _mm512_shuffle_f64x2(t0, t2, 0x88), u1 = _mm512_shuffle_f64x2(t0, t2, 0xDD);
-  const __m512d u2 = _mm512_shuffle_f64x2(t1, t3, 0x88), u3 = _mm512_shuffle_f64x2(t1, t3, 0xDD);
-  const __m512d u4 = _mm512_shuffle_f64x2(t4, t6, 0x88), u5 = _mm512_shuffle_f64x2(t4, t6, 0xDD);
-  const __m512d u6 = _mm512_shuffle_f64x2(t5, t7, 0x88), u7 = _mm512_shuffle_f64x2(t5, t7, 0xDD);
-  return {V{_mm512_shuffle_f64x2(u0, u4, 0x88)}, V{_mm512_shuffle_f64x2(u2, u6, 0x88)},
-          V{_mm512_shuffle_f64x2(u1, u5, 0x88)}, V{_mm512_shuffle_f64x2(u3, u7, 0x88)},
-          V{_mm512_shuffle_f64x2(u2, u6, 0xDD)}, V{_mm512_shuffle_f64x2(u0, u4, 0xDD)},
-          V{_mm512_shuffle_f64x2(u3, u7, 0xDD)}, V{_mm512_shuffle_f64x2(u1, u5, 0xDD)}};
+  __m512d c[8];
+  Transpose8x8(a, c);
+  return {V{c[0]}, V{c[1]}, V{c[2]}, V{c[3]}, V{c[5]}, V{c[4]}, V{c[7]}, V{c[6]}};
 #elif HWY_ARCH_X86 && HWY_TARGET == HWY_AVX2
   // (sx, sy, ux, uy)_j - _i and (w_j, w_i, r_j, r_i) per pair, then two 4 x 4 transposes
   __m256d lo[4], hi[4];
@@ -117,17 +108,9 @@ HWY_INLINE PairState<V> load_pairs(D d, const double* HWY_RESTRICT R, const int*
     lo[l] = _mm256_sub_pd(_mm256_load_pd(rj), _mm256_load_pd(ri));
     hi[l] = _mm256_blend_pd(_mm256_load_pd(rj + 4), _mm256_load_pd(ri + 4), 0b1010);
   }
-  auto transpose4 = [](const __m256d* a, __m256d* c) HWY_ATTR {
-    const __m256d t0 = _mm256_unpacklo_pd(a[0], a[1]), t1 = _mm256_unpackhi_pd(a[0], a[1]);
-    const __m256d t2 = _mm256_unpacklo_pd(a[2], a[3]), t3 = _mm256_unpackhi_pd(a[2], a[3]);
-    c[0] = _mm256_permute2f128_pd(t0, t2, 0x20);
-    c[1] = _mm256_permute2f128_pd(t1, t3, 0x20);
-    c[2] = _mm256_permute2f128_pd(t0, t2, 0x31);
-    c[3] = _mm256_permute2f128_pd(t1, t3, 0x31);
-  };
   __m256d a[4], b[4];
-  transpose4(lo, a);
-  transpose4(hi, b);
+  Transpose4x4(lo, a);
+  Transpose4x4(hi, b);
   return {V{a[0]}, V{a[1]}, V{a[2]}, V{a[3]}, V{b[1]}, V{b[0]}, V{b[3]}, V{b[2]}};
 #elif HWY_TARGET == HWY_SCALAR
   // one lane (Highway's scalar fallback target)
