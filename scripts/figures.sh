@@ -4,7 +4,7 @@
 set -euo pipefail
 out=${1:?usage: figures.sh OUT_DIR}
 tab=$out/tables; fig=$out/figures; tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
-mkdir -p "$fig"
+mkdir -p "$fig"; fig=$(cd "$fig" && pwd)  # absolute: gnuplot runs inside $tmp (see plot)
 command -v gnuplot >/dev/null || { echo "figures.sh: gnuplot not found (apt-get install gnuplot-nox)" >&2; exit 1; }
 
 # split a tidy CSV (one header row, see tables/README.md) into one file per value of the key columns
@@ -17,10 +17,12 @@ split_csv() {  # file keycols... -> $tmp/<prefix>_<k1>_<k2>.dat
 }
 
 plot() {  # name gnuplot-body [size]: writes fig/name.png and fig/name.svg
-  local name=$1 body=$2 size=${3:-1200,900}
+  # gnuplot runs inside $tmp on relative data file names: the SVG's element titles quote the plot
+  # commands, and the temporary folder's random name must not reach the figures (same input, same bytes)
+  local name=$1 body=${2//"$tmp/"/} size=${3:-1200,900}
   for term in png svg; do
     if [ $term = png ]; then t="set terminal pngcairo size $size font 'Sans,11'"; else t="set terminal svg size $size font 'Sans,11' dynamic"; fi
-    gnuplot <<GP
+    (cd "$tmp" && gnuplot) <<GP
 $t
 set output '$fig/$name.$term'
 set datafile separator ','

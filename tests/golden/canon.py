@@ -29,8 +29,8 @@ def _roots(values):
     return sorted((r for r in out if r), key=len, reverse=True)
 
 
-# scripts/figures.sh plots from a mktemp folder and gnuplot writes those file names into each
-# curve's SVG <title>: a different name on every run, not a difference of the outputs
+# Figures made before scripts/figures.sh ran gnuplot inside its mktemp folder carry that folder's
+# random name in each curve's SVG <title>: masked, so such old outputs still compare
 _MKTEMP = re.compile(r"/tmp/tmp\.[A-Za-z0-9]{10}")
 # report.html carries the figures as base64 SVG: decoded, so the same replacements apply
 _SVG_URI = re.compile(r"data:image/svg\+xml;base64,([A-Za-z0-9+/=]+)")
