@@ -16,6 +16,13 @@ mkdir -p "$T/out/figures"
 mkdir -p "$T/out/dense"; cp "$T/e.csv" "$T/out/dense/entropy.csv"  # the entropy figures read it
 bash "$src/scripts/figures.sh" "$T/out" 2>"$T/fig.log" || fail "figures.sh: $(tail -3 "$T/fig.log")"
 [ -s "$T/out/report.html" ] || fail "figures.sh wrote no report.html"
+# same tables, same bytes: a second run in another folder gives identical figures and page
+cp -r "$T/out" "$T/again"; rm -f "$T/again/report.html" "$T/again"/figures/*.png "$T/again"/figures/*.svg
+cp "$T/out/figures/assembly_dense.svg" "$T/again/figures/"
+bash "$src/scripts/figures.sh" "$T/again" 2>"$T/fig2.log" || fail "figures.sh (second run): $(tail -3 "$T/fig2.log")"
+for f in "$T/out/report.html" "$T"/out/figures/*; do
+  cmp -s "$f" "$T/again/${f#"$T/out/"}" || fail "figures.sh is not reproducible: ${f#"$T/out/"} differs between two runs"
+done
 ! grep -Eq '(src|href)="(https?:)?//' "$T/out/report.html" || fail "report.html refers to the network"
 n_md=$(grep -o '!\[[^]]*\]([^)]*)' "$T/out/report.md" | wc -l)
 n_missing=$(grep -o 'class="missing"' "$T/out/report.html" | wc -l)  # figures without data (named in place)
