@@ -3,4 +3,5 @@
 # reason when lmp or python3-h5py is missing; the full comparison is `make crosscheck`.
 add_test(NAME crosscheck_lammps_short
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_crosscheck.sh ${PROJECT_SOURCE_DIR} $<TARGET_FILE_DIR:biaxial-load>)
-set_tests_properties(crosscheck_lammps_short PROPERTIES LABELS crosscheck SKIP_RETURN_CODE 77 TIMEOUT 300)
+# about 30 CPU-s (gen-assembly 16, LAMMPS 11); 80-100 s wall measured while 6 agents shared 2 cores
+set_tests_properties(crosscheck_lammps_short PROPERTIES LABELS crosscheck SKIP_RETURN_CODE 77 TIMEOUT 900)
