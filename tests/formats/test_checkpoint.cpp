@@ -9,8 +9,8 @@
 #include <iterator>
 
 #include "base/errors.hpp"
-#include "dem/compaction.hpp"
 #include "formats/checkpoint.hpp"
+#include "fuzz/seed_run.hpp"
 
 using namespace gran::biaxial_checkpoint;
 using gran::DataError;
@@ -92,26 +92,6 @@ TEST_CASE("binding differences name the version, the input and each option") {
 }
 
 namespace {
-// A 30-disk specimen 200 steps into its loading (as the fuzz_checkpoint seed).
-gran::dem::BiaxialRun small_run() {
-  gran::dem::CompactionParams c = gran::dem::compaction_preset("loose");
-  c.n_small = 20;
-  c.n_large = 10;
-  c.kappa = 1e3;
-  c.shrink_rate = 1e-2;
-  c.seed = 3;
-  const gran::dem::CompactionResult r = gran::dem::compact(c);
-  gran::dem::BiaxialParams p;
-  p.kappa = 1e3;
-  p.eps_max = 0.01;
-  p.eps_end = 0.005;
-  p.series_every = 50;
-  p.snapshots_forward = {0, 0.01};
-  p.snapshots_reverse = {0.005};
-  gran::dem::BiaxialRun run(r.assembly, r.contacts, p);
-  run.advance(200);
-  return run;
-}
 std::vector<char> state_of(const gran::dem::BiaxialRun& run) {
   std::vector<char> b;
   run.serialize(b);
@@ -125,7 +105,7 @@ std::string temp_dir() {
 }  // namespace
 
 TEST_CASE("write then read of a run's checkpoint gives the same state and provenance") {
-  const gran::dem::BiaxialRun run = small_run();
+  const gran::dem::BiaxialRun run = fuzz::seed_biaxial_run();
   const std::string dir = temp_dir(), path = dir + "/out.h5.ckpt";
   const nlohmann::json prov = nlohmann::json::array({{{"tool", "biaxial-load"}, {"start", "t0"}}});
   write(path, sample_binding(), prov, run);
@@ -150,7 +130,7 @@ TEST_CASE("read refuses another run before decoding its state, and a state with 
                            " (--restart discards it and starts afresh)");
   // same binding: the garbage state is a corrupt checkpoint (a data error)
   CHECK_THROWS_AS(read(path, sample_binding(), "a.h5"), DataError);
-  std::vector<char> state = state_of(small_run());
+  std::vector<char> state = state_of(fuzz::seed_biaxial_run());
   state.push_back('x');
   { std::ofstream(path, std::ios::binary | std::ios::trunc) << encode(sample_binding(), nlohmann::json::array(), state); }
   CHECK_THROWS_WITH(read(path, sample_binding(), "a.h5"), path + ": corrupt checkpoint: trailing bytes after the state");

@@ -6,28 +6,13 @@
 #include <cstdlib>
 
 #include "dem/biaxial.hpp"
-#include "dem/compaction.hpp"
 #include "fuzz_util.hpp"
+#include "seed_run.hpp"
 
 extern "C" int LLVMFuzzerInitialize(int*, char***) {
   const char* dir = std::getenv("GRAN_FUZZ_SEEDS");
   if (!dir) return 0;
-  gran::dem::CompactionParams c = gran::dem::compaction_preset("loose");
-  c.n_small = 20;
-  c.n_large = 10;
-  c.kappa = 1e3;
-  c.shrink_rate = 1e-2;
-  c.seed = 3;
-  const gran::dem::CompactionResult r = gran::dem::compact(c);
-  gran::dem::BiaxialParams p;
-  p.kappa = 1e3;
-  p.eps_max = 0.01;
-  p.eps_end = 0.005;
-  p.series_every = 50;
-  p.snapshots_forward = {0, 0.01};
-  p.snapshots_reverse = {0.005};
-  gran::dem::BiaxialRun run(r.assembly, r.contacts, p);
-  run.advance(200);
+  const gran::dem::BiaxialRun run = fuzz::seed_biaxial_run();
   std::vector<char> b;
   run.serialize(b);
   fuzz::write_bytes(std::string(dir) + "/seed-run", b.data(), b.size());
