@@ -15,18 +15,7 @@ using Catch::Contains;
 
 namespace {
 
-micro_file::Frames seed_frames() {
-  const h5md::Trajectory t = fuzz::seed_trajectory(true);
-  micro_file::Frames f;
-  for (const auto& s : t.frames) {
-    f.step.push_back(s.step);
-    f.time.push_back(s.time);
-    f.phase.push_back(s.phase);
-    f.strain.push_back(s.strain);
-    f.micro.push_back(micro::extract_micro(s, topology::build_topology(s, "seed"), "seed"));
-  }
-  return f;
-}
+micro_file::Frames seed_frames() { return fuzz::seed_micro_frames(fuzz::seed_trajectory(true)); }
 
 template <class V>
 void check_column(const micro_file::MicroFile& r, const std::string& q, std::size_t k, const V& want) {

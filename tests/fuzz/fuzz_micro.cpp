@@ -14,17 +14,8 @@ std::vector<char> g_micro;
 
 extern "C" int LLVMFuzzerInitialize(int*, char***) {
   H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
-  const gran::h5md::Trajectory t = fuzz::seed_trajectory(true);
-  gran::micro_file::Frames f;
-  for (const auto& s : t.frames) {
-    f.step.push_back(s.step);
-    f.time.push_back(s.time);
-    f.phase.push_back(s.phase);
-    f.strain.push_back(s.strain);
-    f.micro.push_back(gran::micro::extract_micro(s, gran::topology::build_topology(s, "seed"), "seed"));
-  }
   const std::string p = fuzz::scratch_path("micro.h5");
-  gran::micro_file::write(p, f, "fuzz-seed");
+  gran::micro_file::write(p, fuzz::seed_micro_frames(fuzz::seed_trajectory(true)), "fuzz-seed");
   g_micro = fuzz::read_bytes(p);
   return 0;
 }

@@ -16,14 +16,8 @@ std::vector<char> g_voids;
 extern "C" int LLVMFuzzerInitialize(int*, char***) {
   H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
   g_traj = fuzz::seed_trajectory(true);
-  gran::voids_file::Frames f;
-  for (const auto& s : g_traj.frames) {
-    f.step.push_back(s.step);
-    f.time.push_back(s.time);
-    f.topo.push_back(gran::topology::build_topology(s, "seed"));
-  }
   const std::string p = fuzz::scratch_path("voids.h5");
-  gran::voids_file::write(p, f, "fuzz-seed");
+  gran::voids_file::write(p, fuzz::seed_voids_frames(g_traj), "fuzz-seed");
   g_voids = fuzz::read_bytes(p);
   return 0;
 }

@@ -1,15 +1,19 @@
 // Seed files of the HDF5 fuzz targets, written once per process by the project's own writers
 // from hand-made configurations (tests/topology/fixtures.hpp): an assembly (one frame, no
-// movements), a trajectory (two frames with movements and a bulk series), its voids file and
-// its micro file.
+// movements), a trajectory (two frames with movements and a bulk series), its voids frames and
+// its micro frames.
 #pragma once
 #include <string>
 #include <vector>
 
 #include "../topology/fixtures.hpp"
 #include "formats/h5md.hpp"
+#include "formats/micro_file.hpp"
+#include "formats/voids_file.hpp"
 #include "fuzz_util.hpp"
 #include "geometry/bulk.hpp"
+#include "micro/micro.hpp"
+#include "topology/topology.hpp"
 
 namespace fuzz {
 
@@ -48,6 +52,30 @@ inline gran::h5md::Trajectory seed_trajectory(bool movements) {
   t.parameters = {{"fuzz-seed", {{"kappa", 1e4}, {"snapshots", {0, 1}}}}};
   t.provenance = nlohmann::json::array({{{"tool", "fuzz-seed"}, {"version", "0"}}});
   return t;
+}
+
+// The voids frames of a seed trajectory (what topo-voids writes for it).
+inline gran::voids_file::Frames seed_voids_frames(const gran::h5md::Trajectory& t) {
+  gran::voids_file::Frames f;
+  for (const auto& s : t.frames) {
+    f.step.push_back(s.step);
+    f.time.push_back(s.time);
+    f.topo.push_back(gran::topology::build_topology(s, "seed"));
+  }
+  return f;
+}
+
+// The micro frames of a seed trajectory (what extract-micro writes for it).
+inline gran::micro_file::Frames seed_micro_frames(const gran::h5md::Trajectory& t) {
+  gran::micro_file::Frames f;
+  for (const auto& s : t.frames) {
+    f.step.push_back(s.step);
+    f.time.push_back(s.time);
+    f.phase.push_back(s.phase);
+    f.strain.push_back(s.strain);
+    f.micro.push_back(gran::micro::extract_micro(s, gran::topology::build_topology(s, "seed"), "seed"));
+  }
+  return f;
 }
 
 // Writes `t` to the scratch folder and returns the file's bytes.

@@ -26,30 +26,14 @@ using Catch::Contains;
 namespace {
 
 std::string write_voids() {
-  const h5md::Trajectory t = fuzz::seed_trajectory(true);
-  voids_file::Frames f;
-  for (const auto& s : t.frames) {
-    f.step.push_back(s.step);
-    f.time.push_back(s.time);
-    f.topo.push_back(topology::build_topology(s, "seed"));
-  }
   const std::string p = fuzz::scratch_path("voids.h5");
-  voids_file::write(p, f, "test");
+  voids_file::write(p, fuzz::seed_voids_frames(fuzz::seed_trajectory(true)), "test");
   return p;
 }
 
 std::string write_micro() {
-  const h5md::Trajectory t = fuzz::seed_trajectory(true);
-  micro_file::Frames f;
-  for (const auto& s : t.frames) {
-    f.step.push_back(s.step);
-    f.time.push_back(s.time);
-    f.phase.push_back(s.phase);
-    f.strain.push_back(s.strain);
-    f.micro.push_back(micro::extract_micro(s, topology::build_topology(s, "seed"), "seed"));
-  }
   const std::string p = fuzz::scratch_path("micro.h5");
-  micro_file::write(p, f, "test");
+  micro_file::write(p, fuzz::seed_micro_frames(fuzz::seed_trajectory(true)), "test");
   return p;
 }
 
