@@ -5,7 +5,6 @@
 SHELL := bash
 .SHELLFLAGS := -euo pipefail -c
 .DELETE_ON_ERROR:
-.SECONDARY:
 .SUFFIXES:
 MAKEFLAGS += --no-builtin-rules
 
@@ -16,8 +15,11 @@ JOBS      ?= $(shell nproc)
 OUT       ?= results
 RUN       ?=
 # parallel by default (one recipe per core); an explicit -j on the command line wins
+# (top level only: a sub-make, e.g. finite-size's, shares its parent's job slots)
+ifeq ($(MAKELEVEL),0)
 ifeq ($(filter -j%,$(MAKEFLAGS)),)
   MAKEFLAGS += -j$(JOBS)
+endif
 endif
 # scale presets (any knob can still be set on the command line)
 ifeq ($(SCALE),tiny)
@@ -92,6 +94,8 @@ help:
 	@echo "  make fuzz         libFuzzer runs of the file readers (clang, build-fuzz/; tests/fuzz/run.sh)"
 	@echo "  make crosscheck   CROSSCHECK=K dense + K loose specimens through biaxial-load and LAMMPS, paired"
 	@echo "                    differences with 95 % CIs (OUT/crosscheck/; README \"Cross-check against LAMMPS\")"
+	@echo "  make finite-size  the study at FS_SIZES (N:K per density) with FS_ESTIMATORS at FS_INERTIAL; OUT/finite-size/"
+	@echo "                    (README \"Finite size\")"
 	@echo "  make clean-study  remove OUT=$(OUT)/"
 	@echo
 	@echo "knobs (current value):"
@@ -193,6 +197,12 @@ $(foreach d,$(DENSITIES),$(eval $(call density_rules,$(d))))
 
 TRAJ = $(foreach k,$(IDS),$(OUT)/$(1)/traj-$(k).h5)
 
+# Keep the pattern rules' in-between files (assemblies, voids), which nothing names explicitly, but
+# ONLY those: a blanket .SECONDARY also makes the micro files secondary, and make then does not
+# build a missing secondary file only to update a target that looks up to date, so raising
+# SPECIMENS in an existing OUT left entropy.json pooled over the old specimens.
+.SECONDARY: $(foreach d,$(DENSITIES),$(foreach k,$(IDS),$(OUT)/$(d)/assembly-$(k).h5 $(OUT)/$(d)/voids-$(k).h5))
+
 # each quantity's phase-space box Omega, chosen once from all snapshots of both densities and
 # fixed for the whole study, so H^u is defined and comparable along the path (ESTIMATORS.md)
 $(OUT)/boxes.json: $(SPECIMEN_FILES) $(BIN)/entropy-estimate
@@ -252,6 +262,7 @@ endef
 $(foreach d,$(DENSITIES),$(eval $(call crosscheck_rules,$(d))))
 
 XC_PAIRS = $(foreach k,$(XC_IDS),$(XC_OUT)/$(1)/traj-$(k).h5 $(XC_OUT)/$(1)/lammps-$(k).log)
+.SECONDARY: $(foreach d,$(DENSITIES),$(foreach k,$(XC_IDS),$(XC_OUT)/$(d)/assembly-$(k).h5))
 
 $(XC_OUT)/crosscheck.json: $(call XC_PAIRS,dense) $(call XC_PAIRS,loose) $(XC_PAIR)
 	$(PYTHON) $(XC_PAIR) pair --dense $(call XC_PAIRS,dense) --loose $(call XC_PAIRS,loose) \
@@ -261,6 +272,28 @@ $(XC_OUT)/crosscheck.json: $(call XC_PAIRS,dense) $(call XC_PAIRS,loose) $(XC_PA
 crosscheck: $(XC_OUT)/crosscheck.json
 	@cat $(XC_OUT)/crosscheck.md
 	@echo "crosscheck: $(CROSSCHECK) + $(CROSSCHECK) specimens; table, CSV and JSON (with units) in $(XC_OUT)/"
+
+# ---------------------------------------------------------------- finite size (issue 18)
+# The study's protocol at several system sizes N (FS_SIZES = N:K, K >= 2 specimens per density (stationarity-test needs 2), fewer at
+# larger N so each size pools a similar number of particles), each a study output of its own in
+# OUT/finite-size/N<n>/ up to stationarity.json (the report is not drawn), with every recipe timed
+# (study_timed_run.sh, for the cost per particle-step); then tests/bench/finite_size.py compares the
+# sizes: critical-state q/p and e, rattler fraction, 2M'/N', KL of critical-state distributions
+# against the smallest N, the strain at which H^cs reaches 0, ns per particle-step.
+FS_SIZES      ?= 676:16 2704:4 10816:2
+FS_ESTIMATORS ?= knn
+FS_INERTIAL   ?= $(INERTIAL)
+FS_OUT        := $(OUT)/finite-size
+.PHONY: finite-size
+finite-size: build
+	@for s in $(FS_SIZES); do n=$${s%%:*}; k=$${s##*:}; d=$(FS_OUT)/N$$n; mkdir -p $$d; \
+	  echo "finite-size: N = $$n, $$k + $$k specimens, I = $(FS_INERTIAL), estimators $(FS_ESTIMATORS) -> $$d/"; \
+	  STUDY_TIMES=$$(cd $$d && pwd)/times.txt $(MAKE) --no-print-directory -o build -o deps OUT=$$d N=$$n SPECIMENS=$$k \
+	    INERTIAL=$(FS_INERTIAL) ESTIMATORS=$(FS_ESTIMATORS) RUN="bash tests/bench/study_timed_run.sh" $$d/stationarity.json || exit 1; \
+	done
+	$(PYTHON) tests/bench/finite_size.py $(FS_OUT) $(FS_SIZES) --window $(TIME_WINDOW) --json $(FS_OUT)/finite_size.json \
+	  --table $(FS_OUT)/finite_size.md --svg $(FS_OUT)/finite_size.svg
+	@echo "finite-size: table, JSON and figure in $(FS_OUT)/"
 
 clean-study:
 	rm -rf $(OUT)

@@ -57,4 +57,8 @@ PY
 # nothing left to do on a second run
 redo=$(mk -n study | grep -e "/bin/" || true)
 [ -z "$redo" ] || fail "a second make would redo work: $redo"
+# one more specimen per density must re-pool both densities' entropies (a blanket .SECONDARY once
+# let make skip them: the new micro files were "secondary", so entropy.json looked up to date)
+more=$(mk -n study SPECIMENS=3 | grep -c -e "entropy-estimate -q --study" || true)
+[ "$more" = 2 ] || fail "SPECIMENS=3 on a 2-specimen OUT plans $more entropy re-poolings, not 2"
 echo "tiny study: all checks passed"
