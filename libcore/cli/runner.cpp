@@ -215,8 +215,9 @@ nlohmann::json Context::options() const {
                        : !opt->get_name(true, false).empty() ? opt->get_name(true, false)
                        : (!opt->get_snames().empty() ? opt->get_snames()[0] : "");
     // output paths are not parameters (provenance records them): tools declare them in group
-    // kOutputGroup, so the same run under another output name gives the same data
-    if (opt->get_group() == kOutputGroup) continue;
+    // kOutputGroup, so the same run under another output name gives the same data; the fan-out
+    // options (kFanOutGroup) split a run without changing it
+    if (opt->get_group() == kOutputGroup || opt->get_group() == kFanOutGroup) continue;
     if (name.empty() || name == "help" || name == "version" || name == "config" || name == "verbose" || name == "quiet") continue;
     if (opt->get_type_size() == 0) {  // flag
       o[name] = opt->count() > 0;

@@ -35,6 +35,10 @@ int interrupt_signal();  // the signal number received (0 if none)
 // "...")->group(gran::cli::kOutputGroup)`. They are left out of options() (the recorded
 // parameters): outputs belong in provenance only.
 inline const char* const kOutputGroup = "Outputs";
+// Help group of the options that say how one computation is split over processes (which piece
+// of it this run computes, which pieces to merge), never what is computed: also left out of
+// options(), so a piece records the parameters of the whole run and a merge rebuilds them.
+inline const char* const kFanOutGroup = "Fan-out";
 
 class Context {
  public:

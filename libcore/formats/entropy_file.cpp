@@ -105,7 +105,9 @@ json to_json(const Record& r) {
 json to_json(const Document& d) {
   json res = json::array();
   for (const auto& r : d.results) res.push_back(to_json(r));
-  return {{"schema", kSchema}, {"provenance", d.provenance}, {"parameters", d.parameters}, {"results", res}};
+  json j = {{"schema", kSchema}, {"provenance", d.provenance}, {"parameters", d.parameters}, {"results", res}};
+  if (!d.piece.is_null()) j["piece"] = d.piece;
+  return j;
 }
 
 void write(const std::string& path, const Document& d) { tool_json::write(path, to_json(d)); }
@@ -163,6 +165,7 @@ Document read(const std::string& path) {
     if (!j["parameters"].is_object()) throw DataError(path, "parameters: expected an object");
     d.parameters = j["parameters"];
   }
+  if (j.contains("piece")) d.piece = j["piece"];
   std::size_t i = 0;
   for (const auto& r : j["results"]) {
     if (r.is_object()) d.results.push_back(record_from_json(r, path + ": results[" + std::to_string(i) + "]"));

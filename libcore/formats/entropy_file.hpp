@@ -52,6 +52,9 @@ struct Document {
   nlohmann::json provenance = nlohmann::json::array();
   nlohmann::json parameters = nlohmann::json::object();  // options, and "resolved" (what the run chose)
   std::vector<Record> results;
+  // a piece of a fanned-out study (entropy-estimate --piece; study/entropy_pieces.hpp): which
+  // piece and the whole selection; null = a complete output (no "piece" key in the file)
+  nlohmann::json piece = nullptr;
 };
 
 nlohmann::json to_json(const Record& r);

@@ -3,11 +3,13 @@
 #include <algorithm>
 #include <cstdint>
 #include <optional>
+#include <set>
 
 #include "base/errors.hpp"
 #include "formats/boxes_file.hpp"
 #include "micro/quantities.hpp"
 #include "study/boxes.hpp"
+#include "study/entropy_pieces.hpp"
 #include "study/qcs_windows.hpp"
 
 namespace gran::study {
@@ -57,18 +59,22 @@ entropy_file::Record record_of(const EstimateRow& w, bool timings) {
   return o;
 }
 
-void require_a_value(const std::vector<EstimateRow>& rows, const std::string& file) {
+void require_a_value(const std::vector<entropy_file::Record>& records, const std::string& file) {
   std::size_t okc = 0;
-  for (const auto& w : rows) okc += w.r.H.ok;
-  if (!rows.empty() && okc > 0) return;
-  std::string why = rows.empty() ? "nothing to estimate" : rows[0].r.error;
+  for (const auto& w : records) okc += w.H.has_value();
+  if (!records.empty() && okc > 0) return;
+  auto error_of = [](const entropy_file::Record& w) { return w.error.value_or(""); };
+  std::string why = records.empty() ? "nothing to estimate" : error_of(records[0]);
   // the first refusal about the data (ties, collinear...), else the first (family/data-type mismatch)
   auto mismatch = [](const std::string& e) {
     return e.find("needs integer data") != std::string::npos || e.find("integer-valued data") != std::string::npos;
   };
-  for (int pass = 0; pass < 2 && why == (rows.empty() ? "nothing to estimate" : rows[0].r.error); ++pass)
-    for (const auto& w : rows)
-      if (!w.r.error.empty() && (pass == 1 || !mismatch(w.r.error))) { why = w.r.estimator + ": " + w.r.error; break; }
+  for (int pass = 0; pass < 2 && why == (records.empty() ? "nothing to estimate" : error_of(records[0])); ++pass)
+    for (const auto& w : records)
+      if (!error_of(w).empty() && (pass == 1 || !mismatch(error_of(w)))) {
+        why = w.estimator.value_or("") + ": " + error_of(w);
+        break;
+      }
   throw DataError(file, "no estimator produced a value (" + why + ")");
 }
 
@@ -101,7 +107,18 @@ StudyRun run_study(const std::vector<micro_file::MicroFile>& files, const StudyO
         say(rep.progress, f.path + ": frame " + std::to_string(k) + " strain/phase differs from " + files[0].path +
                               " (pooled by frame index)");
   }
-  const auto sel = selection(files[0], o.quantities, o.no_joints);
+  std::vector<Selected> sel = selection(files[0], o.quantities, o.no_joints);
+  if (o.piece) {
+    std::set<std::string> seen;
+    for (const auto& s : sel)
+      if (!seen.insert(s.name).second) throw UsageError("--piece: the selection names " + s.name + " twice");
+    run.piece = piece_record(sel, *o.piece);
+    const auto& wanted = run.piece["quantities"];
+    std::vector<Selected> mine;
+    for (const auto& s : sel)
+      if (std::find(wanted.begin(), wanted.end(), s.name) != wanted.end()) mine.push_back(s);
+    sel = mine;
+  }
   std::vector<std::size_t> frames = o.frames;
   if (frames.empty())
     for (std::size_t k = 0; k < T; ++k) frames.push_back(k);

@@ -9,6 +9,7 @@
 #include <cstddef>
 #include <functional>
 #include <map>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -34,9 +35,9 @@ struct EstimateRow {
 // function of inputs, options and seed).
 entropy_file::Record record_of(const EstimateRow& w, bool timings);
 
-// Throws DataError(file, "no estimator produced a value (why)") when no row has a value: the
+// Throws DataError(file, "no estimator produced a value (why)") when no record has a value: the
 // first refusal about the data (ties, collinear...), else the first family/data-type mismatch.
-void require_a_value(const std::vector<EstimateRow>& rows, const std::string& file);
+void require_a_value(const std::vector<entropy_file::Record>& records, const std::string& file);
 
 struct Selected {
   std::string name;                  // "group/name" or a joint's name
@@ -45,6 +46,12 @@ struct Selected {
 // The twenty non-auxiliary quantities and the file's joints (unless no_joints), or `quantities`
 // (a name the file lists as a joint is that joint).
 std::vector<Selected> selection(const micro_file::MicroFile& f, const std::vector<std::string>& quantities, bool no_joints);
+
+// Piece `index` of `count` (1-based) of a fanned-out run: the quantities of the selection at
+// positions i with i mod count = index - 1 (entropy_pieces.hpp).
+struct Piece {
+  std::size_t index = 1, count = 1;
+};
 
 struct StudyOptions {
   std::vector<std::string> quantities;  // empty: selection()'s default
@@ -56,6 +63,7 @@ struct StudyOptions {
   std::map<std::string, std::vector<entropy::Axis>> boxes;                    // per dataset
   std::map<std::string, std::vector<std::pair<double, double>>> box_override;  // --box NAME=LO:HI
   entropy::EstimateSpec spec;           // estimators, bootstrap, seed ... (plugin runs on discrete quantities only)
+  std::optional<Piece> piece;           // only this piece of the selection (entropy_pieces.hpp)
 };
 
 struct Reporter {  // the tool's channels; any may be empty
@@ -68,6 +76,7 @@ struct Reporter {  // the tool's channels; any may be empty
 struct StudyRun {
   std::vector<EstimateRow> rows;
   nlohmann::json resolved = nlohmann::json::object();  // q_cs_frames, ci_resampling, boxes: what the run chose
+  nlohmann::json piece = nullptr;  // with StudyOptions::piece: the file's "piece" key (piece_record)
 };
 
 // Files: every specimen of one density, the same frame clock (a differing strain or phase is

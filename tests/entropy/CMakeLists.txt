@@ -11,6 +11,8 @@ add_executable(entropy_voronoi_constants ${PROJECT_SOURCE_DIR}/tests/bench/entro
 target_link_libraries(entropy_voronoi_constants PRIVATE gran::entropy)
 
 add_test(NAME entropy.tool COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_tool.sh $<TARGET_FILE:entropy-estimate>)
+# the fanned-out study: split-and-merge equals one process; pieces that do not fit are refused
+add_test(NAME entropy.fanout COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_fanout.sh $<TARGET_FILE:entropy-estimate>)
 add_executable(entropy_bench_run ${PROJECT_SOURCE_DIR}/tests/bench/entropy_bench_run.cpp)
 target_link_libraries(entropy_bench_run PRIVATE gran::entropy)
 add_executable(voronoi_kl_map ${PROJECT_SOURCE_DIR}/tests/bench/voronoi_kl_map.cpp)

@@ -2,7 +2,8 @@
 // discrete plug-in, binning, kernel density, m-spacing, Voronoi and kNN families (libcore/entropy,
 // formulas and sources in libcore/entropy/ESTIMATORS.md), with seeded confidence intervals.
 // Two modes: plain samples (--samples, text or HDF5 dataset) or the study (--study micro files of
-// one density, pooled per snapshot, q^cs pooled over the critical-state windows).
+// one density, pooled per snapshot, q^cs pooled over the critical-state windows); a study can be
+// fanned out (--piece K/N per process, then --merge of the pieces; study/entropy_pieces.hpp).
 // parse -> read (formats: samples, micro_file, boxes_file) -> gran::entropy::estimate_all or the
 // study driver gran::study::run_study -> write (entropy_file JSON + CSV, boxes_file; atomic).
 #include <cmath>
@@ -18,6 +19,7 @@
 #include "formats/samples.hpp"
 #include "io/atomic_file.hpp"
 #include "study/boxes.hpp"
+#include "study/entropy_pieces.hpp"
 #include "study/entropy_study.hpp"
 
 using gran::DataError;
@@ -93,11 +95,33 @@ int write_boxes(gran::cli::Context& ctx, const std::vector<std::string>& paths, 
   return 0;
 }
 
+// --merge: the pieces of one fanned-out study run put back together (entropy_pieces.hpp); the
+// output is what the run writes in one process, with this merge's provenance (pieces as inputs).
+int write_merge(gran::cli::Context& ctx, const std::vector<std::string>& parts, const std::string& out,
+                const std::string& csv) {
+  std::vector<gran::study::PieceFile> pieces;
+  for (const auto& p : parts) {
+    ctx.add_input(p);
+    pieces.push_back({p, gran::entropy_file::read(p)});
+  }
+  gran::entropy_file::Document doc = gran::study::merge_pieces(pieces, gran::toolkit_version());
+  gran::study::require_a_value(doc.results, parts[0]);
+  if (doc.parameters.contains("seed") && doc.parameters["seed"].is_number_unsigned())
+    ctx.set_seed(doc.parameters["seed"].get<unsigned long long>());
+  bool timings = false;
+  for (const auto& r : doc.results) timings |= r.time_s.has_value();
+  doc.provenance = ctx.provenance();
+  gran::entropy_file::write(out, doc);
+  if (!csv.empty()) gran::io::write_text_atomic(csv, gran::entropy_file::csv(doc.results, timings));
+  ctx.progress("merged " + std::to_string(parts.size()) + " pieces: " + std::to_string(doc.results.size()) + " records");
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::string samples, reference, out = "-", csv;
-  std::vector<std::string> study, boxes, quantities, boxes_from;
+  std::string samples, reference, out = "-", csv, piece;
+  std::vector<std::string> study, boxes, quantities, boxes_from, merge;
   std::string boxes_file, ci_resampling = "specimens";
   std::string estimators = "plugin,binning,kde,spacing,voronoi,knn", periodic, bounded, open_cols, snapshots;
   std::string cs_forward = "25:30", cs_reverse = "1:5", dequantise, ci_kind = "normal";
@@ -106,6 +130,7 @@ int main(int argc, char** argv) {
   spec.bootstrap = 20;
   unsigned long long seed = 1;
   CLI::Option* estimators_opt = nullptr;
+  const CLI::App* cli = nullptr;
   return gran::cli::run(
       argc, argv, "entropy-estimate",
       "Entropies H, H^u = H - ln vol(Omega) and H^cs = -KL(p||q^cs) (nats) of plain samples or of the "
@@ -115,6 +140,7 @@ int main(int argc, char** argv) {
       "estimators, with seeded confidence intervals. JSON (schema entropy-estimate/1) and tidy CSV. "
       "NaN/undefined values are written as null with a reason in 'flags'.",
       [&](CLI::App& app) {
+        cli = &app;
         app.add_option("--samples", samples, "plain sample: text (whitespace/CSV, one row per observation, '-' = stdin) or FILE.h5:/dataset");
         app.add_option("--reference", reference, "plain q^cs reference sample (same formats)");
         app.add_option("--study", study, "micro files (extract-micro) of all specimens of one density");
@@ -174,6 +200,16 @@ int main(int argc, char** argv) {
         app.add_flag("--timings", timings,
                      "add each estimate's wall time time_s (JSON key, CSV column before 'flag'); off by default so "
                      "that the same inputs and seed give the same bytes");
+        app.add_option("--piece", piece,
+                       "study: compute piece K of N only, the quantities at positions K, K+N, K+2N ... of the "
+                       "selection, and write them with a \"piece\" key for --merge (the records are those of the "
+                       "whole run; a piece past the selection's end writes none)")
+            ->group(gran::cli::kFanOutGroup);
+        app.add_option("--merge", merge,
+                       "mode: merge all N pieces (--piece K/N, any order) of one --study run into the output that "
+                       "run writes in one process (byte-identical outside provenance); refuses pieces of other "
+                       "inputs, options, toolkit versions or splits, and a piece missing or given twice")
+            ->group(gran::cli::kFanOutGroup);
         app.add_option("-o,--output", out, "JSON output ('-' = stdout)")->group(gran::cli::kOutputGroup);
         app.add_option("--csv", csv, "tidy CSV output")->group(gran::cli::kOutputGroup);
       },
@@ -193,10 +229,22 @@ int main(int argc, char** argv) {
             if (e != "plugin")
               throw UsageError("--discrete runs the discrete plugin estimator only, --estimators asks for '" + e +
                                "': drop --discrete for a continuous family, or give --estimators plugin");
-        if (int(!samples.empty()) + int(!study.empty()) + int(!boxes_from.empty()) != 1)
-          throw UsageError("give exactly one of --samples, --study or --boxes-from");
+        if (int(!samples.empty()) + int(!study.empty()) + int(!boxes_from.empty()) + int(!merge.empty()) != 1)
+          throw UsageError("give exactly one of --samples, --study, --boxes-from or --merge");
+        if (!piece.empty() && study.empty()) throw UsageError("--piece splits a --study run: give --study");
+        if (!merge.empty()) {
+          // the pieces carry the run's options: any other given here would be silently unused
+          for (const CLI::Option* opt : cli->get_options())
+            if (opt->count() > 0 && opt->get_group() != gran::cli::kOutputGroup && opt->get_group() != gran::cli::kFanOutGroup) {
+              const std::string name = opt->get_lnames().empty() ? opt->get_name() : opt->get_lnames()[0];
+              if (name != "verbose" && name != "quiet" && name != "config")
+                throw UsageError("--merge takes the options of its pieces; --" + name + " is not allowed with it");
+            }
+          return write_merge(ctx, merge, out, csv);
+        }
         if (!boxes_from.empty()) return write_boxes(ctx, boxes_from, out);
         std::vector<gran::study::EstimateRow> rows;
+        nlohmann::json piece_key = nullptr;  // --piece: the output's "piece" key
         auto run_one = [&](const Samples& X, const Samples* Y, const Box& box, gran::study::EstimateRow base) {
           for (auto& r : gran::entropy::estimate_all(X, Y, box, spec)) {
             gran::study::EstimateRow w = base;
@@ -280,6 +328,7 @@ int main(int argc, char** argv) {
             for (const auto& p : split(b.substr(eq + 1), ',')) v.push_back(parse_range(p, "--box " + b));
           }
           so.spec = spec;
+          if (!piece.empty()) so.piece = gran::study::parse_piece(piece, "--piece");
           gran::study::Reporter rep;
           rep.progress = [&](const std::string& m) { ctx.progress(m); };
           rep.warning = [&](const std::string& m) { ctx.meter().message("warning: " + m); };  // shown even with -q
@@ -292,12 +341,15 @@ int main(int argc, char** argv) {
           };
           auto run = gran::study::run_study(files, so, rep);
           rows = std::move(run.rows);
+          piece_key = run.piece;
           for (auto& [k, v] : run.resolved.items()) ctx.extra_parameters()[k] = v;
           ctx.meter().finish(std::to_string(rows.size()) + " records");
         }
-        gran::study::require_a_value(rows, samples.empty() ? study[0] : samples);
         gran::entropy_file::Document doc;
         for (const auto& w : rows) doc.results.push_back(gran::study::record_of(w, timings));
+        // a piece may hold only quantities without a value: its merge checks the whole run
+        if (piece_key.is_null()) gran::study::require_a_value(doc.results, samples.empty() ? study[0] : samples);
+        doc.piece = piece_key;
         doc.provenance = ctx.provenance();
         doc.parameters = ctx.options();
         doc.parameters["resolved"] = ctx.extra_parameters();
