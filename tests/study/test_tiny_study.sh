@@ -59,6 +59,10 @@ redo=$(mk -n study | grep -e "/bin/" || true)
 [ -z "$redo" ] || fail "a second make would redo work: $redo"
 # one more specimen per density must re-pool both densities' entropies (a blanket .SECONDARY once
 # let make skip them: the new micro files were "secondary", so entropy.json looked up to date)
-more=$(mk -n study SPECIMENS=3 | grep -c -e "entropy-estimate -q --study" || true)
-[ "$more" = 2 ] || fail "SPECIMENS=3 on a 2-specimen OUT plans $more entropy re-poolings, not 2"
+# (each density's entropy is ENTROPY_PIECES pieces, 26 by default, and their merge)
+plan=$(mk -n study SPECIMENS=3)
+more=$(grep -c -e "entropy-estimate -q --merge" <<< "$plan" || true)
+pieces=$(grep -c -e "entropy-estimate -q --study" <<< "$plan" || true)
+[ "$more" = 2 ] && [ "$pieces" = 52 ] ||
+  fail "SPECIMENS=3 on a 2-specimen OUT plans $more entropy re-poolings (merges) of $pieces pieces, not 2 of 52"
 echo "tiny study: all checks passed"
