@@ -1,5 +1,5 @@
 # DEM core: contact law, neighbour list, integrator in a deforming periodic cell, protocols.
-add_library(gran_dem STATIC system.cpp neighbour_list.cpp pair_force.cpp integrator.cpp observation.cpp restart.cpp compaction.cpp biaxial.cpp)
+add_library(gran_dem STATIC system.cpp neighbour_list.cpp pair_force.cpp integrator.cpp observation.cpp restart.cpp fire.cpp compaction.cpp biaxial.cpp)
 add_library(gran::dem ALIAS gran_dem)
 target_link_libraries(gran_dem PUBLIC gran::geometry gran::model PRIVATE hwy::hwy gran::numeric)
 gran_warnings(gran_dem)

@@ -2,8 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 #include <stdexcept>
 
+#include "dem/fire.hpp"
 #include "dem/servo.hpp"
 #include "numeric/rng.hpp"
 #include "geometry/bulk.hpp"
@@ -20,12 +22,21 @@ CompactionParams compaction_preset(const std::string& name) {
   //  settles at p0 under damping 0.02 (0.03 -> e 0.1785, 0.01 -> 0.1767 at twice the steps).
   //  loose: mu_c 0.5, shrink 1e-3; seed 1: damping 0.01 -> 0.236, 0.1 -> 0.249, 1 -> 0.253;
   //  10 seeds at damping 0.1 gave 0.2513 +- 0.0071, hence damping 0.04.
+  //  The dense protocol's cost (1.26 M steps, 16 CPU-s at seed 1) went half into draining the
+  //  vibrations of the already jammed packing (e moved by 3e-4 after kinetic < elastic energy,
+  //  step 635,100 of 1,252,200). So the dense preset runs its damped stages at 0.2 t_crit (the
+  //  same equations; 2x fewer steps) and hands over to FIRE once kinetic < elastic energy, to an
+  //  unbalanced ratio of 1e-4 (a true frictionless equilibrium; about 3,000 steps): 4.3 CPU-s, the
+  //  same e, Z, fabric and loading response over 10 seeds (README, tests/bench/dem_preparation.sh).
   if (name == "dense") {
     p.mu_compaction = 0.0;
     p.gas_speed = 2.0;
     p.shrink_rate = 1e-2;
     p.damping = 0.003;
     p.seize_damping = 0.02;
+    p.dt_fraction_compaction = 0.2;
+    p.fire_jammed = 1.0;
+    p.fire_unbalanced = 1e-4;
   } else if (name == "loose") {
     p.mu_compaction = 0.5;
     p.damping = 0.04;
@@ -119,18 +130,32 @@ CompactionResult compact(const CompactionParams& p,
   if (!(p.kappa > 0) || !(p.p0 > 0) || !(p.shrink_rate > 0))
     throw std::invalid_argument("kappa, p0 and shrink rate must be > 0");
   if (p.mu_compaction < 0 || p.mu_load < 0) throw std::invalid_argument("friction must be >= 0");
+  if (p.fire_jammed > 0 && p.mu_compaction != 0)
+    throw std::invalid_argument("FIRE seizing needs frictionless compaction (mu_c = 0)");
+  if (p.fire_jammed < 0 || !(p.fire_dt_max > 0 && p.fire_dt_max <= 2) || !(p.fire_unbalanced > 0))
+    throw std::invalid_argument("fire_jammed must be >= 0, fire_dt_max in (0, 2], fire_unbalanced > 0");
+  if (!(p.dt_fraction > 0 && p.dt_fraction <= 0.5) || !(p.dt_fraction_compaction > 0 && p.dt_fraction_compaction <= 0.5))
+    throw std::invalid_argument("time step fractions must be in (0, 0.5]");
   for (double x : {p.p0, p.kappa, p.kt_ratio, p.mu_compaction, p.mu_load, p.gas_speed, p.shrink_rate, p.damping,
-                   p.seize_damping, p.relax_damping, p.dt_fraction, p.skin})
+                   p.seize_damping, p.relax_damping, p.dt_fraction, p.dt_fraction_compaction, p.skin, p.fire_jammed,
+                   p.fire_dt_max, p.fire_unbalanced})
     if (!std::isfinite(x)) throw std::invalid_argument("compaction parameters must be finite");
   const Assembly gas = granular_gas(p);
   DemParams dp;
   dp.law = stiffness_scaled_law(p.kappa, p.p0, p.kt_ratio, p.mu_compaction);
   dp.damping = p.damping;
+  // the relaxation runs at dt_fraction of the critical step (the loading's step), the damped
+  // compaction and seizing at dt_fraction_compaction of it (dem/system.hpp: critical_time_step)
+  double m_min = INFINITY;
+  for (double m : gas.mass) m_min = std::min(m_min, m);
+  const double t_crit = critical_time_step(dp.law.kn, dp.law.kt, m_min);
   dp.dt_fraction = p.dt_fraction;
+  if (p.dt_fraction_compaction != p.dt_fraction) dp.dt = p.dt_fraction_compaction * t_crit;
   dp.skin = p.skin;
   DemSystem s(gas, dp);
   CompactionResult res;
-  res.dt = s.dt();
+  res.dt_compaction = s.dt();
+  res.dt = p.dt_fraction_compaction != p.dt_fraction ? p.dt_fraction * t_crit : s.dt();
   auto check_state = [&](const char* stage) {
     if (!s.finite())
       throw std::runtime_error(std::string(stage) + ": non-finite state at step " +
@@ -157,21 +182,36 @@ CompactionResult compact(const CompactionParams& p,
     }
   }
   // stage 2b: still at mu_c, settle (damping seize_damping) until seized: p at p0 and
-  // unbalanced-force ratio below seize_unbalanced
+  // unbalanced-force ratio below seize_unbalanced. With fire_jammed > 0 (frictionless only),
+  // FIRE takes over once the assembly is jammed, kinetic < fire_jammed x elastic energy: from
+  // there on the damped dynamics only drains the vibrations of a solid towards the nearest
+  // mechanical equilibrium, which FIRE finds in far fewer steps.
   s.set_damping(p.seize_damping);
+  std::optional<FireMinimiser> fire;
   for (;;) {
     barostat.apply(s);
-    s.step();
+    if (fire) fire->step();
+    else s.step();
     report(2);
     if (s.step_count() % p.check_every == 0) {
       check_state("seizing");
       if (std::abs(s.mean_stress() / p.p0 - 1) < p.seize_tolerance &&
-          s.unbalanced_force() < p.seize_unbalanced)
+          s.unbalanced_force() < (fire ? p.fire_unbalanced : p.seize_unbalanced))
         break;
+      if (p.fire_jammed > 0 && !fire && s.kinetic_energy() < p.fire_jammed * s.elastic_energy()) {
+        res.steps_damped = s.step_count();
+        res.void_ratio_jammed = s.void_ratio();
+        FireParams fp;
+        fp.dt_max = std::max(p.fire_dt_max * t_crit, s.dt());
+        fire.emplace(s, fp);
+      }
     }
   }
   res.steps_compaction = s.step_count();
+  if (!fire) res.steps_damped = res.steps_compaction;
   res.void_ratio_seized = s.void_ratio();
+  res.coordination_seized = geometry::coordination(s.size(), s.contacts());
+  s.set_time_step(res.dt);
   // stage 3: loading friction, relaxation at p0
   s.set_friction(p.mu_load);
   s.set_damping(p.relax_damping);
@@ -196,6 +236,7 @@ CompactionResult compact(const CompactionParams& p,
   res.unbalanced = s.unbalanced_force();
   res.p_over_p0 = s.mean_stress() / p.p0;
   res.dem = s.params();
+  res.time = s.time();
   return res;
 }
 

@@ -40,10 +40,17 @@ struct CompactionParams {
   double damping = 0.1;        // viscous damping during compaction, 1/time
   double seize_damping = 1.0;  // viscous damping from p ~ p0 until seized (still mu_c), 1/time
   double relax_damping = 1.0;  // viscous damping during relaxation, 1/time
-  double dt_fraction = 0.1;
+  double dt_fraction = 0.1;             // time step / critical step of the relaxation (stage 3)
+  double dt_fraction_compaction = 0.1;  // the same for the damped dynamics of stages 1-2
   double skin = 0.1;
   double seize_tolerance = 0.01, seize_unbalanced = 0.01;
   double relax_tolerance = 2e-3, relax_unbalanced = 1e-3;
+  // FIRE seizing (dem/fire.hpp; mu_c = 0 only): 0 = off (damped seizing to the end); > 0 =
+  // FIRE from the first check where kinetic energy < fire_jammed x elastic energy, with a
+  // largest step fire_dt_max x the critical step.
+  double fire_jammed = 0;
+  double fire_dt_max = 1.0;       // FIRE's largest step / critical step (10 x the step 0.1 t_crit, as Bitzek et al.)
+  double fire_unbalanced = 1e-2;  // unbalanced-force ratio ending FIRE (with |p/p0 - 1| < seize_tolerance)
   long max_steps = 20'000'000;
   std::uint64_t seed = 1;
   int check_every = 100;       // steps between criterion checks
@@ -65,7 +72,12 @@ struct CompactionResult {
   double void_ratio_seized = 0, void_ratio = 0;
   double coordination = 0, unbalanced = 0, p_over_p0 = 0;
   long steps_compaction = 0, steps_relaxation = 0;
-  double dt = 0;
+  long steps_damped = 0;           // steps of stages 1-2 before FIRE took over (all of them without FIRE)
+  double coordination_seized = 0;  // Z at the end of stage 2
+  double void_ratio_jammed = 0;    // e when FIRE took over (0 without FIRE)
+  double dt = 0;                   // the engine's step of the relaxation (stage 3)
+  double dt_compaction = 0;        // the engine's step of the damped dynamics of stages 1-2
+  double time = 0;                 // physical time at the end (FIRE's steps vary)
   DemParams dem;                   // resolved engine parameters
 };
 

@@ -241,4 +241,37 @@ void DemSystem::step() {
   compute_forces(0.5 * dt);  // forces at t + dt, then the closing half kick
 }
 
+void DemSystem::set_time_step(double dt) {
+  if (!(dt > 0) || !std::isfinite(dt)) throw std::invalid_argument("time step must be finite and > 0");
+  p_.dt = dt;
+}
+
+// ---------------------------------------------------------------- FIRE primitives
+// Plain sums in internal order (no SIMD, no reassociation): the same bits on every target.
+double DemSystem::power() const {
+  double P = 0;
+  for (std::size_t k = 0; k < r_.size(); ++k) P += fx_[k] * ux_[k] + fy_[k] * uy_[k] + torque_[k] * w_[k];
+  return P;
+}
+
+void DemSystem::mix_velocities(double alpha) {
+  double vv = 0, ff = 0;
+  for (std::size_t k = 0; k < r_.size(); ++k) {
+    vv += ux_[k] * ux_[k] + uy_[k] * uy_[k];
+    ff += fx_[k] * fx_[k] + fy_[k] * fy_[k];
+  }
+  if (ff == 0) return;  // no force: nothing to steer towards
+  const double keep = 1.0 - alpha, steer = alpha * std::sqrt(vv / ff);
+  for (std::size_t k = 0; k < r_.size(); ++k) {
+    ux_[k] = keep * ux_[k] + steer * fx_[k];
+    uy_[k] = keep * uy_[k] + steer * fy_[k];
+  }
+}
+
+void DemSystem::stop_particles() {
+  std::fill(ux_.begin(), ux_.end(), 0.0);
+  std::fill(uy_.begin(), uy_.end(), 0.0);
+  std::fill(w_.begin(), w_.end(), 0.0);
+}
+
 }  // namespace gran::dem

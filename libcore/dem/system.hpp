@@ -63,6 +63,12 @@ class DemSystem {
   void set_friction(double mu) { p_.law.mu = mu; }
   void set_damping(double c) { p_.damping = c; }
   void step();                 // one velocity-Verlet step with the current L
+  // Time step of the following steps (> 0, finite): the FIRE minimiser (dem/fire.hpp) adapts it.
+  void set_time_step(double dt);
+  // ---- FIRE primitives (dem/fire.hpp), on the fluctuating velocities u and the contact forces F
+  double power() const;                  // P = sum F . u + T w
+  void mix_velocities(double alpha);     // u <- (1 - alpha) u + alpha |u| F / |F| (global norms)
+  void stop_particles();                 // u = 0, w = 0
   void run(long n) { for (long k = 0; k < n; ++k) step(); }
 
   // ---- observation (cheap)

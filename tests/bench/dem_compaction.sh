@@ -38,7 +38,9 @@ if [ "${MU_TABLE:-0}" = 1 ]; then
   # e after seizing against the compaction friction mu_c and the protocol (seed 1, N disks): every
   # row of the README's protocol table. Damping "gas / seize" in 1/time, shrink rate 1e-3 and gas
   # rms speed 1 unless the row sets them (rate, speed); the dense preset's protocol is rate 1e-2,
-  # speed 2, damping 0.003 / 0.02; the loose preset's is damping 0.04 at mu_c 0.5.
+  # speed 2, damping 0.003 / 0.02 (until issue 15 damped to the end at 0.1 t_crit; the preset
+  # now runs these damped stages at 0.2 t_crit and hands over to FIRE once jammed: its own row);
+  # the loose preset's is damping 0.04 at mu_c 0.5.
   echo
   echo "| mu_c | protocol | e after seizing | steps to seize | probe arguments |"
   echo "|---|---|---|---|---|"
@@ -58,7 +60,8 @@ if [ "${MU_TABLE:-0}" = 1 ]; then
 0.0|damping 0.01 / 0.01|damp 0.01 sdamp 0.01
 0.0|damping 0.01 / 0.02|damp 0.01 sdamp 0.02
 0.0|damping 1 / 1|damp 1 sdamp 1
-0.0|dense preset's protocol (the dense preset)|$dense_protocol
+0.0|dense preset's protocol, damped to the end at 0.1 t_crit (the dense preset until issue 15)|$dense_protocol
+0.0|the dense preset: damped stages at 0.2 t_crit, FIRE once jammed|$dense_protocol cdtf 0.2 fire 1 fireub 1e-4
 0.5|damping 0.01 / 0.01|damp 0.01 sdamp 0.01
 0.5|damping 0.04 (the loose preset)|damp 0.04
 0.5|damping 0.3 / 0.3|damp 0.3 sdamp 0.3

@@ -27,7 +27,7 @@ for s in $(seq "$NS"); do
     /usr/bin/time -f "%U %S %M" -o "$W/t" "$B/bin/biaxial-load" -q "$A" -o "$W/o.h5" -I "$i" --kappa "$k" \
       --no-reverse --snapshots-forward 0,30 --movement-increment 0 --series-every 200
     read -r us ss mem < "$W/t"
-    read -r qp e _ sm sx < <("$B/bin/dem_series_stats" "$W/o.h5" 1 0.2 0.3)
+    read -r qp e _ sm sx _ < <("$B/bin/dem_series_stats" "$W/o.h5" 1 0.2 0.3)
     cpu=$(awk -v u="$us" -v s="$ss" 'BEGIN{print u + s}')
     echo "$s $i $k $cpu $mem $qp $e $sm $sx" >> "$W/rows"
     echo "specimen $s I=$i kappa=$k cpu=${cpu}s q/p=$qp e=$e servo mean=$sm max=$sx" >&2

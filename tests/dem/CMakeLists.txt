@@ -1,4 +1,4 @@
-add_executable(test_dem test_contact_law.cpp test_system.cpp test_biaxial.cpp)
+add_executable(test_dem test_contact_law.cpp test_system.cpp test_biaxial.cpp test_fire.cpp)
 target_link_libraries(test_dem PRIVATE gran::dem gran::numeric Catch2::Catch2WithMain)
 gran_warnings(test_dem)
 catch_discover_tests(test_dem TEST_PREFIX "dem: ")

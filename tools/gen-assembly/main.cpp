@@ -23,6 +23,8 @@ int main(int argc, char** argv) {
   CLI::Option* opt_damp = nullptr;
   CLI::Option* opt_rate = nullptr;
   CLI::Option* opt_speed = nullptr;
+  CLI::Option* opt_cdt = nullptr;
+  CLI::Option* opt_fire = nullptr;
   return gran::cli::run(
       argc, argv, "gen-assembly",
       "Periodic bi-disperse disk assembly: a sparse granular gas compacted isotropically by a "
@@ -30,7 +32,9 @@ int main(int argc, char** argv) {
       "then friction mu = 0.5 and relaxation to equilibrium at p0 (ends when the unbalanced-force ratio "
       "mean|net force|/mean|contact force| < 1e-3 and |p/p0-1| < 2e-3). Presets: dense = mu_c 0.0 "
       "(mu_c 0.2 gives e = 0.20-0.23 and mu_c 0.1 gives 0.196-0.213 depending on the protocol, above the study's 0.175: see the README table), hot gas "
-      "(rms speed 2) shrunk at 1e-2/time, damped 0.003/time, 0.02/time once p reaches p0; loose = mu_c 0.5, shrunk at 1e-3/time, gas damping 0.04/time. Units: d_small = 1, rho = 1, p0 = 1.",
+      "(rms speed 2) shrunk at 1e-2/time, damped 0.003/time, 0.02/time once p reaches p0, these damped stages at time step 0.2 t_crit; "
+      "once jammed (kinetic < elastic energy) FIRE energy minimisation (Bitzek et al. 2006) to an unbalanced ratio 1e-4 replaces the "
+      "damped seizing; loose = mu_c 0.5, shrunk at 1e-3/time, gas damping 0.04/time, 0.1 t_crit, no FIRE. Units: d_small = 1, rho = 1, p0 = 1.",
       [&](CLI::App& app) {
         app.add_option("--preset", preset, "dense or loose")->check(CLI::IsMember({"dense", "loose"}));
         app.add_option("--mu-compaction", mu_c, "compaction friction mu_c (overrides the preset)")
@@ -56,7 +60,14 @@ int main(int argc, char** argv) {
             ->check(Real(0, 0.5, gran::cli::kOpen))->default_val(0.4);
         opt_speed = app.add_option("--gas-speed", p.gas_speed, "rms velocity per component of the gas (preset: dense 2, loose 1)")
                         ->check(Real(0, 1e3))->default_str("preset");
-        app.add_option("--dt-fraction", p.dt_fraction, "time step / critical step")->check(Real(1e-4, 0.5))->default_val(0.1);
+        app.add_option("--dt-fraction", p.dt_fraction, "time step / critical step of the final relaxation (and of the loading)")->check(Real(1e-4, 0.5))->default_val(0.1);
+        opt_cdt = app.add_option("--dt-fraction-compaction", p.dt_fraction_compaction,
+                                 "time step / critical step of the damped compaction and seizing (preset: dense 0.2, loose 0.1)")
+                      ->check(Real(1e-4, 0.5))->default_str("preset");
+        opt_fire = app.add_option("--fire-jammed", p.fire_jammed,
+                                  "FIRE minimisation replaces the damped seizing once kinetic < RATIO x elastic energy; 0 = off "
+                                  "(preset: dense 1, loose 0; needs mu_c = 0, off by default when --mu-compaction > 0)")
+                       ->check(Real(0, 1e6))->default_str("preset");
         app.add_option("--relax-unbalanced", p.relax_unbalanced, "unbalanced-force ratio ending the relaxation")
             ->check(Real(0, 1, kOpenLow))->default_val(1e-3);
         app.add_option("--max-steps", p.max_steps, "give up after this many steps")
@@ -75,7 +86,7 @@ int main(int argc, char** argv) {
                      dl = p.d_large, frac = p.gas_fraction, speed = p.gas_speed, dtf = p.dt_fraction,
                      ru = p.relax_unbalanced;
         const long maxs = p.max_steps;
-        const double rate = p.shrink_rate, damp = p.damping;
+        const double rate = p.shrink_rate, damp = p.damping, cdt = p.dt_fraction_compaction, fire = p.fire_jammed;
         gran::dem::CompactionParams q = base;
         q.kappa = kappa; q.kt_ratio = kt; q.p0 = p0; q.mu_load = mu; q.d_small = ds; q.d_large = dl;
         q.gas_fraction = frac;
@@ -86,6 +97,9 @@ int main(int argc, char** argv) {
         if (*opt_rate) q.shrink_rate = rate;
         if (*opt_damp) q.damping = damp;
         if (mu_c >= 0) q.mu_compaction = mu_c;
+        if (*opt_cdt) q.dt_fraction_compaction = cdt;
+        if (q.mu_compaction > 0 && !*opt_fire) q.fire_jammed = 0;  // FIRE minimises only without friction
+        if (*opt_fire) q.fire_jammed = fire;
         if (n_total >= 0 && (n_small >= 0 || n_large >= 0))
           throw gran::UsageError("give either -n/--count or --count-small/--count-large, not both");
         if (n_total >= 0) {
@@ -149,7 +163,7 @@ int main(int argc, char** argv) {
         gran::h5md::Trajectory t;
         gran::Snapshot s;
         s.step = r.steps_compaction + r.steps_relaxation;
-        s.time = static_cast<double>(s.step) * r.dt;
+        s.time = r.time;
         s.phase = gran::kPreparation;
         s.assembly = r.assembly;
         s.contacts = r.contacts;
@@ -183,6 +197,15 @@ int main(int argc, char** argv) {
         x["kn"] = r.dem.law.kn;
         x["kt"] = r.dem.law.kt;
         x["dt"] = r.dt;
+        x["dt_compaction"] = r.dt_compaction;
+        x["fire_jammed"] = q.fire_jammed;
+        if (q.fire_jammed > 0) {
+          x["fire_dt_max_fraction"] = q.fire_dt_max;
+          x["fire_unbalanced"] = q.fire_unbalanced;
+          x["steps_damped"] = r.steps_damped;
+          x["void_ratio_jammed"] = r.void_ratio_jammed;
+        }
+        x["coordination_seized"] = r.coordination_seized;
         x["skin"] = r.dem.skin;
         x["barostat"] = "l = clamp(shrink_rate*(p/p0-1), -shrink_rate, shrink_rate), L = l I, contact stress only";
         x["void_ratio_seized"] = r.void_ratio_seized;
