@@ -177,14 +177,17 @@ study: $(OUT)/report.md
 	@echo "study: report in $(OUT)/report.md, figures in $(OUT)/figures/"
 
 define density_rules
+# The long steps (preparation, loading) print their progress: one line per stage and per minute
+# (GRAN_PROGRESS_INTERVAL), each naming the file it makes, so make -j and Slurm logs stay short
+# and attributable; the quick steps run -q.
 # specimen preparation (study.md 1)
 $(OUT)/$(1)/assembly-%.h5: $(BIN)/gen-assembly
 	@mkdir -p $$(@D)
-	$(RUN) $(BIN)/gen-assembly -q --preset $(1) --seed $$(call seed_of,$(1),$$*) -n $(N) --kappa $(KAPPA) -o $$@
+	$(RUN) $(BIN)/gen-assembly --preset $(1) --seed $$(call seed_of,$(1),$$*) -n $(N) --kappa $(KAPPA) -o $$@
 
 # biaxial loading and reversal (study.md 2); --resume continues from a checkpoint if present
 $(OUT)/$(1)/traj-%.h5: $(OUT)/$(1)/assembly-%.h5 $(BIN)/biaxial-load
-	$(RUN) $(BIN)/biaxial-load -q $$< -o $$@ --resume --inertial-number $(INERTIAL) --kappa $(KAPPA) \
+	$(RUN) $(BIN)/biaxial-load $$< -o $$@ --resume --inertial-number $(INERTIAL) --kappa $(KAPPA) \
 	  --eps-max $(EMAX) --eps-end $(EREV) --series-every $(SERIES_EVERY) $(strain_opts)
 
 # topology and voids (study.md 3)

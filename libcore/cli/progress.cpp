@@ -45,7 +45,7 @@ std::string fixed(double v, int decimals) {
 }  // namespace
 
 Progress::Progress(std::string tool, std::ostream& out, ProgressOptions opt)
-    : tool_(std::move(tool)), out_(out), opt_(std::move(opt)) {}
+    : tool_(std::move(tool)), prefix_(tool_), out_(out), opt_(std::move(opt)) {}
 
 Progress::~Progress() {
   if (drawn_) out_ << "\n" << std::flush;
@@ -95,16 +95,19 @@ std::string Progress::line() const {
   return s;
 }
 
+// Every line goes out in one write: stderr is unbuffered, and runs sharing a log (make -j,
+// Slurm steps) would otherwise interleave inside a line.
 void Progress::emit(const std::string& text, bool final) {
+  std::string s;
   if (opt_.terminal) {
-    out_ << "\r" << tool_ << ": " << text << "\033[K";
-    if (final) out_ << "\n";
+    s = "\r" + prefix_ + ": " + text + "\033[K";
+    if (final) s += "\n";
     drawn_ = !final;
     drawn_text_ = final ? std::string() : text;
   } else {
-    out_ << tool_ << ": " << text << "\n";
+    s = prefix_ + ": " + text + "\n";
   }
-  out_ << std::flush;
+  out_ << s << std::flush;
 }
 
 void Progress::update(double done, const std::string& detail) {
@@ -142,10 +145,11 @@ void Progress::finish(const std::string& summary) {
 }
 
 void Progress::message(const std::string& line) {
-  if (drawn_) out_ << "\r\033[K";
-  out_ << tool_ << ": " << line << "\n";
-  if (drawn_) out_ << tool_ << ": " << drawn_text_ << "\033[K";
-  out_ << std::flush;
+  const bool names_subject = !subject_.empty() && line.find(subject_) != std::string::npos;
+  std::string s = drawn_ ? "\r\033[K" : "";
+  s += (names_subject ? tool_ : prefix_) + ": " + line + "\n";
+  if (drawn_) s += prefix_ + ": " + drawn_text_ + "\033[K";
+  out_ << s << std::flush;
 }
 
 }  // namespace gran::cli

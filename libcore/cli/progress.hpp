@@ -60,6 +60,16 @@ class Progress {
   // on a terminal the progress line is cleared first and redrawn after it.
   void message(const std::string& line);
 
+  // What the tool is making (its first output), shown after the tool's name in every line,
+  // "biaxial-load: results/dense/traj-007.h5: forward: 41%, ...", as the error messages name
+  // their file: under make -j or in a Slurm log, lines of concurrent runs stay attributable.
+  // A message() that names the subject itself ("wrote results/dense/traj-007.h5 ...") is not
+  // prefixed with it a second time.
+  void set_subject(const std::string& subject) {
+    subject_ = subject;
+    prefix_ = tool_ + ": " + subject;
+  }
+
   // The line update() would show now (no "tool: " prefix); for tests.
   std::string line() const;
 
@@ -67,6 +77,8 @@ class Progress {
   double now() const;
   void emit(const std::string& text, bool final);
   std::string tool_;
+  std::string subject_;
+  std::string prefix_;  // "tool" or "tool: subject"
   std::ostream& out_;
   ProgressOptions opt_;
   bool open_ = false;       // a stage is running

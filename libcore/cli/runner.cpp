@@ -193,6 +193,7 @@ void Context::add_output(const std::string& path, Format format) {
     const io::OutputTarget t = io::resolve_output(path);
     if (t.kind == io::OutputTarget::kFile) io::remove_stale_temporaries(t.target);
   }
+  if (outputs_.empty() && path != "-") meter_->set_subject(path);
   outputs_.push_back(path);
   io::defer_commit(path);
 }

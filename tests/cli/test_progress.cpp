@@ -121,6 +121,21 @@ TEST_CASE("progress: not a terminal, at most one line per interval and the stage
     p.message("warning: something");
     CHECK(f.out.str() == "entropy-estimate: warning: something\n");
   }
+  SECTION("with a subject (the tool's output) every line names it after the tool") {
+    f.out.str("");
+    p.set_subject("results/dense/entropy.json");
+    p.stage("estimates", 4, "estimates");
+    p.message("warning: something");
+    f.t += 2;
+    p.finish();
+    const auto w = lines(f.out.str());
+    REQUIRE(w.size() == 2);
+    CHECK(w[0] == "entropy-estimate: results/dense/entropy.json: warning: something");
+    CHECK(w[1] == "entropy-estimate: results/dense/entropy.json: estimates: done 4/4 estimates in 2.0s");
+    f.out.str("");
+    p.message("wrote results/dense/entropy.json (20 quantities)");  // names it already
+    CHECK(f.out.str() == "entropy-estimate: wrote results/dense/entropy.json (20 quantities)\n");
+  }
 }
 
 TEST_CASE("progress: on a terminal one line is rewritten in place", "[progress]") {
