@@ -166,10 +166,12 @@ CompactionResult compact(const CompactionParams& p,
   };
   const IsotropicBarostat barostat{p.p0, p.shrink_rate};
   int reported = 0;  // the first step of each stage is reported too, so every stage shows
+  bool fire_on = false;  // FIRE runs the rest of stage 2
   auto report = [&](int stage) {
     if (!progress || (s.step_count() % 10000 != 0 && stage == reported)) return;
     reported = stage;
-    progress({stage, s.step_count(), s.void_ratio(), s.mean_stress() / p.p0, s.unbalanced_force(), s.kinetic_energy()});
+    progress({stage, s.step_count(), s.void_ratio(), s.mean_stress() / p.p0, s.unbalanced_force(), s.kinetic_energy(),
+              fire_on});
   };
   // stage 2a: compaction (damping `damping`) until p first reaches p0 (within seize_tolerance)
   for (;;) {
@@ -204,6 +206,7 @@ CompactionResult compact(const CompactionParams& p,
         FireParams fp;
         fp.dt_max = std::max(p.fire_dt_max * t_crit, s.dt());
         fire.emplace(s, fp);
+        fire_on = true;
       }
     }
   }
@@ -212,6 +215,7 @@ CompactionResult compact(const CompactionParams& p,
   res.void_ratio_seized = s.void_ratio();
   res.coordination_seized = geometry::coordination(s.size(), s.contacts());
   s.set_time_step(res.dt);
+  fire_on = false;
   // stage 3: loading friction, relaxation at p0
   s.set_friction(p.mu_load);
   s.set_damping(p.relax_damping);

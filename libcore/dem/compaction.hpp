@@ -12,6 +12,9 @@
 //     Viscous damping `damping` (1/time) on fluctuating velocities and spins.
 //     When p first reaches p0 (1 - seize_tolerance) the damping becomes seize_damping (still at
 //     mu_c); seized when |p/p0 - 1| < seize_tolerance and unbalanced ratio < seize_unbalanced.
+//     Stages 1-2 run at dt_fraction_compaction of the critical step. With fire_jammed > 0 (mu_c = 0
+//     only) FIRE minimisation (dem/fire.hpp) replaces the damped seizing once the assembly is
+//     jammed (kinetic < fire_jammed x elastic energy) and seizes at the ratio fire_unbalanced.
 //  3. Relaxation: mu = mu_load, same barostat, damping relax_damping, until
 //     |p/p0 - 1| < relax_tolerance and unbalanced-force ratio < relax_unbalanced
 //     (mean |net contact force| / mean |contact force|).
@@ -63,6 +66,7 @@ struct CompactionProgress {
   int stage;  // 1 compaction (to p0), 2 seizing (at p0, mu_c), 3 relaxation (mu_load)
   long step;
   double void_ratio, p_over_p0, unbalanced, kinetic_energy;
+  bool fire = false;  // stage 2 run by FIRE (its tolerance is fire_unbalanced)
 };
 
 struct CompactionResult {

@@ -6,10 +6,13 @@
 # peak q/p, and q/p and e averaged over eps11 = 20-30 % (dem_series_stats) of
 #   biaxial-load -I 1e-3 --no-reverse --snapshots-forward 0,30 --movement-increment 0.
 # Prints a Markdown table: mean and sd per build, the difference new - old with its standard
-# error (Welch) and t = difference / SE. One process at a time (CPU seconds are user time).
+# error (Welch), t = difference / SE and the two-sample Kolmogorov-Smirnov D with its p. One process
+# at a time (CPU seconds are user time).
 #   usage: tests/bench/dem_preparation.sh OLD_BIN NEW_BIN [SEEDS=10] [PRESET=dense] [N=676]
 #   e.g.   tests/bench/dem_preparation.sh old-build/bin build/bin 10
-#   FIRST_SEED=11 starts at seed 11 (seeds FIRST_SEED .. FIRST_SEED + SEEDS - 1)
+#   FIRST_SEED=11 starts at seed 11 (seeds FIRST_SEED .. FIRST_SEED + SEEDS - 1); ROWS=FILE appends
+#   the per-specimen rows to FILE; dem_preparation.sh --summary FILE... prints the table of saved
+#   rows (e.g. two runs of 10 seeds pooled: the same as one run of 20, CPU s aside)
 set -euo pipefail
 OLD=${1:?usage: dem_preparation.sh OLD_BIN NEW_BIN [SEEDS] [PRESET] [N]}
 NEW=${2:?usage: dem_preparation.sh OLD_BIN NEW_BIN [SEEDS] [PRESET] [N]}
@@ -24,6 +27,40 @@ anisotropy() {
   h5dump -y -w 0 -m %.12g -o "$W/fab" -d /observables/fabric/value "$1" > /dev/null
   tr ',' ' ' < "$W/fab" | xargs | awk '{print 2 * sqrt(($1 - $4) ^ 2 + 4 * $2 ^ 2)}'
 }
+# Table of a rows file (build seed e0 Z a steps cpu peak qp e per line): mean and sd per build,
+# difference new - old, its Welch SE, t, and the two-sample Kolmogorov-Smirnov D with its
+# asymptotic p (Stephens' correction; Numerical Recipes 14.3): the distributions, not only the means.
+summary() {
+  python3 - "$@" <<'PY'
+import math, sys
+rows = [l.split() for f in sys.argv[1:] for l in open(f) if l.strip()]
+names = ["e0", "Z", "fabric anisotropy", "steps", "CPU s", "peak q/p", "q/p 20-30 %", "e 20-30 %"]
+fmt = ["%.4f", "%.4f", "%.4f", "%.0f", "%.2f", "%.4f", "%.4f", "%.4f"]
+def ms(v):
+    m = sum(v) / len(v)
+    return m, (math.sqrt(sum((x - m) ** 2 for x in v) / (len(v) - 1)) if len(v) > 1 else 0.0)
+def ks(a, b):
+    d = max(abs(sum(v <= x for v in a) / len(a) - sum(v <= x for v in b) / len(b)) for x in a + b)
+    ne = len(a) * len(b) / (len(a) + len(b))
+    lam = (math.sqrt(ne) + 0.12 + 0.11 / math.sqrt(ne)) * d
+    p = 1.0 if lam < 1e-3 else 2 * sum((-1) ** (k - 1) * math.exp(-2 * k * k * lam * lam) for k in range(1, 101))
+    return d, min(1.0, max(0.0, p))
+print("| quantity | old mean | old sd | new mean | new sd | new - old | SE | t | KS D (p) |")
+print("|---|---|---|---|---|---|---|---|---|")
+for c, (name, f) in enumerate(zip(names, fmt)):
+    o = [float(r[2 + c]) for r in rows if r[0] == "old"]
+    n = [float(r[2 + c]) for r in rows if r[0] == "new"]
+    (mo, so), (mn, sn) = ms(o), ms(n)
+    se = math.sqrt(so ** 2 / len(o) + sn ** 2 / len(n))
+    d, p = ks(o, n)
+    t = "%+.2f" % ((mn - mo) / se) if se > 0 else "-"
+    print(("| %s | " + f + " | " + f + " | " + f + " | " + f + " | %+.3g | %.2g | %s | %.2f (%.2f) |")
+          % (name, mo, so, mn, sn, mn - mo, se, t, d, p))
+print()
+print("old: %d specimens, new: %d" % (len(o), len(n)))
+PY
+}
+if [ "${1:-}" = --summary ]; then shift; summary "$@"; exit 0; fi
 : > "$W/rows"
 for build in old new; do
   BIN=$OLD; [ $build = new ] && BIN=$NEW
@@ -41,22 +78,8 @@ for build in old new; do
     echo "$build seed $s: e0=$e0 Z=$z a=$a steps=$st cpu=${cpu}s peak q/p=$peak q/p(20-30%)=$qp e(20-30%)=$e" >&2
   done
 done
-awk '
-  BEGIN { split("e0 Z fabric_anisotropy steps CPU_s peak_q/p q/p_20-30% e_20-30%", name, " ") }
-  { b = $1; n[b]++; for (c = 3; c <= 10; c++) { v = $c; s[b, c] += v; s2[b, c] += v * v } }
-  END {
-    print "| quantity | old mean | old sd | new mean | new sd | new - old | SE | t |"
-    print "|---|---|---|---|---|---|---|---|"
-    for (c = 3; c <= 10; c++) {
-      for (k = 1; k <= 2; k++) {
-        b = (k == 1 ? "old" : "new"); m[b] = s[b, c] / n[b]
-        sd[b] = n[b] > 1 ? sqrt((s2[b, c] - n[b] * m[b] ^ 2) / (n[b] - 1)) : 0
-      }
-      d = m["new"] - m["old"]; se = sqrt(sd["old"] ^ 2 / n["old"] + sd["new"] ^ 2 / n["new"])
-      f = (c == 6) ? "%.0f" : (c == 7 ? "%.2f" : "%.4f")
-      printf "| %s | " f " | " f " | " f " | " f " | %+.4g | %.2g | %s |\n", name[c - 2], m["old"], sd["old"], m["new"], sd["new"], d, se, (se > 0 ? sprintf("%+.2f", d / se) : "-")
-    }
-  }' "$W/rows"
+[ -z "${ROWS:-}" ] || cat "$W/rows" >> "$ROWS"
+summary "$W/rows"
 echo
 echo "$PRESET specimens of $N disks, seeds $S0..$((S0 + SEEDS - 1)); CPU s = user time of gen-assembly per specimen."
 echo "command: FIRST_SEED=$S0 tests/bench/dem_preparation.sh $OLD $NEW $SEEDS $PRESET $N"

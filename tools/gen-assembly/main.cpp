@@ -134,7 +134,7 @@ int main(int argc, char** argv) {
             peak = 0;
             ctx.meter().stage(phase_name[phase], 1);
           }
-          const double tol = phase == 2 ? q.seize_unbalanced : q.relax_unbalanced;
+          const double tol = phase == 2 ? (g.fire ? q.fire_unbalanced : q.seize_unbalanced) : q.relax_unbalanced;
           double fraction = g.p_over_p0 / (1 - q.seize_tolerance);
           if (phase > 1) {
             if (g.unbalanced >= peak) {
@@ -147,7 +147,7 @@ int main(int argc, char** argv) {
           std::ostringstream os;
           os.precision(4);
           os << "step " << g.step << " e=" << g.void_ratio << " p/p0=" << g.p_over_p0 << " unbalanced=" << g.unbalanced;
-          if (phase > 1) os << " (to " << tol << ")";
+          if (phase > 1) os << " (to " << tol << (g.fire ? ", FIRE" : "") << ")";
           ctx.meter().update(fraction, os.str());
         };
         gran::dem::CompactionResult r;
@@ -226,6 +226,9 @@ int main(int argc, char** argv) {
         os << "wrote " << out << ": N=" << r.assembly.size() << " e=" << r.void_ratio
            << " (seized " << r.void_ratio_seized << ") Z=" << r.coordination << " p/p0=" << r.p_over_p0
            << " unbalanced=" << r.unbalanced << " steps=" << s.step;
+        if (q.fire_jammed > 0 && r.steps_damped < r.steps_compaction)
+          os << " (damped " << r.steps_damped << ", FIRE " << r.steps_compaction - r.steps_damped << ", relaxation "
+             << r.steps_relaxation << ")";
         ctx.progress(os.str());
         return 0;
       });
