@@ -29,6 +29,10 @@ expect_fail 2 --d-small -1
 expect_fail 2 -n 100 --count-small 50
 expect_fail 2 --preset medium
 expect_fail 2 --gas-fraction 0.7
+# FIRE seizing needs frictionless compaction: asked for with friction, a usage error naming both
+expect_fail 2 -n 50 --mu-compaction 0.2 --fire-jammed 1
+grep -q -- "--fire-jammed > 0 needs --mu-compaction 0" "$W/err.txt" || { echo "FAIL: FIRE with friction message"; cat "$W/err.txt"; exit 1; }
+expect_fail 2 -n 50 --preset loose --fire-jammed 1
 # NaN, inf and huge values (--d-large inf and 1e300 crashed the gas placement), the diameter
 # ratio, negative and oversized seeds (-1 wrapped to 2^64-1), octal-looking and non-integer counts
 for bad in "--d-large inf" "--d-small inf" "--d-large nan" "--d-small NaN" "--d-large 1e300" "--d-large 1.8e308" \

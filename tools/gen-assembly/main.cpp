@@ -31,7 +31,7 @@ int main(int argc, char** argv) {
       "barostat on the contact mean stress until it seizes at p0 with compaction friction mu_c, "
       "then friction mu = 0.5 and relaxation to equilibrium at p0 (ends when the unbalanced-force ratio "
       "mean|net force|/mean|contact force| < 1e-3 and |p/p0-1| < 2e-3). Presets: dense = mu_c 0.0 "
-      "(mu_c 0.2 gives e = 0.20-0.23 and mu_c 0.1 gives 0.196-0.213 depending on the protocol, above the study's 0.175: see the README table), hot gas "
+      "(mu_c 0.2 gives e = 0.21-0.24 and mu_c 0.1 gives 0.197-0.205 depending on the protocol, above the study's 0.175: see the README table), hot gas "
       "(rms speed 2) shrunk at 1e-2/time, damped 0.003/time, 0.02/time once p reaches p0, these damped stages at time step 0.2 t_crit; "
       "once jammed (kinetic < elastic energy) FIRE energy minimisation (Bitzek et al. 2006) to an unbalanced ratio 1e-4 replaces the "
       "damped seizing; loose = mu_c 0.5, shrunk at 1e-3/time, gas damping 0.04/time, 0.1 t_crit, no FIRE. Units: d_small = 1, rho = 1, p0 = 1.",
@@ -100,6 +100,8 @@ int main(int argc, char** argv) {
         if (*opt_cdt) q.dt_fraction_compaction = cdt;
         if (q.mu_compaction > 0 && !*opt_fire) q.fire_jammed = 0;  // FIRE minimises only without friction
         if (*opt_fire) q.fire_jammed = fire;
+        if (q.fire_jammed > 0 && q.mu_compaction > 0)
+          throw gran::UsageError("--fire-jammed > 0 needs --mu-compaction 0 (FIRE minimises the energy only without friction)");
         if (n_total >= 0 && (n_small >= 0 || n_large >= 0))
           throw gran::UsageError("give either -n/--count or --count-small/--count-large, not both");
         if (n_total >= 0) {
