@@ -14,8 +14,9 @@
 # Sizing. Every heavy stage is one single-threaded process, hence -c 1 and -j = the number of
 # tasks. The widest stage has 2 x SPECIMENS independent recipes (every specimen, dense and loose),
 # so more tasks than that buy nothing (the defaults below, 4 tasks, fit the default scale:
-# 2 + 2 specimens); the fan-in stages at the end (entropy, stationarity,
-# figures) are few and short. Wall time is about (core-seconds of the study) / N plus the longest
+# 2 + 2 specimens); the pooled entropy stage runs as 2 x ENTROPY_PIECES (26) recipes, one
+# quantity each, merged per density; the other fan-in stages (stationarity, figures) are single
+# and short. Wall time is about (core-seconds of the study) / N plus the longest
 # chain of one specimen (generate -> load -> micro); `make bench` prints the core-seconds of the
 # default scale and a projection for the full study: divide by N, add 30 % and round up for
 # --time. Memory: one task holds one tool process on one 2D specimen; set --mem-per-cpu only if
