@@ -214,6 +214,7 @@ CompactionResult compact(const CompactionParams& p,
   if (!fire) res.steps_damped = res.steps_compaction;
   res.void_ratio_seized = s.void_ratio();
   res.coordination_seized = geometry::coordination(s.size(), s.contacts());
+  res.unbalanced_seized = s.unbalanced_force();
   s.set_time_step(res.dt);
   fire_on = false;
   // stage 3: loading friction, relaxation at p0

@@ -78,6 +78,7 @@ struct CompactionResult {
   long steps_compaction = 0, steps_relaxation = 0;
   long steps_damped = 0;           // steps of stages 1-2 before FIRE took over (all of them without FIRE)
   double coordination_seized = 0;  // Z at the end of stage 2
+  double unbalanced_seized = 0;    // unbalanced-force ratio at the end of stage 2
   double void_ratio_jammed = 0;    // e when FIRE took over (0 without FIRE)
   double dt = 0;                   // the engine's step of the relaxation (stage 3)
   double dt_compaction = 0;        // the engine's step of the damped dynamics of stages 1-2

@@ -102,6 +102,8 @@ TEST_CASE("dense preparation with FIRE: criterion reached, same seed same bytes,
   CHECK(r.steps_damped < r.steps_compaction);  // FIRE ran
   CHECK(r.void_ratio_jammed > 0);
   CHECK(std::abs(r.void_ratio_seized - r.void_ratio_jammed) < 0.01);
+  CHECK(r.unbalanced_seized < c.fire_unbalanced);  // FIRE's own criterion, at the end of stage 2
+  CHECK(r.unbalanced_seized > 0);
   CHECK(r.unbalanced < c.relax_unbalanced);
   CHECK(std::abs(r.p_over_p0 - 1) < c.relax_tolerance);
   const dem::CompactionResult again = dem::compact(c);
