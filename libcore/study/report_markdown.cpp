@@ -269,14 +269,39 @@ std::string stationarity_section(const Results& res) {
 }
 
 
-std::string report_markdown(std::size_t dense, std::size_t loose, const std::string& st_text, const std::string& zero_text) {
+std::string loading_section(const Loading& l) {
+  auto list = [](const auto& set) {
+    std::ostringstream o;
+    bool first = true;
+    for (const auto& v : set) o << (first ? "" : " / ") << v, first = false;
+    return set.empty() ? std::string("n/a") : o.str();
+  };
+  std::ostringstream o;
+  o << "**Loading**: " << list(l.particles) << " disks; inertial number I = " << list(l.inertial_number)
+    << ", kappa = kn/p0 = " << list(l.kappa) << ", time step " << list(l.dt_fraction)
+    << " x the critical step, damping " << list(l.damping) << "/time (biaxial-load).\n\n";
+  const double fastest = l.inertial_number.empty() ? 0 : *l.inertial_number.rbegin();
+  if (fastest > kConvergedInertialNumber * (1 + 1e-9))
+    o << "> **Preview.** I = " << fastest << " is faster than I = " << kConvergedInertialNumber
+      << ", the rate from which the micro-structure statistics no longer move (README, \"Speed against error of "
+         "the micro-structure\"): "
+      << (fastest <= kBulkQuasiStaticInertialNumber * (1 + 1e-9)
+              ? "the bulk curves (q/p, e) are quasi-static at this rate, but "
+              : "this rate is not quasi-static even for the bulk curves (q/p, e), and ")
+      << "the rattler fraction, the coordination of the non-rattlers, the numbers of voids and contacts and the "
+         "entropies of the micro quantities are biased. `make study SCALE=full` loads at the converged rate.\n\n";
+  return o.str();
+}
+
+std::string report_markdown(std::size_t dense, std::size_t loose, const std::string& loading_text, const std::string& st_text,
+                            const std::string& zero_text) {
   std::ostringstream md;
   md << "# Critical state of a 2D granular assembly: convergence, stationarity and disorder\n\n"
      << "Reproduction of Kuhn (2016, Geotechnique 66(11)) with this toolkit. " << dense << " dense and "
      << loose << " loose specimens. Reduced units (d_s = 1, rho = 1, p0 = 1); stress and strain compression positive; "
      << "eps11 in percent. Tables behind the figures: [tables/](tables/README.md); provenance of every step "
         "(tools, versions, options, inputs): [provenance.json](provenance.json).\n\n"
-     << "**Contents**: [Bulk response](#bulk-response) · [Entropies](#entropies) · "
+     << loading_text << "**Contents**: [Bulk response](#bulk-response) · [Entropies](#entropies) · "
         "[Stationarity, ergodicity, convergence](#stationarity-ergodicity-convergence) · "
      << (zero_text.empty() ? "" : "[Strain at which H^cs reaches 0](#strain-at-which-hcs-reaches-0) · ")
      << "[Assembly](#assembly)\n\n"

@@ -4,6 +4,7 @@
 #pragma once
 #include <cstddef>
 #include <map>
+#include <set>
 #include <string>
 
 #include "formats/stationarity_file.hpp"
@@ -29,8 +30,25 @@ std::string reaches_zero_section(const stationarity_file::Results& r, const Phas
 // hcs_reaches_zero.csv: one row per density, phase, quantity, estimator and path (whole / before
 // the q^cs window); strains in the phase's own measure as in the report.
 std::string reaches_zero_csv(const stationarity_file::Results& r, const PhaseStrain& ps);
+// The inertial number from which the study's micro-structure statistics no longer move (issue 15;
+// README "Speed against error of the micro-structure", tests/bench/micro_speed_error.sh): the
+// cheapest rate whose rattler fraction, 2M'/N', voids and contacts per snapshot and critical-state
+// distributions are inside the specimen-to-specimen noise of the slowest rate measured. A study
+// loaded faster is a preview: its bulk curves hold, its micro-structure is biased.
+inline constexpr double kConvergedInertialNumber = 1e-4;
+// The inertial number from which the bulk curves (critical-state q/p and e) are within the
+// specimen noise of the slowest rate (README "Speed against error", tests/bench/dem_speed_error.sh).
+inline constexpr double kBulkQuasiStaticInertialNumber = 1e-3;
+
+// How the specimens were loaded, as each trajectory records it (/parameters/biaxial-load).
+struct Loading {
+  std::set<double> inertial_number, kappa, dt_fraction, damping;
+  std::set<std::size_t> particles;
+};
+// "Loading: ..." paragraph, with the preview warning when a rate is above kConvergedInertialNumber.
+std::string loading_section(const Loading& l);
 // report.md around the sections (empty zero_text: no reaches-zero section)
-std::string report_markdown(std::size_t dense, std::size_t loose, const std::string& stationarity_text,
-                            const std::string& zero_text);
+std::string report_markdown(std::size_t dense, std::size_t loose, const std::string& loading_text,
+                            const std::string& stationarity_text, const std::string& zero_text);
 
 }  // namespace gran::report

@@ -10,6 +10,7 @@
 #include "cli/runner.hpp"
 #include "cli/validators.hpp"
 #include "formats/entropy_file.hpp"
+#include "formats/h5md.hpp"
 #include "formats/stationarity_file.hpp"
 #include "io/atomic_file.hpp"
 #include "study/bulk_series.hpp"
@@ -45,16 +46,28 @@ int main(int argc, char** argv) {
         // Every input is read and checked, every table made, before the output folder is touched:
         // a bad input leaves existing tables and report as they were.
         std::vector<gran::report::SeriesRow> rows;
+        gran::report::Loading loading;
         auto load = [&](const std::vector<std::string>& files, const std::string& d) {
           int k = 0;
           for (auto& f : files) {
             ctx.add_input(f);
             auto r = gran::report::series_rows(gran::study::read_bulk_series(f), d, ++k);
             rows.insert(rows.end(), r.begin(), r.end());
+            const gran::h5md::Trajectory t = gran::h5md::read_frame(f, 0);
+            const nlohmann::json& b = t.parameters.value("biaxial-load", nlohmann::json::object());
+            auto put = [&](std::set<double>& set, const char* key) {
+              if (b.contains(key) && b[key].is_number()) set.insert(b[key].get<double>());
+            };
+            put(loading.inertial_number, "inertial-number");
+            put(loading.kappa, "kappa");
+            put(loading.dt_fraction, "dt-fraction");
+            put(loading.damping, "damping");
+            if (!t.frames.empty()) loading.particles.insert(t.frames[0].assembly.size());
           }
         };
         load(dense, "dense");
         load(loose, "loose");
+        const std::string loading_text = gran::report::loading_section(loading);
         std::vector<std::pair<std::string, std::string>> tables;  // file under tables/, content
         tables.emplace_back("qp_all.csv", gran::report::all_specimens_csv(rows));
         tables.emplace_back("series_mean.csv", gran::report::mean_series_csv(rows, bin / 100));
@@ -113,7 +126,8 @@ int main(int argc, char** argv) {
         ctx.add_output(out_dir + "/provenance.json");
         for (auto& [name, text] : tables) gran::io::write_text_atomic(out_dir + "/tables/" + name, text);
 
-        gran::io::write_text_atomic(out_dir + "/report.md", gran::report::report_markdown(dense.size(), loose.size(), st_text, zero_text));
+        gran::io::write_text_atomic(out_dir + "/report.md",
+                                    gran::report::report_markdown(dense.size(), loose.size(), loading_text, st_text, zero_text));
         gran::io::write_text_atomic(out_dir + "/provenance.json", ctx.provenance().dump(1) + "\n");
         ctx.progress("wrote " + out_dir + "/report.md and tables/");
         return 0;

@@ -1,0 +1,41 @@
+// The report's loading paragraph (study/report_markdown): states the rate, stiffness, step and
+// damping the trajectories record, and flags a study loaded faster than the converged rate as a
+// preview, saying whether even the bulk curves are off.
+#include <catch2/catch.hpp>
+
+#include "study/report_markdown.hpp"
+
+using namespace gran::report;
+using Catch::Contains;
+
+TEST_CASE("report loading paragraph: preview only above the converged rate", "[study][report]") {
+  Loading l;
+  l.particles = {676};
+  l.kappa = {1e4};
+  l.dt_fraction = {0.1};
+  l.damping = {0.1};
+  SECTION("at the converged rate: no preview") {
+    l.inertial_number = {kConvergedInertialNumber};
+    const std::string s = loading_section(l);
+    CHECK_THAT(s, Contains("676 disks; inertial number I = 0.0001, kappa = kn/p0 = 10000"));
+    CHECK_THAT(s, !Contains("Preview"));
+  }
+  SECTION("between the bulk and the micro-structure limits: bulk holds, micro biased") {
+    l.inertial_number = {1e-3};
+    const std::string s = loading_section(l);
+    CHECK_THAT(s, Contains("**Preview.** I = 0.001 is faster than I = 0.0001"));
+    CHECK_THAT(s, Contains("the bulk curves (q/p, e) are quasi-static at this rate"));
+  }
+  SECTION("faster than the bulk limit: neither holds; mixed rates name the fastest") {
+    l.inertial_number = {1e-4, 1e-2};
+    const std::string s = loading_section(l);
+    CHECK_THAT(s, Contains("I = 0.0001 / 0.01"));
+    CHECK_THAT(s, Contains("**Preview.** I = 0.01"));
+    CHECK_THAT(s, Contains("not quasi-static even for the bulk curves"));
+  }
+  SECTION("nothing recorded: n/a, no preview") {
+    const std::string s = loading_section(Loading{});
+    CHECK_THAT(s, Contains("n/a disks"));
+    CHECK_THAT(s, !Contains("Preview"));
+  }
+}
