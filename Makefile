@@ -67,6 +67,9 @@ DENSITY_STRAINS ?= 0 2 10 30
 # spread them like the specimens), merged into entropy.json; piece K estimates the quantities K,
 # K+N, K+2N ... of the selection. 26 = one quantity per piece (21 quantities + 5 joints).
 ENTROPY_PIECES ?= 26
+# ... and each piece in this many blocks of contiguous snapshots (1: whole; e.g. 4 at full scale
+# on a large allocation, where one quantity's 43 snapshots are the longest recipe)
+ENTROPY_SNAPSHOT_BLOCKS ?= 1
 # empty = the tools' defaults (study.md snapshot strains)
 FORWARD_STRAINS ?=
 REVERSE_STRAINS ?=
@@ -78,7 +81,8 @@ DENSITIES := dense loose
 IDS      := $(shell seq -f '%03g' 1 $(SPECIMENS))
 # last piece first: make starts prerequisites in their order, and with one quantity per piece the
 # last ones are the costly joints, so the longest recipes start first (the merge takes any order)
-PIECES   := $(shell seq $(ENTROPY_PIECES) -1 1)
+PIECES   := $(foreach k,$(shell seq $(ENTROPY_PIECES) -1 1),$(foreach j,$(shell seq 1 $(ENTROPY_SNAPSHOT_BLOCKS)),$(k).$(j)))
+SPLIT    := $(ENTROPY_PIECES)x$(ENTROPY_SNAPSHOT_BLOCKS)
 # every specimen has its own seed: dense 1000+k, loose 2000+k (SEED_BASE 1000)
 seed_of   = $(shell expr $(SEED_BASE) \* $(if $(filter dense,$(1)),1,2) + $(2))
 strain_opts = $(if $(FORWARD_STRAINS),--snapshots-forward $(subst $(comma), ,$(FORWARD_STRAINS))) $(if $(REVERSE_STRAINS),--snapshots-reverse $(subst $(comma), ,$(REVERSE_STRAINS)))
@@ -111,7 +115,7 @@ help:
 	@echo "  EMAX=$(EMAX) % forward   EREV=$(EREV) % end of reversal   SEED_BASE=$(SEED_BASE)"
 	@echo "  JOBS=$(JOBS)   RUN='$(RUN)' (prefix of heavy recipes, e.g. RUN=\"srun -n1 -c1 --exact\")"
 	@echo "  ESTIMATORS=$(ESTIMATORS)"
-	@echo "  ENTROPY_PIECES=$(ENTROPY_PIECES) entropy recipes per density (piece K: quantities K, K+N, ...; merged)"
+	@echo "  ENTROPY_PIECES=$(ENTROPY_PIECES) x ENTROPY_SNAPSHOT_BLOCKS=$(ENTROPY_SNAPSHOT_BLOCKS) entropy recipes per density (piece K: quantities K, K+N, ...; merged)"
 	@echo "  CROSSCHECK=$(CROSSCHECK) specimens per density   XC_WINDOW=$(XC_WINDOW) XC_REVERSE=$(XC_REVERSE) (eps11 %, forward/reverse means)"
 
 # ---------------------------------------------------------------- build and tests
@@ -201,13 +205,15 @@ $(OUT)/$(1)/micro-%.h5: $(OUT)/$(1)/traj-%.h5 $(OUT)/$(1)/voids-%.h5 $(BIN)/extr
 # entropies pooled over all specimens of the density (study.md 5), in the study's shared boxes;
 # CIs resample whole specimens (>= 6; fewer: rows, flagged), ESTIMATORS.md "Study mode". Fanned
 # out: piece K of N is its own recipe, the merge refuses pieces that do not fit together and
-# writes what one process over all quantities writes (README "Running on a cluster")
-$(OUT)/$(1)/entropy-pieces/%-of-$(ENTROPY_PIECES).json: $(foreach k,$(IDS),$(OUT)/$(1)/micro-$(k).h5) $(OUT)/boxes.json $(BIN)/entropy-estimate
+# writes what one process over all quantities writes (README "Running on a cluster"); file K.J:
+# quantities piece K, snapshot block J
+$(OUT)/$(1)/entropy-pieces/%-of-$(SPLIT).json: $(foreach k,$(IDS),$(OUT)/$(1)/micro-$(k).h5) $(OUT)/boxes.json $(BIN)/entropy-estimate
 	@mkdir -p $$(@D)
 	$(RUN) $(BIN)/entropy-estimate -q --study $$(filter %.h5,$$^) --estimators $(ESTIMATORS) \
-	  --boxes $(OUT)/boxes.json --cs-forward $(CS_FORWARD) --cs-reverse $(CS_REVERSE) --piece $$*/$(ENTROPY_PIECES) -o $$@
+	  --boxes $(OUT)/boxes.json --cs-forward $(CS_FORWARD) --cs-reverse $(CS_REVERSE) \
+	  --piece $$(basename $$*)/$(ENTROPY_PIECES) --piece-snapshots $$(subst .,,$$(suffix $$*))/$(ENTROPY_SNAPSHOT_BLOCKS) -o $$@
 
-$(OUT)/$(1)/entropy.json: $(foreach k,$(PIECES),$(OUT)/$(1)/entropy-pieces/$(k)-of-$(ENTROPY_PIECES).json) $(BIN)/entropy-estimate
+$(OUT)/$(1)/entropy.json: $(foreach k,$(PIECES),$(OUT)/$(1)/entropy-pieces/$(k)-of-$(SPLIT).json) $(BIN)/entropy-estimate
 	$(BIN)/entropy-estimate -q --merge $$(filter %.json,$$^) -o $$@ --csv $(OUT)/$(1)/entropy.csv
 endef
 $(foreach d,$(DENSITIES),$(eval $(call density_rules,$(d))))

@@ -34,6 +34,12 @@ const json& own_record(const PieceFile& p) {
 struct PieceKey {
   std::size_t index = 0, count = 0;
   std::vector<std::string> quantities, selection;
+  std::size_t snap_index = 0, snap_count = 0;  // block of the run's snapshots
+  std::vector<long> frames, all_frames;
+  std::string name() const {  // "piece 3/26" or "piece 3/26, snapshots 2/4"
+    return "piece " + std::to_string(index) + "/" + std::to_string(count) +
+           (snap_count > 1 ? ", snapshots " + std::to_string(snap_index) + "/" + std::to_string(snap_count) : "");
+  }
 };
 
 PieceKey piece_key(const PieceFile& p) {
@@ -62,6 +68,33 @@ PieceKey piece_key(const PieceFile& p) {
   if (out.quantities != piece_quantities(out.selection, Piece{out.index, out.count}))
     throw DataError(p.path, "piece.quantities are not piece " + std::to_string(out.index) + "/" + std::to_string(out.count) +
                                 " of piece.selection");
+  const json* s = k.contains("snapshots") ? &k["snapshots"] : nullptr;
+  if (!s) throw DataError(p.path, "no piece.snapshots: a piece of an older entropy-estimate (remake the pieces)");
+  auto frames = [&](const char* key) {
+    std::vector<long> v;
+    if (s && s->is_object() && s->contains(key) && (*s)[key].is_array())
+      for (const auto& x : (*s)[key]) {
+        if (!x.is_number_unsigned()) throw DataError(p.path, std::string("piece.snapshots.") + key + ": expected frame indices");
+        v.push_back(x.get<long>());
+      }
+    else throw DataError(p.path, std::string("piece.snapshots.") + key + ": expected a list of frame indices");
+    return v;
+  };
+  for (const char* key : {"index", "count"})
+    if (!s || !s->is_object() || !s->contains(key) || !(*s)[key].is_number_unsigned())
+      throw DataError(p.path, std::string("piece.snapshots.") + key + ": expected a count (integer >= 1)");
+  out.snap_index = (*s)["index"].get<std::size_t>();
+  out.snap_count = (*s)["count"].get<std::size_t>();
+  if (out.snap_index < 1 || out.snap_index > out.snap_count)
+    throw DataError(p.path, "piece.snapshots " + std::to_string(out.snap_index) + "/" + std::to_string(out.snap_count) +
+                                ": expected 1 <= J <= M");
+  out.frames = frames("frames");
+  out.all_frames = frames("all");
+  std::vector<std::size_t> all(out.all_frames.begin(), out.all_frames.end());
+  const auto block = snapshot_block(all, Piece{out.snap_index, out.snap_count});
+  if (std::vector<long>(block.begin(), block.end()) != out.frames)
+    throw DataError(p.path, "piece.snapshots.frames are not block " + std::to_string(out.snap_index) + "/" +
+                                std::to_string(out.snap_count) + " of piece.snapshots.all");
   return out;
 }
 
@@ -130,6 +163,11 @@ Piece parse_piece(const std::string& text, const std::string& option) {
   return p;
 }
 
+std::vector<std::size_t> snapshot_block(const std::vector<std::size_t>& frames, const Piece& p) {
+  const std::size_t T = frames.size();
+  return {frames.begin() + long((p.index - 1) * T / p.count), frames.begin() + long(p.index * T / p.count)};
+}
+
 std::vector<std::string> piece_quantities(const std::vector<std::string>& selection, const Piece& p) {
   std::vector<std::string> out;
   for (std::size_t i = p.index - 1; i < selection.size(); i += p.count) out.push_back(selection[i]);
@@ -150,8 +188,8 @@ entropy_file::Document merge_pieces(const std::vector<PieceFile>& parts, const s
   std::vector<json> omega_first;
   const json first_params = common_parameters(first, omega_first);
   std::vector<json> omega(omega_first.size(), json::object());
-  std::map<std::size_t, std::string> given;     // piece index -> its file
-  std::map<std::string, const PieceFile*> owner;  // quantity -> the part holding it
+  std::map<std::pair<std::size_t, std::size_t>, std::string> given;  // (piece, snapshot block) -> its file
+  std::map<std::pair<std::string, std::size_t>, const PieceFile*> owner;  // (quantity, block) -> its part
   for (const auto& p : parts) {
     const PieceKey key = piece_key(p);
     const json& record = own_record(p);
@@ -168,13 +206,16 @@ entropy_file::Document merge_pieces(const std::vector<PieceFile>& parts, const s
     if (key.count != first_key.count)
       throw DataError(p.path, "is piece " + std::to_string(key.index) + "/" + std::to_string(key.count) + ", " + first.path +
                                   " is one of " + std::to_string(first_key.count) + ": pieces of different splits");
+    if (key.snap_count != first_key.snap_count)
+      throw DataError(p.path, "is " + key.name() + ", " + first.path + " has " + std::to_string(first_key.snap_count) +
+                                  " snapshot block(s): pieces of different splits");
     if (key.selection != first_key.selection)
       throw DataError(p.path, "selects other quantities than " + first.path + ": pieces of different runs");
-    auto [it, fresh] = given.emplace(key.index, p.path);
-    if (!fresh)
-      throw DataError(p.path, "piece " + std::to_string(key.index) + "/" + std::to_string(key.count) + " is given twice (also " +
-                                  it->second + ")");
-    for (const auto& q : key.quantities) owner[q] = &p;
+    if (key.all_frames != first_key.all_frames)
+      throw DataError(p.path, "selects other snapshots than " + first.path + ": pieces of different runs");
+    auto [it, fresh] = given.emplace(std::make_pair(key.index, key.snap_index), p.path);
+    if (!fresh) throw DataError(p.path, key.name() + " is given twice (also " + it->second + ")");
+    for (const auto& q : key.quantities) owner[{q, key.snap_index}] = &p;
     for (std::size_t i = 0; i < om.size(); ++i) {
       if (om[i].is_null() != omega_first[i].is_null())
         throw DataError(p.path, std::string("parameters") + kOmegaPaths[i] + " is " + (om[i].is_null() ? "absent" : "present") +
@@ -187,28 +228,42 @@ entropy_file::Document merge_pieces(const std::vector<PieceFile>& parts, const s
       }
     }
     std::set<std::string> mine(key.quantities.begin(), key.quantities.end());
-    for (std::size_t r = 0; r < p.doc.results.size(); ++r)
-      if (!mine.count(p.doc.results[r].quantity.value_or("")))
-        throw DataError(p.path, "results[" + std::to_string(r) + "]: quantity '" + p.doc.results[r].quantity.value_or("") +
+    std::set<long> my_frames(key.frames.begin(), key.frames.end());
+    for (std::size_t r = 0; r < p.doc.results.size(); ++r) {
+      const auto& rec = p.doc.results[r];
+      if (!mine.count(rec.quantity.value_or("")))
+        throw DataError(p.path, "results[" + std::to_string(r) + "]: quantity '" + rec.quantity.value_or("") +
                                     "' is not one of this piece's");
+      if (!rec.snapshot || !my_frames.count(*rec.snapshot))
+        throw DataError(p.path, "results[" + std::to_string(r) + "]: snapshot " +
+                                    (rec.snapshot ? std::to_string(*rec.snapshot) : std::string("null")) +
+                                    " is not one of this piece's");
+    }
   }
   std::string missing;
   std::size_t n_missing = 0;
+  const std::size_t M = first_key.snap_count;
   for (std::size_t k = 1; k <= first_key.count; ++k)
-    if (!given.count(k)) { missing += (missing.empty() ? "" : ", ") + std::to_string(k); ++n_missing; }
+    for (std::size_t j = 1; j <= M; ++j)
+      if (!given.count({k, j})) {
+        if (n_missing < 8)
+          missing += (missing.empty() ? "" : ", ") + std::to_string(k) + (M > 1 ? "." + std::to_string(j) : "");
+        ++n_missing;
+      }
   if (n_missing)
-    throw DataError(first.path, std::string(n_missing == 1 ? "piece " : "pieces ") + missing + " of " +
-                                    std::to_string(first_key.count) + " missing (a merge takes all " +
-                                    std::to_string(first_key.count) + ")");
-  // the one-process order: quantity by quantity in selection order, each piece's records of a
-  // quantity in the order it wrote them (snapshot, then family)
+    throw DataError(first.path, std::string(n_missing == 1 ? "piece " : "pieces ") + missing + (n_missing > 8 ? ", ..." : "") +
+                                    " of " + std::to_string(first_key.count) + (M > 1 ? "x" + std::to_string(M) : "") +
+                                    " missing (a merge takes all " + std::to_string(first_key.count * M) + ")");
+  // the one-process order: quantity by quantity in selection order, then snapshot block by block,
+  // each piece's records of a quantity in the order it wrote them (snapshot, then family)
   entropy_file::Document out;
   out.parameters = first_params;
   for (std::size_t i = 0; i < omega.size(); ++i)
     if (!omega_first[i].is_null()) out.parameters[json::json_pointer(kOmegaPaths[i])] = omega[i];
   for (const auto& q : first_key.selection)
-    for (const auto& r : owner.at(q)->doc.results)
-      if (r.quantity && *r.quantity == q) out.results.push_back(r);
+    for (std::size_t j = 1; j <= M; ++j)  // blocks are contiguous and in frame order
+      for (const auto& r : owner.at({q, j})->doc.results)
+        if (r.quantity && *r.quantity == q) out.results.push_back(r);
   return out;
 }
 

@@ -27,8 +27,14 @@ Piece parse_piece(const std::string& text, const std::string& option);
 // selection (such a piece writes no records; the merge accepts it).
 std::vector<std::string> piece_quantities(const std::vector<std::string>& selection, const Piece& p);
 
+// Block J of M of the run's snapshots: the contiguous frames [(J-1) T / M, J T / M) of the T
+// in `frames` (a snapshot's records never depend on the other snapshots': the q^cs structures
+// they share are cached, and a cache hit is the value a fresh computation gives).
+std::vector<std::size_t> snapshot_block(const std::vector<std::size_t>& frames, const Piece& p);
+
 // The document's "piece" key: {"index", "count", "quantities": this piece's, "selection": all
-// names of the run, in order}.
+// names of the run, in order}; run_study adds "snapshots": {"index", "count", "frames": this
+// piece's, "all": the run's}.
 nlohmann::json piece_record(const std::vector<Selected>& selection, const Piece& p);
 
 struct PieceFile {
@@ -41,7 +47,7 @@ struct PieceFile {
 // or the parts do not fit together: made by another toolkit version (than the first part, or
 // than `version`, the merging binary's), from other inputs (path, size, SHA-256), with other
 // parameters, another piece count or selection; a piece given twice or missing; a record of a
-// quantity that is not its piece's.
+// quantity or snapshot that is not its piece's.
 entropy_file::Document merge_pieces(const std::vector<PieceFile>& parts, const std::string& version);
 
 }  // namespace gran::study

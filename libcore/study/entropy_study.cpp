@@ -122,6 +122,12 @@ StudyRun run_study(const std::vector<micro_file::MicroFile>& files, const StudyO
   std::vector<std::size_t> frames = o.frames;
   if (frames.empty())
     for (std::size_t k = 0; k < T; ++k) frames.push_back(k);
+  if (o.piece) {  // a piece of the run's snapshots too (the whole list when not split)
+    const Piece sp = o.snapshot_piece.value_or(Piece{});
+    const std::vector<std::size_t> block = snapshot_block(frames, sp);
+    run.piece["snapshots"] = {{"index", sp.index}, {"count", sp.count}, {"frames", block}, {"all", frames}};
+    frames = block;
+  }
   // q^cs: each specimen's own frames in the windows, matched by nominal strain (qcs_windows.hpp)
   const std::string window_text[3] = {"", o.cs_forward, o.cs_reverse};
   const std::vector<StrainWindow> windows[3] = {

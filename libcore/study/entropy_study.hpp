@@ -64,6 +64,7 @@ struct StudyOptions {
   std::map<std::string, std::vector<std::pair<double, double>>> box_override;  // --box NAME=LO:HI
   entropy::EstimateSpec spec;           // estimators, bootstrap, seed ... (plugin runs on discrete quantities only)
   std::optional<Piece> piece;           // only this piece of the selection (entropy_pieces.hpp)
+  std::optional<Piece> snapshot_piece;  // with piece: only this contiguous block of the frames
 };
 
 struct Reporter {  // the tool's channels; any may be empty

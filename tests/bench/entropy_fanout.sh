@@ -10,7 +10,8 @@
 # usage: entropy_fanout.sh BUILD [STUDY_OUT]
 #   STUDY_OUT: an output of make study (its dense/ and loose/ micro-*.h5; nothing in it is
 #   written); without it a tiny study is made in a temporary folder first.
-# env: SPLITS="1 26" (ENTROPY_PIECES values; 1 = one process per density), JOBS=2 (make -j),
+# env: SPLITS="1 26" (ENTROPY_PIECES values, or NxM for N pieces x M snapshot blocks,
+#      ENTROPY_SNAPSHOT_BLOCKS; 1 = one process per density), JOBS=2 (make -j),
 #      RUN="" (e.g. "srun -n1 -c1 --exact" inside a Slurm allocation), ESTIMATORS (default the
 #      small scale's six families), SCALE=small (the study's scale: its q^cs windows),
 #      KEEP=DIR (keep the work folders there)
@@ -47,6 +48,7 @@ echo "entropy_fanout: $n + $n specimens from $study (SCALE=$SCALE), estimators $
 
 first=
 for split in $SPLITS; do
+  case $split in *x*) ;; *) split=${split}x1 ;; esac
   out=$work/split-$split
   mkdir -p "$out/dense" "$out/loose"
   old=()
@@ -55,7 +57,7 @@ for split in $SPLITS; do
   done
   times=$out/times.txt; : > "$times"
   t0=$(date +%s.%N)
-  STUDY_TIMES=$times mk -j "$JOBS" SCALE="$SCALE" OUT="$out" SPECIMENS="$n" ESTIMATORS="$ESTIMATORS" ENTROPY_PIECES="$split" \
+  STUDY_TIMES=$times mk -j "$JOBS" SCALE="$SCALE" OUT="$out" SPECIMENS="$n" ESTIMATORS="$ESTIMATORS" ENTROPY_PIECES="${split%x*}" ENTROPY_SNAPSHOT_BLOCKS="${split#*x}" \
     RUN="$RUN bash $here/study_timed_run.sh" "${old[@]}" "$out/dense/entropy.json" "$out/loose/entropy.json" > "$out/make.log" 2>&1 ||
     { cat "$out/make.log" >&2; exit 1; }
   t1=$(date +%s.%N)
@@ -69,7 +71,8 @@ for split in $SPLITS; do
   done
   "$py" - "$out" "$split" "$(echo "$t1 - $t0" | bc)" "${merge_s[@]}" <<'PY'
 import json, sys, os
-out, split, make_wall, m_dense, m_loose = sys.argv[1], int(sys.argv[2]), float(sys.argv[3]), float(sys.argv[4]), float(sys.argv[5])
+out, split, make_wall, m_dense, m_loose = sys.argv[1], sys.argv[2], float(sys.argv[3]), float(sys.argv[4]), float(sys.argv[5])
+whole = split == "1x1"
 rows = {}
 boxes = None
 for line in open(os.path.join(out, "times.txt")):
@@ -78,17 +81,21 @@ for line in open(os.path.join(out, "times.txt")):
     if target.endswith("boxes.json"):
         boxes = (float(wall), float(cpu)); continue
     d = "dense" if "/dense/" in target else "loose"
-    k = int(os.path.basename(target).split("-of-")[0])
-    q = json.load(open(target))["piece"]["quantities"]
+    k = os.path.basename(target).split("-of-")[0]  # K.J: quantities K, snapshot block J
+    p = json.load(open(target))["piece"]
+    q = p["quantities"]
+    if p["snapshots"]["count"] > 1:
+        f = p["snapshots"]["frames"]
+        q = [x + (f" frames {f[0]}-{f[-1]}" if f else " (no frames)") for x in q]
     rows.setdefault(k, {"q": q})[d] = (float(wall), float(cpu))
-print(f"\nENTROPY_PIECES={split}: boxes.json {boxes[0]:.1f} s wall, {boxes[1]:.1f} CPU-s")
+print(f"\nENTROPY_PIECES x ENTROPY_SNAPSHOT_BLOCKS = {split}: boxes.json {boxes[0]:.1f} s wall, {boxes[1]:.1f} CPU-s")
 print("| piece | quantities | dense wall s | dense CPU-s | loose wall s | loose CPU-s |")
 print("|---|---|---|---|---|---|")
 order = sorted(rows, key=lambda k: -max(rows[k]["dense"][0], rows[k]["loose"][0]))
 for k in order:
     r = rows[k]
-    q = ", ".join(x.split("/")[-1] if split > 1 else x for x in r["q"]) if split > 1 else f"all {len(r['q'])}"
-    print(f"| {k}/{split} | {q} | {r['dense'][0]:.1f} | {r['dense'][1]:.1f} | {r['loose'][0]:.1f} | {r['loose'][1]:.1f} |")
+    q = f"all {len(r['q'])}" if whole else ", ".join(x.split("/")[-1] for x in r["q"])
+    print(f"| {k} of {split} | {q} | {r['dense'][0]:.1f} | {r['dense'][1]:.1f} | {r['loose'][0]:.1f} | {r['loose'][1]:.1f} |")
 cpu = sum(r[d][1] for r in rows.values() for d in ("dense", "loose"))
 big = max(r[d][0] for r in rows.values() for d in ("dense", "loose"))
 print(f"sum {cpu:.1f} CPU-s over {2 * len(rows)} pieces; largest piece {big:.1f} s wall; merge {m_dense:.2f} / {m_loose:.2f} s "
@@ -100,8 +107,8 @@ PY
     if [ -z "$first" ]; then continue; fi
     cmp -s <(strip "$first/$d/entropy.json" "$first") <(strip "$out/$d/entropy.json" "$out") &&
       cmp -s "$first/$d/entropy.csv" "$out/$d/entropy.csv" ||
-      { echo "entropy_fanout: $d: ENTROPY_PIECES=$split differs from ${first##*-} outside provenance" >&2; exit 1; }
-    echo "$d: ENTROPY_PIECES=$split output equals ENTROPY_PIECES=${first##*-}'s outside provenance (JSON and CSV)"
+      { echo "entropy_fanout: $d: split $split differs from ${first##*-} outside provenance" >&2; exit 1; }
+    echo "$d: split $split output equals split ${first##*-}'s outside provenance (JSON and CSV)"
   done
   [ -n "$first" ] || first=$out
 done

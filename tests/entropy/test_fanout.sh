@@ -58,6 +58,17 @@ check "5 pieces of 4 quantities (piece 5 empty): the merge is still the one-proc
   '[ $rc -eq 0 ] && $PY -c "import json; assert json.load(open(\"$T/f5.json\"))[\"results\"] == []" &&
    cmp -s <(body "$T/one.json") <(body "$T/m5.json") && cmp -s "$T/one.csv" "$T/m5.csv"'
 
+# by quantity and by snapshot: 2 x 3 pieces (the 4 frames in blocks [0], [1], [2, 3])
+rc=0
+for k in 1 2; do for j in 1 2 3; do run --piece $k/2 --piece-snapshots $j/3 -o "$T/s$k.$j.json" || rc=1; done; done
+"$TOOL" -q --merge "$T"/s2.3.json "$T"/s1.1.json "$T"/s2.1.json "$T"/s1.3.json "$T"/s1.2.json "$T"/s2.2.json \
+  -o "$T/m23.json" --csv "$T/m23.csv" || rc=1
+check "2 quantity pieces x 3 snapshot blocks (any order): the merge is the one-process output" \
+  '[ $rc -eq 0 ] && $PY -c "
+import json; s = json.load(open(\"$T/s1.3.json\"))[\"piece\"][\"snapshots\"]
+assert s[\"frames\"] == [2, 3] and s[\"all\"] == [0, 1, 2, 3], s" &&
+   cmp -s <(body "$T/one.json") <(body "$T/m23.json") && cmp -s "$T/one.csv" "$T/m23.csv"'
+
 # refusals: exit 1, the offending file and what is wrong; an existing output is kept
 refused() {  # refused "what" "message regex" pieces...
   local what=$1 msg=$2; shift 2
@@ -71,6 +82,9 @@ refused "a piece missing" "piece 2 of 3 missing" "$T/p1.json" "$T/p3.json"
 refused "a piece given twice" "piece 2/3 is given twice" "$T/p1.json" "$T/p2.json" "$T/p2.json" "$T/p3.json"
 refused "pieces of different splits" "is piece 2/5, .* is one of 3" "$T/p1.json" "$T/f2.json" "$T/p3.json"
 refused "a complete output" "not a piece" "$T/p1.json" "$T/one.json"
+refused "a snapshot block missing" "piece 2.3 of 2x3 missing" "$T"/s1.{1,2,3}.json "$T"/s2.{1,2}.json
+run --piece 2/2 -o "$T/q22.json"
+refused "snapshot blocks of another split" "is piece 2/2, .* has 3 snapshot block" "$T/s1.1.json" "$T/q22.json"
 run --piece 2/3 --seed 7 -o "$T/seed.json"
 refused "another seed" "parameter 'seed' is 7, in .*p1.json 1" "$T/p1.json" "$T/seed.json" "$T/p3.json"
 "$TOOL" -q --study $M --quantities particles/velocity_x,contacts/orientation,particles/coordination --estimators plugin,kde,knn \

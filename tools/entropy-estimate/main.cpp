@@ -120,7 +120,7 @@ int write_merge(gran::cli::Context& ctx, const std::vector<std::string>& parts, 
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::string samples, reference, out = "-", csv, piece;
+  std::string samples, reference, out = "-", csv, piece, piece_snapshots;
   std::vector<std::string> study, boxes, quantities, boxes_from, merge;
   std::string boxes_file, ci_resampling = "specimens";
   std::string estimators = "plugin,binning,kde,spacing,voronoi,knn", periodic, bounded, open_cols, snapshots;
@@ -205,6 +205,10 @@ int main(int argc, char** argv) {
                        "selection, and write them with a \"piece\" key for --merge (the records are those of the "
                        "whole run; a piece past the selection's end writes none)")
             ->group(gran::cli::kFanOutGroup);
+        app.add_option("--piece-snapshots", piece_snapshots,
+                       "study: of those quantities, only block J of M of the snapshots (contiguous, in frame "
+                       "order), for quantities too costly for one process; the merge takes all N x M pieces")
+            ->group(gran::cli::kFanOutGroup);
         app.add_option("--merge", merge,
                        "mode: merge all N pieces (--piece K/N, any order) of one --study run into the output that "
                        "run writes in one process (byte-identical outside provenance); refuses pieces of other "
@@ -231,7 +235,8 @@ int main(int argc, char** argv) {
                                "': drop --discrete for a continuous family, or give --estimators plugin");
         if (int(!samples.empty()) + int(!study.empty()) + int(!boxes_from.empty()) + int(!merge.empty()) != 1)
           throw UsageError("give exactly one of --samples, --study, --boxes-from or --merge");
-        if (!piece.empty() && study.empty()) throw UsageError("--piece splits a --study run: give --study");
+        if ((!piece.empty() || !piece_snapshots.empty()) && study.empty())
+          throw UsageError("--piece and --piece-snapshots split a --study run: give --study");
         if (!merge.empty()) {
           // the pieces carry the run's options: any other given here would be silently unused
           for (const CLI::Option* opt : cli->get_options())
@@ -329,6 +334,10 @@ int main(int argc, char** argv) {
           }
           so.spec = spec;
           if (!piece.empty()) so.piece = gran::study::parse_piece(piece, "--piece");
+          if (!piece_snapshots.empty()) {
+            so.snapshot_piece = gran::study::parse_piece(piece_snapshots, "--piece-snapshots");
+            if (!so.piece) so.piece = gran::study::Piece{};  // all quantities, one block of snapshots
+          }
           gran::study::Reporter rep;
           rep.progress = [&](const std::string& m) { ctx.progress(m); };
           rep.warning = [&](const std::string& m) { ctx.meter().message("warning: " + m); };  // shown even with -q
