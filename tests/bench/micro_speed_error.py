@@ -11,7 +11,11 @@ eps11 in [lo, hi] (the critical state, 20-30 %), forward phase.
 Scalars per specimen (window means over the snapshots): rattler fraction, 2M'/N' (non-rattler
 coordination), non-rattlers, voids and contacts per snapshot, q/p, e. Error of a setting = the
 paired difference setting - reference on the same specimen (2K pairs, dense and loose pooled),
-mean with its 95 % Student-t CI; 'noise' = the specimen-to-specimen sd of the reference.
+mean with its 95 % Student-t CI; 'noise' = the specimen-to-specimen sd of the reference's window
+means. A scalar is 'inside the noise' when |mean error| <= that sd (issue 15's rule: the error
+is smaller than what separates two specimens at the reference); the paired CI excluding 0 is
+reported too ('detected': a real bias, which a study pooling K specimens resolves once it
+exceeds about sd / sqrt(K)).
 The dense-loose e_cs gap = mean e(dense) - mean e(loose) per setting, with a Welch 95 % CI.
 
 Distributions: the critical-state samples of a quantity pooled over snapshots and specimens.
@@ -21,7 +25,7 @@ samples make even identical distributions show KL > 0, so each is judged against
 from splitting the specimens: for every split of the 2K specimens into halves A | B (balanced in
 dense/loose), null = KL(ref_A || ref_B) and test = KL(setting_A || ref_B); reported: mean test,
 mean null and the null's 95th percentile. A setting is 'inside the noise' for a quantity when its
-mean test KL is at most the null's 95th percentile, and for a scalar when its paired 95 % CI covers 0.
+mean test KL is at most the null's 95th percentile.
 """
 import argparse, itertools, json, math, os, sys
 
@@ -161,7 +165,10 @@ def main():
             half = float(t975(n - 1) * d.std(ddof=1) / math.sqrt(n)) if n > 1 else float("nan")
             rec["scalars"][q] = {"value": float(np.mean([data[st, sp]["scalars"][q] for sp in sps])),
                                  "error": mean, "ci95": half, "noise_sd": float(refv.std(ddof=1)) if n > 1 else None,
-                                 "inside": bool(n > 1 and abs(mean) <= half)}
+                                 # inside the specimen-to-specimen noise of the reference (the rule)
+                                 "inside": bool(n > 1 and abs(mean) <= refv.std(ddof=1)),
+                                 # detected by the paired comparison (the CI excludes 0)
+                                 "detected": bool(n > 1 and abs(mean) > half)}
         # dense - loose e_cs gap (Welch)
         ed = np.array([data[st, sp]["scalars"]["e"] for sp in sps if sp.startswith("dense")])
         el = np.array([data[st, sp]["scalars"]["e"] for sp in sps if sp.startswith("loose")])
@@ -207,13 +214,15 @@ def main():
             if rec["setting"] == ref:
                 cells.append(f"{r['value']:.4g} (sd {r['noise_sd']:.2g})" if r["noise_sd"] is not None else f"{r['value']:.4g}")
             else:
-                mark = "" if r["inside"] else " **"
+                mark = ("" if r["inside"] else " **") + (" †" if r["detected"] else "")
                 cells.append(f"{r['error']:+.3g} +- {r['ci95']:.2g}{mark}")
         gp = rec.get("e_gap_dense_loose")
         cells.append(f"{gp['gap']:+.4f} +- {gp['ci95']:.4f}" if gp else "-")
         print(f"| {rec['setting']} | {len(rec['specimens'])} | {rec['cpu_s_per_specimen']:.1f} | " + " | ".join(cells) + " |")
     print()
-    print("Reference row: values (specimen-to-specimen sd). ** = the paired 95 % CI does not cover 0.")
+    print("Reference row: values (specimen-to-specimen sd of the window means). ** = |error| above that sd "
+          "(outside the specimen noise: the rule); † = the paired 95 % CI excludes 0 (a bias the paired "
+          "comparison detects, smaller than one specimen's noise when not also **).")
     print()
     print("KL(P_setting || P_ref) of the pooled critical-state distributions, nats, on halves of the "
           "specimens (mean over splits) against the reference's split noise (null mean / 95th percentile); "
@@ -232,6 +241,34 @@ def main():
             else:
                 cells.append(f"{k['kl_split_mean']:.2g}{'' if k['inside'] else ' **'}")
         print(f"| {rec['setting']} | " + " | ".join(cells) + " |")
+    # How far is the reference from the I -> 0 limit? Granular rheology is regular in I near the
+    # quasi-static limit (mu(I) = mu_s + b I, Z(I) = Z_c - c I: da Cruz et al. 2005, PRE 72 021309),
+    # so the mean errors of the plain-I settings are fitted as error(I) = a (I - I_ref) (least
+    # squares through the reference), and a I_ref = f(I_ref) - f(0) estimates the reference's own
+    # bias against the limit; f(I) - f(0) = error(I) + a I_ref.
+    plain = [r for r in out["settings"] if r["setting"] != ref and set(k.split("=")[0] for k in r["setting"].split(",")) == {"I"}]
+    iref = float(ref.split("=")[1]) if ref.startswith("I=") and "," not in ref else None
+    if iref and plain:
+        print()
+        print(f"Linear in I through the reference (error = a (I - I_ref), the plain-I settings with I <= 3e-4): "
+              "the reference's own bias a I_ref against the I -> 0 limit, and the fitted error of each setting "
+              "against that limit, in units of the reference's specimen sd.")
+        print()
+        print("| statistic | slope a | fit points | residual of the reference (I -> 0) | " +
+              " | ".join(f"{r['setting']} vs I -> 0" for r in plain) + " |")
+        print("|---|---|---|---|" + "---|" * len(plain))
+        out["extrapolation"] = {}
+        for q in SCALARS:
+            pts = [(float(r["setting"].split("=")[1]) - iref, r["scalars"][q]["error"]) for r in plain
+                   if float(r["setting"].split("=")[1]) <= 3e-4 * (1 + 1e-9)]
+            if not pts:
+                continue
+            slope = sum(x * y for x, y in pts) / sum(x * x for x, _ in pts)
+            sd = out["settings"][-1]["scalars"][q]["noise_sd"] or float("nan")
+            resid = slope * iref
+            cells = [f"{(r['scalars'][q]['error'] + resid) / sd:+.2f} sd" for r in plain]
+            out["extrapolation"][q] = {"slope": slope, "reference_residual": resid, "points": len(pts)}
+            print(f"| {q} | {slope:.4g} | {len(pts)} | {resid:+.3g} ({resid / sd:+.2f} sd) | " + " | ".join(cells) + " |")
     if a.json:
         tmp = a.json + ".tmp"
         with open(tmp, "w") as fh:
