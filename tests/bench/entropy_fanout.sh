@@ -13,7 +13,8 @@
 # env: SPLITS="1 26" (ENTROPY_PIECES values, or NxM for N pieces x M snapshot blocks,
 #      ENTROPY_SNAPSHOT_BLOCKS; 1 = one process per density), JOBS=2 (make -j),
 #      RUN="" (e.g. "srun -n1 -c1 --exact" inside a Slurm allocation), ESTIMATORS (default the
-#      small scale's six families), SCALE=small (the study's scale: its q^cs windows),
+#      small scale's six families; ESTIMATORS_TINY for the tiny study, default its five),
+#      SCALE=small (the study's scale: its q^cs windows),
 #      KEEP=DIR (keep the work folders there)
 set -euo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
