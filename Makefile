@@ -41,6 +41,8 @@ ifeq ($(SCALE),tiny)
 else ifeq ($(SCALE),small)
   SPECIMENS ?= 2
   N         ?= 676
+  # a PREVIEW rate: the bulk curves are quasi-static from I = 1e-3, the micro-structure only at
+  # the full scale's rate (README "Speed against error of the micro-structure"); the report says so
   INERTIAL  ?= 1e-3
   # all six families: 87 s wall for both densities in parallel (entropy-estimate, 2 cores;
   # Voronoi 40-43 %, KDE 26-28 %, kNN 18 %; libcore/entropy/ESTIMATORS.md "Study mode")
@@ -48,12 +50,17 @@ else ifeq ($(SCALE),small)
 else ifeq ($(SCALE),full)
   SPECIMENS ?= 50
   N         ?= 676
-  INERTIAL  ?= 1e-3
+  # the micro-structure's rate (tests/bench/micro_speed_error.sh: the slowest rate measured; the
+  # faster ones move 2M'/N', voids and contacts by more than the specimen noise) and a time step of
+  # 0.14 t_crit, which changes none of the micro statistics at I = 1e-4 and is 1.4x cheaper
+  INERTIAL  ?= 3e-5
+  DT_FRACTION ?= 0.14
 else
   $(error SCALE must be tiny, small or full)
 endif
 EMAX      ?= 30
 EREV      ?= 1
+DT_FRACTION ?= 0.1
 KAPPA     ?= 1e4
 CS_FORWARD ?= 25:30
 CS_REVERSE ?= 1:5
@@ -111,7 +118,7 @@ help:
 	@echo
 	@echo "knobs (current value):"
 	@echo "  SCALE=$(SCALE)   tiny (CI smoke test) | small (default, < 10 min on 2 cores) | full (50 + 50 specimens)"
-	@echo "  SPECIMENS=$(SPECIMENS) per density   N=$(N) disks   INERTIAL=$(INERTIAL)   KAPPA=$(KAPPA)"
+	@echo "  SPECIMENS=$(SPECIMENS) per density   N=$(N) disks   INERTIAL=$(INERTIAL)   KAPPA=$(KAPPA)   DT_FRACTION=$(DT_FRACTION)"
 	@echo "  EMAX=$(EMAX) % forward   EREV=$(EREV) % end of reversal   SEED_BASE=$(SEED_BASE)"
 	@echo "  JOBS=$(JOBS)   RUN='$(RUN)' (prefix of heavy recipes, e.g. RUN=\"srun -n1 -c1 --exact\")"
 	@echo "  ESTIMATORS=$(ESTIMATORS)"
@@ -192,7 +199,7 @@ $(OUT)/$(1)/assembly-%.h5: $(BIN)/gen-assembly
 # biaxial loading and reversal (study.md 2); --resume continues from a checkpoint if present
 $(OUT)/$(1)/traj-%.h5: $(OUT)/$(1)/assembly-%.h5 $(BIN)/biaxial-load
 	$(RUN) $(BIN)/biaxial-load $$< -o $$@ --resume --inertial-number $(INERTIAL) --kappa $(KAPPA) \
-	  --eps-max $(EMAX) --eps-end $(EREV) --series-every $(SERIES_EVERY) $(strain_opts)
+	  --dt-fraction $(DT_FRACTION) --eps-max $(EMAX) --eps-end $(EREV) --series-every $(SERIES_EVERY) $(strain_opts)
 
 # topology and voids (study.md 3)
 $(OUT)/$(1)/voids-%.h5: $(OUT)/$(1)/traj-%.h5 $(BIN)/topo-voids

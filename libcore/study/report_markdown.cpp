@@ -283,8 +283,8 @@ std::string loading_section(const Loading& l) {
   const double fastest = l.inertial_number.empty() ? 0 : *l.inertial_number.rbegin();
   if (fastest > kConvergedInertialNumber * (1 + 1e-9))
     o << "> **Preview.** I = " << fastest << " is faster than I = " << kConvergedInertialNumber
-      << ", the rate from which the micro-structure statistics no longer move (README, \"Speed against error of "
-         "the micro-structure\"): "
+      << ", the rate of the study's micro-structure (README, \"Speed against error of the micro-structure\": "
+         "faster rates move it by more than the specimen noise): "
       << (fastest <= kBulkQuasiStaticInertialNumber * (1 + 1e-9)
               ? "the bulk curves (q/p, e) are quasi-static at this rate, but "
               : "this rate is not quasi-static even for the bulk curves (q/p, e), and ")

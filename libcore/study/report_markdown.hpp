@@ -30,12 +30,12 @@ std::string reaches_zero_section(const stationarity_file::Results& r, const Phas
 // hcs_reaches_zero.csv: one row per density, phase, quantity, estimator and path (whole / before
 // the q^cs window); strains in the phase's own measure as in the report.
 std::string reaches_zero_csv(const stationarity_file::Results& r, const PhaseStrain& ps);
-// The inertial number from which the study's micro-structure statistics no longer move (issue 15;
-// README "Speed against error of the micro-structure", tests/bench/micro_speed_error.sh): the
-// cheapest rate whose rattler fraction, 2M'/N', voids and contacts per snapshot and critical-state
-// distributions are inside the specimen-to-specimen noise of the slowest rate measured. A study
-// loaded faster is a preview: its bulk curves hold, its micro-structure is biased.
-inline constexpr double kConvergedInertialNumber = 1e-4;
+// The inertial number of the study's micro-structure (issue 15; README "Speed against error of the
+// micro-structure", tests/bench/micro_speed_error.sh): no faster rate measured keeps 2M'/N', voids
+// and contacts per snapshot inside the specimen-to-specimen noise of I = 3e-5, the slowest rate of
+// the sweep. A study loaded faster is a preview: from I = 1e-3 its bulk curves hold, its
+// micro-structure is biased.
+inline constexpr double kConvergedInertialNumber = 3e-5;
 // The inertial number from which the bulk curves (critical-state q/p and e) are within the
 // specimen noise of the slowest rate (README "Speed against error", tests/bench/dem_speed_error.sh).
 inline constexpr double kBulkQuasiStaticInertialNumber = 1e-3;

@@ -284,6 +284,7 @@ def draw(out, ref, svg):
     if not shutil.which("gnuplot"):
         return
     recs = [r for r in out["settings"] if r["setting"] != ref]
+    refcost = [r for r in out["settings"] if r["setting"] == ref][0]["cpu_s_per_specimen"]
     recs.sort(key=lambda r: r["cpu_s_per_specimen"])
     qs = ["rattler fraction", "2M'/N'", "voids", "contacts", "q/p", "e"]
     with tempfile.TemporaryDirectory() as d:
@@ -298,10 +299,13 @@ def draw(out, ref, svg):
         plot = ", ".join(f"'{dat}' u 1:{2 + 2 * i} w lp pt 7 t \"{q}\"" for i, q in enumerate(qs))
         script = (f"set terminal svg size 900,480 font 'sans,12'; set output '{svg}'\n"
                   f"set title 'Micro-structure error against cost (reference {ref}, same specimens)'\n"
-                  "set logscale x; set xlabel 'CPU s per specimen (forward to 30 %)'\n"
+                  "set logscale xy; set xlabel 'CPU s per specimen (forward to 30 %)'; set yrange [0.02:50]\n"
+                  f"set arrow from {refcost:.3g}, graph 0 to {refcost:.3g}, graph 1 nohead dt 3 lc rgb 'gray40'\n"
+                  f"set label 2 'reference {ref}' at {refcost:.3g}, 0.03 rotate by 90 offset -1,0\n"
+                  f"set xrange [*:{2 * refcost:.3g}]\n"
                   "set ylabel '|paired error| / specimen-to-specimen sd of the reference'; set grid; set key top right\n"
-                  f"set label 1 'labels: setting' at graph 0.02, graph 0.95\n"
-                  f"plot {plot}, '{dat}' u 1:(0):(strcol({2 + 2 * len(qs)})) w labels rotate by 60 left offset 0,0.5 notitle\n")
+                  f"plot {plot}, 1 w l dt 2 lc rgb 'black' t 'specimen noise (the rule: below)', "
+                  f"'{dat}' u 1:(0.03):(strcol({2 + 2 * len(qs)})) w labels rotate by 60 left notitle\n")
         subprocess.run(["gnuplot"], input=script.encode(), check=True)
 
 

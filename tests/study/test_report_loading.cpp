@@ -17,13 +17,13 @@ TEST_CASE("report loading paragraph: preview only above the converged rate", "[s
   SECTION("at the converged rate: no preview") {
     l.inertial_number = {kConvergedInertialNumber};
     const std::string s = loading_section(l);
-    CHECK_THAT(s, Contains("676 disks; inertial number I = 0.0001, kappa = kn/p0 = 10000"));
+    CHECK_THAT(s, Contains("676 disks; inertial number I = 3e-05, kappa = kn/p0 = 10000"));
     CHECK_THAT(s, !Contains("Preview"));
   }
   SECTION("between the bulk and the micro-structure limits: bulk holds, micro biased") {
     l.inertial_number = {1e-3};
     const std::string s = loading_section(l);
-    CHECK_THAT(s, Contains("**Preview.** I = 0.001 is faster than I = 0.0001"));
+    CHECK_THAT(s, Contains("**Preview.** I = 0.001 is faster than I = 3e-05"));
     CHECK_THAT(s, Contains("the bulk curves (q/p, e) are quasi-static at this rate"));
   }
   SECTION("faster than the bulk limit: neither holds; mixed rates name the fastest") {
