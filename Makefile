@@ -55,6 +55,9 @@ else ifeq ($(SCALE),full)
   # 0.14 t_crit, which changes none of the micro statistics at I = 1e-4 and is 1.4x cheaper
   INERTIAL  ?= 3e-5
   DT_FRACTION ?= 0.14
+  # a cluster-scale run (hours of loading on 2 cores): the entropy stage in 26 x 4 recipes per
+  # density, which cuts its critical path about 4x for 7 % more CPU (README, cluster section)
+  ENTROPY_SNAPSHOT_BLOCKS ?= 4
 else
   $(error SCALE must be tiny, small or full)
 endif
