@@ -179,8 +179,8 @@ def main():
         # KL against the reference with the split noise floor
         dense = [sp for sp in sps if sp.startswith("dense")]
         loose = [sp for sp in sps if sp.startswith("loose")]
-        splits = []
-        for da in itertools.combinations(dense, len(dense) // 2):
+        splits = []  # none when a density has fewer than 2 specimens (no halves to compare)
+        for da in (itertools.combinations(dense, len(dense) // 2) if min(len(dense), len(loose)) >= 2 else []):
             for la in itertools.combinations(loose, len(loose) // 2):
                 A = list(da) + list(la)
                 B = [sp for sp in sps if sp not in A]
