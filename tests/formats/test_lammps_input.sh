@@ -12,9 +12,9 @@ fail() { echo "FAIL: $*"; exit 1; }
 cp "$LMP" "$W/data.assembly"
 (cd "$W" && "$B/biaxial-load" data.assembly -o t.h5 -I 1e-2 --eps-max 0.2 --no-reverse \
    --snapshots-forward 0,0.2 --series-every 500 2>err.txt) || { cat "$W/err.txt"; fail "data.assembly was not read"; }
-grep -Eq '^biaxial-load: pre-settled [1-9][0-9]* steps at p0 before loading \(LAMMPS data: no contact history\)' "$W/err.txt" \
+grep -Eq '^biaxial-load: t\.h5: pre-settled [1-9][0-9]* steps at p0 before loading \(LAMMPS data: no contact history\)' "$W/err.txt" \
   || { cat "$W/err.txt"; fail "no pre-settling progress line"; }
-steps=$(sed -n 's/^biaxial-load: pre-settled \([0-9]*\) steps.*/\1/p' "$W/err.txt")
+steps=$(sed -n 's/^biaxial-load: t\.h5: pre-settled \([0-9]*\) steps.*/\1/p' "$W/err.txt")
 par=$(h5dump -y -w 0 -d /parameters/biaxial-load "$W/t.h5")  # the JSON text, one line
 grep -q "\"presettle_steps\":$steps[,}]" <<<"$par" || fail "/parameters/biaxial-load lacks presettle_steps $steps"
 grep -q '"input_format":"LAMMPS data (atom_style sphere, 2D)"' <<<"$par" || fail "/parameters/biaxial-load lacks input_format"
