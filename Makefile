@@ -134,7 +134,9 @@ deps:
 
 build: deps
 	@cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=Release >/dev/null
-	@cmake --build $(BUILD) -j $(JOBS) -- --no-print-directory | grep -v -e '^\[ *[0-9]*%\] Built target' || true
+	@# (MAKEFLAGS= : cmake's own make takes -j from here, not this make's job slots, and does not
+	@# warn; a failed build fails the target: only grep's "no line left" is ignored)
+	@MAKEFLAGS= cmake --build $(BUILD) -j $(JOBS) -- --no-print-directory | { grep -v -e '^\[ *[0-9]*%\] Built target' || true; }
 
 test: build
 	@scripts/deps.sh test
@@ -153,7 +155,7 @@ SANITIZE_BUILD ?= build-sanitize
 check-sanitize: deps
 	@scripts/deps.sh test
 	@cmake -S . -B $(SANITIZE_BUILD) -DCMAKE_BUILD_TYPE=RelWithDebInfo -DGRAN_SANITIZE=ON >/dev/null
-	@cmake --build $(SANITIZE_BUILD) -j $(JOBS) -- --no-print-directory | { grep -v -e '^\[ *[0-9]*%\] Built target' || true; }
+	@MAKEFLAGS= cmake --build $(SANITIZE_BUILD) -j $(JOBS) -- --no-print-directory | { grep -v -e '^\[ *[0-9]*%\] Built target' || true; }
 	@cd $(SANITIZE_BUILD) && ctest --output-on-failure -j $(JOBS) --timeout 2700
 
 # libFuzzer runs of the readers (tests/fuzz/run.sh: clang, build-fuzz/, a stated number of
