@@ -9,7 +9,7 @@
 # since the binaries are prerequisites; STUDY_BUILD=1 lets the job's make run `build` itself:
 #   sbatch examples/slurm/study.sbatch                                  # the #SBATCH defaults below
 #   sbatch -n 32 --time=08:00:00 examples/slurm/study.sbatch            # command line wins
-#   STUDY_SPECIMENS=50 STUDY_OUT=results/full sbatch -n 50 --time=12:00:00 examples/slurm/study.sbatch
+#   STUDY_SCALE=full STUDY_OUT=results/full sbatch -n 100 --time=02:00:00 examples/slurm/study.sbatch
 #
 # Sizing. Every heavy stage is one single-threaded process, hence -c 1 and -j = the number of
 # tasks. The widest stage has 2 x SPECIMENS independent recipes (every specimen, dense and loose),
