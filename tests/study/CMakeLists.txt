@@ -8,6 +8,10 @@ catch_discover_tests(test_study_driver TEST_PREFIX "study.driver.")
 add_test(NAME study_tiny_end_to_end
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_tiny_study.sh ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR})
 set_tests_properties(study_tiny_end_to_end PROPERTIES TIMEOUT 900 RUN_SERIAL TRUE)
+# make finite-size at the tiny scale (issue 18): two sizes, the comparison table and its JSON
+add_test(NAME study_finite_size_tiny
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_finite_size.sh ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR})
+set_tests_properties(study_finite_size_tiny PROPERTIES TIMEOUT 900 RUN_SERIAL TRUE)
 # study-report's tables load as numbers with one header row (issue 17), on a seconds-long run
 add_test(NAME study_report_tables
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_report_tables.sh $<TARGET_FILE_DIR:study-report>)
