@@ -345,7 +345,10 @@ std::vector<T> read_any(hid_t fid, const std::string& file, const std::string& p
   if (cls != H5T_INTEGER && cls != H5T_FLOAT) throw DataError(file, p + " is not numeric");
   // A corrupt (or hostile) header can declare any shape: the element count must not overflow,
   // and no dataset decodes to more than deflate's maximum ratio (1032:1) of the bytes it stores,
-  // so a larger claim is refused before anything is allocated.
+  // so a larger claim is refused before anything is allocated. The bound is on the FILE type's
+  // bytes (what deflate restores), not the memory type's: a 4-byte integer field read as 8-byte
+  // values (the winding numbers of 10,816-disk voids, nearly all 0) compresses ~800:1, which is
+  // legitimate, but counts ~1,600:1 in 8-byte values.
   hsize_t n = 1;
   for (auto d : s) {
     if (d != 0 && n > std::numeric_limits<hsize_t>::max() / sizeof(T) / d)
@@ -353,7 +356,8 @@ std::vector<T> read_any(hid_t fid, const std::string& file, const std::string& p
     n *= d;
   }
   const hsize_t stored = H5Dget_storage_size(ds);
-  if (n * sizeof(T) > 1032 * stored + (hsize_t(1) << 20))
+  const hsize_t file_bytes = std::max<hsize_t>(H5Tget_size(ft), 1);
+  if (n > std::numeric_limits<hsize_t>::max() / file_bytes || n * file_bytes > 1032 * stored + (hsize_t(1) << 20))
     throw DataError(file, p + " declares " + std::to_string(n) + " values but stores " + std::to_string(stored) +
                                    " bytes (truncated or corrupt?)");
   Shape sel = s;

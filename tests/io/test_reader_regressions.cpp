@@ -161,6 +161,40 @@ TEST_CASE("H5MD: a dataset declaring more values than it stores is refused befor
   CHECK_THROWS_WITH(h5md::read_trajectory(p), Contains("/particles/all/radius declares 1099511627776 values but stores 0 bytes"));
 }
 
+TEST_CASE("a legitimately compressible field read into a wider type is not taken for a corrupt one", "[io][corrupt]") {
+  // The winding numbers of a 10,816-disk study's voids: 361,056 int32 values, nearly all 0, which
+  // shuffle + deflate store in ~1.7 kB (~800:1 of their 4-byte file type, inside deflate's
+  // 1032:1). Read as int64 they are 2.9 MB; the old bound counted the memory type's bytes and
+  // refused the file as "truncated or corrupt".
+  const std::string p = fuzz::scratch_path("compressible.h5");
+  const std::size_t n = 600000;  // more than the study's 361,056: deeper into the regime
+  std::vector<std::int32_t> v(n, 0);
+  for (std::size_t k = 0; k < n; k += 99991) v[k] = 1;
+  {
+    io::H5Writer w(p);
+    w.write("/winding", v, {n / 2, 2});
+    w.commit();
+  }
+  {  // the case is in the regime the old bound refused: 8-byte values beyond 1032 x stored + 1 MiB
+    const hid_t fid = H5Fopen(p.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+    const hid_t d = H5Dopen2(fid, "/winding", H5P_DEFAULT);
+    const hsize_t stored = H5Dget_storage_size(d);
+    H5Dclose(d);
+    H5Fclose(fid);
+    CHECK(n * sizeof(std::int64_t) > 1032 * stored + (hsize_t(1) << 20));
+    CHECK(n * sizeof(std::int32_t) <= 1032 * stored + (hsize_t(1) << 20));
+  }
+  io::H5Reader r(p);
+  io::Shape shape;
+  const std::vector<std::int64_t> back = r.read_int64("/winding", &shape);
+  REQUIRE(back.size() == n);
+  CHECK(shape == io::Shape{n / 2, 2});
+  CHECK(back[0] == 1);
+  CHECK(back[1] == 0);
+  CHECK(back[99991] == 1);
+  std::remove(p.c_str());
+}
+
 TEST_CASE("H5MD: a bulk series stress of shape [S][1][1] is refused", "[io][corrupt]") {
   const std::string p = write_trajectory();
   replace(p, "/observables/stress/value", std::vector<double>{1, 2}, {2, 1, 1});
