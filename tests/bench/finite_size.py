@@ -103,8 +103,10 @@ def main():
         if os.path.exists(times):
             for line in open(times):
                 w = line.split()
-                if len(w) >= 3:
+                try:
                     cpu.setdefault(w[0], []).append(float(w[2]))
+                except (IndexError, ValueError):
+                    continue  # a line of a failed recipe from an older study_timed_run.sh
         rec["core_s"] = {st: float(sum(v)) for st, v in cpu.items()}
         if "biaxial-load" in cpu:
             tot_steps = sum(rec["densities"][x]["steps_mean"] * k for x in ("dense", "loose"))
