@@ -309,8 +309,9 @@ crosscheck: $(XC_OUT)/crosscheck.json
 	@echo "crosscheck: $(CROSSCHECK) + $(CROSSCHECK) specimens; table, CSV and JSON (with units) in $(XC_OUT)/"
 
 # ---------------------------------------------------------------- finite size (issue 18)
-# The study's protocol at several system sizes N (FS_SIZES = N:K, K >= 2 specimens per density (stationarity-test needs 2), fewer at
-# larger N so each size pools a similar number of particles), each a study output of its own in
+# The study's protocol at several system sizes N (FS_SIZES = N:K, K >= 2 specimens per density,
+# as stationarity-test needs 2; fewer at larger N so each size pools a similar number of
+# particles), each a study output of its own in
 # OUT/finite-size/N<n>/ up to stationarity.json (the report is not drawn), with every recipe timed
 # (study_timed_run.sh, for the cost per particle-step); then tests/bench/finite_size.py compares the
 # sizes: critical-state q/p and e, rattler fraction, 2M'/N', KL of critical-state distributions

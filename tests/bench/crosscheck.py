@@ -27,6 +27,9 @@ import argparse, json, math, os, shutil, subprocess, sys, tempfile
 import h5py
 import numpy as np
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from benchlib import atomic_write, t975  # noqa: E402
+
 PROG = "crosscheck.py"
 HERE = os.path.dirname(os.path.abspath(__file__))
 DECK = os.path.join(HERE, "..", "crosscheck", "in.biax.crosscheck")
@@ -258,15 +261,6 @@ def metrics(s, p0, win, rwin):
     }
 
 
-def t975(df):
-    try:
-        from scipy.stats import t
-        return float(t.ppf(0.975, df))
-    except ImportError:  # Student t 97.5 % points, df 1..10 (then the normal 1.96 is within 12 %)
-        tab = [12.706, 4.303, 3.182, 2.776, 2.571, 2.447, 2.365, 2.306, 2.262, 2.228]
-        return tab[df - 1] if df <= len(tab) else 1.96 + 2.4 / df
-
-
 def summarise(xs):
     xs = [x for x in xs if x is not None]
     if not xs:
@@ -349,19 +343,6 @@ def render(rows, wl, rl):
         out.append(f"| {r['density']} | {label} | {r['unit']} | {r['specimens']} | {fmt(r['toolkit_mean'], r['toolkit_sd'])} | "
                    f"{fmt(r['lammps_mean'], r['lammps_sd'])} | {fmt(r['difference_mean'])} | {fmt(r['difference_ci95'])} |")
     return "\n".join(out) + "\n"
-
-
-def atomic_write(path, text):
-    d = os.path.dirname(os.path.abspath(path))
-    fd, tmp = tempfile.mkstemp(prefix=".crosscheck-", dir=d)
-    try:
-        with os.fdopen(fd, "w") as f:
-            f.write(text)
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.remove(tmp)
-        raise
 
 
 def main():

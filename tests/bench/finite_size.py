@@ -26,7 +26,8 @@ import h5py
 import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from micro_speed_error import QUANTITIES, bins_for, kl_binned, load, t975  # noqa: E402
+from benchlib import atomic_write, t975  # noqa: E402
+from micro_speed_error import QUANTITIES, bins_for, kl_binned, load  # noqa: E402
 
 PROG = "finite_size.py"
 
@@ -130,7 +131,6 @@ def main():
     for dens in ("dense", "loose"):
         base = pools[n0, dens]
         kb = len(next(iter(base.values())))
-        halves = [(list(range(0, kb, 2)), list(range(1, kb, 2)))] if kb >= 2 else []
         for lab, _, _, disc in QUANTITIES:
             ref_all = np.concatenate(base[lab])
             edges = bins_for(ref_all, disc)
@@ -199,10 +199,7 @@ def main():
     sys.stdout.write(text)
     for path, body in ((a.table, text), (a.json, json.dumps(res, indent=1))):
         if path:
-            tmp = path + ".tmp"
-            with open(tmp, "w") as fh:
-                fh.write(body)
-            os.replace(tmp, path)
+            atomic_write(path, body)
     if a.svg:
         draw(res, a.svg)
 

@@ -32,6 +32,9 @@ import argparse, itertools, json, math, os, sys
 import h5py
 import numpy as np
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from benchlib import atomic_write, t975  # noqa: E402
+
 PROG = "micro_speed_error.py"
 QUANTITIES = [  # (label, group, dataset, discrete)
     ("particle stress deviator", "particles", "stress_deviator", False),
@@ -41,16 +44,6 @@ QUANTITIES = [  # (label, group, dataset, discrete)
     ("local void ratio", "voids", "void_ratio", False),
 ]
 SCALARS = ["rattler fraction", "2M'/N'", "non-rattlers", "voids", "contacts", "q/p", "e"]
-T975 = {1: 12.706, 2: 4.303, 3: 3.182, 4: 2.776, 5: 2.571, 6: 2.447, 7: 2.365, 8: 2.306, 9: 2.262,
-        10: 2.228, 11: 2.201, 12: 2.179, 13: 2.160, 14: 2.145, 15: 2.131, 19: 2.093, 29: 2.045}
-
-
-def t975(df):
-    if df in T975:
-        return T975[df]
-    return 1.96 + 2.4 / max(df, 1)  # close enough above 15 df
-
-
 def tag(setting):
     return setting.replace("=", "_").replace(",", "_")
 
@@ -150,7 +143,6 @@ def main():
         raise SystemExit(f"{PROG}: {a.work}: no reference run ({ref}) finished yet")
     out = {"reference": ref, "window_eps11": [a.lo, a.hi], "settings": []}
 
-    rows, krows = [], []
     for st in settings:
         sps = [sp for sp in have_ref if (st, sp) in data]
         if not sps:
@@ -250,7 +242,7 @@ def main():
     iref = float(ref.split("=")[1]) if ref.startswith("I=") and "," not in ref else None
     if iref and plain:
         print()
-        print(f"Linear in I through the reference (error = a (I - I_ref), the plain-I settings with I <= 3e-4): "
+        print("Linear in I through the reference (error = a (I - I_ref), the plain-I settings with I <= 3e-4): "
               "the reference's own bias a I_ref against the I -> 0 limit, and the fitted error of each setting "
               "against that limit, in units of the reference's specimen sd.")
         print()
@@ -270,10 +262,7 @@ def main():
             out["extrapolation"][q] = {"slope": slope, "reference_residual": resid, "points": len(pts)}
             print(f"| {q} | {slope:.4g} | {len(pts)} | {resid:+.3g} ({resid / sd:+.2f} sd) | " + " | ".join(cells) + " |")
     if a.json:
-        tmp = a.json + ".tmp"
-        with open(tmp, "w") as fh:
-            json.dump(out, fh, indent=1)
-        os.replace(tmp, a.json)
+        atomic_write(a.json, json.dumps(out, indent=1))
     if a.svg:
         draw(out, ref, a.svg)
 
