@@ -58,6 +58,10 @@ else ifeq ($(SCALE),full)
   # a cluster-scale run (hours of loading on 2 cores): the entropy stage in 26 x 4 recipes per
   # density, which cuts its critical path about 4x for 7 % more CPU (README, cluster section)
   ENTROPY_SNAPSHOT_BLOCKS ?= 4
+  # all six families: the Voronoi family at the full pooled N in 1-D to 4-D (a 10,816-disk
+  # snapshot, ~32 specimens' rows: 20 s for all 23 records; libcore/entropy/ESTIMATORS.md
+  # "Voronoi at full scale")
+  ESTIMATORS ?= plugin,binning,kde,spacing,voronoi,knn
 else
   $(error SCALE must be tiny, small or full)
 endif

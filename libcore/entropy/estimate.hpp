@@ -7,7 +7,8 @@
 // on integer data and discrete on non-integer data are skipped with the reason recorded.
 // Reported H: plugin -> Chao-Shen (coverage-corrected); binning -> Miller-Madow corrected.
 // CIs: percentile bootstrap for plugin/binning; subsampling (b = N/2) for kde/spacing/voronoi/knn
-// (resamples with replacement create ties), see bootstrap.hpp; none for Voronoi in d >= 3 (cost).  Seeds: seed + hash of the
+// (resamples with replacement create ties), see bootstrap.hpp; none for Voronoi in d >= 3 (cost).
+// Voronoi in d >= 3 above voronoi_max_n_dd rows: the mean over disjoint subsamples (note says so).  Seeds: seed + hash of the
 // estimator name, so each record is reproducible on its own.
 // Omega: H^u needs a finite box; rows outside Omega make KL(p||q^u) = +inf: H^u is then flagged
 // (finite = false) and the count reported, never dropped.
@@ -40,7 +41,12 @@ struct EstimateSpec {
   // first-order formula (rows of one specimen are dependent; estimate.cpp, ESTIMATORS.md)
   bool kl_specimen_jackknife = true;
   double pseudo_count = 0;       // discrete/binned KL smoothing of q
-  std::size_t voronoi_max_n_dd = 5000;  // d >= 3: above this N the dD Voronoi is skipped (cost)
+  // d >= 3: above this many rows of p or q^cs the Voronoi estimate is the mean over disjoint random
+  // subsamples of at most this size, stated in the note (families/voronoi.cpp). A memory bound (4-D:
+  // ~4.3 kB a point, 0.34 GB at 80,000), not a cost one: the triangulation's time grows about
+  // linearly in N, so the parts cost what the whole does. The study's samples (q^cs <= ~90,000
+  // rows) stay under it, i.e. at full N (ESTIMATORS.md "Voronoi at full scale").
+  std::size_t voronoi_max_n_dd = 200000;
   // KDE CIs: false (default) = replicates reuse the full-sample bandwidths rescaled by
   // (b/N)^(-1/(d+4)); true = the plug-in bandwidth is re-selected on every replicate (cost)
   bool kde_ci_reselect = false;

@@ -34,8 +34,9 @@
 // ones (standardised by their sd).  Without the map, cells of hull points absorb the empty
 // corners of a bounding box (+0.2 nats in 3-D at N = 1000).  A point outside a bounded axis'
 // range, or on its face (its mirror would coincide), is an error.
-// Refuses NaN, N < d + 2, ties, integer data, collinear joints.  Cost (ESTIMATORS.md): 3-D
-// 72 ms at N = 2000, 4-D 0.36 s at N = 500, 1.6 s at N = 2000.
+// Refuses NaN, N < d + 2, ties, integer data, collinear joints.  Cost (ESTIMATORS.md "Voronoi at
+// full scale"), about linear in N: H in 4-D 5.1 s at N = 10,000, 17 s at 40,000 (~4.3 kB a point);
+// in 3-D 0.84 s at 40,000.
 #pragma once
 #include <memory>
 

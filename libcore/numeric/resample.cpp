@@ -1,6 +1,8 @@
 #include "numeric/resample.hpp"
 
+#include <algorithm>
 #include <numeric>
+#include <stdexcept>
 #include <utility>
 
 namespace gran::numeric {
@@ -23,6 +25,22 @@ std::vector<std::size_t> draw(std::size_t n, Rng& rng, Resampling method) {
   for (std::size_t i = 0; i < n; ++i)
     if (chosen[i]) c.push_back(i);
   return c;
+}
+
+std::vector<std::vector<std::size_t>> partition(std::size_t n, std::size_t k, Rng& rng) {
+  if (k < 1 || k > n) throw std::invalid_argument("partition: need 1 <= k <= n parts");
+  std::vector<std::size_t> idx(n);
+  std::iota(idx.begin(), idx.end(), 0);
+  for (std::size_t i = 0; i + 1 < n; ++i) std::swap(idx[i], idx[i + rng.below(n - i)]);  // Fisher-Yates
+  std::vector<std::vector<std::size_t>> parts(k);
+  std::size_t at = 0;
+  for (std::size_t j = 0; j < k; ++j) {
+    const std::size_t size = n / k + (j < n % k ? 1 : 0);
+    parts[j].assign(idx.begin() + std::ptrdiff_t(at), idx.begin() + std::ptrdiff_t(at + size));
+    std::sort(parts[j].begin(), parts[j].end());
+    at += size;
+  }
+  return parts;
 }
 
 }  // namespace gran::numeric

@@ -4,12 +4,20 @@
 // Known KLs between Gaussians (and Student-t 3 tails, KL by a 2e6-point Monte Carlo) at the study's
 // sample sizes; bias and RMSE of each variant over seeded replicates, and the time per call.
 //   usage: voronoi_kl_map [replicates=20]
+// Second mode, the dD Voronoi at the study's pooled N (ESTIMATORS.md "Voronoi at full scale"): the
+// voronoi family through estimate_all with its cap on d >= 3 (voronoi_max_n_dd), H of p and
+// H^cs = -KL(p || q) with q = N(0.5, 1.5^2 I) of 2N rows (q^cs pools two snapshots); p Gaussian
+// N(0, I) or Student-t3 (h by Monte Carlo), bias against the exact values, time per estimate:
+//   voronoi_kl_map --scale d N reps cap [gauss|t3] [h|kl]     (cap >= N: the full-N estimate)
+// peak memory: run one (d, N) under /usr/bin/time -v.
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <string>
 
 #include "entropy/common.hpp"
+#include "entropy/estimate.hpp"
 #include "entropy/voronoi.hpp"
 
 using namespace gran::entropy;
@@ -34,9 +42,59 @@ double log_t(const Eigen::VectorXd& x, int d, double m, double s, double nu) {
   return std::lgamma((nu + d) / 2) - std::lgamma(nu / 2) - 0.5 * d * std::log(nu * M_PI) - d * std::log(s) -
          (nu + d) / 2 * std::log1p(r2 / nu);
 }
+// --scale: one (d, N, cap) row of H and H^cs bias, spread and time per estimate (estimate_all)
+int scale(int d, std::size_t n, int reps, std::size_t cap, bool heavy, bool with_kl) {
+  const double nu = heavy ? 3 : 0, mq = 0.5, sq = 1.5;
+  double h = 0.5 * d * std::log(2 * M_PI * M_E), kl = d * (std::log(sq) + (1 + mq * mq) / (2 * sq * sq) - 0.5);
+  if (heavy) {  // h = -E ln p and KL(t3 || t3 shifted and scaled) by a 1e6-point Monte Carlo
+    Rng g(7);
+    const Samples P = draw(g, 1000000, d, 0, 1, nu);
+    double sh = 0, sk = 0;
+    for (Eigen::Index i = 0; i < P.rows(); ++i) {
+      const Eigen::VectorXd x = P.row(i).transpose();
+      const double lp = log_t(x, d, 0, 1, nu);
+      sh -= lp; sk += lp - log_t(x, d, mq, sq, nu);
+    }
+    h = sh / double(P.rows()); kl = sk / double(P.rows());
+  }
+  EstimateSpec spec;
+  spec.estimators = {"voronoi"};
+  spec.voronoi_max_n_dd = cap;
+  double bh = 0, sh = 0, bk = 0, sk = 0, t = 0;
+  std::string note;
+  for (int r = 0; r < reps; ++r) {
+    Rng gp(std::uint64_t(100 * r + d)), gq(std::uint64_t(100 * r + d + 50));
+    const Samples X = draw(gp, n, d, 0, 1, nu), Y = draw(gq, 2 * n, d, mq, sq, nu);
+    const EstimateRecord e = estimate_all(X, with_kl ? &Y : nullptr, Box::open(std::size_t(d)), spec).at(0);
+    if (!e.error.empty() || !e.H.ok || (with_kl && !e.Hcs.ok)) {
+      std::fprintf(stderr, "voronoi_kl_map: d %d N %zu rep %d: %s\n", d, n, r, e.error.empty() ? "not finite" : e.error.c_str());
+      return 1;
+    }
+    bh += e.H.v - h; sh += (e.H.v - h) * (e.H.v - h);
+    if (with_kl) { bk += e.Hcs.v + kl; sk += (e.Hcs.v + kl) * (e.Hcs.v + kl); }
+    t += e.seconds;
+    note = e.note;
+  }
+  auto sd = [reps](double s, double ss) { return reps > 1 ? std::sqrt(std::max(0.0, (ss - s * s / reps) / (reps - 1))) : 0.0; };
+  std::printf("| %s | %d | %zu | %zu | %d | %+.4f | %.4f |", heavy ? "student-t3" : "gauss", d, n, cap, reps, bh / reps, sd(bh, sh));
+  if (with_kl) std::printf(" %+.4f | %.4f |", bk / reps, sd(bk, sk));
+  else std::printf(" - | - |");
+  std::printf(" %.2f |\n", t / reps);
+  std::fprintf(stderr, "note: %s\n", note.c_str());
+  return 0;
+}
 }  // namespace
 
 int main(int argc, char** argv) {
+  if (argc > 1 && std::string(argv[1]) == "--scale") {
+    if (argc < 6) {
+      std::fprintf(stderr, "usage: voronoi_kl_map --scale d N reps cap [gauss|t3] [h|kl]\n");
+      return 2;
+    }
+    const bool heavy = argc > 6 && std::string(argv[6]) == "t3", kl = !(argc > 7 && std::string(argv[7]) == "h");
+    std::printf("| case | d | N (q: 2N) | cap | reps | H bias | H sd | H^cs bias | H^cs sd | s per estimate |\n");
+    return scale(std::atoi(argv[2]), std::size_t(std::atol(argv[3])), std::atoi(argv[4]), std::size_t(std::atol(argv[5])), heavy, kl);
+  }
   const int reps = argc > 1 ? std::atoi(argv[1]) : 20;
   std::printf("| case | d | N_p | N_q | KL | p-map bias | p-map RMSE | q-map bias | q-map RMSE | p-map ms | q-map ms (q prepared once) |\n");
   std::printf("|---|---|---|---|---|---|---|---|---|---|---|\n");

@@ -5,6 +5,8 @@
 #include "entropy/discrete.hpp"
 #include "entropy/estimate.hpp"
 #include "entropy/family.hpp"
+#include "entropy/voronoi.hpp"
+#include "numeric/resample.hpp"
 #include "samplers.hpp"
 
 using namespace gran::entropy;
@@ -190,4 +192,62 @@ TEST_CASE("EstimateCache: the caller's cache gives the records of a fresh comput
     }
   }
   CHECK(cache.voronoi.size() == 1);  // q^cs prepared once, found for the second p
+}
+
+TEST_CASE("Voronoi in 3-D above its cap: the mean over disjoint random subsamples, stated, never dropped", "[estimate][voronoi]") {
+  // 3-D N(0, I) (h = 1.5 ln(2 pi e)) against q^cs = N(0.5, 1.5^2 I) of 2N rows (KL = 3 (ln 1.5 +
+  // 1.25 / 4.5 - 1/2)), the cap lowered to 1000: 6 parts of 500 rows of p and 1000 of q^cs.
+  // Tolerances from `voronoi_kl_map --scale 3 3000 20 1000 gauss kl` (20 seeds): H bias -0.023,
+  // sd 0.023; H^cs bias +0.087 (the Voronoi KL's bias at parts of 500 rows), sd 0.019; margins
+  // bias + 3 sd, rounded up: 0.1 and 0.15.
+  const Eigen::MatrixXd I = Eigen::MatrixXd::Identity(3, 3);
+  const Eigen::VectorXd m0 = Eigen::VectorXd::Zero(3), m1 = Eigen::VectorXd::Constant(3, 0.5);
+  const Samples p = normal(3000, 3, 31);
+  Samples q = normal(6000, 3, 32, 1.5);
+  q.array() += 0.5;
+  const double h = h_normal(I), kl = kl_normal(m0, I, m1, 2.25 * I);
+  EstimateSpec s;
+  s.estimators = {"voronoi"};
+  s.seed = 5;
+  s.voronoi_max_n_dd = 1000;
+  const Box box = Box::open(3);
+  const EstimateRecord r = estimate_all(p, &q, box, s).at(0);
+  REQUIRE(r.error.empty());  // the old path threw "skipped: N > cap" and the record had no value
+  REQUIRE(r.H.ok);
+  REQUIRE(r.Hcs.ok);
+  CHECK(r.n == 3000);
+  CHECK(r.m == 6000);
+  CHECK(std::abs(r.H.v - h) < 0.1);
+  CHECK(std::abs(r.Hcs.v + kl) < 0.15);
+  CHECK(r.note.find("mean of 6 disjoint random subsamples of 500 rows (q^cs: 1000)") != std::string::npos);
+  CHECK(r.note.find("cap of 1000 rows") != std::string::npos);
+  // by hand: the parts of numeric::partition under the record's seed (p: stream 0, q^cs: 1)
+  gran::numeric::Rng gp = gran::numeric::replicate_rng(5, 0), gq = gran::numeric::replicate_rng(5, 1);
+  const auto pp = gran::numeric::partition(3000, 6, gp), pq = gran::numeric::partition(6000, 6, gq);
+  double hh = 0, kk = 0;
+  for (int j = 0; j < 6; ++j) {
+    Samples pj(Eigen::Index(pp[j].size()), 3), qj(Eigen::Index(pq[j].size()), 3);
+    for (std::size_t i = 0; i < pp[j].size(); ++i) pj.row(Eigen::Index(i)) = p.row(Eigen::Index(pp[j][i]));
+    for (std::size_t i = 0; i < pq[j].size(); ++i) qj.row(Eigen::Index(i)) = q.row(Eigen::Index(pq[j][i]));
+    hh += voronoi_entropy(pj, box).value;
+    kk += voronoi_kl(pj, qj, box).value;
+  }
+  CHECK(r.H.v == hh / 6);
+  CHECK(r.Hcs.v == -kk / 6);
+  // the same seed, the same bytes; another seed, other parts
+  CHECK(estimate_all(p, &q, box, s).at(0).H.v == r.H.v);
+  s.seed = 6;
+  CHECK(estimate_all(p, &q, box, s).at(0).H.v != r.H.v);
+  // at or below the cap (the default's regime for the study): the full-N estimate, no note of parts
+  s.voronoi_max_n_dd = 6000;
+  const EstimateRecord full = estimate_all(p, &q, box, s).at(0);
+  CHECK(full.H.v == voronoi_entropy(p, box).value);
+  CHECK(full.Hcs.v == -voronoi_kl(p, q, box).value);
+  CHECK(full.note.find("subsamples") == std::string::npos);
+  // in 1-D and 2-D the cap never applies
+  s.voronoi_max_n_dd = 1000;
+  const Samples p2 = normal(3000, 2, 33);
+  const EstimateRecord r2 = estimate_all(p2, nullptr, Box::open(2), s).at(0);
+  CHECK(r2.H.v == voronoi_entropy(p2, Box::open(2)).value);
+  CHECK(r2.note.find("subsamples") == std::string::npos);
 }

@@ -86,6 +86,36 @@ TEST_CASE("resampling draws: bootstrap with replacement, subsample of half witho
   CHECK(x.next() == y.next());
 }
 
+TEST_CASE("partition: k disjoint near-equal parts covering every unit, each ascending, seeded") {
+  Rng r(4);
+  const auto parts = partition(10, 3, r);
+  REQUIRE(parts.size() == 3);
+  CHECK(parts[0].size() == 4);  // 10 = 4 + 3 + 3: the first n mod k parts get one more
+  CHECK(parts[1].size() == 3);
+  CHECK(parts[2].size() == 3);
+  std::set<std::size_t> all;
+  for (const auto& p : parts) {
+    CHECK(std::is_sorted(p.begin(), p.end()));
+    all.insert(p.begin(), p.end());
+  }
+  CHECK(all.size() == 10);  // disjoint and covering
+  CHECK(*all.rbegin() == 9);
+  Rng again(4);
+  CHECK(partition(10, 3, again) == parts);  // the same seed, the same parts
+  // random: unit 0 lands in part 0 (4 of 10 places) with probability 0.4 (sd of the mean 0.0035)
+  int in0 = 0;
+  for (int k = 0; k < 20000; ++k) {
+    Rng g = replicate_rng(17, k);
+    const auto q = partition(10, 3, g);
+    in0 += std::find(q[0].begin(), q[0].end(), 0) != q[0].end();
+  }
+  CHECK(in0 / 20000.0 == Approx(0.4).margin(0.02));
+  Rng one(1);
+  CHECK(partition(5, 1, one)[0] == std::vector<std::size_t>{0, 1, 2, 3, 4});
+  CHECK_THROWS(partition(3, 4, one));
+  CHECK_THROWS(partition(3, 0, one));
+}
+
 TEST_CASE("periodic axis: wrap into [lo, lo + L) and the minimum image") {
   CHECK(wrap(-0.25, 0, 1) == 0.75);
   CHECK(wrap(2.5, 0, 1) == 0.5);

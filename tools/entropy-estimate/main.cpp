@@ -189,6 +189,11 @@ int main(int argc, char** argv) {
         app.add_flag("--voronoi-q-map", spec.voronoi_reuse_reference,
                      "Voronoi H^cs: map p and q^cs to the box by q^cs's map (its cells prepared once, reused for every "
                      "snapshot: 1.6x faster study Voronoi) instead of p's; less accurate on heavy tails (ESTIMATORS.md)");
+        app.add_option("--voronoi-max-n-dd", spec.voronoi_max_n_dd,
+                       "Voronoi in 3-D/4-D: above this many rows of p or q^cs, the mean over disjoint random "
+                       "subsamples of at most this size (seeded; the record's note says so); a memory bound "
+                       "(4-D ~4.3 kB a row), the default keeps the study's samples at full N (ESTIMATORS.md)")
+            ->check(gran::cli::Integer(6, 100000000));
         app.add_option("--pseudo-count", spec.pseudo_count, "stated pseudo-count smoothing q^cs (discrete/binned KL); 0 = flag +inf")
             ->check(gran::cli::Real(0, 1e6));
         app.add_flag("--kde-ci-reselect", spec.kde_ci_reselect,
