@@ -6,6 +6,7 @@
 #include "numeric/periodic.hpp"
 
 #include "entropy/kdtree.hpp"
+#include "entropy/voronoi_kernel.hpp"
 
 #include <CGAL/Delaunay_triangulation.h>
 #include <CGAL/Delaunay_triangulation_2.h>
@@ -244,9 +245,10 @@ std::vector<double> volumes_2d(const Samples& X, const Box& box, bool all_images
 // (LU, partial pivoting); a face of m + 1 vertices within its affine hull by the QR factors of
 // A = [p_i - p_0] (c - p_0 = Q R^-T rhs), never the Gram matrix A^T A, which squares the
 // condition number of the flat faces that mirror images make near the box faces.
+// (the kernel: Epick_d behind a floating-point filter, the same exact signs; voronoi_kernel.hpp)
 template <int D>
 struct Del {
-  using K = CGAL::Epick_d<CGAL::Dimension_tag<D>>;
+  using K = detail::FilteredEpick<D>;
   using Vb = CGAL::Triangulation_vertex<K, long>;
   using Cb = CGAL::Triangulation_full_cell<K>;
   using Tds = CGAL::Triangulation_data_structure<CGAL::Dimension_tag<D>, Vb, Cb>;

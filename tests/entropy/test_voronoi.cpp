@@ -197,3 +197,72 @@ TEST_CASE("Voronoi 4-D: spread over seeds (measurement, not run by default)", "[
     WARN((which == 0 ? "uniform" : "gauss") << " 4-D N = 600: mean error " << m << ", sd " << std::sqrt((ss - R * m * m) / (R - 1)));
   }
 }
+
+// The 3-D/4-D Voronoi kernel (voronoi_kernel.hpp): the floating-point filter answers only where the
+// double determinant certifies the sign, and then it is Epick_d's exact sign; on degenerate input
+// (cospherical, mirror-symmetric, coplanar) it defers, so the triangulation is Epick_d's own.
+#include "entropy/voronoi_kernel.hpp"
+
+TEST_CASE("Voronoi kernel filter: certified signs, deferred on zero determinants", "[voronoi]") {
+  using gran::entropy::detail::certified_sign;
+  // det = 2 * 3 * 4 (triangular) and its row swap (-24); a singular matrix (row 3 = row 1 + row 2)
+  const double a[3][3] = {{2, 1, 5}, {0, 3, 7}, {0, 0, 4}};
+  const double b[3][3] = {{0, 3, 7}, {2, 1, 5}, {0, 0, 4}};
+  const double z[3][3] = {{1, 2, 3}, {4, 5, 6}, {5, 7, 9}};
+  auto abs_of = [](const double (&m)[3][3], double (&o)[3][3]) {
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j) o[i][j] = std::fabs(m[i][j]);
+  };
+  double aa[3][3], ab[3][3], az[3][3];
+  abs_of(a, aa); abs_of(b, ab); abs_of(z, az);
+  CHECK(certified_sign<3>(a, aa) == 1);
+  CHECK(certified_sign<3>(b, ab) == -1);
+  CHECK(certified_sign<3>(z, az) == 0);  // exactly singular: left to the exact predicate
+}
+
+template <int D>
+static void same_signs_as_epick(std::uint64_t seed) {
+  using F = gran::entropy::detail::FilteredEpick<D>;
+  using E = CGAL::Epick_d<CGAL::Dimension_tag<D>>;
+  using P = typename E::Point_d;
+  const F f;
+  const E e(D);
+  const auto fo = f.orientation_d_object();
+  const auto eo = e.orientation_d_object();
+  const auto fs = f.side_of_oriented_sphere_d_object();
+  const auto es = e.side_of_oriented_sphere_d_object();
+  Rng r(seed);
+  // points of the unit sphere with exact coordinates (+-1 on one axis, +-1/2 on all four in 4-D),
+  // their mirror images across x_0 = 0, and random points of [0, 1]^D
+  std::vector<P> pool;
+  for (int j = 0; j < D; ++j)
+    for (double s : {-1.0, 1.0}) {
+      double c[D] = {};
+      c[j] = s;
+      pool.emplace_back(c, c + D);
+    }
+  for (int i = 0; i < 40; ++i) {
+    double c[D];
+    for (int j = 0; j < D; ++j) c[j] = r.uniform();
+    pool.emplace_back(c, c + D);
+    c[0] = -c[0];
+    pool.emplace_back(c, c + D);
+  }
+  int agree = 0, degenerate = 0;
+  for (int t = 0; t < 4000; ++t) {
+    std::array<P, D + 1> s;
+    for (auto& p : s) p = pool[r.below(pool.size())];
+    const P q = pool[r.below(pool.size())];
+    const auto eo_v = eo(s.begin(), s.end());
+    const auto es_v = es(s.begin(), s.end(), q);
+    agree += fo(s.begin(), s.end()) == eo_v && fs(s.begin(), s.end(), q) == es_v;
+    degenerate += eo_v == CGAL::ZERO || es_v == CGAL::ON_ORIENTED_BOUNDARY;
+  }
+  CHECK(agree == 4000);
+  CHECK(degenerate > 100);  // the degenerate cases were exercised
+}
+
+TEST_CASE("Voronoi kernel filter: the same orientation and in-sphere signs as Epick_d", "[voronoi]") {
+  same_signs_as_epick<3>(11);
+  same_signs_as_epick<4>(12);
+}
