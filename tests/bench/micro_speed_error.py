@@ -291,7 +291,7 @@ def draw(out, ref, svg):
                   "set logscale xy; set xlabel 'CPU s per specimen (forward to 30 %)'; set yrange [0.02:50]\n"
                   f"set arrow from {refcost:.3g}, graph 0 to {refcost:.3g}, graph 1 nohead dt 3 lc rgb 'gray40'\n"
                   f"set label 2 'reference {ref}' at {refcost:.3g}, 0.03 rotate by 90 offset -1,0\n"
-                  f"set xrange [*:{2 * refcost:.3g}]\n"
+                  f"set xrange [*:{2 * max([refcost] + [r['cpu_s_per_specimen'] for r in recs]):.3g}]\n"
                   "set ylabel '|paired error| / specimen-to-specimen sd of the reference'; set grid; set key top right\n"
                   f"plot {plot}, 1 w l dt 2 lc rgb 'black' t 'specimen noise (the rule: below)', "
                   f"'{dat}' u 1:(0.03):(strcol({2 + 2 * len(qs)})) w labels rotate by 60 left notitle\n")

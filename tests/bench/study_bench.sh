@@ -26,3 +26,5 @@ awk -v wall="$wall" -v spec="$spec" -v nproc="$(nproc)" '
     for (s in c) proj += c[s] * full
     printf "\nlinear projection for SPECIMENS=50 (every stage x %.0f; a lower bound, the entropy stage grows faster): %.0f core-s = %.1f core-h; %.1f h wall on %d cores\n", full, proj, proj / 3600, proj / 3600 / nproc, nproc
   }' "$STUDY_TIMES"
+# keep the per-recipe times for a caller (tests/bench/study_growth.sh)
+if [ -n "${STUDY_BENCH_TIMES:-}" ]; then cp "$STUDY_TIMES" "$STUDY_BENCH_TIMES"; echo "$wall" > "$STUDY_BENCH_TIMES.wall"; fi
