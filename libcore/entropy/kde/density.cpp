@@ -277,12 +277,16 @@ class ExactDensity {
     const std::size_t lo = std::size_t(std::lower_bound(x0.begin(), x0.end(), q[0] - R) - x0.begin());
     const std::size_t hi = std::size_t(std::upper_bound(x0.begin(), x0.end(), q[0] + R) - x0.begin());
     // pass 1: squared distances of the slab (structure of arrays: vectorises)
+    // (axis 0 stores its square: 0 + t^2 = t^2 exactly, so no zero fill pass)
     std::vector<double>& d2 = buf_;
-    d2.assign(hi - lo, 0.0);
+    if (d2.size() < hi - lo) d2.resize(hi - lo);
     for (int j = 0; j < d_; ++j) {
       const double* xj = xs_[std::size_t(j)].data() + lo;
       const double qj = q[j];
-      for (std::size_t r = 0; r < hi - lo; ++r) { const double t = xj[r] - qj; d2[r] += t * t; }
+      if (j == 0)
+        for (std::size_t r = 0; r < hi - lo; ++r) { const double t = xj[r] - qj; d2[r] = t * t; }
+      else
+        for (std::size_t r = 0; r < hi - lo; ++r) { const double t = xj[r] - qj; d2[r] += t * t; }
     }
     if (self >= 0)
       for (std::size_t t = img_start_[std::size_t(self)]; t < img_start_[std::size_t(self) + 1]; ++t) {
@@ -344,11 +348,13 @@ class DirectDensity {
       : S_(S), h_(h), lognorm_(kernel_lognorm(int(S.cols()), h)), d2_(std::size_t(S.rows())), w_(std::size_t(S.rows())) {}
   double log_density(const double* q, Eigen::Index self) {
     const std::size_t n = std::size_t(S_.rows());
-    std::fill(d2_.begin(), d2_.end(), 0.0);
-    for (Eigen::Index j = 0; j < S_.cols(); ++j) {
+    for (Eigen::Index j = 0; j < S_.cols(); ++j) {  // (column 0 stores its square, as in ExactDensity)
       const double* c = &S_(0, j);
       const double qj = q[j];
-      for (std::size_t r = 0; r < n; ++r) { const double t = c[r] - qj; d2_[r] += t * t; }
+      if (j == 0)
+        for (std::size_t r = 0; r < n; ++r) { const double t = c[r] - qj; d2_[r] = t * t; }
+      else
+        for (std::size_t r = 0; r < n; ++r) { const double t = c[r] - qj; d2_[r] += t * t; }
     }
     if (self >= 0) d2_[std::size_t(self)] = INFINITY;
     const double R = kCut * h_;

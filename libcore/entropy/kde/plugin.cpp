@@ -60,7 +60,7 @@ double psi_hat(const Samples& Z, const std::vector<ZAxis>& ax, int k, double g) 
   double sum = 0;
   for (std::size_t i = 0; i + 1 < n; ++i) {
     const std::size_t m = n - i - 1;
-    std::fill(sq.begin(), sq.begin() + std::ptrdiff_t(m), 0.0);
+    // column 0 stores its square (0 + dz^2 = dz^2 exactly: no zero fill pass), the others add theirs
     for (int c = 0; c < d; ++c) {
       const double* zc = col[std::size_t(c)].data() + i + 1;
       const double zi = col[std::size_t(c)][i];
@@ -69,8 +69,10 @@ double psi_hat(const Samples& Z, const std::vector<ZAxis>& ax, int k, double g) 
         for (std::size_t j = 0; j < m; ++j) {
           double dz = zc[j] - zi;
           dz -= L * ((dz * iL + kMagic) - kMagic);
-          sq[j] += dz * dz;
+          sq[j] = c == 0 ? dz * dz : sq[j] + dz * dz;
         }
+      } else if (c == 0) {
+        for (std::size_t j = 0; j < m; ++j) { const double dz = zc[j] - zi; sq[j] = dz * dz; }
       } else {
         for (std::size_t j = 0; j < m; ++j) { const double dz = zc[j] - zi; sq[j] += dz * dz; }
       }
