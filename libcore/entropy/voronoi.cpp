@@ -297,6 +297,25 @@ void assign_owners(typename Del<D>::DT& dt, const Samples& X) {
   }
 }
 
+// The D! orders of the D other vertices of a full cell (positions 0..D-1), in the lexicographic
+// order of std::next_permutation, each with its parity (odd: an odd number of inversions)
+template <int D>
+const std::vector<std::pair<std::array<int, D>, bool>>& flag_orders() {
+  static const auto orders = [] {
+    std::vector<std::pair<std::array<int, D>, bool>> o;
+    std::array<int, D> p;
+    std::iota(p.begin(), p.end(), 0);
+    do {
+      int inv = 0;
+      for (int a = 0; a < D; ++a)
+        for (int b = a + 1; b < D; ++b) inv += p[std::size_t(a)] > p[std::size_t(b)];
+      o.emplace_back(p, inv % 2 == 1);
+    } while (std::next_permutation(p.begin(), p.end()));
+    return o;
+  }();
+  return orders;
+}
+
 template <int D>
 std::vector<double> flag_volumes(const typename Del<D>::DT& dt, Eigen::Index n) {
   using Vec = typename Del<D>::Vec;
@@ -363,19 +382,20 @@ std::vector<double> flag_volumes(const typename Del<D>::DT& dt, Eigen::Index n) 
       for (int m = 0, c = 0; m < NV; ++m)
         if (m != k) others[c++] = m;
       const int base = (k % 2 ? -sigma0 : sigma0);
+      // the dual edges cc - P_k of the faces through k, each subtracted once for the D! flags
+      std::array<Vec, NS> edge;
+      for (int mask = 1; mask < NS; ++mask)
+        if ((mask >> k & 1) && mask != 1 << k) edge[std::size_t(mask)] = cc[std::size_t(mask)] - P[std::size_t(k)];
       double sum = 0;
-      do {
-        int inv = 0;  // parity of the permutation of the sorted others
-        for (int a = 0; a < D; ++a)
-          for (int b = a + 1; b < D; ++b) inv += others[a] > others[b];
+      for (const auto& [order, odd] : flag_orders<D>()) {  // the others' orders, lexicographic
         Eigen::Matrix<double, D, D> Dual;
         int mask = 1 << k;
         for (int s2 = 0; s2 < D; ++s2) {
-          mask |= 1 << others[s2];
-          Dual.col(s2) = cc[std::size_t(mask)] - P[std::size_t(k)];
+          mask |= 1 << others[order[std::size_t(s2)]];
+          Dual.col(s2) = edge[std::size_t(mask)];
         }
-        sum += (inv % 2 ? -base : base) * Dual.determinant();
-      } while (std::next_permutation(others, others + D));
+        sum += (odd ? -base : base) * Dual.determinant();
+      }
       v[std::size_t(own[std::size_t(k)])] += sum / fact;
     }
   }
