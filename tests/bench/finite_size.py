@@ -58,6 +58,32 @@ def series_window(traj, lo, hi):
     return float(np.mean(q[w] / p[w])), float(np.mean(e[w])), steps
 
 
+def kl_against(base, tests, disc, rng, reps=20):
+    """KL of pooled samples `tests` against a reference given as per-specimen arrays `base`, and
+    the reference's own noise floor: the KL between random halves of the reference's specimens
+    (mean, 95th percentile; None with one specimen). The KL of two samples depends on their sizes,
+    so each test is subsampled to the half-pool size and compared with a random half (mean over
+    `reps` draws). Returns ([KL per test], null mean, null p95)."""
+    kb = len(base)
+    ref_all = np.concatenate(base)
+    edges = bins_for(ref_all, disc)
+    null = []
+    for _ in range(reps if kb >= 2 else 0):
+        perm = rng.permutation(kb)
+        A, B = perm[: kb // 2], perm[kb // 2:]
+        null.append(kl_binned(np.concatenate([base[i] for i in A]), np.concatenate([base[i] for i in B]), edges, disc))
+    half_size = len(ref_all) // 2
+    out = []
+    for test in tests:
+        vals = []
+        for _ in range(reps):
+            sub = rng.choice(test, size=min(half_size, len(test)), replace=False)
+            B = rng.permutation(kb)[: max(1, kb - kb // 2)]
+            vals.append(kl_binned(sub, np.concatenate([base[i] for i in B]), edges, disc))
+        out.append(float(np.mean(vals)))
+    return out, (float(np.mean(null)) if null else None), (float(np.percentile(null, 95)) if null else None)
+
+
 def main():
     ap = argparse.ArgumentParser(prog=PROG, description=__doc__.split("\n\n")[0])
     ap.add_argument("dir")
@@ -130,28 +156,12 @@ def main():
     kl = []
     for dens in ("dense", "loose"):
         base = pools[n0, dens]
-        kb = len(next(iter(base.values())))
         for lab, _, _, disc in QUANTITIES:
-            ref_all = np.concatenate(base[lab])
-            edges = bins_for(ref_all, disc)
-            null = []
-            # noise floor: KL between random halves of the smallest size's specimens
-            for r in range(20 if kb >= 2 else 0):
-                perm = rng.permutation(kb)
-                A, B = perm[: kb // 2], perm[kb // 2:]
-                null.append(kl_binned(np.concatenate([base[lab][i] for i in A]),
-                                      np.concatenate([base[lab][i] for i in B]), edges, disc))
-            half_size = len(ref_all) // 2
-            for n, _ in sizes[1:]:
-                test = np.concatenate(pools[n, dens][lab])
-                vals = []
-                for r in range(20):
-                    sub = rng.choice(test, size=min(half_size, len(test)), replace=False)
-                    B = rng.permutation(kb)[: max(1, kb - kb // 2)]
-                    vals.append(kl_binned(sub, np.concatenate([base[lab][i] for i in B]), edges, disc))
-                kl.append({"density": dens, "quantity": lab, "N": n, "against_N": n0, "kl": float(np.mean(vals)),
-                           "null_mean": float(np.mean(null)) if null else None,
-                           "null_p95": float(np.percentile(null, 95)) if null else None})
+            vals, null_mean, null_p95 = kl_against(base[lab], [np.concatenate(pools[n, dens][lab]) for n, _ in sizes[1:]],
+                                                   disc, rng)
+            for (n, _), v in zip(sizes[1:], vals):
+                kl.append({"density": dens, "quantity": lab, "N": n, "against_N": n0, "kl": v,
+                           "null_mean": null_mean, "null_p95": null_p95})
     res["kl_against_smallest"] = kl
 
     lines = []

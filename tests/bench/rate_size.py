@@ -13,7 +13,11 @@ Per (N, setting), means over the 2K specimens (dense and loose pooled) with 95 %
 rattler fraction and 2M'/N' (extract-micro), the engine's own coordination 2M/N of all
 particles and the kinetic energy of the fluctuations per particle, KE / (N p0 d_mean^2)
 (translational and rotational, biaxial-load's bulk series), q/p and e, and the cost
-(biaxial-load CPU-s per specimen, ns per particle-step).
+(biaxial-load CPU-s per specimen, ns per particle-step). Then, at every setting the first SIZE
+shares with a larger one, the KL of the larger size's pooled critical-state distributions (particle
+stress deviator, contact orientation and normal force, void valence, local void ratio; dense and
+loose pooled) against the first size's, next to the first size's own half-to-half noise floor
+(finite_size.py's kl_against: binned, subsampled to the half-pool size).
 """
 import argparse, json, math, os, sys
 
@@ -22,7 +26,8 @@ import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from benchlib import atomic_write, t975  # noqa: E402
-from micro_speed_error import load, read_time, tag  # noqa: E402
+from finite_size import kl_against  # noqa: E402
+from micro_speed_error import QUANTITIES, load, read_time, tag  # noqa: E402
 
 PROG = "rate_size.py"
 COLUMNS = ["rattler fraction", "2M'/N'", "Z (all)", "KE/(N p0 d^2)", "q/p", "e"]
@@ -66,7 +71,7 @@ def main():
     ap.add_argument("--hi", type=float, default=0.305)
     a = ap.parse_args()
     settings = a.settings.split("|")
-    rows = []
+    rows, pools = [], {}
     for spec in a.sizes:
         try:
             n_s, work, k_s = spec.rsplit(":", 2)
@@ -79,9 +84,10 @@ def main():
             if not all(os.path.exists(os.path.join(d, t + ".micro.h5")) for d in dirs):
                 continue
             per = {c: [] for c in COLUMNS}
-            cpu, nps = [], []
+            cpu, nps, samples = [], [], []
             for d in dirs:
-                sc, _, _ = load(os.path.join(d, t + ".micro.h5"), a.lo, a.hi)
+                sc, smp, _ = load(os.path.join(d, t + ".micro.h5"), a.lo, a.hi)
+                samples.append(smp)
                 bk, n, steps = bulk(os.path.join(d, t + ".traj.h5"), a.lo, a.hi)
                 sc.update(bk)
                 for c in COLUMNS:
@@ -89,6 +95,7 @@ def main():
                 c_s, _ = read_time(os.path.join(d, t + ".time"))
                 cpu.append(c_s)
                 nps.append(1e9 * c_s / (n * steps))
+            pools[n, st] = samples
             rows.append({"N": n, "setting": st, "specimens": len(dirs),
                          "cpu_s_per_specimen": float(np.mean(cpu)), "ns_per_particle_step": float(np.mean(nps)),
                          **{c: ci(per[c]) for c in COLUMNS}})
@@ -102,8 +109,37 @@ def main():
     for r in rows:
         print(f"| {r['N']} | {r['setting']} | {r['specimens']} | " + " | ".join(fmt(r[c]) for c in COLUMNS)
               + f" | {r['cpu_s_per_specimen']:.0f} | {r['ns_per_particle_step']:.1f} |")
+    kl = []
+    rng = np.random.default_rng(12345)  # subsampling only; fixed so the table is reproducible
+    n0 = rows[0]["N"]
+    for st in settings:
+        larger = sorted(n for (n, s2) in pools if s2 == st and n != n0)
+        if (n0, st) not in pools or not larger:
+            continue
+        for lab, _, _, disc in QUANTITIES:
+            vals, null_mean, null_p95 = kl_against([smp[lab] for smp in pools[n0, st]],
+                                                   [np.concatenate([smp[lab] for smp in pools[n, st]]) for n in larger],
+                                                   disc, rng)
+            for n, v in zip(larger, vals):
+                kl.append({"setting": st, "N": n, "against_N": n0, "quantity": lab, "kl": v,
+                           "null_mean": null_mean, "null_p95": null_p95})
+    if kl:
+        print(f"\nKL (nats) of the pooled critical-state distributions against N = {n0} at the same setting, "
+              f"and N = {n0}'s own half-to-half noise (mean / 95th percentile); ** = above the 95th percentile:\n")
+        labs = [q[0] for q in QUANTITIES]
+        print("| setting | N | " + " | ".join(labs) + " |")
+        print("|---" * (len(labs) + 2) + "|")
+        for st in settings:
+            for n in sorted({r["N"] for r in kl if r["setting"] == st}):
+                cells = []
+                for lab in labs:
+                    r = next(r for r in kl if r["setting"] == st and r["N"] == n and r["quantity"] == lab)
+                    flag = " **" if r["null_p95"] is not None and r["kl"] > r["null_p95"] else ""
+                    cells.append(f"{r['kl']:.3g}{flag} ({r['null_mean']:.2g} / {r['null_p95']:.2g})"
+                                 if r["null_p95"] is not None else f"{r['kl']:.3g}")
+                print(f"| {st} | {n} | " + " | ".join(cells) + " |")
     if a.json:
-        atomic_write(a.json, json.dumps({"window": [a.lo, a.hi], "rows": rows}, indent=1) + "\n")
+        atomic_write(a.json, json.dumps({"window": [a.lo, a.hi], "rows": rows, "kl_against_smallest": kl}, indent=1) + "\n")
     if a.svg:
         plot(rows, a.svg)
 
