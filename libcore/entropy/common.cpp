@@ -167,8 +167,8 @@ void refuse_ties(const Samples& X, const char* who) {
   throw EntropyError(m.str());
 }
 
-void refuse_degenerate(const Samples& X, const char* who) {
-  refuse_ties(X, who);
+void refuse_degenerate(const Samples& X, const char* who, bool rows_distinct) {
+  if (!rows_distinct) refuse_ties(X, who);
   if (X.cols() > 1) whitening(X, true, who);  // throws on a constant column or collinear joint
 }
 

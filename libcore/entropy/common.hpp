@@ -65,8 +65,10 @@ TieReport find_ties(const Samples& X);
 void refuse_ties(const Samples& X, const char* who);
 // The checks every continuous family applies to the sample it estimates (not to its resamples):
 // no ties (atoms), no constant column, no collinear joint (singular correlation matrix), whatever
-// the axis kinds.  Throws EntropyError with the reason.
-void refuse_degenerate(const Samples& X, const char* who);
+// the axis kinds.  Throws EntropyError with the reason.  rows_distinct: the caller knows X has no
+// tied rows (a CI replicate: rows drawn without replacement from a sample that passed), so the tie
+// check, which could not fire, is skipped; the column checks stay.
+void refuse_degenerate(const Samples& X, const char* who, bool rows_distinct = false);
 
 // For each row of X the index of an equal row of Y (the lowest), or -1: p points that are q^cs
 // points (a p frame pooled into q^cs).  A hash table of Y's rows, O(N + M) expected.

@@ -28,11 +28,11 @@ struct Prepared {
   std::vector<ZAxis> ax;
 };
 
-Prepared prepare(const Samples& X, const Box& box, const char* who) {
+Prepared prepare(const Samples& X, const Box& box, const char* who, bool rows_distinct) {
   if (box.dim() != std::size_t(X.cols())) throw EntropyError(std::string(who) + ": box and sample dimensions differ");
   check_finite(X, who, 3);
   refuse_integer(X, who);
-  refuse_degenerate(X, who);
+  refuse_degenerate(X, who, rows_distinct);
   for (Eigen::Index i = 0; i < X.rows(); ++i)
     for (std::size_t j = 0; j < box.dim(); ++j) {
       const Axis& a = box.axes[j];
@@ -155,7 +155,7 @@ std::vector<double> q_options(const KdeOptions& o) {
 }  // namespace
 
 KdeResult kde_entropy(const Samples& X, const Box& box, const KdeOptions& opt) {
-  const Prepared p = prepare(X, box, "KDE entropy");
+  const Prepared p = prepare(X, box, "KDE entropy", opt.rows_distinct);
   KdeResult r;
   r.n = std::size_t(X.rows());
   r.H = bandwidth(X, p, opt, opt.H, opt.h_whitened, r.selector);
@@ -168,8 +168,8 @@ KdeResult kde_entropy(const Samples& X, const Box& box, const KdeOptions& opt) {
 
 KdeResult kde_kl(const Samples& X, const Samples& Y, const Box& box, const KdeOptions& opt, KdeQCache* cache) {
   if (X.cols() != Y.cols()) throw EntropyError("KDE KL: p and q have different dimensions");
-  const Prepared p = prepare(X, box, "KDE KL");
-  const Prepared q = prepare(Y, box, "KDE KL reference q");
+  const Prepared p = prepare(X, box, "KDE KL", opt.rows_distinct);
+  const Prepared q = prepare(Y, box, "KDE KL reference q", opt.rows_distinct);
   KdeResult r;
   r.n = std::size_t(X.rows());
   r.H = bandwidth(X, p, opt, opt.H, opt.h_whitened, r.selector);

@@ -68,6 +68,9 @@ struct KdeOptions {
   // are open (constrained boxes keep the axis-aligned sphered selector)
   enum class Selector { sphered, hpi };
   Selector selector = Selector::sphered;
+  // the rows of p (and q) are known distinct: a CI replicate (subsample) of samples that passed the
+  // tie check, which is then skipped (refuse_degenerate); the results are the same
+  bool rows_distinct = false;
 };
 
 struct KdeResult {

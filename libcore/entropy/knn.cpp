@@ -151,7 +151,7 @@ void check_p(const Samples& X, const Box& box, const KnnOptions& opt, const char
   check_box(X, box, who);
   check_finite(X, who, std::size_t(std::max(opt.k, 1)) + 2);
   refuse_integer(X, who);
-  refuse_degenerate(X, who);
+  refuse_degenerate(X, who, opt.rows_distinct);
 }
 
 void check_p_q(const Samples& X, const Samples& Y, const Box& box, const KnnOptions& opt, const char* who) {
@@ -160,7 +160,7 @@ void check_p_q(const Samples& X, const Samples& Y, const Box& box, const KnnOpti
   check_finite(X, who, std::size_t(opt.k) + 2);
   check_finite(Y, "kNN KL reference q", std::size_t(opt.k) + 2);
   refuse_integer(X, who);
-  refuse_degenerate(X, who);
+  refuse_degenerate(X, who, opt.rows_distinct);
 }
 
 // p's whitening (Mahalanobis map; identity with log_det 0 when switched off).

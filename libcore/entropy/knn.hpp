@@ -26,6 +26,9 @@ struct KnnOptions {
   // d = 1 searches a sorted copy (the same distances as the kd-tree, 3-4x faster); true: the
   // kd-tree there too (tests compare the two)
   bool tree_1d = false;
+  // the rows of p are known distinct: a CI replicate (subsample) of a sample that passed the tie
+  // check, which is then skipped (refuse_degenerate); the results are the same
+  bool rows_distinct = false;
 };
 
 struct KnnResult {

@@ -531,11 +531,11 @@ std::vector<double> volumes_scaled(const Samples& Z, const Box& zbox) {
   return v;
 }
 
-void prepare_checks(const Samples& X, const Box& box, const char* who) {
+void prepare_checks(const Samples& X, const Box& box, const char* who, bool rows_distinct = false) {
   if (box.dim() != std::size_t(X.cols())) throw EntropyError(std::string(who) + ": box and sample dimensions differ");
   check_finite(X, who, std::size_t(X.cols()) + 2);
   refuse_integer(X, who);
-  refuse_degenerate(X, who);
+  refuse_degenerate(X, who, rows_distinct);
 }
 
 }  // namespace
@@ -722,9 +722,9 @@ void check_constrained_inside(const Samples& X, const Box& box, const char* who)
 
 }  // namespace
 
-VoronoiResult voronoi_entropy(const Samples& X, const Box& box) {
+VoronoiResult voronoi_entropy(const Samples& X, const Box& box, bool rows_distinct) {
   const char* who = "Voronoi entropy";
-  prepare_checks(X, box, who);
+  prepare_checks(X, box, who, rows_distinct);
   const int d = int(X.cols());
   const VoronoiConstants k = voronoi_constants(d);
   check_constrained_inside(X, box, who);
@@ -792,11 +792,11 @@ void kl_terms(VoronoiResult& r, const Samples& Z, const Box& box, const std::vec
 }
 }  // namespace
 
-VoronoiResult voronoi_kl(const Samples& X, const Samples& Y, const Box& box) {
+VoronoiResult voronoi_kl(const Samples& X, const Samples& Y, const Box& box, bool rows_distinct) {
   const char* who = "Voronoi KL";
   if (X.cols() != Y.cols()) throw EntropyError("Voronoi KL: p and q have different dimensions");
-  prepare_checks(X, box, who);
-  prepare_checks(Y, box, "Voronoi KL reference q");
+  prepare_checks(X, box, who, rows_distinct);
+  prepare_checks(Y, box, "Voronoi KL reference q", rows_distinct);
   const int d = int(X.cols());
   const VoronoiConstants k = voronoi_constants(d);
   check_constrained_inside(X, box, who);

@@ -68,8 +68,10 @@ namespace detail {
 std::vector<double> voronoi_volumes_all_images(const Samples& X, const Box& box);
 }  // namespace detail
 
-VoronoiResult voronoi_entropy(const Samples& X, const Box& box);
-VoronoiResult voronoi_kl(const Samples& X, const Samples& Y, const Box& box);
+// rows_distinct: the rows of X (and Y) are known distinct, e.g. a CI replicate (subsample) of
+// samples that passed the tie check, which is then skipped (refuse_degenerate); the same results
+VoronoiResult voronoi_entropy(const Samples& X, const Box& box, bool rows_distinct = false);
+VoronoiResult voronoi_kl(const Samples& X, const Samples& Y, const Box& box, bool rows_distinct = false);
 
 // The same KL against a reference prepared once (study mode: one q^cs per quantity, many
 // snapshots): q's cells are computed once under q's OWN map to the box, and p is mapped by it (KL is

@@ -124,6 +124,31 @@ TEST_CASE("collinear joint samples: clear error, the density does not exist", "[
   CHECK_THROWS_WITH(knn_entropy(C, b), Catch::Contains("constant"));
 }
 
+TEST_CASE("rows_distinct (CI replicates) skips only the tie check: the same values, the column checks kept", "[hard]") {
+  const Samples X = normal(400, 2, 21), Y = normal(600, 2, 22);
+  const Box b = Box::open(2);
+  KnnOptions kn, knd;
+  knd.rows_distinct = true;
+  KdeOptions kd, kdd;
+  kdd.rows_distinct = true;
+  CHECK(knn_entropy(X, b, knd).value == knn_entropy(X, b, kn).value);
+  CHECK(wkv_kl(X, Y, b, knd).value == wkv_kl(X, Y, b, kn).value);
+  CHECK(kde_entropy(X, b, kdd).value == kde_entropy(X, b, kd).value);
+  CHECK(kde_kl(X, Y, b, kdd).value == kde_kl(X, Y, b, kd).value);
+  CHECK(voronoi_entropy(X, b, true).value == voronoi_entropy(X, b).value);
+  CHECK(voronoi_kl(X, Y, b, true).value == voronoi_kl(X, Y, b).value);
+  // a tied sample is refused without the flag (the flag is the caller's promise that it has none)
+  Samples T = X;
+  T.row(1) = T.row(0);
+  CHECK_THROWS_WITH(knn_entropy(T, b), Catch::Contains("tied"));
+  // a constant column is refused with it too
+  Samples C = X;
+  C.col(1).setConstant(3.0);
+  CHECK_THROWS_WITH(knn_entropy(C, b, knd), Catch::Contains("constant"));
+  CHECK_THROWS_WITH(kde_entropy(C, b, kdd), Catch::Contains("constant"));
+  CHECK_THROWS_WITH(voronoi_entropy(C, b, true), Catch::Contains("constant"));
+}
+
 TEST_CASE("N < 10: results where defined, clear errors below the minimum", "[hard]") {
   const Samples x = normal(8, 1, 10);
   const Box b = Box::open(1);

@@ -38,9 +38,13 @@ void estimate(const FamilyInput& in, EstimateRecord& r, FamilyRun& f) {
     nq << "; q^cs: " << kl.selector_q << "; h(whitened) " << kl.hq;
     r.note += nq.str();
   }
+  // the CI replicates are subsamples (drawn without replacement) of X and q^cs, which the estimates
+  // above checked for ties: they have none, so their tie check is skipped
+  KdeOptions rep = base;
+  rep.rows_distinct = true;
   if (spec.kde_ci_reselect) {
-    f.h = [box, base](const Samples& S) { return kde_entropy(S, box, base).value; };
-    f.kl = [box, base](const Samples& P, const Samples& Q) { return kde_kl(P, Q, box, base).value; };
+    f.h = [box, rep](const Samples& S) { return kde_entropy(S, box, rep).value; };
+    f.kl = [box, rep](const Samples& P, const Samples& Q) { return kde_kl(P, Q, box, rep).value; };
   } else {
     // CI replicates keep the full-sample bandwidths (whitened units), rescaled to the
     // subsample size by the AMISE rate h ~ n^(-1/(d+4)) (ESTIMATORS.md, "Confidence intervals")
@@ -48,11 +52,13 @@ void estimate(const FamilyInput& in, EstimateRecord& r, FamilyRun& f) {
     const Eigen::MatrixXd Hp = k.H, Hq = kl.Hq;
     f.h = [box, Hp, n0, e](const Samples& S) {
       KdeOptions o;
+      o.rows_distinct = true;
       o.H = Hp * std::pow(double(S.rows()) / n0, e);
       return kde_entropy(S, box, o).value;
     };
     f.kl = [box, Hp, Hq, n0, m0, e](const Samples& P, const Samples& Q) {
       KdeOptions o;
+      o.rows_distinct = true;
       o.H = Hp * std::pow(double(P.rows()) / n0, e);
       o.Hq = Hq * std::pow(double(Q.rows()) / m0, e);
       return kde_kl(P, Q, box, o).value;

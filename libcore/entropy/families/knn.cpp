@@ -19,10 +19,14 @@ void estimate(const FamilyInput& in, EstimateRecord& r, FamilyRun& f) {
   f.resampling = Resampling::subsampling;
   const bool loso = in.spec.knn_leave_specimen_out && clusters && clusters->x.size() == std::size_t(X.rows()) &&
                     several(clusters->x) && (!Y || clusters->y.size() == std::size_t(Y->rows()));
+  // the CI replicates are subsamples (rows or specimens drawn without replacement) of X, which the
+  // estimate below checks for ties: they have none, so their tie check is skipped
+  KnnOptions rep = o;
+  rep.rows_distinct = true;
   if (!loso) {
     r.H = finite_value(knn_entropy(X, box, o).value);
-    f.h = [box, o](const Samples& S) { return knn_entropy(S, box, o).value; };
-    f.kl = [box, o](const Samples& P, const Samples& Q) { return wkv_kl(P, Q, box, o).value; };
+    f.h = [box, rep](const Samples& S) { return knn_entropy(S, box, rep).value; };
+    f.kl = [box, rep](const Samples& P, const Samples& Q) { return wkv_kl(P, Q, box, rep).value; };
     if (Y) {
       const auto k = wkv_kl(X, *Y, box, o);
       r.Hcs = finite_value(-k.value);
@@ -35,15 +39,15 @@ void estimate(const FamilyInput& in, EstimateRecord& r, FamilyRun& f) {
   r.variant += ", leave-specimen-out";
   r.H = finite_value(knn_entropy(X, box, o, clusters->x).value);
   if (Y) r.Hcs = finite_value(-wkv_kl(X, *Y, box, o, clusters->x, clusters->y).value);
-  f.h = [box, o](const Samples& L) {
+  f.h = [box, rep](const Samples& L) {
     std::vector<std::uint32_t> g;
     const Samples S = split_labels(L, g);
-    return several(g) ? knn_entropy(S, box, o, g).value : knn_entropy(S, box, o).value;
+    return several(g) ? knn_entropy(S, box, rep, g).value : knn_entropy(S, box, rep).value;
   };
-  f.kl = [box, o](const Samples& LP, const Samples& LQ) {
+  f.kl = [box, rep](const Samples& LP, const Samples& LQ) {
     std::vector<std::uint32_t> gp, gq;
     const Samples P = split_labels(LP, gp), Q = split_labels(LQ, gq);
-    return several(gp) ? wkv_kl(P, Q, box, o, gp, gq).value : wkv_kl(P, Q, box, o).value;
+    return several(gp) ? wkv_kl(P, Q, box, rep, gp, gq).value : wkv_kl(P, Q, box, rep).value;
   };
   f.ci_x = labelled(X, clusters->x);
   if (Y) f.ci_y = labelled(*Y, clusters->y);

@@ -13,7 +13,9 @@ void estimate(const FamilyInput& in, EstimateRecord& r, FamilyRun& f) {
   r.H = finite_value(s.value);
   const Axis a = box.axes[0];
   f.h = [a](const Samples& S) { return m_spacing_entropy(S, a).value; };
-  f.kl = [box](const Samples& P, const Samples& Q) { return voronoi_kl(P, Q, box).value; };
+  // KL replicates: subsamples (without replacement) of X and q^cs, tie-checked by the H^cs below
+  // (the replicates run only when it is computed)
+  f.kl = [box](const Samples& P, const Samples& Q) { return voronoi_kl(P, Q, box, true).value; };
   f.resampling = Resampling::subsampling;
   if (in.Y) { r.Hcs = finite_value(-voronoi_kl(in.X, *in.Y, box).value); r.note = "H^cs by 1-D Voronoi cells (KL)"; }
 }

@@ -96,8 +96,9 @@ void estimate(const FamilyInput& in, EstimateRecord& r, FamilyRun& f) {
     if (Y) r.Hcs = finite_value(-kl_of(X, *Y, box, in, &kl_map));
   }
   if (!kl_map.empty()) r.note += "; H^cs: " + kl_map;
-  f.h = [box](const Samples& S) { return voronoi_entropy(S, box).value; };
-  f.kl = [box](const Samples& P, const Samples& Q) { return voronoi_kl(P, Q, box).value; };
+  // CI replicates: subsamples (without replacement) of X and q^cs, checked for ties above
+  f.h = [box](const Samples& S) { return voronoi_entropy(S, box, true).value; };
+  f.kl = [box](const Samples& P, const Samples& Q) { return voronoi_kl(P, Q, box, true).value; };
   f.resampling = Resampling::subsampling;
 }
 
