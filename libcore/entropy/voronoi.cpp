@@ -83,7 +83,8 @@ Samples augmented(const Samples& X, const Box& box) {
   return A;
 }
 
-std::vector<double> volumes_1d(const Samples& X, const Axis& a) {
+// order (if given, not on a periodic axis): the rows in ascending order, for the KL's lookup
+std::vector<double> volumes_1d(const Samples& X, const Axis& a, std::vector<std::size_t>* order = nullptr) {
   const std::size_t n = std::size_t(X.rows());
   std::vector<std::size_t> idx(n);
   std::iota(idx.begin(), idx.end(), 0);
@@ -107,6 +108,7 @@ std::vector<double> volumes_1d(const Samples& X, const Axis& a) {
     const double right = r + 1 == n ? a.hi : 0.5 * (x + X(Eigen::Index(idx[r + 1]), 0));
     v[idx[r]] = right - left;
   }
+  if (order) *order = std::move(idx);
   return v;
 }
 
@@ -743,12 +745,16 @@ VoronoiResult voronoi_entropy(const Samples& X, const Box& box, bool rows_distin
 
 namespace {
 // q's points with copies across periodic axes (the cell containing a p point is that of its
-// nearest q point, wrapped), their owners, and a kd-tree over them
+// nearest q point, wrapped), their owners, and the nearest-point search over them: a kd-tree, or in
+// 1-D the sorted values (a binary search; a kd-tree there cost more than the whole KL else). The
+// sorted search answers only where the nearest point is unique, which is then the kd-tree's answer
+// too; where several are at the same (rounded) distance the kd-tree decides, as before.
 struct QLookup {
   Samples QA;
   std::vector<std::size_t> owner;
-  std::unique_ptr<detail::KdTree> tree;
-  QLookup(const Samples& ZY, const Box& box) : QA(ZY), owner(std::size_t(ZY.rows())) {
+  // order: ZY's rows in ascending order when known (1-D, no periodic axis: volumes_1d's), else sorted here
+  QLookup(const Samples& ZY, const Box& box, const std::vector<std::size_t>* order = nullptr)
+      : QA(ZY), owner(std::size_t(ZY.rows())) {
     std::iota(owner.begin(), owner.end(), 0);
     for (std::size_t j = 0; j < box.dim(); ++j)
       if (box.axes[j].kind == Axis::Kind::periodic) {
@@ -762,8 +768,43 @@ struct QLookup {
         o.insert(o.end(), owner.begin(), owner.end());
         QA = B; owner = o;
       }
-    tree = std::make_unique<detail::KdTree>(QA);
+    if (QA.cols() != 1) { tree_ = std::make_unique<detail::KdTree>(QA); return; }
+    if (order && QA.rows() == ZY.rows()) {
+      for (std::size_t r : *order) { value_.push_back(QA(Eigen::Index(r), 0)); row_.push_back(std::uint32_t(r)); }
+      return;
+    }
+    std::vector<std::pair<double, std::uint32_t>> kv(std::size_t(QA.rows()));
+    for (Eigen::Index r = 0; r < QA.rows(); ++r) kv[std::size_t(r)] = {QA(r, 0), std::uint32_t(r)};
+    std::sort(kv.begin(), kv.end());
+    for (const auto& [v, r] : kv) { value_.push_back(v); row_.push_back(r); }
   }
+  // the nearest row of QA to z (idx) and its squared distance, computed as the kd-tree does
+  void nearest(const double* z, std::uint32_t& idx, double& d2) const {
+    if (!value_.empty()) {
+      const std::ptrdiff_t n = std::ptrdiff_t(value_.size());
+      const std::ptrdiff_t r = std::lower_bound(value_.begin(), value_.end(), z[0]) - value_.begin();
+      auto dist = [&](std::ptrdiff_t t) {
+        if (t < 0 || t >= n) return double(INFINITY);
+        const double diff = z[0] - value_[std::size_t(t)];
+        return diff * diff;
+      };
+      const double best = std::min(dist(r - 1), dist(r));
+      int at_best = 0;
+      for (std::ptrdiff_t t = r - 2; t <= r + 1; ++t) at_best += dist(t) == best;
+      if (at_best == 1 && std::isfinite(best)) {  // farther values are no nearer (rounding is monotone)
+        idx = row_[std::size_t(dist(r - 1) == best ? r - 1 : r)];
+        d2 = best;
+        return;
+      }
+      if (!tree_) tree_ = std::make_unique<detail::KdTree>(QA);
+    }
+    tree_->knn(z, 1, &idx, &d2);
+  }
+
+ private:
+  std::vector<double> value_;          // 1-D: QA's values, ascending
+  std::vector<std::uint32_t> row_;     // and their rows
+  mutable std::unique_ptr<detail::KdTree> tree_;  // d >= 2; in 1-D built on the first tie
 };
 
 // KL from the mapped p (Z, its cells vp) and q (cells vq, lookup), in the same coordinates
@@ -781,7 +822,7 @@ void kl_terms(VoronoiResult& r, const Samples& Z, const Box& box, const std::vec
         if (v < a.lo || v >= a.hi)  // wrap only outside: keeps exact coincidences with q points
           z(Eigen::Index(j)) = numeric::wrap(v, a.lo, a.length());
       }
-    ql.tree->knn(z.data(), 1, &idx, &d2);
+    ql.nearest(z.data(), idx, d2);
     // a p point that IS a q point (p pooled into q^cs) sits in a typical, not a size-biased, cell
     if (d2 == 0) { cross += std::log(double(m0) * vq[ql.owner[idx]]) + k.C; ++r.coincident; }
     else cross += std::log(double(m0) * vq[ql.owner[idx]]) - k.B;
@@ -806,7 +847,14 @@ VoronoiResult voronoi_kl(const Samples& X, const Samples& Y, const Box& box, boo
   const Mapped mp = map_to_box(X, &Y, box, who);  // p's map for both (KL is invariant)
   r.box = mp.box;
   r.map = mp.map;
-  const std::vector<double> vp = volumes_scaled(mp.Z, mp.box), vq = volumes_scaled(mp.ZY, mp.box);
+  const std::vector<double> vp = volumes_scaled(mp.Z, mp.box);
+  if (d == 1 && mp.box.axes[0].kind != Axis::Kind::periodic) {  // q's order from its cells, for the lookup
+    std::vector<std::size_t> order;
+    const std::vector<double> vq = volumes_1d(mp.ZY, mp.box.axes[0], &order);
+    kl_terms(r, mp.Z, mp.box, vp, vq, QLookup(mp.ZY, mp.box, &order), std::size_t(Y.rows()), k);
+    return r;
+  }
+  const std::vector<double> vq = volumes_scaled(mp.ZY, mp.box);
   kl_terms(r, mp.Z, mp.box, vp, vq, QLookup(mp.ZY, mp.box), std::size_t(Y.rows()), k);
   return r;
 }
