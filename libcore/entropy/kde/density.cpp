@@ -133,11 +133,20 @@ void convolve_axis(const Grid& g, int j, double h, std::vector<double>& data) {
       for (int l = 0; l < M; ++l) {
         const double v = in[std::size_t(l)];
         if (v == 0) continue;
+        // (each out[k] gets the same products in the same order as a loop over w[|k - l|]: the
+        // offsets are walked without a modulo or an abs per term, and the two halves vectorise)
         if (per) {
-          for (int o = -K; o <= K; ++o) out[std::size_t((((l + o) % M) + M) % M)] += w[std::size_t(std::abs(o))] * v;
+          std::size_t k = std::size_t((((l - K) % M) + M) % M);
+          for (int o = -K; o <= K; ++o) {
+            out[k] += w[std::size_t(std::abs(o))] * v;
+            k = k + 1 == std::size_t(M) ? 0 : k + 1;
+          }
           continue;
         }
-        for (int k = std::max(0, l - K); k <= std::min(M - 1, l + K); ++k) out[std::size_t(k)] += w[std::size_t(std::abs(k - l))] * v;
+        const int k_lo = std::max(0, l - K), k_hi = std::min(M - 1, l + K);
+        double* o_l = out.data() + l;
+        for (int o = l - k_lo; o >= 1; --o) o_l[-o] += w[std::size_t(o)] * v;  // k = l - o < l, ascending k
+        for (int o = 0; o <= k_hi - l; ++o) o_l[o] += w[std::size_t(o)] * v;   // k = l + o >= l
         if (rl) for (int k = 0; k <= K - l && k < M; ++k) out[std::size_t(k)] += w[std::size_t(k + l)] * v;  // image at -x_l
         if (rh)
           for (int k = std::max(0, 2 * (M - 1) - l - K); k < M; ++k) out[std::size_t(k)] += w[std::size_t(2 * (M - 1) - l - k)] * v;
