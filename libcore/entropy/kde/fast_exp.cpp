@@ -12,14 +12,15 @@ namespace gran::entropy::kde_impl {
 // against std::exp in test_kde.cpp), 2^k through the exponent bits; x >= -700 by the clamp at R2.
 // Branch- and libm-free so that the loop vectorises; GCC if-converts the comparisons only without
 // -ftrapping-math (FP exception flags, which nothing here reads; the arithmetic is unchanged).
-// On x86-64 an AVX2 clone is chosen at load time (ifunc); without FMA contraction it performs the
-// same IEEE operations as the SSE2 baseline, so results are bit-identical on every machine.
+// On x86-64 an AVX-512 or AVX2 clone is chosen at load time (ifunc); with FMA contraction off
+// (AVX-512F has FMA, which GCC would otherwise fuse into the polynomial) each performs the same
+// IEEE operations as the SSE2 baseline, so results are bit-identical on every machine.
 #if defined(__GNUC__) && !defined(__clang__)
 #pragma GCC push_options
-#pragma GCC optimize("no-trapping-math")
+#pragma GCC optimize("no-trapping-math", "fp-contract=off")
 #endif
 #if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && defined(__linux__)
-__attribute__((target_clones("avx2", "default")))
+__attribute__((target_clones("avx512f", "avx2", "default")))
 #endif
 void kernel_weights(const double* d2, double* w, std::size_t m, double R2, double c) {
   constexpr double kMagic = 6755399441055744.0;  // 1.5 2^52
