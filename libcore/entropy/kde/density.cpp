@@ -113,7 +113,7 @@ std::vector<double> grid_kernel(double dl, double h) {
   return w;
 }
 
-void convolve_axis(const Grid& g, int j, double h, std::vector<double>& data) {
+GRAN_KDE_SIMD_CLONES void convolve_axis(const Grid& g, int j, double h, std::vector<double>& data) {
   const int M = g.M[std::size_t(j)];
   const double dl = g.delta[std::size_t(j)];
   const std::vector<double> w = grid_kernel(dl, h);
@@ -207,6 +207,15 @@ void kernel_sum_nearest(const double* d2, double* w, std::size_t m, double R2, d
 // ln of the Gaussian kernel normalisation (2 pi)^{-d/2} h^{-d}
 double kernel_lognorm(int d, double h) { return -0.5 * d * std::log(2 * M_PI) - d * std::log(h); }
 
+// d2[r] (+)= (x[r] - q)^2 for r < m: stored on the first axis (0 + t^2 = t^2 exactly, no fill
+// pass), added on the others
+GRAN_KDE_SIMD_CLONES void add_squared_differences(const double* x, double q, double* d2, std::size_t m, bool first) {
+  if (first)
+    for (std::size_t r = 0; r < m; ++r) { const double t = x[r] - q; d2[r] = t * t; }
+  else
+    for (std::size_t r = 0; r < m; ++r) { const double t = x[r] - q; d2[r] += t * t; }
+}
+
 // Exact kernel sums with images (reflections, periodic shifts): sorted slab scans, a kd-tree for
 // the 1-NN guard.
 class ExactDensity {
@@ -289,14 +298,7 @@ class ExactDensity {
     // (axis 0 stores its square: 0 + t^2 = t^2 exactly, so no zero fill pass)
     std::vector<double>& d2 = buf_;
     if (d2.size() < hi - lo) d2.resize(hi - lo);
-    for (int j = 0; j < d_; ++j) {
-      const double* xj = xs_[std::size_t(j)].data() + lo;
-      const double qj = q[j];
-      if (j == 0)
-        for (std::size_t r = 0; r < hi - lo; ++r) { const double t = xj[r] - qj; d2[r] = t * t; }
-      else
-        for (std::size_t r = 0; r < hi - lo; ++r) { const double t = xj[r] - qj; d2[r] += t * t; }
-    }
+    for (int j = 0; j < d_; ++j) add_squared_differences(xs_[std::size_t(j)].data() + lo, q[j], d2.data(), hi - lo, j == 0);
     if (self >= 0)
       for (std::size_t t = img_start_[std::size_t(self)]; t < img_start_[std::size_t(self) + 1]; ++t) {
         const std::size_t r = img_pos_[t];
@@ -357,14 +359,7 @@ class DirectDensity {
       : S_(S), h_(h), lognorm_(kernel_lognorm(int(S.cols()), h)), d2_(std::size_t(S.rows())), w_(std::size_t(S.rows())) {}
   double log_density(const double* q, Eigen::Index self) {
     const std::size_t n = std::size_t(S_.rows());
-    for (Eigen::Index j = 0; j < S_.cols(); ++j) {  // (column 0 stores its square, as in ExactDensity)
-      const double* c = &S_(0, j);
-      const double qj = q[j];
-      if (j == 0)
-        for (std::size_t r = 0; r < n; ++r) { const double t = c[r] - qj; d2_[r] = t * t; }
-      else
-        for (std::size_t r = 0; r < n; ++r) { const double t = c[r] - qj; d2_[r] += t * t; }
-    }
+    for (Eigen::Index j = 0; j < S_.cols(); ++j) add_squared_differences(&S_(0, j), q[j], d2_.data(), n, j == 0);
     if (self >= 0) d2_[std::size_t(self)] = INFINITY;
     const double R = kCut * h_;
     double sum, near2;

@@ -14,6 +14,16 @@
 #include <string>
 #include <vector>
 
+// Hot loops of element-wise arithmetic (and in-order sums) are cloned for AVX-512 and AVX2, one
+// chosen at load time (ifunc), with FMA contraction off: every clone performs the baseline's IEEE
+// operations in the same order (no reassociation without -ffast-math), so results are
+// bit-identical on every machine; only the vector width changes.
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && defined(__linux__)
+#define GRAN_KDE_SIMD_CLONES __attribute__((target_clones("avx512f", "avx2", "default"), optimize("fp-contract=off")))
+#else
+#define GRAN_KDE_SIMD_CLONES
+#endif
+
 namespace gran::entropy::kde_impl {
 
 inline constexpr double kCut = 7.0;            // kernel truncation radius in bandwidths
