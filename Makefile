@@ -47,6 +47,9 @@ else ifeq ($(SCALE),small)
   # all six families: 87 s wall for both densities in parallel (entropy-estimate, 2 cores;
   # Voronoi 40-43 %, KDE 26-28 %, kNN 18 %; libcore/entropy/ESTIMATORS.md "Study mode")
   ESTIMATORS ?= plugin,binning,kde,spacing,voronoi,knn
+  # finite size at the preview rate measures the rate, not the size (a 10,816-disk cell is further
+  # from quasi-static than a 676-disk one at the same I); at 1e-4 they agree (README "Finite size")
+  FS_INERTIAL ?= 1e-4
 else ifeq ($(SCALE),full)
   SPECIMENS ?= 50
   N         ?= 676
