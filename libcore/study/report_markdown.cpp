@@ -279,7 +279,9 @@ std::string loading_section(const Loading& l) {
   std::ostringstream o;
   o << "**Loading**: " << list(l.particles) << " disks; inertial number I = " << list(l.inertial_number)
     << ", kappa = kn/p0 = " << list(l.kappa) << ", time step " << list(l.dt_fraction)
-    << " x the critical step, damping " << list(l.damping) << "/time (biaxial-load).\n\n";
+    << " x the critical step, damping " << list(l.damping) << "/time (biaxial-load). "
+    << "The stiffness number kappa is part of the material: the contact network depends on it (2M'/N' about 0.1 "
+       "lower per decade stiffer; README, \"Speed against error of the micro-structure\"), q/p and e do not.\n\n";
   const double fastest = l.inertial_number.empty() ? 0 : *l.inertial_number.rbegin();
   if (fastest > kConvergedInertialNumber * (1 + 1e-9))
     o << "> **Preview.** I = " << fastest << " is faster than I = " << kConvergedInertialNumber
@@ -290,6 +292,10 @@ std::string loading_section(const Loading& l) {
               : "this rate is not quasi-static even for the bulk curves (q/p, e), and ")
       << "the rattler fraction, the coordination of the non-rattlers, the numbers of voids and contacts and the "
          "entropies of the micro quantities are biased. `make study SCALE=full` loads at the converged rate.\n\n";
+  if (!l.particles.empty() && *l.particles.rbegin() > kRateMeasuredParticles)
+    o << "> **Size.** The converged rate was measured at " << kRateMeasuredParticles << " disks; a larger cell is "
+      << "further from quasi-static at the same I (README, \"Finite size\": at I = 3e-4 a 10,816-disk cell has 0.23 "
+         "rattlers against 0.16 at 676 disks; at I = 1e-4 the two agree).\n\n";
   return o.str();
 }
 

@@ -39,13 +39,18 @@ inline constexpr double kConvergedInertialNumber = 3e-5;
 // The inertial number from which the bulk curves (critical-state q/p and e) are within the
 // specimen noise of the slowest rate (README "Speed against error", tests/bench/dem_speed_error.sh).
 inline constexpr double kBulkQuasiStaticInertialNumber = 1e-3;
+// The system size the rates above were measured at. A larger cell is further from quasi-static at
+// the same I (README "Finite size", tests/bench/rate_size.py: at I = 3e-4 a 10,816-disk cell still
+// has 0.23 rattlers against 0.16 at 676 disks; at 1e-4 the two agree).
+inline constexpr std::size_t kRateMeasuredParticles = 676;
 
 // How the specimens were loaded, as each trajectory records it (/parameters/biaxial-load).
 struct Loading {
   std::set<double> inertial_number, kappa, dt_fraction, damping;
   std::set<std::size_t> particles;
 };
-// "Loading: ..." paragraph, with the preview warning when a rate is above kConvergedInertialNumber.
+// "Loading: ..." paragraph: the stiffness stated as part of the material, the preview warning when
+// a rate is above kConvergedInertialNumber, and a size note above kRateMeasuredParticles.
 std::string loading_section(const Loading& l);
 // report.md around the sections (empty zero_text: no reaches-zero section)
 std::string report_markdown(std::size_t dense, std::size_t loose, const std::string& loading_text,

@@ -18,6 +18,16 @@ TEST_CASE("report loading paragraph: preview only above the converged rate", "[s
     l.inertial_number = {kConvergedInertialNumber};
     const std::string s = loading_section(l);
     CHECK_THAT(s, Contains("676 disks; inertial number I = 3e-05, kappa = kn/p0 = 10000"));
+    CHECK_THAT(s, Contains("kappa is part of the material"));
+    CHECK_THAT(s, !Contains("Preview"));
+    CHECK_THAT(s, !Contains("**Size.**"));
+  }
+  SECTION("above the size the rates were measured at: the size note, whatever the rate") {
+    l.particles = {676, 10816};
+    l.inertial_number = {kConvergedInertialNumber};
+    const std::string s = loading_section(l);
+    CHECK_THAT(s, Contains("676 / 10816 disks"));
+    CHECK_THAT(s, Contains("**Size.** The converged rate was measured at 676 disks"));
     CHECK_THAT(s, !Contains("Preview"));
   }
   SECTION("between the bulk and the micro-structure limits: bulk holds, micro biased") {
