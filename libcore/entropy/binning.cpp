@@ -21,6 +21,11 @@ double BinGrid::log_bin_volume() const {
 
 State BinGrid::cell(const double* row, Eigen::Index stride) const {
   State s(width.size());
+  cell(row, stride, s.data());
+  return s;
+}
+
+void BinGrid::cell(const double* row, Eigen::Index stride, long long* s) const {
   for (std::size_t j = 0; j < width.size(); ++j) {
     double v = row[Eigen::Index(j) * stride];
     if (periodic[j]) v = numeric::wrap(v, origin[j], period[j]);
@@ -33,18 +38,17 @@ State BinGrid::cell(const double* row, Eigen::Index stride) const {
     }
     s[j] = b;
   }
-  return s;
 }
 
 BinGrid make_grid(const Samples& X, const Box& box, BinRule rule) {
   const Eigen::Index n = X.rows(), d = X.cols();
   BinGrid g;
   for (Eigen::Index j = 0; j < d; ++j) {
-    std::vector<double> v(X.col(j).data(), X.col(j).data() + n);
-    std::sort(v.begin(), v.end());
+    // the quartiles by selection and the range by min/max: the order statistics a sort gives
+    const std::vector<double> v(X.col(j).data(), X.col(j).data() + n);
     const double mean = X.col(j).mean();
     const double sd = std::sqrt((X.col(j).array() - mean).square().sum() / double(n - 1));
-    const double iqr = numeric::quantile7_sorted(v, 0.75) - numeric::quantile7_sorted(v, 0.25);
+    const double iqr = numeric::quantile7(v, 0.75) - numeric::quantile7(v, 0.25);
     const double rate = std::pow(double(n), -1.0 / double(d + 2));
     double w = (rule == BinRule::freedman_diaconis && iqr > 0) ? 2 * iqr * rate : 3.49 * sd * rate;
     if (!(w > 0)) throw EntropyError("binning: column " + std::to_string(j) + " is constant (an atom; use --discrete)");
@@ -52,7 +56,10 @@ BinGrid make_grid(const Samples& X, const Box& box, BinRule rule) {
     const bool finite_box = a.kind != Axis::Kind::open && std::isfinite(a.lo) && std::isfinite(a.hi);
     double lo, L;
     if (finite_box) { lo = a.lo; L = a.hi - a.lo; }
-    else { lo = v.front(); L = v.back() - v.front(); }
+    else {
+      const double mn = *std::min_element(v.begin(), v.end()), mx = *std::max_element(v.begin(), v.end());
+      lo = mn; L = mx - mn;
+    }
     const double nb = std::max(1.0, std::ceil(L / w));
     w = L / nb;
     g.origin.push_back(lo);
@@ -67,12 +74,47 @@ BinGrid make_grid(const Samples& X, const Box& box, BinRule rule) {
 Histogram bin_counts(const Samples& X, const BinGrid& g) {
   Histogram h;
   h.dim = g.width.size();
-  for (Eigen::Index i = 0; i < X.rows(); ++i) {
-    State s = g.cell(&X(i, 0), X.outerStride());
-    // the maximum of an open axis falls on the upper edge: put it in the last bin
+  h.n = double(X.rows());
+  const std::size_t d = h.dim, n = std::size_t(X.rows());
+  // every row's cell (the maximum of an open axis falls on the upper edge: in the last bin)
+  std::vector<long long> cells(n * d), lo(d), hi(d);
+  for (std::size_t i = 0; i < n; ++i) {
+    long long* s = &cells[i * d];
+    g.cell(&X(Eigen::Index(i), 0), X.outerStride(), s);
+    for (std::size_t j = 0; j < d; ++j) {
+      if (i == 0 || s[j] < lo[j]) lo[j] = s[j];
+      if (i == 0 || s[j] > hi[j]) hi[j] = s[j];
+    }
+  }
+  // the occupied range a small lattice: counted in a flat array (lexicographic, column 0 most
+  // significant: the map's order), the map filled in order; the same counts as one insert a row
+  double span = 1;
+  for (std::size_t j = 0; j < d; ++j) span *= double(hi[j] - lo[j] + 1);
+  if (n > 0 && span <= std::max(4096.0, 4.0 * double(n))) {
+    std::vector<double> c(std::size_t(span), 0.0);
+    for (std::size_t i = 0; i < n; ++i) {
+      std::size_t idx = 0;
+      for (std::size_t j = 0; j < d; ++j) idx = idx * std::size_t(hi[j] - lo[j] + 1) + std::size_t(cells[i * d + j] - lo[j]);
+      c[idx] += 1;
+    }
+    State s(d);
+    for (std::size_t idx = 0; idx < c.size(); ++idx) {
+      if (c[idx] == 0) continue;
+      std::size_t r = idx;
+      for (std::size_t j = d; j-- > 0;) {
+        const std::size_t w = std::size_t(hi[j] - lo[j] + 1);
+        s[j] = lo[j] + static_cast<long long>(r % w);
+        r /= w;
+      }
+      h.counts.emplace_hint(h.counts.end(), s, c[idx]);
+    }
+    return h;
+  }
+  State s(d);
+  for (std::size_t i = 0; i < n; ++i) {
+    for (std::size_t j = 0; j < d; ++j) s[j] = cells[i * d + j];
     h.counts[s] += 1;
   }
-  h.n = double(X.rows());
   return h;
 }
 

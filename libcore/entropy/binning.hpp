@@ -40,6 +40,7 @@ struct BinGrid {
   std::vector<long long> nbins;
   double log_bin_volume() const;
   State cell(const double* row, Eigen::Index stride) const;
+  void cell(const double* row, Eigen::Index stride, long long* out) const;  // the same, into out[0..d)
 };
 BinGrid make_grid(const Samples& X, const Box& box, BinRule rule);
 Histogram bin_counts(const Samples& X, const BinGrid& g);
