@@ -14,7 +14,8 @@
 // through at most 6 + sum_{k=2..5} k = 20 roundings, so |fl(det) - det| <= gamma_20 P (1 + gamma_20)
 // with gamma_n = n u / (1 - n u) ~ 2.2e-15 for u = 2^-53 (Higham, "Accuracy and Stability of
 // Numerical Algorithms", 2nd ed., section 3.1, Lemma 3.1 and 3.3); the filter uses 1e-12 P (a
-// factor ~450 spare) plus 1e-290 for gradual underflow, and gives up on anything non-finite.
+// factor ~450 spare, which also covers a directed rounding mode's one-ulp errors) plus 1e-290 for
+// gradual underflow, and gives up on anything non-finite.
 #pragma once
 #include <CGAL/Epick_d.h>
 
