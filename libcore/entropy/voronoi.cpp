@@ -18,6 +18,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstring>
 #include <numeric>
 #include <sstream>
 #include <utility>
@@ -83,6 +84,43 @@ Samples augmented(const Samples& X, const Box& box) {
   return A;
 }
 
+// idx = the rows in ascending order of key[]: an LSD radix sort of the keys' order-preserving bit
+// patterns (eight 8-bit passes, stable), several times cheaper than a comparison sort at the
+// study's sizes. The order is unique unless two keys are equal (==, so -0 and +0 too); then the
+// comparison sort of before decides, so equal keys keep the order (and the cells) they had.
+void order_rows(const double* key, std::vector<std::size_t>& idx) {
+  const std::size_t n = idx.size();
+  std::iota(idx.begin(), idx.end(), std::size_t(0));
+  if (n < 2) return;
+  std::vector<std::uint64_t> k(n), k2(n);
+  std::vector<std::size_t> i2(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    std::uint64_t b;
+    std::memcpy(&b, &key[i], sizeof b);
+    k[i] = b >> 63 ? ~b : b | (std::uint64_t(1) << 63);  // ascending doubles -> ascending integers
+  }
+  for (int pass = 0; pass < 8; ++pass) {
+    const int shift = 8 * pass;
+    std::size_t count[257] = {};
+    for (std::size_t i = 0; i < n; ++i) ++count[((k[i] >> shift) & 0xff) + 1];
+    if (count[((k[0] >> shift) & 0xff) + 1] == n) continue;  // one digit value: nothing moves
+    for (int c = 0; c < 256; ++c) count[c + 1] += count[c];
+    for (std::size_t i = 0; i < n; ++i) {
+      const std::size_t at = count[(k[i] >> shift) & 0xff]++;
+      k2[at] = k[i];
+      i2[at] = idx[i];
+    }
+    k.swap(k2);
+    idx.swap(i2);
+  }
+  for (std::size_t r = 1; r < n; ++r)
+    if (key[idx[r]] == key[idx[r - 1]]) {
+      std::iota(idx.begin(), idx.end(), std::size_t(0));
+      std::sort(idx.begin(), idx.end(), [&](std::size_t p, std::size_t q) { return key[p] < key[q]; });
+      return;
+    }
+}
+
 // order (if given, not on a periodic axis): the rows in ascending order, for the KL's lookup
 std::vector<double> volumes_1d(const Samples& X, const Axis& a, std::vector<std::size_t>* order = nullptr) {
   const std::size_t n = std::size_t(X.rows());
@@ -93,7 +131,7 @@ std::vector<double> volumes_1d(const Samples& X, const Axis& a, std::vector<std:
     const double L = a.length();
     std::vector<double> w(n);
     for (std::size_t i = 0; i < n; ++i) w[i] = numeric::wrap(X(Eigen::Index(i), 0), a.lo, L);
-    std::sort(idx.begin(), idx.end(), [&](std::size_t p, std::size_t q) { return w[p] < w[q]; });
+    order_rows(w.data(), idx);
     for (std::size_t r = 0; r < n; ++r) {
       const double prev = r == 0 ? w[idx[n - 1]] - L : w[idx[r - 1]];
       const double next = r + 1 == n ? w[idx[0]] + L : w[idx[r + 1]];
@@ -101,7 +139,7 @@ std::vector<double> volumes_1d(const Samples& X, const Axis& a, std::vector<std:
     }
     return v;
   }
-  std::sort(idx.begin(), idx.end(), [&](std::size_t p, std::size_t q) { return X(Eigen::Index(p), 0) < X(Eigen::Index(q), 0); });
+  order_rows(X.data(), idx);  // X has one column
   for (std::size_t r = 0; r < n; ++r) {
     const double x = X(Eigen::Index(idx[r]), 0);
     const double left = r == 0 ? a.lo : 0.5 * (x + X(Eigen::Index(idx[r - 1]), 0));

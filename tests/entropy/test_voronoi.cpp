@@ -266,3 +266,16 @@ TEST_CASE("Voronoi kernel filter: the same orientation and in-sphere signs as Ep
   same_signs_as_epick<3>(11);
   same_signs_as_epick<4>(12);
 }
+
+TEST_CASE("Voronoi 1-D cells: hand-computed midpoints, negative and positive values (the radix order)", "[voronoi]") {
+  Samples X(4, 1);
+  X << -1.5, 2.0, -0.25, 0.5;  // sorted: -1.5, -0.25, 0.5, 2.0 in the box [-2, 3]
+  Box b = Box::open(1);
+  b.axes[0] = {-2, 3, Axis::Kind::bounded};
+  const std::vector<double> v = voronoi_volumes(X, b);
+  REQUIRE(v.size() == 4);
+  CHECK(v[0] == 1.125);  // [-2, -0.875]
+  CHECK(v[2] == 1.0);    // [-0.875, 0.125]
+  CHECK(v[3] == 1.125);  // [0.125, 1.25]
+  CHECK(v[1] == 1.75);   // [1.25, 3]
+}
