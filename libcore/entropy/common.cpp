@@ -172,6 +172,59 @@ void refuse_degenerate(const Samples& X, const char* who, bool rows_distinct) {
   if (X.cols() > 1) whitening(X, true, who);  // throws on a constant column or collinear joint
 }
 
+namespace {
+
+// ascending doubles -> ascending unsigned integers, and back (bit-exact)
+std::uint64_t order_bits(double x) {
+  std::uint64_t b;
+  std::memcpy(&b, &x, sizeof b);
+  return b >> 63 ? ~b : b | (std::uint64_t(1) << 63);
+}
+double from_order_bits(std::uint64_t k) {
+  const std::uint64_t b = k >> 63 ? k ^ (std::uint64_t(1) << 63) : ~k;
+  double x;
+  std::memcpy(&x, &b, sizeof x);
+  return x;
+}
+
+// LSD radix sort of k (and idx along, if given), 8 bits a pass
+void radix_passes(std::vector<std::uint64_t>& k, std::vector<std::size_t>* idx) {
+  const std::size_t n = k.size();
+  if (n < 2) return;
+  std::vector<std::uint64_t> k2(n);
+  std::vector<std::size_t> i2(idx ? n : 0);
+  for (int pass = 0; pass < 8; ++pass) {
+    const int shift = 8 * pass;
+    std::size_t count[257] = {};
+    for (std::size_t i = 0; i < n; ++i) ++count[((k[i] >> shift) & 0xff) + 1];
+    if (count[((k[0] >> shift) & 0xff) + 1] == n) continue;  // one digit value: nothing moves
+    for (int c = 0; c < 256; ++c) count[c + 1] += count[c];
+    for (std::size_t i = 0; i < n; ++i) {
+      const std::size_t at = count[(k[i] >> shift) & 0xff]++;
+      k2[at] = k[i];
+      if (idx) i2[at] = (*idx)[i];
+    }
+    k.swap(k2);
+    if (idx) idx->swap(i2);
+  }
+}
+
+}  // namespace
+
+void radix_sort(std::vector<double>& v) {
+  std::vector<std::uint64_t> k(v.size());
+  for (std::size_t i = 0; i < v.size(); ++i) k[i] = order_bits(v[i]);
+  radix_passes(k, nullptr);
+  for (std::size_t i = 0; i < v.size(); ++i) v[i] = from_order_bits(k[i]);
+}
+
+void radix_order(const double* key, std::vector<std::size_t>& idx) {
+  std::iota(idx.begin(), idx.end(), std::size_t(0));
+  std::vector<std::uint64_t> k(idx.size());
+  for (std::size_t i = 0; i < idx.size(); ++i) k[i] = order_bits(key[i]);
+  radix_passes(k, &idx);
+}
+
 bool integer_valued(const Samples& X) {
   for (Eigen::Index i = 0; i < X.size(); ++i)
     if (X.data()[i] != std::round(X.data()[i])) return false;

@@ -70,6 +70,14 @@ void refuse_ties(const Samples& X, const char* who);
 // check, which could not fire, is skipped; the column checks stay.
 void refuse_degenerate(const Samples& X, const char* who, bool rows_distinct = false);
 
+// Ascending sorts of doubles by an LSD radix sort of their order-preserving bit patterns (eight
+// 8-bit passes, stable): several times cheaper than a comparison sort at the study's sizes.
+// radix_sort: v in ascending order, the values std::sort gives (equal values in any order; -0
+// before +0). radix_order: idx = 0..n-1 ordered by key[idx] (stable: equal bit patterns keep their
+// row order; -0 before +0), for n = idx.size().
+void radix_sort(std::vector<double>& v);
+void radix_order(const double* key, std::vector<std::size_t>& idx);
+
 // For each row of X the index of an equal row of Y (the lowest), or -1: p points that are q^cs
 // points (a p frame pooled into q^cs).  A hash table of Y's rows, O(N + M) expected.
 std::vector<Eigen::Index> match_rows(const Samples& X, const Samples& Y);

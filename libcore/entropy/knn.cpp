@@ -55,7 +55,8 @@ Box scaled_box(const Box& box, const Whitening& w) {
 // the kd-tree's squared distances, ascending (same arithmetic: the difference, squared)
 struct Sorted1D {
   std::vector<double> v;
-  explicit Sorted1D(const Samples& A) : v(A.data(), A.data() + A.rows()) { std::sort(v.begin(), v.end()); }
+  // (radix_sort: the values std::sort gives; equal values' order changes no distance or count)
+  explicit Sorted1D(const Samples& A) : v(A.data(), A.data() + A.rows()) { radix_sort(v); }
   // the `count` smallest squared distances from x, ascending, into d2; returns how many there are
   std::size_t nearest(double x, std::size_t count, double* d2) const {
     const std::ptrdiff_t N = std::ptrdiff_t(v.size());

@@ -28,7 +28,7 @@ SpacingResult m_spacing_entropy(const Samples& x, const Axis& axis, int m) {
     const double L = axis.length();
     if (!(L > 0) || !std::isfinite(L)) throw EntropyError(std::string(who) + ": periodic axis needs a finite period");
     for (auto& t : v) t = numeric::wrap_offset(t, axis.lo, L);
-    std::sort(v.begin(), v.end());
+    radix_sort(v);  // (the values std::sort gives; a tie, in any order, is refused below)
     // ties: checked on the sorted values (one sort instead of find_ties' index sort); the
     // standard message of refuse_ties if the raw values tie, else a tie on the circle
     if (std::adjacent_find(v.begin(), v.end()) != v.end()) {
@@ -45,7 +45,7 @@ SpacingResult m_spacing_entropy(const Samples& x, const Axis& axis, int m) {
     r.value = s / double(n) - digamma(2.0 * m) + digamma(double(n));
     return r;
   }
-  std::sort(v.begin(), v.end());
+  radix_sort(v);
   if (std::adjacent_find(v.begin(), v.end()) != v.end()) refuse_ties(x, who);  // throws, names the tie
   double s = 0, s_psi = 0;
   for (std::size_t i = 0; i < n; ++i) {

@@ -18,7 +18,6 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
-#include <cstring>
 #include <numeric>
 #include <sstream>
 #include <utility>
@@ -84,36 +83,12 @@ Samples augmented(const Samples& X, const Box& box) {
   return A;
 }
 
-// idx = the rows in ascending order of key[]: an LSD radix sort of the keys' order-preserving bit
-// patterns (eight 8-bit passes, stable), several times cheaper than a comparison sort at the
-// study's sizes. The order is unique unless two keys are equal (==, so -0 and +0 too); then the
-// comparison sort of before decides, so equal keys keep the order (and the cells) they had.
+// idx = the rows in ascending order of key[] (radix_order, common.hpp). The order is unique unless
+// two keys are equal (==, so -0 and +0 too); then the comparison sort of before decides, so equal
+// keys keep the order (and the cells) they had.
 void order_rows(const double* key, std::vector<std::size_t>& idx) {
-  const std::size_t n = idx.size();
-  std::iota(idx.begin(), idx.end(), std::size_t(0));
-  if (n < 2) return;
-  std::vector<std::uint64_t> k(n), k2(n);
-  std::vector<std::size_t> i2(n);
-  for (std::size_t i = 0; i < n; ++i) {
-    std::uint64_t b;
-    std::memcpy(&b, &key[i], sizeof b);
-    k[i] = b >> 63 ? ~b : b | (std::uint64_t(1) << 63);  // ascending doubles -> ascending integers
-  }
-  for (int pass = 0; pass < 8; ++pass) {
-    const int shift = 8 * pass;
-    std::size_t count[257] = {};
-    for (std::size_t i = 0; i < n; ++i) ++count[((k[i] >> shift) & 0xff) + 1];
-    if (count[((k[0] >> shift) & 0xff) + 1] == n) continue;  // one digit value: nothing moves
-    for (int c = 0; c < 256; ++c) count[c + 1] += count[c];
-    for (std::size_t i = 0; i < n; ++i) {
-      const std::size_t at = count[(k[i] >> shift) & 0xff]++;
-      k2[at] = k[i];
-      i2[at] = idx[i];
-    }
-    k.swap(k2);
-    idx.swap(i2);
-  }
-  for (std::size_t r = 1; r < n; ++r)
+  radix_order(key, idx);
+  for (std::size_t r = 1; r < idx.size(); ++r)
     if (key[idx[r]] == key[idx[r - 1]]) {
       std::iota(idx.begin(), idx.end(), std::size_t(0));
       std::sort(idx.begin(), idx.end(), [&](std::size_t p, std::size_t q) { return key[p] < key[q]; });

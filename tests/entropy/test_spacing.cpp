@@ -67,3 +67,21 @@ TEST_CASE("m-spacing ties: refused on the line and modulo the period", "[spacing
   CHECK_THROWS_WITH(m_spacing_entropy(Y, Axis{0, 1, Axis::Kind::periodic}), Catch::Contains("modulo the period"));
   CHECK_NOTHROW(m_spacing_entropy(Y));
 }
+
+TEST_CASE("radix_sort / radix_order: std::sort's values, a stable ascending order", "[spacing]") {
+  Rng r(31);
+  std::vector<double> v;
+  for (int i = 0; i < 3000; ++i) v.push_back((r.uniform() - 0.3) * std::pow(10.0, int(r.below(12)) - 6));
+  v.push_back(0.0); v.push_back(-0.0); v.push_back(v[5]); v.push_back(-1e300); v.push_back(1e-310);
+  std::vector<double> a = v, b = v;
+  std::sort(a.begin(), a.end());
+  radix_sort(b);
+  REQUIRE(a.size() == b.size());
+  for (std::size_t i = 0; i < a.size(); ++i) CHECK(a[i] == b[i]);
+  std::vector<std::size_t> idx(v.size());
+  radix_order(v.data(), idx);
+  for (std::size_t i = 1; i < idx.size(); ++i) {
+    CHECK(v[idx[i - 1]] <= v[idx[i]]);
+    if (v[idx[i - 1]] == v[idx[i]] && std::signbit(v[idx[i - 1]]) == std::signbit(v[idx[i]])) CHECK(idx[i - 1] < idx[i]);
+  }
+}
