@@ -10,7 +10,7 @@ build=(g++ cmake make pkg-config git libeigen3-dev libhwy-dev libcgal-dev libhdf
        nlohmann-json3-dev catch2 libnanoflann-dev libboost-dev python3)
 study=(gnuplot-nox librsvg2-bin)
 test=(python3-numpy python3-h5py python3-meshio chromium)  # chromium: the report.html render test only
-bench=(lammps python3-scipy python3-h5py r-cran-ks r-cran-fnn valgrind time bc)
+bench=(lammps python3-scipy python3-h5py python3-matplotlib r-cran-ks r-cran-fnn valgrind time bc)
 fuzz=(clang-14 libclang-rt-14-dev)
 want=("${build[@]}")
 case "$level" in
