@@ -1,6 +1,7 @@
 """What the benchmark scripts of tests/bench share: the Student t point of the 95 % CIs they
-print, and the atomic write of their outputs (a table, JSON or CSV is complete or absent)."""
-import os, tempfile
+print, the atomic write of their outputs (a table, JSON or CSV is complete or absent), and the
+opening of an HDF5 input with the toolkit's error form."""
+import contextlib, os, tempfile
 
 
 def t975(df):
@@ -25,3 +26,19 @@ def atomic_write(path, text):
         if os.path.exists(tmp):
             os.remove(tmp)
         raise
+
+
+@contextlib.contextmanager
+def h5_input(path, prog, what):
+    """Opens `path` read-only. An unreadable file ends the script with "prog: path: cannot open
+    (...)", a missing dataset with "prog: path: not a `what` (missing ...)"; exit status 1."""
+    import h5py
+    try:
+        f = h5py.File(path, "r")
+    except OSError as e:
+        raise SystemExit(f"{prog}: {path}: cannot open ({e})")
+    with f:
+        try:
+            yield f
+        except KeyError as e:
+            raise SystemExit(f"{prog}: {path}: not a {what} (missing {e})")

@@ -29,11 +29,10 @@ mean test KL is at most the null's 95th percentile.
 """
 import argparse, itertools, json, math, os, sys
 
-import h5py
 import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from benchlib import atomic_write, t975  # noqa: E402
+from benchlib import atomic_write, h5_input, t975  # noqa: E402
 
 PROG = "micro_speed_error.py"
 QUANTITIES = [  # (label, group, dataset, discrete)
@@ -50,11 +49,7 @@ def tag(setting):
 
 def load(path, lo, hi):
     """Window snapshots of one micro file: per-snapshot scalars and pooled samples."""
-    try:
-        f = h5py.File(path, "r")
-    except OSError as e:
-        raise SystemExit(f"{PROG}: {path}: cannot open ({e})")
-    with f:
+    with h5_input(path, PROG, "extract-micro output") as f:
         m = f["micro"]
         eps = m["strain"][:, 0]
         phase = m["phase"][:]

@@ -19,14 +19,13 @@ stress deviator, contact orientation and normal force, void valence, local void 
 loose pooled) against the first size's, next to the first size's own half-to-half noise floor
 (finite_size.py's kl_against: binned, subsampled to the half-pool size).
 """
-import argparse, json, math, os, sys
+import argparse, json, os, sys
 
-import h5py
 import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from benchlib import atomic_write, t975  # noqa: E402
-from finite_size import kl_against  # noqa: E402
+from benchlib import atomic_write, h5_input  # noqa: E402
+from finite_size import kl_against, mean_ci  # noqa: E402
 from micro_speed_error import QUANTITIES, load, read_time, tag  # noqa: E402
 
 PROG = "rate_size.py"
@@ -35,11 +34,7 @@ COLUMNS = ["rattler fraction", "2M'/N'", "Z (all)", "KE/(N p0 d^2)", "q/p", "e"]
 
 def bulk(path, lo, hi):
     """Window means of the engine's coordination and kinetic energy; steps and particle count."""
-    try:
-        f = h5py.File(path, "r")
-    except OSError as e:
-        raise SystemExit(f"{PROG}: {path}: cannot open ({e})")
-    with f:
+    with h5_input(path, PROG, "biaxial-load trajectory") as f:
         o = f["observables"]
         eps = o["strain/value"][:, 0]
         ph = o["phase/value"][:]
@@ -52,13 +47,6 @@ def bulk(path, lo, hi):
         ke = float(np.mean(o["kinetic_energy/value"][:][w]))
         return {"Z (all)": float(np.mean(o["coordination/value"][:][w])),
                 "KE/(N p0 d^2)": ke / (n * par["p0"] * d_mean * d_mean)}, n, int(par["steps"])
-
-
-def ci(x):
-    x = np.asarray(x, float)
-    if len(x) < 2:
-        return float(x.mean()), float("nan")
-    return float(x.mean()), t975(len(x) - 1) * float(x.std(ddof=1)) / math.sqrt(len(x))
 
 
 def main():
@@ -98,10 +86,10 @@ def main():
             pools[n, st] = samples
             rows.append({"N": n, "setting": st, "specimens": len(dirs),
                          "cpu_s_per_specimen": float(np.mean(cpu)), "ns_per_particle_step": float(np.mean(nps)),
-                         **{c: ci(per[c]) for c in COLUMNS}})
+                         **{c: mean_ci(per[c]) for c in COLUMNS}})
     if not rows:
         raise SystemExit(f"{PROG}: no size has all its specimens at any of the settings")
-    fmt = lambda m: f"{m[0]:.4g}" + ("" if math.isnan(m[1]) else f" +- {m[1]:.2g}")
+    fmt = lambda m: f"{m[0]:.4g}" + ("" if m[1] is None else f" +- {m[1]:.2g}")
     print(f"Rate against size: forward window eps11 {a.lo:g}-{a.hi:g}, means over the specimens "
           "(dense and loose pooled) with 95 % CIs.\n")
     print("| N | setting | specimens | " + " | ".join(COLUMNS) + " | CPU-s per specimen (forward 30 %) | ns per particle-step |")
@@ -155,7 +143,7 @@ def plot(rows, path):
             rs = sorted((r for r in rows if r["N"] == n), key=lambda r: inertial(r["setting"]))
             x = [inertial(r["setting"]) for r in rs]
             y = [r[c][0] for r in rs]
-            e = [0 if math.isnan(r[c][1]) else r[c][1] for r in rs]
+            e = [r[c][1] or 0 for r in rs]
             ax[j].errorbar(x, y, yerr=e, marker="o", capsize=3, label=f"N = {n}")
         ax[j].set_xscale("log")
         if c.startswith("KE"):

@@ -19,18 +19,16 @@ Prints a Markdown table; --png draws the maps.
 """
 import argparse, os, sys
 
-import h5py
 import numpy as np
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from benchlib import h5_input  # noqa: E402
 
 PROG = "strain_localisation.py"
 
 
 def local_strain(path, e_from, e_to, cell):
-    try:
-        f = h5py.File(path, "r")
-    except OSError as e:
-        raise SystemExit(f"{PROG}: {path}: cannot open ({e})")
-    with f:
+    with h5_input(path, PROG, "biaxial-load trajectory") as f:
         eps = f["frames/strain"][:, 0]
         fw = f["frames/phase"][:] == f["frames/phase"][0]
         pick = lambda e: int(np.argmin(np.where(fw, np.abs(eps - e), np.inf)))
@@ -90,7 +88,7 @@ def main():
         if D.shape[0] != D.shape[1]:
             raise SystemExit(f"{PROG}: {p}: grid {D.shape} is not square")
         null = [band_index(rng.permutation(D.ravel()).reshape(D.shape)) for _ in range(200)]
-        with h5py.File(p, "r") as f:
+        with h5_input(p, PROG, "biaxial-load trajectory") as f:
             n = f["particles/all/radius"].shape[0]
         print(f"| {p} | {n} | {Ld:.0f} | {nb} x {nb} | {100 * ea:.1f}-{100 * eb:.1f} % | {D.std():.2f} | "
               f"{np.percentile(D, 95):.2f} | {D.max():.2f} | {band_index(D):.3f} | {np.percentile(null, 95):.3f} |")
