@@ -8,6 +8,7 @@
 #include <cstring>
 #include <sstream>
 #include <stdexcept>
+#include <utility>
 
 #include "geometry/bulk.hpp"
 
@@ -40,6 +41,10 @@ BiaxialRun::BiaxialRun(const Assembly& a, const std::vector<Contact>& history, c
     : p_(p) {
   if (!(p.inertial_number > 0) || !(p.kappa > 0) || !(p.p0 > 0))
     throw std::invalid_argument("inertial number, kappa and p0 must be > 0");
+  if (!(p.slow_inertial_number >= 0) || !(p.slow_strain >= 0) || !std::isfinite(p.slow_strain))
+    throw std::invalid_argument("slow inertial number and slow strain must be >= 0");
+  if ((p.slow_inertial_number > 0) != (p.slow_strain > 0))
+    throw std::invalid_argument("a rate schedule needs both a slow inertial number and a slow strain > 0");
   if (!(p.eps_max > 0 && p.eps_max < 0.9)) throw std::invalid_argument("eps_max must be in (0, 0.9)");
   if (p.reverse && !(p.eps_end < p.eps_max)) throw std::invalid_argument("eps_end must be < eps_max");
   if (!(p.movement_increment >= 0)) throw std::invalid_argument("movement increment must be >= 0");
@@ -89,9 +94,10 @@ BiaxialRun::BiaxialRun(const Assembly& a, const std::vector<Contact>& history, c
   for (double r : a.radius) dsum += 2 * r;
   d_mean_ = dsum / static_cast<double>(a.size());
   rate_ = p.inertial_number * std::sqrt(p.p0 / 1.0) / d_mean_;  // rho = 1
+  slow_rate_ = p.slow_inertial_number * std::sqrt(p.p0 / 1.0) / d_mean_;
   std::sort(p_.snapshots_forward.begin(), p_.snapshots_forward.end());
   std::sort(p_.snapshots_reverse.begin(), p_.snapshots_reverse.end(), std::greater<double>());
-  apply_servo(sys_, kForward);
+  apply_servo(sys_, kForward, rate_now());
 }
 
 double BiaxialRun::eps11() const { return (L10_ - sys_.H()(0, 0)) / L10_; }
@@ -103,15 +109,51 @@ double BiaxialRun::q_over_p() const {
   return pm != 0 ? (s(0, 0) - s(1, 1)) / pm : 0.0;
 }
 
+namespace {
+// Length of the union of the intervals [a_k, b_k] (the slow stretches of one phase).
+double union_length(std::vector<std::pair<double, double>> iv) {
+  std::sort(iv.begin(), iv.end());
+  double total = 0, lo = 0, hi = -INFINITY;
+  for (const auto& [a, b] : iv) {
+    if (a > hi) { if (hi > lo) total += hi - lo; lo = a; hi = b; }
+    else hi = std::max(hi, b);
+  }
+  if (hi > lo) total += hi - lo;
+  return total;
+}
+}  // namespace
+
 long BiaxialRun::total_steps_estimate() const {
-  const double per = rate_ * sys_.dt();
-  return static_cast<long>((p_.eps_max + (p_.reverse ? p_.eps_max - p_.eps_end : 0)) / per);
+  const double fwd = p_.eps_max, rev = p_.reverse ? p_.eps_max - p_.eps_end : 0;
+  double slow = 0;
+  if (slow_rate_ > 0) {
+    std::vector<std::pair<double, double>> f, r;
+    for (double e : p_.snapshots_forward)
+      if (e <= p_.eps_max) f.emplace_back(std::max(0.0, e - p_.slow_strain), std::max(0.0, e));
+    if (p_.reverse)
+      for (double e : p_.snapshots_reverse)
+        if (e <= p_.eps_max && e >= p_.eps_end) r.emplace_back(e, std::min(p_.eps_max, e + p_.slow_strain));
+    slow = union_length(f) + union_length(r);
+  }
+  const double steps = (fwd + rev - slow) / (rate_ * sys_.dt()) + (slow > 0 ? slow / (slow_rate_ * sys_.dt()) : 0.0);
+  return static_cast<long>(steps);
 }
 
-void BiaxialRun::apply_servo(DemSystem& s, int phase) const {
+double BiaxialRun::rate_now() const {
+  if (!(slow_rate_ > 0)) return rate_;
+  const double e = eps11();
+  // slow within slow_strain before the next snapshot of this phase (and at it: the movements)
+  if (phase_ == kForward && next_fwd_ < p_.snapshots_forward.size())
+    return p_.snapshots_forward[next_fwd_] - e <= p_.slow_strain ? slow_rate_ : rate_;
+  if (phase_ == kReverse && next_rev_ < p_.snapshots_reverse.size())
+    return e - p_.snapshots_reverse[next_rev_] <= p_.slow_strain ? slow_rate_ : rate_;
+  return rate_;
+}
+
+void BiaxialRun::apply_servo(DemSystem& s, int phase, double rate) const {
   const double L1 = s.H()(0, 0);
   const double sign = phase == kForward ? -1.0 : 1.0;  // forward: width shrinks
-  const double L11 = sign * rate_ * L10_ / L1;           // constant engineering rate
+  const double L11 = sign * rate * L10_ / L1;            // constant engineering rate
   const double err = s.mean_stress() / p_.p0 - 1.0;
   // stiffness-scaled gain (PFC-style servo): fraction alpha of the error corrected per step
   const double L22 = -L11 + p_.servo_alpha * err / (p_.kappa * s.dt());
@@ -146,9 +188,11 @@ void BiaxialRun::take_snapshot(int phase) {
     const Mat2 H0 = c.H();
     double de = 0;
     long guard = 0;
-    const long limit = 10 * static_cast<long>(p_.movement_increment / (rate_ * c.dt())) + 10;
+    // at the rate the snapshot was reached at (the slow one under a schedule)
+    const double rate = rate_now();
+    const long limit = 10 * static_cast<long>(p_.movement_increment / (rate * c.dt())) + 10;
     while (de < p_.movement_increment) {
-      apply_servo(c, phase);
+      apply_servo(c, phase, rate);
       c.step();
       de = std::abs((L10_ - c.H()(0, 0)) / L10_ - e0);
       if (++guard > limit) throw std::runtime_error("movement increment did not complete");
@@ -244,7 +288,7 @@ void BiaxialRun::advance(long max_steps) {
       }
     }
     if (sys_.step_count() % p_.series_every == 0) sample();
-    apply_servo(sys_, phase_);
+    apply_servo(sys_, phase_, rate_now());
     sys_.step();
     const double err = std::abs(p_over_p0() - 1.0);
     ServoStats& st = phase_ == kForward ? fwd_ : rev_;
@@ -293,16 +337,17 @@ void get_contacts(const std::vector<char>& b, std::size_t& off, std::vector<Cont
 }  // namespace
 
 void BiaxialRun::serialize(std::vector<char>& o) const {
-  put<std::uint32_t>(o, 0x42495832u);  // "BIX2"
+  put<std::uint32_t>(o, 0x42495833u);  // "BIX3"
   // parameters (scalars, then the snapshot lists)
   put(o, p_.p0); put(o, p_.kappa); put(o, p_.kt_ratio); put(o, p_.mu); put(o, p_.inertial_number);
+  put(o, p_.slow_inertial_number); put(o, p_.slow_strain);
   put(o, p_.eps_max); put(o, p_.eps_end); put<std::uint8_t>(o, p_.reverse); put(o, p_.servo_alpha);
   put(o, p_.damping); put(o, p_.normal_damping_ratio); put(o, p_.dt_fraction); put(o, p_.dt); put(o, p_.skin);
   put_vec(o, p_.snapshots_forward); put_vec(o, p_.snapshots_reverse);
   put(o, p_.movement_increment); put(o, p_.series_every); put(o, p_.check_every);
   put(o, p_.max_overlap); put(o, p_.ke_limit); put(o, p_.servo_runaway);
   sys_.serialize(o);
-  put(o, phase_); put(o, L10_); put(o, L20_); put(o, rate_); put(o, d_mean_);
+  put(o, phase_); put(o, L10_); put(o, L20_); put(o, rate_); put(o, slow_rate_); put(o, d_mean_);
   put<std::uint64_t>(o, next_fwd_); put<std::uint64_t>(o, next_rev_); put(o, presettle_steps_);
   put(o, fwd_); put(o, rev_);
   put<std::uint64_t>(o, input_overlaps_.count); put(o, input_overlaps_.worst); put(o, input_overlaps_.i);
@@ -328,10 +373,15 @@ void BiaxialRun::serialize(std::vector<char>& o) const {
 void BiaxialRun::deserialize(const std::vector<char>& b, std::size_t& off) {
   std::uint32_t magic = 0;
   get(b, off, magic);
-  if (magic != 0x42495832u) throw std::runtime_error("not a biaxial state block (or one of an older version)");
+  // BIX2: the same block before the rate schedule existed (read as a run without one)
+  const bool schedule = magic == 0x42495833u;
+  if (!schedule && magic != 0x42495832u) throw std::runtime_error("not a biaxial state block (or one of an older version)");
   std::uint8_t rev = 0;
   get(b, off, p_.p0); get(b, off, p_.kappa); get(b, off, p_.kt_ratio); get(b, off, p_.mu);
-  get(b, off, p_.inertial_number); get(b, off, p_.eps_max); get(b, off, p_.eps_end); get(b, off, rev);
+  get(b, off, p_.inertial_number);
+  p_.slow_inertial_number = p_.slow_strain = 0;
+  if (schedule) { get(b, off, p_.slow_inertial_number); get(b, off, p_.slow_strain); }
+  get(b, off, p_.eps_max); get(b, off, p_.eps_end); get(b, off, rev);
   p_.reverse = rev != 0;
   get(b, off, p_.servo_alpha); get(b, off, p_.damping); get(b, off, p_.normal_damping_ratio);
   get(b, off, p_.dt_fraction); get(b, off, p_.dt); get(b, off, p_.skin);
@@ -340,7 +390,11 @@ void BiaxialRun::deserialize(const std::vector<char>& b, std::size_t& off) {
   get(b, off, p_.max_overlap); get(b, off, p_.ke_limit); get(b, off, p_.servo_runaway);
   sys_.deserialize(b, off);
   std::uint64_t nf = 0, nr = 0;
-  get(b, off, phase_); get(b, off, L10_); get(b, off, L20_); get(b, off, rate_); get(b, off, d_mean_);
+  get(b, off, phase_); get(b, off, L10_); get(b, off, L20_); get(b, off, rate_);
+  slow_rate_ = 0;
+  if (schedule) get(b, off, slow_rate_);
+  get(b, off, d_mean_);
+  if (!(slow_rate_ >= 0) || !(p_.slow_strain >= 0)) throw std::runtime_error("checkpoint corrupt (rate schedule)");
   get(b, off, nf); get(b, off, nr); get(b, off, presettle_steps_);
   next_fwd_ = nf;
   next_rev_ = nr;

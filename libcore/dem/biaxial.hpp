@@ -16,6 +16,11 @@
 // I = 1e-3 and alpha ~ 3 at I = 1e-2 (measured errors: README, Loading).
 // The cell update is H(t+dt) = (I + L dt) H (DemSystem), positions live in reduced coordinates.
 //
+// Rate schedule (optional): with slow_inertial_number > 0, the width is strained at the slow rate
+// over the last slow_strain of eps11 before every snapshot (and through its movement increment),
+// at the base rate elsewhere. The study records the contact network only at snapshots; the network
+// of a frictional packing is set by the rate it was last sheared at (README, "Speed against error
+// of the micro-structure": the rate schedule), so the fast stretches in between cost little.
 // Snapshots at prescribed eps11 (first step reaching the target). Movements: the state is copied
 // and the copy is loaded further (same phase direction, same servo) until |d eps11| >= d_eps;
 // displacement (unwrapped, total), rotation and dH are divided by the achieved d eps11. The main
@@ -47,6 +52,8 @@ struct BiaxialParams {
   double kt_ratio = 1.0;         // kt / kn
   double mu = 0.5;
   double inertial_number = 1e-3;
+  double slow_inertial_number = 0;  // rate schedule (see header): 0 = one rate throughout
+  double slow_strain = 0;           // eps11 before each snapshot loaded at the slow rate
   double eps_max = 0.30;         // end of the forward phase
   double eps_end = 0.01;         // end of the reverse phase
   bool reverse = true;           // run the reverse phase
@@ -96,12 +103,14 @@ class BiaxialRun {
 
   double eps11() const;
   double eps22() const;
-  double rate() const { return rate_; }
+  double rate() const { return rate_; }            // base strain rate, 1/time
+  double slow_rate() const { return slow_rate_; }  // before snapshots (0: no schedule)
+  double rate_now() const;                          // the rate of the next step
   double dt() const { return sys_.dt(); }
   long step() const { return sys_.step_count(); }
   double p_over_p0() const { return sys_.mean_stress() / p_.p0; }
   double q_over_p() const;
-  long total_steps_estimate() const;  // forward + reverse steps of the whole run
+  long total_steps_estimate() const;  // forward + reverse steps of the whole run (schedule included)
   const DemSystem& system() const { return sys_; }
   const BiaxialParams& params() const { return p_; }
   const std::vector<Snapshot>& frames() const { return frames_; }
@@ -116,7 +125,7 @@ class BiaxialRun {
   void deserialize(const std::vector<char>& buf, std::size_t& off);
 
  private:
-  void apply_servo(DemSystem& s, int phase) const;
+  void apply_servo(DemSystem& s, int phase, double rate) const;
   void take_snapshot(int phase);
   void sample();
   void check_guards() const;
@@ -125,7 +134,7 @@ class BiaxialRun {
   BiaxialParams p_;
   DemSystem sys_;
   int phase_ = kForward;
-  double L10_ = 0, L20_ = 0, rate_ = 0, d_mean_ = 0;
+  double L10_ = 0, L20_ = 0, rate_ = 0, slow_rate_ = 0, d_mean_ = 0;
   std::size_t next_fwd_ = 0, next_rev_ = 0;
   long presettle_steps_ = 0;
   DemSystem::OverlapCensus input_overlaps_;

@@ -9,7 +9,8 @@
 # against the reference's own specimen-to-specimen KL (the noise floor). Prints Markdown tables,
 # writes a JSON and an SVG figure.
 #   usage: tests/bench/micro_speed_error.sh BUILD_DIR WORK_DIR [K=4] [JOBS=2]
-#   SETTINGS="I=1e-3|I=1e-4,dt=0.14|...|I=3e-5"  (keys I, dt, damping, kappa; the last is the reference)
+#   SETTINGS="I=1e-3|I=1e-4,dt=0.14|...|I=3e-5"  (keys I, dt, damping, kappa, slow=I_SLOW:PERCENT for
+#   the rate schedule of biaxial-load --slow-inertial-number/--slow-strain; the last is the reference)
 # WORK_DIR is kept: finished runs are skipped and an interrupted run resumes (biaxial-load --resume),
 # so the sweep can be extended (more specimens, more settings) without recomputing.
 set -euo pipefail
@@ -24,12 +25,13 @@ HERE=$(cd "$(dirname "$0")" && pwd)
 SNAPS=0,20,21,22,23,24,25,26,27,28,29,30
 
 flags() {  # "I=1e-4,dt=0.14" -> biaxial-load options
-  local out="" kv
+  local out="" kv v
   IFS=',' read -ra kv <<< "$1"
   for x in "${kv[@]}"; do
     case ${x%%=*} in
       I) out+=" --inertial-number ${x#*=}" ;; dt) out+=" --dt-fraction ${x#*=}" ;;
       damping) out+=" --damping ${x#*=}" ;; kappa) out+=" --kappa ${x#*=}" ;;
+      slow) v=${x#*=}; out+=" --slow-inertial-number ${v%%:*} --slow-strain ${v#*:}" ;;
       *) echo "micro_speed_error.sh: unknown setting key '${x%%=*}' in '$1'" >&2; exit 2 ;;
     esac
   done

@@ -92,6 +92,74 @@ TEST_CASE("servo holds the mean stress under imposed eps11") {
   CHECK(f1.cell_rate(0, 0) == Approx(-run.initial_edges()[0]).epsilon(1e-6));
 }
 
+TEST_CASE("rate schedule: slow over slow_strain before each snapshot, base rate elsewhere") {
+  const auto& l = specimen("loose");
+  BiaxialParams p = fast_params();
+  p.eps_max = 0.012;
+  p.eps_end = 0.004;
+  p.snapshots_forward = {0, 0.01};
+  p.snapshots_reverse = {0.005};
+  p.slow_inertial_number = 2e-4;  // 5x slower than the base 1e-3
+  p.slow_strain = 0.002;
+  BiaxialRun run(l.assembly, l.contacts, p);
+  CHECK(run.slow_rate() == Approx(run.rate() / 5).epsilon(1e-12));
+  // the engineering rate is constant on each stretch, so the snapshot times follow by hand:
+  // forward 0 -> 0.008 fast, 0.008 -> 0.010 slow; reverse 0.012 -> 0.007 fast, 0.007 -> 0.005 slow
+  const double r = run.rate(), rs = run.slow_rate();
+  // steps: fast strain 0.008 + 0.002 (0.010 -> 0.012) + 0.005 + 0.001 (0.005 -> 0.004), slow 0.004
+  const double steps = (0.016 / r + 0.004 / rs) / run.dt();
+  CHECK(static_cast<double>(run.total_steps_estimate()) == Approx(steps).epsilon(1e-9));
+  CHECK(run.rate_now() == r);  // eps11 = 0: the snapshot at 0 is taken before any step
+  long steps_done = 0;
+  while (!run.finished()) {
+    const long before = run.step();
+    run.advance(50);
+    steps_done += run.step() - before;
+  }
+  CHECK(static_cast<double>(steps_done) == Approx(steps).epsilon(2e-3));  // first step past each target
+  REQUIRE(run.frames().size() == 3);
+  const auto& f1 = run.frames()[1];
+  CHECK(f1.time == Approx(0.008 / r + 0.002 / rs).epsilon(1e-3));
+  const auto& f2 = run.frames()[2];
+  CHECK(f2.time == Approx(0.010 / r + 0.002 / rs + 0.002 / r + 0.005 / r + 0.002 / rs).epsilon(1e-3));
+  CHECK(f2.movement_increment == Approx(1e-4).epsilon(0.02));
+  // movements at the slow rate: the branch's cell rate per strain is the same (-L1_0), and the run
+  // reached the snapshot at the slow rate
+  CHECK(f1.cell_rate(0, 0) == Approx(-run.initial_edges()[0]).epsilon(1e-6));
+  // inconsistent schedules are refused
+  BiaxialParams bad = p;
+  bad.slow_strain = 0;
+  CHECK_THROWS_AS(BiaxialRun(l.assembly, l.contacts, bad), std::invalid_argument);
+  bad = p;
+  bad.slow_inertial_number = -1;
+  CHECK_THROWS_AS(BiaxialRun(l.assembly, l.contacts, bad), std::invalid_argument);
+}
+
+TEST_CASE("rate schedule: a run resumes from a state inside a slow stretch to identical bytes") {
+  const auto& l = specimen("loose");
+  BiaxialParams p = fast_params();
+  p.eps_max = 0.006;
+  p.reverse = false;
+  p.snapshots_forward = {0, 0.006};
+  p.slow_inertial_number = 3e-4;
+  p.slow_strain = 0.004;
+  BiaxialRun a(l.assembly, l.contacts, p);
+  while (a.eps11() < 0.003) a.advance(100);  // inside the slow stretch 0.002 .. 0.006
+  REQUIRE(a.rate_now() == a.slow_rate());
+  std::vector<char> mid;
+  a.serialize(mid);
+  while (!a.finished()) a.advance(5000);
+  BiaxialRun b;
+  std::size_t off = 0;
+  b.deserialize(mid, off);
+  CHECK(b.rate_now() == b.slow_rate());
+  while (!b.finished()) b.advance(3000);
+  std::vector<char> ba, bb;
+  a.serialize(ba);
+  b.serialize(bb);
+  CHECK(ba == bb);
+}
+
 TEST_CASE("dense softens and dilates - loose does not - q/p changes sign after reversal") {
   const auto& d = specimen("dense");
   const auto& l = specimen("loose");

@@ -51,6 +51,11 @@ expect 2 '^biaxial-load: --snapshots-forward: must be a finite number in \[0, 90
   -- "$B/biaxial-load" -q "$a" -o "$T/t.h5" --snapshots-forward nan
 expect 2 '^biaxial-load: --snapshots-forward: 5 lies beyond --eps-max 3 \(never reached\)$' \
   -- "$B/biaxial-load" -q "$a" -o "$T/t.h5" --eps-max 3 --snapshots-forward 0,5
+# ---- the rate schedule: both halves or neither
+expect 2 '^biaxial-load: --slow-inertial-number and --slow-strain go together \(a rate schedule needs both > 0\)$' \
+  -- "$B/biaxial-load" -q "$a" -o "$T/t.h5" --slow-inertial-number 1e-4
+expect 2 '^biaxial-load: --slow-inertial-number: 1e-09 is below 1e-7 \(the range of -I\)$' \
+  -- "$B/biaxial-load" -q "$a" -o "$T/t.h5" --slow-inertial-number 1e-9 --slow-strain 0.2
 expect 2 '^entropy-estimate: --snapshots: range 5-2 runs backwards \(write the smaller index first\)$' \
   -- "$B/entropy-estimate" -q --study "$m" --snapshots 5-2 -o "$T/e.json"
 expect 2 '^entropy-estimate: --snapshots: frame 99 does not exist \(frames 0\.\.3\)$' \

@@ -43,7 +43,7 @@ int main(int argc, char** argv) {
   using gran::cli::kOpenLow;
   std::string in, out;
   gran::dem::BiaxialParams p;
-  double eps_max_pct = 30, eps_end_pct = 1, ckpt_minutes = 5;
+  double eps_max_pct = 30, eps_end_pct = 1, ckpt_minutes = 5, slow_strain_pct = 0;
   bool no_reverse = false, resume = false, restart = false;
   std::string author;
   std::vector<double> snaps_f, snaps_r;
@@ -68,6 +68,12 @@ int main(int argc, char** argv) {
         app.add_option("--author", author, "H5MD author of the trajectory (/h5md/author@name; default: the input's)");
         app.add_option("-I,--inertial-number", p.inertial_number, "inertial number I of the width strain rate")
             ->check(Real(1e-7, 1.0))->default_val(1e-3);
+        app.add_option("--slow-inertial-number", p.slow_inertial_number,
+                       "rate schedule: inertial number over the last --slow-strain before every snapshot and through "
+                       "its movement increment, -I elsewhere (0 = none; README, Speed against error of the micro-structure)")
+            ->check(Real(0, 1.0))->default_val(0.0);
+        app.add_option("--slow-strain", slow_strain_pct, "rate schedule: eps11 loaded at --slow-inertial-number before each snapshot, percent")
+            ->check(Real(0, 90.0))->default_val(0.0);
         opt_kappa = app.add_option("--kappa", p.kappa, "kn / p0 (default: the assembly's, else 1e4)")
                         ->check(Real(0, 1e9, kOpenLow));
         app.add_option("--kt-ratio", p.kt_ratio, "kt / kn")->check(Real(0, 100))->default_val(1.0);
@@ -143,6 +149,18 @@ int main(int argc, char** argv) {
             p.kappa = a.parameters["gen-assembly"]["kappa"].get<double>();
           if (!(p.kappa > 0 && p.kappa <= 1e9))
             throw gran::DataError(in, "gen-assembly kappa " + gran::cli::format_number(p.kappa) + " is not in (0, 1e9]: give --kappa");
+        }
+        if ((p.slow_inertial_number > 0) != (slow_strain_pct > 0))
+          throw gran::UsageError("--slow-inertial-number and --slow-strain go together (a rate schedule needs both > 0)");
+        if (p.slow_inertial_number > 0 && p.slow_inertial_number < 1e-7)
+          throw gran::UsageError("--slow-inertial-number: " + gran::cli::format_number(p.slow_inertial_number) +
+                                 " is below 1e-7 (the range of -I)");
+        p.slow_strain = slow_strain_pct / 100;
+        // without a schedule the recorded options stay those of a one-rate run (same bytes as before
+        // the schedule existed)
+        if (!(p.slow_inertial_number > 0)) {
+          opts.erase("slow-inertial-number");
+          opts.erase("slow-strain");
         }
         p.eps_max = eps_max_pct / 100;
         p.eps_end = eps_end_pct / 100;
@@ -254,6 +272,11 @@ int main(int argc, char** argv) {
         const auto& sr = run.servo_stats(gran::kReverse);
         const auto& sys = run.system();
         par["strain_rate"] = run.rate();
+        if (run.slow_rate() > 0) {
+          par["strain_rate_slow"] = run.slow_rate();
+          par["rate_schedule"] = "strain rate of --slow-inertial-number over the last --slow-strain of eps11 before every "
+                                 "snapshot and through its movement increment, of -I elsewhere";
+        }
         par["dt"] = run.dt();
         par["kn"] = sys.params().law.kn;
         par["kt"] = sys.params().law.kt;
