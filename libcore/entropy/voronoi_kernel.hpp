@@ -4,7 +4,9 @@
 // Epick_d (CGAL 5.5) has static filters in 2-D only: above it every predicate runs in interval
 // arithmetic (rounding-mode switches) before the exact Mpzf fallback. Here the determinant is first
 // evaluated in plain doubles with a forward error bound; when |det| exceeds the bound its sign is
-// the exact sign, otherwise the call goes to Epick_d's own predicate unchanged. A predicate's sign
+// the exact sign; where it does not, a determinant that mirror images make exactly zero is
+// recognised as such (parallel_pairs, below), and otherwise the call goes to Epick_d's own
+// predicate unchanged. A predicate's sign
 // is a property of the input, not of how it is computed, so the triangulation (and every cell
 // volume) is the one Epick_d alone builds, bit for bit: only the cost changes.
 //
@@ -64,6 +66,37 @@ int certified_sign(const double (&a)[N][N], const double (&abs_a)[N][N]) {
   return det > bound ? 1 : det < -bound ? -1 : 0;
 }
 
+// Exactly zero by symmetry (the case the filter cannot certify and Epick_d then evaluates in Mpzf
+// arithmetic): k points whose affine hull is smaller than k - 1 because two of its pairs {a, b},
+// {c, d} each differ in one coordinate j alone, the same j, so b - a and d - c are both parallel
+// to e_j. The mirror images of the clipping make such sets: a point and its image across a face
+// x_j = c differ in x_j alone. lifted: the points taken as (x, |x|^2) (the in-sphere test), whose
+// pair difference is (b_j - a_j) (e_j, a_j + b_j): parallel when the two pairs also have the same
+// exact sum a_j + b_j (compared as TwoSum's s + e, which represents it exactly), as images across
+// one face do (x -> -x across 0; x -> 2 - x across 1 wherever that difference is exact). Then the
+// determinant is 0 as a real number, which is the exact predicate's answer, so returning it
+// changes no sign (the degenerate cases are then CGAL's symbolic perturbation, as before).
+template <int D, int K>
+bool parallel_pairs(const double* const (&p)[K], bool lifted) {
+  struct Key { int j; double s, e; };
+  Key seen[K * (K - 1) / 2];
+  int n = 0;
+  for (int a = 0; a < K; ++a)
+    for (int b = a + 1; b < K; ++b) {
+      int differ = -1, count = 0;
+      for (int j = 0; j < D; ++j)
+        if (p[a][j] != p[b][j]) { differ = j; ++count; }
+      if (count != 1) continue;
+      const double x = p[a][differ], y = p[b][differ];
+      const double s = x + y, yv = s - x, xv = s - yv, e = (x - xv) + (y - yv);  // TwoSum: s + e = x + y exactly
+      if (!std::isfinite(s) || !std::isfinite(e)) continue;
+      for (int t = 0; t < n; ++t)
+        if (seen[t].j == differ && (!lifted || (seen[t].s == s && seen[t].e == e))) return true;
+      seen[n++] = {differ, s, e};
+    }
+  return false;
+}
+
 template <int D>
 struct FilteredEpick : CGAL::Epick_d<CGAL::Dimension_tag<D>> {
   using Base = CGAL::Epick_d<CGAL::Dimension_tag<D>>;
@@ -88,6 +121,10 @@ struct FilteredEpick : CGAL::Epick_d<CGAL::Dimension_tag<D>> {
       }
       const int s = certified_sign<D>(a, b);
       if (s != 0) return s > 0 ? CGAL::POSITIVE : CGAL::NEGATIVE;
+      const double* pts[D + 1];
+      Iter it = first;
+      for (int i = 0; i <= D; ++i, ++it) pts[i] = coords(*it);
+      if (parallel_pairs<D, D + 1>(pts, false)) return CGAL::ZERO;
       return exact(first, e);
     }
   };
@@ -111,7 +148,14 @@ struct FilteredEpick : CGAL::Epick_d<CGAL::Dimension_tag<D>> {
         a[i][D] = b[i][D] = s2;
       }
       int s = certified_sign<D + 1>(a, b);
-      if (s == 0) return exact(f, e, q);
+      if (s == 0) {
+        const double* pts[D + 2];
+        Iter jt = f;
+        for (int i = 0; i <= D; ++i, ++jt) pts[i] = coords(*jt);
+        pts[D + 1] = c;
+        if (parallel_pairs<D, D + 2>(pts, true)) return CGAL::ON_ORIENTED_BOUNDARY;
+        return exact(f, e, q);
+      }
       if (D % 2) s = -s;
       return s > 0 ? CGAL::ON_POSITIVE_SIDE : CGAL::ON_NEGATIVE_SIDE;
     }

@@ -241,11 +241,16 @@ static void same_signs_as_epick(std::uint64_t seed) {
       c[j] = s;
       pool.emplace_back(c, c + D);
     }
+  // and their images across x_1 = 1 (2 - x: exact for about half of them, as the clipping's are)
   for (int i = 0; i < 40; ++i) {
     double c[D];
     for (int j = 0; j < D; ++j) c[j] = r.uniform();
     pool.emplace_back(c, c + D);
     c[0] = -c[0];
+    pool.emplace_back(c, c + D);
+    if (i % 2) continue;
+    c[0] = -c[0];
+    c[1] = 2 - c[1];
     pool.emplace_back(c, c + D);
   }
   int agree = 0, degenerate = 0;
@@ -260,6 +265,41 @@ static void same_signs_as_epick(std::uint64_t seed) {
   }
   CHECK(agree == 4000);
   CHECK(degenerate > 100);  // the degenerate cases were exercised
+}
+
+TEST_CASE("Voronoi kernel: exact zeros proved by two parallel pairs (mirror images)", "[voronoi]") {
+  using gran::entropy::detail::parallel_pairs;
+  // pairs differing in x_0 alone: a, b (images across x_0 = 0) and c, d (not images: sum 1.4)
+  const double a[3] = {0.3, 0.2, 0.1}, b[3] = {-0.3, 0.2, 0.1}, c[3] = {0.5, 0.6, 0.7}, d[3] = {0.9, 0.6, 0.7};
+  const double e[3] = {0.4, 0.8, 0.25}, f[3] = {0.4, -0.8, 0.25};  // a pair on x_1 instead
+  const double g[3] = {0.1, 0.6, 0.7}, h[3] = {-0.1, 0.6, 0.7};    // another image pair across x_0 = 0
+  const double* abcd[4] = {a, b, c, d};
+  const double* abef[4] = {a, b, e, f};
+  const double* abgh[5] = {a, b, g, h, c};
+  CHECK(parallel_pairs<3, 4>(abcd, false));   // b - a and d - c both along e_0: coplanar
+  CHECK(!parallel_pairs<3, 4>(abcd, true));   // lifted: sums 0 and 1.4 differ
+  CHECK(!parallel_pairs<3, 4>(abef, false));  // along e_0 and e_1: no proof
+  CHECK(parallel_pairs<3, 5>(abgh, true));    // two pairs across x_0 = 0: cospherical
+  // across x_0 = 1: 2 - 0.75 and 2 - 0.625 are exact (sum 2); 2 - 0.1 rounds, so 0.1 + fl(2 - 0.1)
+  // is not 2 although its floating-point sum is: only the exact sum (TwoSum) may decide
+  const double p[3] = {0.75, 0.3, 0.3}, pi[3] = {2 - 0.75, 0.3, 0.3}, q[3] = {0.625, 0.9, 0.1}, qi[3] = {2 - 0.625, 0.9, 0.1};
+  const double s[3] = {0.1, 0.5, 0.5}, si[3] = {2 - 0.1, 0.5, 0.5};
+  const double* pq[5] = {p, pi, q, qi, a};
+  const double* ps[5] = {p, pi, s, si, a};
+  CHECK(parallel_pairs<3, 5>(pq, true));
+  CHECK(0.1 + (2 - 0.1) == 2.0);
+  CHECK(!parallel_pairs<3, 5>(ps, true));
+  // every proof is the exact predicate's zero (Epick_d, exact)
+  using E = CGAL::Epick_d<CGAL::Dimension_tag<3>>;
+  using P = E::Point_d;
+  const E k(3);
+  auto pt = [](const double* x) { return P(x, x + 3); };
+  const std::array<P, 4> tet{pt(a), pt(b), pt(g), pt(c)};
+  CHECK(k.side_of_oriented_sphere_d_object()(tet.begin(), tet.end(), pt(h)) == CGAL::ON_ORIENTED_BOUNDARY);
+  const std::array<P, 4> flat{pt(a), pt(b), pt(c), pt(d)};
+  CHECK(k.orientation_d_object()(flat.begin(), flat.end()) == CGAL::ZERO);
+  const std::array<P, 4> tet2{pt(p), pt(pi), pt(q), pt(a)};
+  CHECK(k.side_of_oriented_sphere_d_object()(tet2.begin(), tet2.end(), pt(qi)) == CGAL::ON_ORIENTED_BOUNDARY);
 }
 
 TEST_CASE("Voronoi kernel filter: the same orientation and in-sphere signs as Epick_d", "[voronoi]") {
