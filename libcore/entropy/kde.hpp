@@ -52,6 +52,19 @@ namespace gran::entropy {
 // KernSmooth::dpik(x, scalest="minim", level=2, gridsize=401): the 1-D plug-in bandwidth.
 double dpik(const Eigen::VectorXd& x);
 
+// p's leave-one-out term sum_i ln fhat_{-i}(x_i) under its bandwidth matrix: kde_entropy's sum,
+// which is also the first term of kde_kl(X, ...) with that bandwidth. A caller that asks for both
+// (the kde family: the estimate and its KL; the CI replicates, where the KL's p subsample of
+// replicate r is the entropy's of replicate r + 1, their seeds being seed + 1 + r and seed + (r + 1))
+// may pass a cache: kde_entropy puts the term, kde_kl takes it for the same sample, box and
+// bandwidth (compared exactly, so a hit is what the sum gives; reference_cache.hpp).
+struct KdeLooTerm {
+  double sum = 0;
+  bool binned = false;
+  std::size_t fallback = 0, isolated = 0;
+};
+using KdeLooCache = ReferenceCache<KdeLooTerm>;
+
 struct KdeOptions {
   enum class Eval { automatic, binned, exact };
   Eval eval = Eval::automatic;
@@ -71,6 +84,7 @@ struct KdeOptions {
   // the rows of p (and q) are known distinct: a CI replicate (subsample) of samples that passed the
   // tie check, which is then skipped (refuse_degenerate); the results are the same
   bool rows_distinct = false;
+  KdeLooCache* loo_cache = nullptr;  // p's leave-one-out terms (KdeLooTerm); nullptr: none kept
 };
 
 struct KdeResult {

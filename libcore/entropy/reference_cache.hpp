@@ -26,8 +26,10 @@ class ReferenceCache {
     std::lock_guard<std::mutex> lock(mu_);
     for (const Entry& e : entries_)
       if (e.hash == h && e.key == k && e.Y.rows() == Y.rows() && e.Y.cols() == Y.cols() &&
-          std::memcmp(e.Y.data(), Y.data(), sizeof(double) * std::size_t(Y.size())) == 0)
+          std::memcmp(e.Y.data(), Y.data(), sizeof(double) * std::size_t(Y.size())) == 0) {
+        ++hits_;
         return e.value;
+      }
     return nullptr;
   }
   void put(const Samples& Y, const Box& box, const std::vector<double>& options, std::shared_ptr<const T> value) {
@@ -39,6 +41,7 @@ class ReferenceCache {
     entries_.push_back(Entry{h, Y, std::move(k), std::move(value)});
   }
   std::size_t size() const { std::lock_guard<std::mutex> lock(mu_); return entries_.size(); }
+  std::size_t hits() const { std::lock_guard<std::mutex> lock(mu_); return hits_; }  // get()s answered
 
  private:
   struct Entry {
@@ -66,6 +69,7 @@ class ReferenceCache {
     return h;
   }
   std::size_t capacity_;
+  mutable std::size_t hits_ = 0;
   mutable std::mutex mu_;
   std::vector<Entry> entries_;
 };

@@ -406,3 +406,38 @@ TEST_CASE("KDE q^cs bandwidth cache: owned by the caller, the same values as a f
   CHECK(cache.size() == 2);
   CHECK(wider.hq > kde_kl(p1, q, Box::open(2), {}, &cache).hq);
 }
+
+TEST_CASE("KDE leave-one-out cache: kde_kl takes kde_entropy's p term, the same bytes as its own sum", "[kde]") {
+  // open 2-D (binned), bounded 1-D (reflected, binned) and heavy-tailed 1-D (exact sums, 1-NN guard)
+  Box bounded = Box::open(1);
+  bounded.axes[0] = {0, 1, Axis::Kind::bounded};
+  const std::vector<std::pair<Samples, Box>> cases{{normal(800, 2, 41), Box::open(2)},
+                                                   {uniform(600, 1, 42), bounded},
+                                                   {cauchy(400, 43), Box::open(1)}};
+  for (const auto& [p, box] : cases) {
+    const Samples q = p.array() * 0.9 + 0.05;  // inside the bounded case's [0, 1] too
+    KdeLooCache cache(4);
+    KdeOptions o;
+    o.loo_cache = &cache;
+    const KdeResult h = kde_entropy(p, box, o);
+    CHECK(cache.size() == 1);
+    KdeOptions given;
+    given.H = h.H;
+    const KdeResult fresh = kde_kl(p, q, box, given);
+    given.loo_cache = &cache;
+    const KdeResult kept = kde_kl(p, q, box, given);
+    CHECK(cache.hits() == 1);
+    CHECK(kept.value == fresh.value);  // bit for bit
+    CHECK(kept.binned == fresh.binned);
+    CHECK(kept.fallback_points == fresh.fallback_points);
+    CHECK(kept.isolated_points == fresh.isolated_points);
+    // another bandwidth or another sample is not the cached term
+    given.H = h.H * 1.21;
+    CHECK(kde_kl(p, q, box, given).value != kept.value);
+    Samples p2 = p;
+    p2(0, 0) *= 0.5;
+    given.H = h.H;
+    kde_kl(p2, q, box, given);
+    CHECK(cache.hits() == 1);
+  }
+}

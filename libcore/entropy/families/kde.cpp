@@ -2,6 +2,7 @@
 #include "entropy/family.hpp"
 #include "entropy/kde.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 
@@ -16,6 +17,10 @@ void estimate(const FamilyInput& in, EstimateRecord& r, FamilyRun& f) {
   const int d = int(X.cols());
   KdeOptions base;
   if (spec.kde_hpi) base.selector = KdeOptions::Selector::hpi;
+  // p's leave-one-out sums, shared by the entropy and the KL of this record and of its CI
+  // replicates (kde.hpp, KdeLooTerm): the estimate, then the B entropy replicates
+  const auto loo = std::make_shared<KdeLooCache>(std::size_t(std::max(spec.bootstrap, 0)) + 1);
+  base.loo_cache = loo.get();
   const auto k = kde_entropy(X, box, base);
   std::ostringstream note;
   note << k.selector << "; h(whitened) " << k.h << (k.binned ? "; binned" : "; exact")
@@ -43,22 +48,24 @@ void estimate(const FamilyInput& in, EstimateRecord& r, FamilyRun& f) {
   KdeOptions rep = base;
   rep.rows_distinct = true;
   if (spec.kde_ci_reselect) {
-    f.h = [box, rep](const Samples& S) { return kde_entropy(S, box, rep).value; };
-    f.kl = [box, rep](const Samples& P, const Samples& Q) { return kde_kl(P, Q, box, rep).value; };
+    f.h = [box, rep, loo](const Samples& S) { return kde_entropy(S, box, rep).value; };
+    f.kl = [box, rep, loo](const Samples& P, const Samples& Q) { return kde_kl(P, Q, box, rep).value; };
   } else {
     // CI replicates keep the full-sample bandwidths (whitened units), rescaled to the
     // subsample size by the AMISE rate h ~ n^(-1/(d+4)) (ESTIMATORS.md, "Confidence intervals")
     const double n0 = double(X.rows()), m0 = Y ? double(Y->rows()) : 1, e = -2.0 / (d + 4);
     const Eigen::MatrixXd Hp = k.H, Hq = kl.Hq;
-    f.h = [box, Hp, n0, e](const Samples& S) {
+    f.h = [box, Hp, n0, e, loo](const Samples& S) {
       KdeOptions o;
       o.rows_distinct = true;
+      o.loo_cache = loo.get();
       o.H = Hp * std::pow(double(S.rows()) / n0, e);
       return kde_entropy(S, box, o).value;
     };
-    f.kl = [box, Hp, Hq, n0, m0, e](const Samples& P, const Samples& Q) {
+    f.kl = [box, Hp, Hq, n0, m0, e, loo](const Samples& P, const Samples& Q) {
       KdeOptions o;
       o.rows_distinct = true;
+      o.loo_cache = loo.get();
       o.H = Hp * std::pow(double(P.rows()) / n0, e);
       o.Hq = Hq * std::pow(double(Q.rows()) / m0, e);
       return kde_kl(P, Q, box, o).value;
