@@ -174,6 +174,24 @@ Whitening whitening_of(const Samples& X, const Box& box, const KnnOptions& opt, 
   return w;
 }
 
+// What rho_k depends on besides the sample and the box: k, the search, the whitening and (leave-
+// specimen-out) the labels
+std::vector<double> rho_key(const KnnOptions& opt, const std::vector<std::uint32_t>* groups) {
+  std::vector<double> key{double(opt.k), double(opt.whiten), double(opt.tree_1d), groups ? 1.0 : 0.0};
+  if (groups) key.insert(key.end(), groups->begin(), groups->end());
+  return key;
+}
+
+std::shared_ptr<const std::vector<double>> cached_rho(const Samples& X, const Box& box, const KnnOptions& opt,
+                                                      const std::vector<std::uint32_t>* groups) {
+  return opt.rho_cache ? opt.rho_cache->get(X, box, rho_key(opt, groups)) : nullptr;
+}
+
+void keep_rho(const Samples& X, const Box& box, const KnnOptions& opt, const std::vector<std::uint32_t>* groups,
+              std::vector<double>&& rho2) {
+  if (opt.rho_cache) opt.rho_cache->put(X, box, rho_key(opt, groups), std::make_shared<const std::vector<double>>(std::move(rho2)));
+}
+
 }  // namespace
 
 KnnResult knn_entropy(const Samples& X, const Box& box, const KnnOptions& opt, const std::vector<std::uint32_t>& groups) {
@@ -190,6 +208,7 @@ KnnResult knn_entropy(const Samples& X, const Box& box, const KnnOptions& opt, c
   std::sort(labels.begin(), labels.end());
   labels.erase(std::unique(labels.begin(), labels.end()), labels.end());
   double sum = 0;
+  std::vector<double> rho2(opt.rho_cache ? n : 0);
   for (std::uint32_t g : labels) {
     std::size_t n_other = 0;
     const Samples A = others(Z, groups, g, zbox, n_other);
@@ -202,8 +221,10 @@ KnnResult knn_entropy(const Samples& X, const Box& box, const KnnOptions& opt, c
       const double dk2 = kth.of_point(x.data());
       if (!(dk2 > 0)) throw EntropyError(std::string(who) + ": zero k-NN distance (a row repeated in another specimen)");
       sum += c + 0.5 * d * std::log(dk2);
+      if (opt.rho_cache) rho2[i] = dk2;
     }
   }
+  keep_rho(X, box, opt, &groups, std::move(rho2));
   KnnResult r;
   r.n = n; r.k = opt.k;
   r.value = sum / double(n) - digamma(double(k)) + log_unit_ball_volume(d) + w.log_det;
@@ -226,17 +247,23 @@ KnnResult wkv_kl(const Samples& X, const Samples& Y, const Box& box, const KnnOp
   std::sort(labels.begin(), labels.end());
   labels.erase(std::unique(labels.begin(), labels.end()), labels.end());
   const bool sorted = d == 1 && !opt.tree_1d;
+  const auto kept = cached_rho(X, box, opt, &gx);  // knn_entropy's rho_k^2 of this sample
   double sum = 0;
   for (std::uint32_t g : labels) {
     std::size_t n_other = 0, m_other = 0;
-    const Samples AX = others(ZX, gx, g, zbox, n_other), AY = others(ZY, gy, g, zbox, m_other);
+    Samples AX;
+    if (kept) n_other = std::size_t(std::count_if(gx.begin(), gx.end(), [g](std::uint32_t v) { return v != g; }));
+    else AX = others(ZX, gx, g, zbox, n_other);
+    const Samples AY = others(ZY, gy, g, zbox, m_other);
     if (n_other < k || m_other < k) throw EntropyError(std::string(who) + ": fewer than k rows of p or q outside a specimen");
-    KthNeighbour rho(AX, k, sorted), nu(AY, k, sorted);
+    std::unique_ptr<KthNeighbour> rho;
+    if (!kept) rho = std::make_unique<KthNeighbour>(AX, k, sorted);
+    KthNeighbour nu(AY, k, sorted);
     const double c = std::log(double(m_other) / double(n_other));
     for (std::size_t i = 0; i < n; ++i) {
       if (gx[i] != g) continue;
       const Eigen::RowVectorXd x = QX.row(Eigen::Index(i));
-      const double r2 = rho.of_point(x.data()), v2 = nu.of_point(x.data());
+      const double r2 = kept ? (*kept)[i] : rho->of_point(x.data()), v2 = nu.of_point(x.data());
       if (!(r2 > 0) || !(v2 > 0)) throw EntropyError(std::string(who) + ": zero k-NN distance (a row repeated in another specimen)");
       sum += 0.5 * d * (std::log(v2) - std::log(r2)) + c;
     }
@@ -260,11 +287,14 @@ KnnResult knn_entropy(const Samples& X, const Box& box, const KnnOptions& opt) {
   const std::size_t k = std::size_t(opt.k);
   double sum_log = 0;
   KthNeighbour kth(A, k, d == 1 && !opt.tree_1d);
+  std::vector<double> rho2(opt.rho_cache ? n : 0);
   for (std::size_t i = 0; i < n; ++i) {
     const double dk2 = kth.of_row(A, i);
     if (!(dk2 > 0)) throw EntropyError("kNN entropy: zero k-NN distance after whitening (near-tied data)");
     sum_log += 0.5 * std::log(dk2);
+    if (opt.rho_cache) rho2[i] = dk2;
   }
+  keep_rho(X, box, opt, nullptr, std::move(rho2));
   KnnResult r;
   r.n = n; r.k = opt.k;
   r.value = digamma(double(n)) - digamma(double(k)) + log_unit_ball_volume(d) + d * sum_log / double(n) + w.log_det;
@@ -283,7 +313,9 @@ KnnResult wkv_kl(const Samples& X, const Samples& Y, const Box& box, const KnnOp
   const Samples AX = with_images(ZX, zbox, n0), AY = with_images(ZY, zbox, m0);
   const std::size_t k = std::size_t(opt.k);
   const bool sorted = d == 1 && !opt.tree_1d;
-  KthNeighbour rho(AX, k, sorted);  // p's own k-th neighbour
+  const auto kept = cached_rho(X, box, opt, nullptr);  // knn_entropy's rho_k^2 of this sample
+  std::unique_ptr<KthNeighbour> rho;  // p's own k-th neighbour (when not kept)
+  if (!kept) rho = std::make_unique<KthNeighbour>(AX, k, sorted);
   std::unique_ptr<Sorted1D> sy;
   std::unique_ptr<detail::KdTree> ty;
   if (sorted) sy = std::make_unique<Sorted1D>(AY);
@@ -295,8 +327,9 @@ KnnResult wkv_kl(const Samples& X, const Samples& Y, const Box& box, const KnnOp
   double s = 0, s_logm = 0;
   KnnResult r;
   r.n = n; r.m = m; r.k = opt.k;
+  std::vector<double> xrow(static_cast<std::size_t>(d));
   for (std::size_t i = 0; i < n; ++i) {
-    const double rho2 = rho.of_row(AX, i);
+    const double rho2 = kept ? (*kept)[i] : rho->of_row(AX, i);
     double nu2 = 0;
     std::size_t coinc = 0;  // q points that are this p point (p pooled into q^cs)
     if (sorted) {
@@ -307,7 +340,8 @@ KnnResult wkv_kl(const Samples& X, const Samples& Y, const Box& box, const KnnOp
       sy->nearest(x, coinc + k, d2.data());
       nu2 = d2[coinc + k - 1];
     } else {
-      const double* xi = rho.point(i);
+      for (int j = 0; j < d; ++j) xrow[std::size_t(j)] = AX(Eigen::Index(i), j);  // the tree's copy of row i
+      const double* xi = xrow.data();
       std::size_t got = ty->knn(xi, kq, idx.data(), d2.data());
       while (coinc < got && d2[coinc] == 0) ++coinc;
       while (coinc + k > got && got < std::size_t(AY.rows())) {  // many coincidences: widen search

@@ -17,8 +17,17 @@
 // m_i = m - (#coincident) in the ln(m/(n-1)) term; their number is returned.
 #pragma once
 #include "entropy/common.hpp"
+#include "entropy/reference_cache.hpp"
 
 namespace gran::entropy {
+
+// p's own squared k-th neighbour distances rho_k^2, one per row: knn_entropy's, which are also the
+// rho_k of wkv_kl(X, ...) under the same options and specimen labels. A caller that asks for both
+// (the knn family: the estimate and its KL; the CI replicates, where the KL's p subsample of
+// replicate r is the entropy's of replicate r + 1, their seeds being seed + 1 + r and seed + (r + 1))
+// may pass a cache: knn_entropy puts them, wkv_kl takes them for the same sample, box, options and
+// labels (compared exactly, so a hit is what the search gives; reference_cache.hpp).
+using KnnRhoCache = ReferenceCache<std::vector<double>>;
 
 struct KnnOptions {
   int k = 4;
@@ -29,6 +38,7 @@ struct KnnOptions {
   // the rows of p are known distinct: a CI replicate (subsample) of a sample that passed the tie
   // check, which is then skipped (refuse_degenerate); the results are the same
   bool rows_distinct = false;
+  KnnRhoCache* rho_cache = nullptr;  // p's rho_k^2 (above); nullptr: none kept
 };
 
 struct KnnResult {

@@ -145,3 +145,40 @@ TEST_CASE("kNN leave-specimen-out: unbiased on dependent rows where the pooled e
   std::vector<std::uint32_t> one(4000, 0);
   CHECK_THROWS_WITH(knn_entropy(P, Box::open(2), {}, one), Catch::Contains("at least 2 groups"));
 }
+
+TEST_CASE("kNN rho cache: wkv_kl takes knn_entropy's rho_k, the same bytes as its own search", "[knn]") {
+  Box periodic = Box::open(2);
+  periodic.axes[1] = {0, 1, Axis::Kind::periodic};
+  const std::vector<std::pair<Samples, Box>> cases{{normal(700, 1, 51), Box::open(1)},    // sorted 1-D search
+                                                   {normal(700, 3, 52), Box::open(3)},    // kd-tree
+                                                   {uniform(700, 2, 53), periodic}};      // images
+  for (const auto& [p, box] : cases) {
+    const Samples q = p.array() * 0.9 + 0.05;
+    std::vector<std::uint32_t> gp(std::size_t(p.rows())), gq(std::size_t(q.rows()));
+    for (std::size_t i = 0; i < gp.size(); ++i) gp[i] = std::uint32_t(i % 3);
+    for (std::size_t i = 0; i < gq.size(); ++i) gq[i] = std::uint32_t(i % 3);
+    KnnRhoCache cache(4);
+    KnnOptions o;
+    o.rho_cache = &cache;
+    knn_entropy(p, box, o);
+    knn_entropy(p, box, o, gp);  // leave-specimen-out: another entry
+    CHECK(cache.size() == 2);
+    const KnnResult fresh = wkv_kl(p, q, box, {}), kept = wkv_kl(p, q, box, o);
+    const KnnResult fresh_g = wkv_kl(p, q, box, {}, gp, gq), kept_g = wkv_kl(p, q, box, o, gp, gq);
+    CHECK(cache.hits() == 2);
+    CHECK(kept.value == fresh.value);  // bit for bit
+    CHECK(kept.coincident == fresh.coincident);
+    CHECK(kept_g.value == fresh_g.value);
+    // other labels, another k or another sample are not the cached rho
+    std::vector<std::uint32_t> g2(gp);
+    g2[0] = (g2[0] + 1) % 3;
+    wkv_kl(p, q, box, o, g2, gq);
+    KnnOptions o5 = o;
+    o5.k = 5;
+    wkv_kl(p, q, box, o5);
+    Samples p2 = p;
+    p2(0, 0) *= 0.5;
+    wkv_kl(p2, q, box, o);
+    CHECK(cache.hits() == 2);
+  }
+}
