@@ -56,13 +56,48 @@ inline void minors(const double (&a)[N][N], const double (&abs_a)[N][N], double*
   }
 }
 
-// sign of det(a) (N x N, row-major) if the floating-point value certifies it, else 0 (unknown)
+// The minors alone (the same arithmetic as minors() above, without the permanent).
+template <int N, unsigned s>
+inline void det_minors(const double (&a)[N][N], double* m) {
+  if constexpr (s < (1u << N)) {
+    constexpr int k = bits_set(s), col = N - k;
+    if constexpr (k == 1) {
+      m[s] = a[__builtin_ctz(s)][col];
+    } else {
+      double v = 0;
+      int sign = 1;
+      for (int i = 0; i < N; ++i) {
+        if (!(s >> i & 1)) continue;
+        v += sign * (a[i][col] * m[s ^ (1u << i)]);
+        sign = -sign;
+      }
+      m[s] = v;
+    }
+    det_minors<N, s + 1>(a, m);
+  }
+}
+
+// sign of det(a) (N x N, row-major) if the floating-point value certifies it, else 0 (unknown).
+// The permanent P of |a| is at most the product of the row sums of |a| (its terms are some of that
+// product's), so a determinant beyond that looser bound is certified without computing P (about
+// half the work); only the rest compute P and decide as before: the same decisions.
 template <int N>
 int certified_sign(const double (&a)[N][N], const double (&abs_a)[N][N]) {
   double m[1u << N], p[1u << N];
+  det_minors<N, 1>(a, m);
+  const double det = m[(1u << N) - 1];
+  if (!std::isfinite(det)) return 0;
+  double rows = 1;
+  for (int i = 0; i < N; ++i) {
+    double r = 0;
+    for (int j = 0; j < N; ++j) r += abs_a[i][j];
+    rows *= r;
+  }
+  const double loose = 1e-12 * rows + 1e-290;
+  if (std::isfinite(loose) && (det > loose || det < -loose)) return det > 0 ? 1 : -1;
   minors<N, 1>(a, abs_a, m, p);
-  const double det = m[(1u << N) - 1], bound = 1e-12 * p[(1u << N) - 1] + 1e-290;
-  if (!std::isfinite(det) || !std::isfinite(bound)) return 0;
+  const double bound = 1e-12 * p[(1u << N) - 1] + 1e-290;
+  if (!std::isfinite(bound)) return 0;
   return det > bound ? 1 : det < -bound ? -1 : 0;
 }
 

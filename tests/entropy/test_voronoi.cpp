@@ -218,6 +218,11 @@ TEST_CASE("Voronoi kernel filter: certified signs, deferred on zero determinants
   CHECK(certified_sign<3>(a, aa) == 1);
   CHECK(certified_sign<3>(b, ab) == -1);
   CHECK(certified_sign<3>(z, az) == 0);  // exactly singular: left to the exact predicate
+  // det 1, permanent 1, but row sums 1e15 x 1: beyond the loose bound (product of the row sums of
+  // |a|), so the permanent decides, and certifies
+  const double t[2][2] = {{1, 1e15}, {0, 1}}, ts[2][2] = {{0, 1}, {1, 1e15}};
+  CHECK(certified_sign<2>(t, t) == 1);
+  CHECK(certified_sign<2>(ts, ts) == -1);
 }
 
 template <int D>
