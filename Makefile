@@ -53,10 +53,15 @@ else ifeq ($(SCALE),small)
 else ifeq ($(SCALE),full)
   SPECIMENS ?= 50
   N         ?= 676
-  # the micro-structure's rate (tests/bench/micro_speed_error.sh: the slowest rate measured; the
-  # faster ones move 2M'/N', voids and contacts by more than the specimen noise) and a time step of
-  # 0.14 t_crit, which changes none of the micro statistics at I = 1e-4 and is 1.4x cheaper
-  INERTIAL  ?= 3e-5
+  # the micro-structure's rate at every snapshot by the rate schedule: I = 3e-5 (the slowest rate
+  # measured: faster ones move 2M'/N', voids and contacts by more than the specimen noise) over the
+  # last SLOW_STRAIN % before each snapshot, I = 1e-3 (where the bulk curves are quasi-static)
+  # between; the network at a snapshot is then that of 3e-5 throughout (tests/bench/
+  # micro_speed_error.sh, README "the rate schedule") for ~10x less loading. A time step of 0.14
+  # t_crit changes none of the micro statistics and is 1.4x cheaper.
+  INERTIAL  ?= 1e-3
+  SLOW_INERTIAL ?= 3e-5
+  SLOW_STRAIN ?= 0.3
   DT_FRACTION ?= 0.14
   # a cluster-scale run (hours of loading on 2 cores): the entropy stage in 26 x 4 recipes per
   # density, which cuts its critical path about 4x for 7 % more CPU (README, cluster section)
@@ -80,6 +85,9 @@ TIME_WINDOW ?= 20:30
 SEED_BASE ?= 1000
 SERIES_EVERY ?= 1000
 DENSITY_STRAINS ?= 0 2 10 30
+# the rate schedule (empty: one rate, INERTIAL, throughout; SCALE=full sets it)
+SLOW_INERTIAL ?=
+SLOW_STRAIN ?=
 # the pooled entropy stage in this many pieces per density, each its own recipe (so -j and RUN
 # spread them like the specimens), merged into entropy.json; piece K estimates the quantities K,
 # K+N, K+2N ... of the selection. 26 = one quantity per piece (21 quantities + 5 joints).
@@ -102,6 +110,8 @@ PIECES   := $(foreach k,$(shell seq $(ENTROPY_PIECES) -1 1),$(foreach j,$(shell 
 SPLIT    := $(ENTROPY_PIECES)x$(ENTROPY_SNAPSHOT_BLOCKS)
 # every specimen has its own seed: dense 1000+k, loose 2000+k (SEED_BASE 1000)
 seed_of   = $(shell expr $(SEED_BASE) \* $(if $(filter dense,$(1)),1,2) + $(2))
+# the rate schedule (biaxial-load --slow-inertial-number/--slow-strain): both knobs or neither
+schedule_opts = $(if $(SLOW_INERTIAL),--slow-inertial-number $(SLOW_INERTIAL) --slow-strain $(SLOW_STRAIN))
 strain_opts = $(if $(FORWARD_STRAINS),--snapshots-forward $(subst $(comma), ,$(FORWARD_STRAINS))) $(if $(REVERSE_STRAINS),--snapshots-reverse $(subst $(comma), ,$(REVERSE_STRAINS)))
 comma := ,
 
@@ -129,6 +139,7 @@ help:
 	@echo "knobs (current value):"
 	@echo "  SCALE=$(SCALE)   tiny (CI smoke test) | small (default, < 10 min on 2 cores) | full (50 + 50 specimens)"
 	@echo "  SPECIMENS=$(SPECIMENS) per density   N=$(N) disks   INERTIAL=$(INERTIAL)   KAPPA=$(KAPPA)   DT_FRACTION=$(DT_FRACTION)"
+	@echo "  SLOW_INERTIAL=$(SLOW_INERTIAL) over the last SLOW_STRAIN=$(SLOW_STRAIN) % before each snapshot (rate schedule; empty = none)"
 	@echo "  EMAX=$(EMAX) % forward   EREV=$(EREV) % end of reversal   SEED_BASE=$(SEED_BASE)"
 	@echo "  JOBS=$(JOBS)   RUN='$(RUN)' (prefix of heavy recipes, e.g. RUN=\"srun -n1 -c1 --exact\")"
 	@echo "  ESTIMATORS=$(ESTIMATORS)"
@@ -211,7 +222,8 @@ $(OUT)/$(1)/assembly-%.h5: $(BIN)/gen-assembly
 # biaxial loading and reversal (study.md 2); --resume continues from a checkpoint if present
 $(OUT)/$(1)/traj-%.h5: $(OUT)/$(1)/assembly-%.h5 $(BIN)/biaxial-load
 	$(RUN) $(BIN)/biaxial-load $$< -o $$@ --resume --inertial-number $(INERTIAL) --kappa $(KAPPA) \
-	  --dt-fraction $(DT_FRACTION) --eps-max $(EMAX) --eps-end $(EREV) --series-every $(SERIES_EVERY) $(strain_opts)
+	  --dt-fraction $(DT_FRACTION) $(schedule_opts) --eps-max $(EMAX) --eps-end $(EREV) --series-every $(SERIES_EVERY) \
+	  $(strain_opts)
 
 # topology and voids (study.md 3)
 $(OUT)/$(1)/voids-%.h5: $(OUT)/$(1)/traj-%.h5 $(BIN)/topo-voids

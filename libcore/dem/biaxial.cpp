@@ -287,8 +287,17 @@ void BiaxialRun::advance(long max_steps) {
         return;
       }
     }
-    if (sys_.step_count() % p_.series_every == 0) sample();
-    apply_servo(sys_, phase_, rate_now());
+    const double rate = rate_now();
+    if (slow_rate_ > 0) {  // uniform in strain: the clock counts base-rate steps
+      if (series_.empty() || series_clock_ >= static_cast<double>(p_.series_every) * (1 - 1e-12)) {
+        sample();
+        series_clock_ = 0;
+      }
+      series_clock_ += rate / rate_;
+    } else if (sys_.step_count() % p_.series_every == 0) {
+      sample();
+    }
+    apply_servo(sys_, phase_, rate);
     sys_.step();
     const double err = std::abs(p_over_p0() - 1.0);
     ServoStats& st = phase_ == kForward ? fwd_ : rev_;
@@ -347,7 +356,7 @@ void BiaxialRun::serialize(std::vector<char>& o) const {
   put(o, p_.movement_increment); put(o, p_.series_every); put(o, p_.check_every);
   put(o, p_.max_overlap); put(o, p_.ke_limit); put(o, p_.servo_runaway);
   sys_.serialize(o);
-  put(o, phase_); put(o, L10_); put(o, L20_); put(o, rate_); put(o, slow_rate_); put(o, d_mean_);
+  put(o, phase_); put(o, L10_); put(o, L20_); put(o, rate_); put(o, slow_rate_); put(o, series_clock_); put(o, d_mean_);
   put<std::uint64_t>(o, next_fwd_); put<std::uint64_t>(o, next_rev_); put(o, presettle_steps_);
   put(o, fwd_); put(o, rev_);
   put<std::uint64_t>(o, input_overlaps_.count); put(o, input_overlaps_.worst); put(o, input_overlaps_.i);
@@ -391,10 +400,11 @@ void BiaxialRun::deserialize(const std::vector<char>& b, std::size_t& off) {
   sys_.deserialize(b, off);
   std::uint64_t nf = 0, nr = 0;
   get(b, off, phase_); get(b, off, L10_); get(b, off, L20_); get(b, off, rate_);
-  slow_rate_ = 0;
-  if (schedule) get(b, off, slow_rate_);
+  slow_rate_ = series_clock_ = 0;
+  if (schedule) { get(b, off, slow_rate_); get(b, off, series_clock_); }
   get(b, off, d_mean_);
-  if (!(slow_rate_ >= 0) || !(p_.slow_strain >= 0)) throw std::runtime_error("checkpoint corrupt (rate schedule)");
+  if (!(slow_rate_ >= 0) || !(p_.slow_strain >= 0) || !(series_clock_ >= 0) || !std::isfinite(series_clock_))
+    throw std::runtime_error("checkpoint corrupt (rate schedule)");
   get(b, off, nf); get(b, off, nr); get(b, off, presettle_steps_);
   next_fwd_ = nf;
   next_rev_ = nr;

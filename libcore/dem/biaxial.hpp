@@ -21,6 +21,8 @@
 // at the base rate elsewhere. The study records the contact network only at snapshots; the network
 // of a frictional packing is set by the rate it was last sheared at (README, "Speed against error
 // of the micro-structure": the rate schedule), so the fast stretches in between cost little.
+// The bulk series stays uniform in strain under a schedule: a sample every series_every steps at
+// the base rate, every series_every x (rate / slow rate) steps on the slow stretches.
 // Snapshots at prescribed eps11 (first step reaching the target). Movements: the state is copied
 // and the copy is loaded further (same phase direction, same servo) until |d eps11| >= d_eps;
 // displacement (unwrapped, total), rotation and dH are divided by the achieved d eps11. The main
@@ -137,6 +139,7 @@ class BiaxialRun {
   double L10_ = 0, L20_ = 0, rate_ = 0, slow_rate_ = 0, d_mean_ = 0;
   std::size_t next_fwd_ = 0, next_rev_ = 0;
   long presettle_steps_ = 0;
+  double series_clock_ = 0;  // base-rate steps since the last bulk sample (schedule only)
   DemSystem::OverlapCensus input_overlaps_;
   ServoStats fwd_, rev_;
   std::vector<Snapshot> frames_;

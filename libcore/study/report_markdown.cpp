@@ -276,22 +276,40 @@ std::string loading_section(const Loading& l) {
     for (const auto& v : set) o << (first ? "" : " / ") << v, first = false;
     return set.empty() ? std::string("n/a") : o.str();
   };
+  const std::set<double>& snap = l.snapshot_inertial_number.empty() ? l.inertial_number : l.snapshot_inertial_number;
+  const bool schedule = !l.slow_strain.empty();
   std::ostringstream o;
-  o << "**Loading**: " << list(l.particles) << " disks; inertial number I = " << list(l.inertial_number)
-    << ", kappa = kn/p0 = " << list(l.kappa) << ", time step " << list(l.dt_fraction)
+  o << "**Loading**: " << list(l.particles) << " disks; inertial number I = " << list(l.inertial_number);
+  if (schedule)
+    o << " between snapshots and I = " << list(snap) << " over the last " << list(l.slow_strain)
+      << " % of eps11 before each snapshot and through its movements (the rate schedule: the contact network at a "
+         "snapshot is set by the rate of the last tenth of a per cent of strain; README, \"Speed against error of the "
+         "micro-structure\")";
+  o << ", kappa = kn/p0 = " << list(l.kappa) << ", time step " << list(l.dt_fraction)
     << " x the critical step, damping " << list(l.damping) << "/time (biaxial-load). "
     << "The stiffness number kappa is part of the material: the contact network depends on it (2M'/N' about 0.1 "
        "lower per decade stiffer; README, \"Speed against error of the micro-structure\"), q/p and e do not.\n\n";
-  const double fastest = l.inertial_number.empty() ? 0 : *l.inertial_number.rbegin();
+  const double fastest = snap.empty() ? 0 : *snap.rbegin();
+  const double fastest_base = l.inertial_number.empty() ? 0 : *l.inertial_number.rbegin();
   if (fastest > kConvergedInertialNumber * (1 + 1e-9))
-    o << "> **Preview.** I = " << fastest << " is faster than I = " << kConvergedInertialNumber
+    o << "> **Preview.** I = " << fastest << (schedule ? " at the snapshots" : "") << " is faster than I = "
+      << kConvergedInertialNumber
       << ", the rate of the study's micro-structure (README, \"Speed against error of the micro-structure\": "
          "faster rates move it by more than the specimen noise): "
-      << (fastest <= kBulkQuasiStaticInertialNumber * (1 + 1e-9)
+      << (fastest_base <= kBulkQuasiStaticInertialNumber * (1 + 1e-9)
               ? "the bulk curves (q/p, e) are quasi-static at this rate, but "
               : "this rate is not quasi-static even for the bulk curves (q/p, e), and ")
       << "the rattler fraction, the coordination of the non-rattlers, the numbers of voids and contacts and the "
          "entropies of the micro quantities are biased. `make study SCALE=full` loads at the converged rate.\n\n";
+  else if (schedule && *l.slow_strain.begin() < kScheduleSlowStrainPercent * (1 - 1e-9))
+    o << "> **Preview.** A slow stretch of " << *l.slow_strain.begin() << " % before each snapshot is shorter than the "
+      << kScheduleSlowStrainPercent << " % measured to bring the contact network to the converged rate's (README, \"Speed "
+         "against error of the micro-structure\"): the micro-structure at the snapshots may still carry the faster "
+         "rate of the stretches between them.\n\n";
+  else if (fastest_base > kBulkQuasiStaticInertialNumber * (1 + 1e-9))
+    o << "> **Bulk curves.** Between snapshots the specimens are loaded at I = " << fastest_base << ", faster than I = "
+      << kBulkQuasiStaticInertialNumber << ", from which the bulk curves (q/p, e) are quasi-static: the bulk series "
+         "sampled there are biased; the snapshots are not.\n\n";
   if (!l.particles.empty() && *l.particles.rbegin() > kRateMeasuredParticles)
     o << "> **Size.** The converged rate was measured at " << kRateMeasuredParticles << " disks; a larger cell is "
       << "further from quasi-static at the same I (README, \"Finite size\": at I = 3e-4 a 10,816-disk cell has 0.23 "

@@ -44,9 +44,19 @@ inline constexpr double kBulkQuasiStaticInertialNumber = 1e-3;
 // has 0.23 rattlers against 0.16 at 676 disks; at 1e-4 the two agree).
 inline constexpr std::size_t kRateMeasuredParticles = 676;
 
+// The shortest slow stretch of the rate schedule (biaxial-load --slow-strain, percent of eps11
+// before each snapshot at kConvergedInertialNumber, I = 1e-3 between) measured to leave the
+// micro-structure at the snapshots inside the specimen noise of loading at kConvergedInertialNumber
+// throughout (README "Speed against error of the micro-structure", the rate schedule).
+inline constexpr double kScheduleSlowStrainPercent = 0.3;
+
 // How the specimens were loaded, as each trajectory records it (/parameters/biaxial-load).
 struct Loading {
-  std::set<double> inertial_number, kappa, dt_fraction, damping;
+  std::set<double> inertial_number, kappa, dt_fraction, damping;  // -I: the base rate
+  // the rate each trajectory's snapshots were taken at: its slow rate under a schedule, else -I
+  // (empty: taken as inertial_number)
+  std::set<double> snapshot_inertial_number;
+  std::set<double> slow_strain;  // --slow-strain (percent) of the trajectories with a schedule
   std::set<std::size_t> particles;
 };
 // "Loading: ..." paragraph: the stiffness stated as part of the material, the preview warning when

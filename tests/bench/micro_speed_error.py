@@ -42,6 +42,14 @@ QUANTITIES = [  # (label, group, dataset, discrete)
     ("void valence", "voids", "valence", True),
     ("local void ratio", "voids", "void_ratio", False),
 ]
+# movement quantities (per unit strain, over the increment after each snapshot): compared when every
+# run of the analysis recorded movements (micro_speed_error.sh with MOVEMENTS=1)
+MOVEMENT_QUANTITIES = [
+    ("particle spin", "particles", "spin", False),
+    ("particle fluctuation velocity x", "particles", "velocity_x", False),
+    ("void dilation", "voids", "dilation", False),
+    ("contact slip rate", "contacts", "slip_rate", False),
+]
 SCALARS = ["rattler fraction", "2M'/N'", "non-rattlers", "voids", "contacts", "q/p", "e"]
 def tag(setting):
     return setting.replace("=", "_").replace(",", "_")
@@ -68,7 +76,8 @@ def load(path, lo, hi):
             "e": b["void_ratio"][:][sel],
         }
         samples = {}
-        for label, g, ds, _ in QUANTITIES:
+        moving = "has_movements" in m and bool(np.all(m["has_movements"][:][sel]))
+        for label, g, ds, _ in QUANTITIES + (MOVEMENT_QUANTITIES if moving else []):
             off = m[g]["offset"][:]
             data = m[g][ds][:]
             samples[label] = np.concatenate([data[off[i]:off[i + 1]] for i in sel])
@@ -118,6 +127,7 @@ def main():
     ap.add_argument("settings")
     ap.add_argument("--json")
     ap.add_argument("--svg")
+    ap.add_argument("--schedule-svg", help="errors of the rate-schedule settings (slow=I:PERCENT) against their slow strain")
     ap.add_argument("--lo", type=float, default=0.195)
     ap.add_argument("--hi", type=float, default=0.305)
     a = ap.parse_args()
@@ -137,6 +147,8 @@ def main():
     if not have_ref:
         raise SystemExit(f"{PROG}: {a.work}: no reference run ({ref}) finished yet")
     out = {"reference": ref, "window_eps11": [a.lo, a.hi], "settings": []}
+    moving = all(all(label in d["samples"] for label, *_ in MOVEMENT_QUANTITIES) for d in data.values())
+    quantities = QUANTITIES + (MOVEMENT_QUANTITIES if moving else [])
 
     for st in settings:
         sps = [sp for sp in have_ref if (st, sp) in data]
@@ -172,7 +184,7 @@ def main():
                 A = list(da) + list(la)
                 B = [sp for sp in sps if sp not in A]
                 splits.append((A, B))
-        for label, _, _, disc in QUANTITIES:
+        for label, _, _, disc in quantities:
             allref = np.concatenate([data[ref, sp]["samples"][label] for sp in sps])
             edges = bins_for(allref, disc)
             pool = lambda s, group: np.concatenate([data[s, sp]["samples"][label] for sp in group])
@@ -215,11 +227,11 @@ def main():
           "specimens (mean over splits) against the reference's split noise (null mean / 95th percentile); "
           "** = above the null's 95th percentile.")
     print()
-    print("| setting | " + " | ".join(q[0] for q in QUANTITIES) + " |")
-    print("|---|" + "---|" * len(QUANTITIES))
+    print("| setting | " + " | ".join(q[0] for q in quantities) + " |")
+    print("|---|" + "---|" * len(quantities))
     for rec in out["settings"]:
         cells = []
-        for label, *_ in QUANTITIES:
+        for label, *_ in quantities:
             k = rec["kl"].get(label)
             if not k:
                 cells.append("-")
@@ -260,6 +272,8 @@ def main():
         atomic_write(a.json, json.dumps(out, indent=1))
     if a.svg:
         draw(out, ref, a.svg)
+    if a.schedule_svg:
+        draw_schedule(out, ref, a.schedule_svg)
 
 
 def draw(out, ref, svg):
@@ -290,6 +304,42 @@ def draw(out, ref, svg):
                   "set ylabel '|paired error| / specimen-to-specimen sd of the reference'; set grid; set key top right\n"
                   f"plot {plot}, 1 w l dt 2 lc rgb 'black' t 'specimen noise (the rule: below)', "
                   f"'{dat}' u 1:(0.03):(strcol({2 + 2 * len(qs)})) w labels rotate by 60 left notitle\n")
+        subprocess.run(["gnuplot"], input=script.encode(), check=True)
+
+
+def slow_strain_of(setting):
+    """PERCENT of a 'slow=I:PERCENT' key, else None."""
+    for kv in setting.split(","):
+        if kv.startswith("slow="):
+            return float(kv.split(":")[1])
+    return None
+
+
+def draw_schedule(out, ref, svg):
+    """|paired error| / reference sd of the schedule settings against their slow strain (log x), and
+    the largest KL / its null p95 over the compared distributions."""
+    import shutil, subprocess, tempfile
+    if not shutil.which("gnuplot"):
+        return
+    recs = sorted((r for r in out["settings"] if slow_strain_of(r["setting"])), key=lambda r: slow_strain_of(r["setting"]))
+    if not recs:
+        return
+    qs = ["rattler fraction", "2M'/N'", "voids", "contacts", "q/p", "e"]
+    with tempfile.TemporaryDirectory() as d:
+        dat = os.path.join(d, "sched.dat")
+        with open(dat, "w") as fh:
+            for r in recs:
+                row = [slow_strain_of(r["setting"])]
+                row += [abs(r["scalars"][q]["error"]) / r["scalars"][q]["noise_sd"] for q in qs]
+                row.append(max(k["kl_split_mean"] / k["null_p95"] for k in r["kl"].values()) if r["kl"] else float("nan"))
+                fh.write(" ".join(f"{x:.6g}" for x in row) + "\n")
+        plot = ", ".join(f"'{dat}' u 1:{2 + i} w lp pt 7 t \"{q}\"" for i, q in enumerate(qs))
+        plot += f", '{dat}' u 1:{2 + len(qs)} w lp pt 5 dt 4 lc rgb 'black' t 'largest KL / its noise p95'"
+        script = (f"set terminal svg size 900,480 font 'sans,12'; set output '{svg}'\n"
+                  f"set title 'Rate schedule: error at the snapshots against the slow stretch (reference {ref} throughout)'\n"
+                  "set logscale xy; set xlabel 'eps11 loaded slowly before each snapshot (%)'; set yrange [0.01:50]\n"
+                  "set ylabel '|paired error| / specimen sd of the reference'; set grid; set key top right\n"
+                  f"plot {plot}, 1 w l dt 2 lc rgb 'gray30' t 'specimen noise (the rule: below)'\n")
         subprocess.run(["gnuplot"], input=script.encode(), check=True)
 
 

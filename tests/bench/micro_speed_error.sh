@@ -23,6 +23,10 @@ mkdir -p "$W"
 W=$(cd "$W" && pwd)
 HERE=$(cd "$(dirname "$0")" && pwd)
 SNAPS=0,20,21,22,23,24,25,26,27,28,29,30
+# MOVEMENTS=1: record the movements over d_eps = 1e-4 after each snapshot (the study's default) and
+# compare the movement quantities too (use a WORK of its own: the tags do not say it)
+if [ "${MOVEMENTS:-0}" = 1 ]; then MOVE_OPTS="--movement-increment 1e-4" MICRO_OPTS=""
+else MOVE_OPTS="--movement-increment 0" MICRO_OPTS="--movements skip"; fi
 
 flags() {  # "I=1e-4,dt=0.14" -> biaxial-load options
   local out="" kv v
@@ -46,16 +50,16 @@ job() {
     # CPU time accumulates over resumed pieces (a killed run resumes from its checkpoint)
     # shellcheck disable=SC2046
     /usr/bin/time -f "%U %S %M" -a -o "$d/$tag.time" "$B/bin/biaxial-load" -q "$d/assembly.h5" -o "$d/$tag.traj.h5" \
-      --resume --no-reverse --snapshots-forward $SNAPS --movement-increment 0 --series-every 200 $(flags "$set") || return 1
+      --resume --no-reverse --snapshots-forward $SNAPS $MOVE_OPTS --series-every 200 $(flags "$set") || return 1
   fi
-  # micro-structure without the movement quantities (not compared here)
   "$B/bin/topo-voids" -q "$d/$tag.traj.h5" -o "$d/$tag.voids.h5" || return 1
-  "$B/bin/extract-micro" -q --movements skip "$d/$tag.traj.h5" "$d/$tag.voids.h5" -o "$d/$tag.micro.h5" || return 1
+  "$B/bin/extract-micro" -q $MICRO_OPTS "$d/$tag.traj.h5" "$d/$tag.voids.h5" -o "$d/$tag.micro.h5" || return 1
   rm -f "$d/$tag.voids.h5"
   echo "done $(basename "$d") $set: $(awk '{s += $1 + $2} END {print s}' "$d/$tag.time") CPU-s" >&2
 }
 export -f job flags
 export B SNAPS
+export MOVE_OPTS MICRO_OPTS
 
 for preset in dense loose; do for s in $(seq "$K"); do
   d=$W/$preset$s; mkdir -p "$d"

@@ -108,8 +108,8 @@ TEST_CASE("rate schedule: slow over slow_strain before each snapshot, base rate 
   const double r = run.rate(), rs = run.slow_rate();
   // steps: fast strain 0.008 + 0.002 (0.010 -> 0.012) + 0.005 + 0.001 (0.005 -> 0.004), slow 0.004
   const double steps = (0.016 / r + 0.004 / rs) / run.dt();
-  CHECK(static_cast<double>(run.total_steps_estimate()) == Approx(steps).epsilon(1e-9));
-  CHECK(run.rate_now() == r);  // eps11 = 0: the snapshot at 0 is taken before any step
+  CHECK(static_cast<double>(run.total_steps_estimate()) == Approx(steps).margin(1));  // truncated
+  CHECK(run.rate_now() == rs);  // eps11 = 0: the snapshot at 0 is still due
   long steps_done = 0;
   while (!run.finished()) {
     const long before = run.step();
@@ -121,11 +121,24 @@ TEST_CASE("rate schedule: slow over slow_strain before each snapshot, base rate 
   const auto& f1 = run.frames()[1];
   CHECK(f1.time == Approx(0.008 / r + 0.002 / rs).epsilon(1e-3));
   const auto& f2 = run.frames()[2];
-  CHECK(f2.time == Approx(0.010 / r + 0.002 / rs + 0.002 / r + 0.005 / r + 0.002 / rs).epsilon(1e-3));
+  // forward 0.008 fast + 0.002 slow, 0.010 -> 0.012 fast (no snapshot ahead), reverse 0.005 fast + 0.002 slow
+  CHECK(f2.time == Approx(0.008 / r + 0.002 / rs + 0.002 / r + 0.005 / r + 0.002 / rs).epsilon(1e-3));
+  CHECK(run.rate_now() == r);  // done: no snapshot ahead
   CHECK(f2.movement_increment == Approx(1e-4).epsilon(0.02));
   // movements at the slow rate: the branch's cell rate per strain is the same (-L1_0), and the run
   // reached the snapshot at the slow rate
   CHECK(f1.cell_rate(0, 0) == Approx(-run.initial_edges()[0]).epsilon(1e-6));
+  // the bulk series stays uniform in strain: one sample per series_every base-rate steps of strain
+  const double de = p.series_every * r * run.dt();
+  int fwd = 0;
+  for (std::size_t k = 1; k < run.series().size(); ++k) {
+    const auto& a = run.series()[k - 1];
+    const auto& b = run.series()[k];
+    if (a.phase != kForward || b.phase != kForward) continue;
+    CHECK(b.strain[0] - a.strain[0] == Approx(de).epsilon(0.02));
+    ++fwd;
+  }
+  CHECK(fwd == Approx(0.012 / de).margin(2));
   // inconsistent schedules are refused
   BiaxialParams bad = p;
   bad.slow_strain = 0;

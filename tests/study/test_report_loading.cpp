@@ -43,6 +43,39 @@ TEST_CASE("report loading paragraph: preview only above the converged rate", "[s
     CHECK_THAT(s, Contains("**Preview.** I = 0.01"));
     CHECK_THAT(s, Contains("not quasi-static even for the bulk curves"));
   }
+  SECTION("a rate schedule slow enough at the snapshots: stated, no preview") {
+    l.inertial_number = {1e-3};
+    l.snapshot_inertial_number = {kConvergedInertialNumber};
+    l.slow_strain = {kScheduleSlowStrainPercent};
+    const std::string s = loading_section(l);
+    CHECK_THAT(s, Contains("inertial number I = 0.001 between snapshots and I = 3e-05 over the last 0.3 % of eps11 "
+                           "before each snapshot"));
+    CHECK_THAT(s, !Contains("Preview"));
+    CHECK_THAT(s, !Contains("**Bulk curves.**"));
+  }
+  SECTION("a schedule whose slow stretch is shorter than measured: a preview") {
+    l.inertial_number = {1e-3};
+    l.snapshot_inertial_number = {kConvergedInertialNumber};
+    l.slow_strain = {0.03, kScheduleSlowStrainPercent};
+    const std::string s = loading_section(l);
+    CHECK_THAT(s, Contains("**Preview.** A slow stretch of 0.03 % before each snapshot is shorter than the 0.3 %"));
+  }
+  SECTION("a schedule slow at the snapshots but fast between: the bulk series flagged") {
+    l.inertial_number = {1e-2};
+    l.snapshot_inertial_number = {kConvergedInertialNumber};
+    l.slow_strain = {kScheduleSlowStrainPercent};
+    const std::string s = loading_section(l);
+    CHECK_THAT(s, !Contains("Preview"));
+    CHECK_THAT(s, Contains("**Bulk curves.** Between snapshots the specimens are loaded at I = 0.01"));
+  }
+  SECTION("a schedule whose slow rate is itself fast: the preview names the snapshot rate") {
+    l.inertial_number = {1e-3};
+    l.snapshot_inertial_number = {1e-4};
+    l.slow_strain = {1.0};
+    const std::string s = loading_section(l);
+    CHECK_THAT(s, Contains("**Preview.** I = 0.0001 at the snapshots is faster than I = 3e-05"));
+    CHECK_THAT(s, Contains("the bulk curves (q/p, e) are quasi-static at this rate"));
+  }
   SECTION("nothing recorded: n/a, no preview") {
     const std::string s = loading_section(Loading{});
     CHECK_THAT(s, Contains("n/a disks"));

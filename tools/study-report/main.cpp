@@ -59,6 +59,11 @@ int main(int argc, char** argv) {
               if (b.contains(key) && b[key].is_number()) set.insert(b[key].get<double>());
             };
             put(loading.inertial_number, "inertial-number");
+            // under a rate schedule the snapshots are taken at the slow rate
+            const bool schedule = b.contains("slow-inertial-number") && b["slow-inertial-number"].is_number() &&
+                                  b["slow-inertial-number"].get<double>() > 0;
+            put(loading.snapshot_inertial_number, schedule ? "slow-inertial-number" : "inertial-number");
+            if (schedule) put(loading.slow_strain, "slow-strain");
             put(loading.kappa, "kappa");
             put(loading.dt_fraction, "dt-fraction");
             put(loading.damping, "damping");
