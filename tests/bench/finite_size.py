@@ -22,11 +22,10 @@ Per size and density, over the forward window eps11 in [20, 30] % (study.md 2.3)
 """
 import argparse, json, math, os, sys
 
-import h5py
 import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from benchlib import atomic_write, t975  # noqa: E402
+from benchlib import atomic_write, h5_input, t975  # noqa: E402
 from micro_speed_error import QUANTITIES, bins_for, kl_binned, load  # noqa: E402
 
 PROG = "finite_size.py"
@@ -40,16 +39,13 @@ def mean_ci(v):
 
 
 def series_window(traj, lo, hi):
-    try:
-        with h5py.File(traj, "r") as f:
-            o = f["observables"]
-            s = o["stress/value"][()]
-            eps = o["strain/value"][()][:, 0]
-            ph = o["phase/value"][()].astype(int)
-            e = o["void_ratio/value"][()]
-            steps = int(o["stress/step"][()][-1])
-    except (OSError, KeyError) as x:
-        raise SystemExit(f"{PROG}: {traj}: not a biaxial-load trajectory ({x})")
+    with h5_input(traj, PROG, "biaxial-load trajectory") as f:
+        o = f["observables"]
+        s = o["stress/value"][()]
+        eps = o["strain/value"][()][:, 0]
+        ph = o["phase/value"][()].astype(int)
+        e = o["void_ratio/value"][()]
+        steps = int(o["stress/step"][()][-1])
     p = 0.5 * (s[:, 0, 0] + s[:, 1, 1])
     q = s[:, 0, 0] - s[:, 1, 1]
     w = (ph == 1) & (eps >= lo) & (eps <= hi)
