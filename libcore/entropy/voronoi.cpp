@@ -528,20 +528,23 @@ void check_inside(const Samples& X, const Box& box, const char* who) {
 
 std::vector<double> volumes_scaled(const Samples& Z, const Box& zbox) {
   if (Z.cols() == 1) return volumes_1d(Z, zbox.axes[0]);
-  if (Z.cols() == 2) return volumes_2d(Z, zbox);
-  // d >= 3: the last few results are kept, since H and H^cs of one sample usually map p the same
-  // way (p's map; q^cs only widens its ranges) and would triangulate the same points twice. A hit
-  // needs the same points and box, compared exactly.
+  // d >= 2: the last results are kept, since H and H^cs of one sample usually map p the same
+  // way (p's map; q^cs only widens its ranges) and would triangulate the same points twice. In 2-D,
+  // where the CIs run, enough are kept for an estimate's CI: the KL replicate r's p subsample is
+  // the entropy replicate r + 1's (seeds seed + 1 + r and seed + (r + 1)), so its cells are found
+  // among the 20 entropy replicates' (and the KL replicates' q^cs cells) before they leave the
+  // memo. A hit needs the same points and box, compared exactly.
   struct Memo { Samples Z; std::vector<double> lo, hi; std::vector<int> kind; std::vector<double> v; };
   static thread_local std::vector<Memo> memo;
+  const std::size_t keep = Z.cols() == 2 ? 64 : 3;
   std::vector<double> lo, hi;
   std::vector<int> kind;
   for (const Axis& a : zbox.axes) { lo.push_back(a.lo); hi.push_back(a.hi); kind.push_back(int(a.kind)); }
   for (const Memo& m : memo)
     if (m.Z.rows() == Z.rows() && m.Z.cols() == Z.cols() && m.lo == lo && m.hi == hi && m.kind == kind && m.Z == Z)
       return m.v;
-  std::vector<double> v = volumes_dd(Z, zbox);
-  if (memo.size() >= 3) memo.erase(memo.begin());
+  std::vector<double> v = Z.cols() == 2 ? volumes_2d(Z, zbox) : volumes_dd(Z, zbox);
+  while (memo.size() >= keep) memo.erase(memo.begin());
   memo.push_back({Z, lo, hi, kind, v});
   return v;
 }
