@@ -283,7 +283,7 @@ std::string loading_section(const Loading& l) {
   if (schedule)
     o << " between snapshots and I = " << list(snap) << " over the last " << list(l.slow_strain)
       << " % of eps11 before each snapshot and through its movements (the rate schedule: the contact network at a "
-         "snapshot is set by the rate of the last tenth of a per cent of strain; README, \"Speed against error of the "
+         "snapshot is set by the rate of its last few tenths of a per cent of strain; README, \"Speed against error of the "
          "micro-structure\")";
   o << ", kappa = kn/p0 = " << list(l.kappa) << ", time step " << list(l.dt_fraction)
     << " x the critical step, damping " << list(l.damping) << "/time (biaxial-load). "
