@@ -14,11 +14,7 @@ namespace {
 
 // The rows of one replicate (numeric/resample.hpp: bootstrap in draw order, subsample in row order).
 Samples resample(const Samples& X, Rng& rng, Resampling method) {
-  const std::vector<std::size_t> rows = numeric::draw(std::size_t(X.rows()), rng, method);
-  Samples R(Eigen::Index(rows.size()), X.cols());
-  for (Eigen::Index j = 0; j < X.cols(); ++j)
-    for (std::size_t r = 0; r < rows.size(); ++r) R(Eigen::Index(r), j) = X(Eigen::Index(rows[r]), j);
-  return R;
+  return take_rows(X, numeric::draw(std::size_t(X.rows()), rng, method));
 }
 
 // Rows of each cluster, in row order.

@@ -39,6 +39,13 @@ bool Box::any_constrained() const {
 }
 Box Box::open(std::size_t d) { Box b; b.axes.resize(d); return b; }
 
+Samples take_rows(const Samples& X, const std::vector<std::size_t>& idx) {
+  Samples R(Eigen::Index(idx.size()), X.cols());
+  for (Eigen::Index j = 0; j < X.cols(); ++j)  // column by column: Eigen stores columns contiguously
+    for (std::size_t r = 0; r < idx.size(); ++r) R(Eigen::Index(r), j) = X(Eigen::Index(idx[r]), j);
+  return R;
+}
+
 std::size_t count_outside(const Samples& X, const Box& box) {
   std::size_t n = 0;
   for (Eigen::Index i = 0; i < X.rows(); ++i)

@@ -49,6 +49,9 @@ struct Box {
 // Rows outside the box (any coordinate outside [lo, hi]); reported by callers, never dropped.
 std::size_t count_outside(const Samples& X, const Box& box);
 
+// The rows idx of X, in that order (a replicate's draw, a subsample's part).
+Samples take_rows(const Samples& X, const std::vector<std::size_t>& idx);
+
 // Throw EntropyError unless X has >= min_n rows, d >= 1 columns and only finite values.
 void check_finite(const Samples& X, const char* who, std::size_t min_n = 2);
 

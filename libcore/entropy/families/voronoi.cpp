@@ -23,13 +23,6 @@ std::shared_ptr<const VoronoiReference> reference(const Samples& Y, const Box& b
   return ref;
 }
 
-// The rows `idx` of S
-Samples rows(const Samples& S, const std::vector<std::size_t>& idx) {
-  Samples P(Eigen::Index(idx.size()), S.cols());
-  for (std::size_t i = 0; i < idx.size(); ++i) P.row(Eigen::Index(i)) = S.row(Eigen::Index(idx[i]));
-  return P;
-}
-
 // KL(p || q^cs) of one sample (or one part), by p's map or, with voronoi_reuse_reference, by
 // q^cs's prepared one (*map then names it)
 double kl_of(const Samples& X, const Samples& Y, const Box& box, const FamilyInput& in, std::string* map) {
@@ -76,11 +69,11 @@ void estimate(const FamilyInput& in, EstimateRecord& r, FamilyRun& f) {
     const auto pq = Y ? numeric::partition(std::size_t(Y->rows()), k, gq) : decltype(pp){};
     double h = 0, kl = 0;
     for (std::size_t j = 0; j < k; ++j) {
-      const Samples Xj = rows(X, pp[j]);
+      const Samples Xj = take_rows(X, pp[j]);
       const VoronoiResult v = voronoi_entropy(Xj, box);
       h += v.value;
       if (j == 0) describe(note, v, " (first part)");
-      if (Y) kl += kl_of(Xj, rows(*Y, pq[j]), box, in, &kl_map);
+      if (Y) kl += kl_of(Xj, take_rows(*Y, pq[j]), box, in, &kl_map);
     }
     r.H = finite_value(h / double(k));
     if (Y) r.Hcs = finite_value(-kl / double(k));
