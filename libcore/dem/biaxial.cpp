@@ -123,20 +123,26 @@ double union_length(std::vector<std::pair<double, double>> iv) {
 }
 }  // namespace
 
-long BiaxialRun::total_steps_estimate() const {
-  const double fwd = p_.eps_max, rev = p_.reverse ? p_.eps_max - p_.eps_end : 0;
+double BiaxialRun::steps_to_phase_end(double e, int phase) const {
+  // the phase's path left, [lo, hi], and its slow stretches clipped to it
+  const bool fwd = phase == kForward;
+  if (!fwd && (phase != kReverse || !p_.reverse)) return 0;
+  const double lo = fwd ? std::max(0.0, e) : p_.eps_end, hi = fwd ? p_.eps_max : std::min(e, p_.eps_max);
+  if (!(hi > lo)) return 0;
   double slow = 0;
   if (slow_rate_ > 0) {
-    std::vector<std::pair<double, double>> f, r;
-    for (double e : p_.snapshots_forward)
-      if (e <= p_.eps_max) f.emplace_back(std::max(0.0, e - p_.slow_strain), std::max(0.0, e));
-    if (p_.reverse)
-      for (double e : p_.snapshots_reverse)
-        if (e <= p_.eps_max && e >= p_.eps_end) r.emplace_back(e, std::min(p_.eps_max, e + p_.slow_strain));
-    slow = union_length(f) + union_length(r);
+    std::vector<std::pair<double, double>> iv;
+    for (double t : fwd ? p_.snapshots_forward : p_.snapshots_reverse) {
+      const double a = std::max(lo, fwd ? t - p_.slow_strain : t), b = std::min(hi, fwd ? t : t + p_.slow_strain);
+      if (b > a) iv.emplace_back(a, b);
+    }
+    slow = union_length(iv);
   }
-  const double steps = (fwd + rev - slow) / (rate_ * sys_.dt()) + (slow > 0 ? slow / (slow_rate_ * sys_.dt()) : 0.0);
-  return static_cast<long>(steps);
+  return (hi - lo - slow) / (rate_ * sys_.dt()) + (slow > 0 ? slow / (slow_rate_ * sys_.dt()) : 0.0);
+}
+
+long BiaxialRun::total_steps_estimate() const {
+  return static_cast<long>(steps_to_phase_end(0, kForward) + steps_to_phase_end(p_.eps_max, kReverse));
 }
 
 double BiaxialRun::rate_now() const {

@@ -113,6 +113,9 @@ class BiaxialRun {
   double p_over_p0() const { return sys_.mean_stress() / p_.p0; }
   double q_over_p() const;
   long total_steps_estimate() const;  // forward + reverse steps of the whole run (schedule included)
+  // Steps from eps11 = e to the end of `phase` at the rates of the schedule (progress and ETA:
+  // under a schedule strain is not proportional to work).
+  double steps_to_phase_end(double e, int phase) const;
   const DemSystem& system() const { return sys_; }
   const BiaxialParams& params() const { return p_; }
   const std::vector<Snapshot>& frames() const { return frames_; }

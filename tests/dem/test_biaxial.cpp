@@ -110,6 +110,13 @@ TEST_CASE("rate schedule: slow over slow_strain before each snapshot, base rate 
   const double steps = (0.016 / r + 0.004 / rs) / run.dt();
   CHECK(static_cast<double>(run.total_steps_estimate()) == Approx(steps).margin(1));  // truncated
   CHECK(run.rate_now() == rs);  // eps11 = 0: the snapshot at 0 is still due
+  // steps left in a phase from a given strain (the progress of a scheduled run)
+  const double dt = run.dt();
+  CHECK(run.steps_to_phase_end(0, kForward) == Approx((0.010 / r + 0.002 / rs) / dt));
+  CHECK(run.steps_to_phase_end(0.009, kForward) == Approx((0.002 / r + 0.001 / rs) / dt));
+  CHECK(run.steps_to_phase_end(0.012, kReverse) == Approx((0.006 / r + 0.002 / rs) / dt));
+  CHECK(run.steps_to_phase_end(0.006, kReverse) == Approx((0.001 / r + 0.001 / rs) / dt));
+  CHECK(run.steps_to_phase_end(0.004, kReverse) == 0);
   long steps_done = 0;
   while (!run.finished()) {
     const long before = run.step();

@@ -223,14 +223,28 @@ int main(int argc, char** argv) {
                     << " (near 2 or more: nearly coincident disks); the pre-settling pushes them apart before loading\n";
         auto last_ckpt = std::chrono::steady_clock::now();
         // progress: strain done of each phase's path (forward 0 -> eps-max, reverse eps-max -> eps-end)
+        // under a rate schedule, work is not proportional to strain: the phase's progress is then
+        // its fraction of the steps (the slow stretches cost I / I_slow times more per strain)
+        const bool scheduled = run.slow_rate() > 0;
         auto strain_done = [&] {
           return std::max(0.0, run.phase() == gran::kReverse ? eps_max_pct - 100 * run.eps11() : 100 * run.eps11());
         };
+        double phase_steps = 0;  // the open phase's steps, from its start (schedule only)
+        auto done = [&] {
+          if (!scheduled) return strain_done();
+          const double left = run.steps_to_phase_end(run.eps11(), run.phase());
+          return phase_steps > 0 ? std::clamp(1 - left / phase_steps, 0.0, 1.0) : 0.0;
+        };
         auto open_stage = [&] {
-          if (run.phase() == gran::kForward)
-            ctx.meter().stage("forward loading", eps_max_pct, "% strain", 2, strain_done());
-          else if (run.phase() == gran::kReverse)
-            ctx.meter().stage("reverse loading", eps_max_pct - eps_end_pct, "% strain", 2, strain_done());
+          const bool fwd = run.phase() == gran::kForward;
+          if (!fwd && run.phase() != gran::kReverse) return;
+          const std::string name = fwd ? "forward loading" : "reverse loading";
+          if (scheduled) {
+            phase_steps = run.steps_to_phase_end(fwd ? 0.0 : p.eps_max, run.phase());
+            ctx.meter().stage(name, 1, "", 0, done());
+          } else {
+            ctx.meter().stage(name, fwd ? eps_max_pct : eps_max_pct - eps_end_pct, "% strain", 2, strain_done());
+          }
         };
         open_stage();
         int last_phase = run.phase();
@@ -249,8 +263,9 @@ int main(int argc, char** argv) {
           } else {
             std::ostringstream os;
             os.precision(4);
+            if (scheduled) os << "eps11 " << 100 * run.eps11() << " % ";
             os << "step " << run.step() << " q/p=" << run.q_over_p() << " p/p0-1=" << run.p_over_p0() - 1;
-            ctx.meter().update(strain_done(), os.str());
+            ctx.meter().update(done(), os.str());
           }
           if (gran::cli::interrupt_requested()) {
             checkpoint::write(ckpt, binding, prov, run);
