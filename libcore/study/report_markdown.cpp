@@ -284,7 +284,9 @@ std::string loading_section(const Loading& l) {
     o << " between snapshots and I = " << list(snap) << " over the last " << list(l.slow_strain)
       << " % of eps11 before each snapshot and through its movements (the rate schedule: the contact network at a "
          "snapshot is set by the rate of its last few tenths of a per cent of strain; README, \"Speed against error of the "
-         "micro-structure\")";
+         "micro-structure\"; the bulk series between snapshots is the base rate's: its q/p and e are quasi-static from I = "
+      << kBulkQuasiStaticInertialNumber
+      << ", its coordination 2M/N and fabric are not, the contact network of the study is the snapshots')";
   o << ", kappa = kn/p0 = " << list(l.kappa) << ", time step " << list(l.dt_fraction)
     << " x the critical step, damping " << list(l.damping) << "/time (biaxial-load). "
     << "The stiffness number kappa is part of the material: the contact network depends on it (2M'/N' about 0.1 "

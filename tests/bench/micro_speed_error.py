@@ -281,7 +281,10 @@ def draw(out, ref, svg):
     import shutil, subprocess, tempfile
     if not shutil.which("gnuplot"):
         return
-    recs = [r for r in out["settings"] if r["setting"] != ref]
+    # settings with a comparison to draw (one specimen per density has no specimen sd)
+    recs = [r for r in out["settings"] if r["setting"] != ref and r["scalars"]["2M'/N'"]["noise_sd"]]
+    if not recs:
+        return
     refcost = [r for r in out["settings"] if r["setting"] == ref][0]["cpu_s_per_specimen"]
     recs.sort(key=lambda r: r["cpu_s_per_specimen"])
     qs = ["rattler fraction", "2M'/N'", "voids", "contacts", "q/p", "e"]
@@ -321,7 +324,8 @@ def draw_schedule(out, ref, svg):
     import shutil, subprocess, tempfile
     if not shutil.which("gnuplot"):
         return
-    recs = sorted((r for r in out["settings"] if slow_strain_of(r["setting"])), key=lambda r: slow_strain_of(r["setting"]))
+    recs = sorted((r for r in out["settings"] if slow_strain_of(r["setting"]) and r["scalars"]["2M'/N'"]["noise_sd"]),
+                  key=lambda r: slow_strain_of(r["setting"]))
     if not recs:
         return
     qs = ["rattler fraction", "2M'/N'", "voids", "contacts", "q/p", "e"]
