@@ -44,8 +44,8 @@ else ifeq ($(SCALE),small)
   # a PREVIEW rate: the bulk curves are quasi-static from I = 1e-3, the micro-structure only at
   # the full scale's rate (README "Speed against error of the micro-structure"); the report says so
   INERTIAL  ?= 1e-3
-  # all six families: 87 s wall for both densities in parallel (entropy-estimate, 2 cores;
-  # Voronoi 40-43 %, KDE 26-28 %, kNN 18 %; libcore/entropy/ESTIMATORS.md "Study mode")
+  # all six families: 136 core-s for both densities, 68 % of the study (tests/bench/study_bench.sh;
+  # Voronoi ~54 %, KDE ~25 %, kNN ~12 %; libcore/entropy/ESTIMATORS.md "Study mode")
   ESTIMATORS ?= plugin,binning,kde,spacing,voronoi,knn
   # finite size at the preview rate measures the rate, not the size (a 10,816-disk cell is further
   # from quasi-static than a 676-disk one at the same I); at 1e-4 they agree (README "Finite size")
@@ -63,7 +63,8 @@ else ifeq ($(SCALE),full)
   SLOW_INERTIAL ?= 3e-5
   SLOW_STRAIN ?= 0.3
   DT_FRACTION ?= 0.14
-  # a cluster-scale run (hours of loading on 2 cores): the entropy stage in 26 x 4 recipes per
+  # a cluster-scale run (about an hour of loading and 2 hours of entropy on 2 cores, projected; README
+  # "The whole study"): the entropy stage in 26 x 4 recipes per
   # density, which cuts its critical path about 4x for 7 % more CPU (README, cluster section)
   ENTROPY_SNAPSHOT_BLOCKS ?= 4
   # all six families: the Voronoi family at the full pooled N in 1-D to 4-D (a 10,816-disk

@@ -56,6 +56,26 @@ static double mean_e(const std::vector<BulkSample>& s, int phase, double e_lo, d
   return sum / n;
 }
 
+// `a` restored into a fresh run through serialize/deserialize, the checkpoint's path
+static BiaxialRun restored(const BiaxialRun& a) {
+  std::vector<char> buf;
+  a.serialize(buf);
+  BiaxialRun b;
+  std::size_t off = 0;
+  b.deserialize(buf, off);
+  CHECK(off == buf.size());
+  return b;
+}
+// both runs continued to the end, in different chunks, end in the same bytes
+static void check_same_end(BiaxialRun& a, BiaxialRun& b) {
+  while (!a.finished()) a.advance(5000);
+  while (!b.finished()) b.advance(7000);
+  std::vector<char> ba, bb;
+  a.serialize(ba);
+  b.serialize(bb);
+  CHECK(ba == bb);
+}
+
 TEST_CASE("compaction presets reach their void ratios on a small specimen") {
   const auto& d = specimen("dense");
   const auto& l = specimen("loose");
@@ -166,18 +186,9 @@ TEST_CASE("rate schedule: a run resumes from a state inside a slow stretch to id
   BiaxialRun a(l.assembly, l.contacts, p);
   while (a.eps11() < 0.003) a.advance(100);  // inside the slow stretch 0.002 .. 0.006
   REQUIRE(a.rate_now() == a.slow_rate());
-  std::vector<char> mid;
-  a.serialize(mid);
-  while (!a.finished()) a.advance(5000);
-  BiaxialRun b;
-  std::size_t off = 0;
-  b.deserialize(mid, off);
+  BiaxialRun b = restored(a);
   CHECK(b.rate_now() == b.slow_rate());
-  while (!b.finished()) b.advance(3000);
-  std::vector<char> ba, bb;
-  a.serialize(ba);
-  b.serialize(bb);
-  CHECK(ba == bb);
+  check_same_end(a, b);
 }
 
 TEST_CASE("dense softens and dilates - loose does not - q/p changes sign after reversal") {
@@ -227,18 +238,8 @@ TEST_CASE("biaxial run resumes from its serialized state to identical bytes") {
   p.snapshots_reverse = {0.015, 0.01};
   BiaxialRun a(l.assembly, l.contacts, p);
   a.advance(3000);
-  std::vector<char> mid;
-  a.serialize(mid);
-  while (!a.finished()) a.advance(5000);
-  BiaxialRun b;
-  std::size_t off = 0;
-  b.deserialize(mid, off);
-  CHECK(off == mid.size());
-  while (!b.finished()) b.advance(7000);  // different chunking: same result
-  std::vector<char> ba, bb;
-  a.serialize(ba);
-  b.serialize(bb);
-  CHECK(ba == bb);
+  BiaxialRun b = restored(a);
+  check_same_end(a, b);
   CHECK(a.frames().size() == 5);
 }
 
