@@ -138,7 +138,7 @@ help:
 	@echo "  make clean-study  remove OUT=$(OUT)/"
 	@echo
 	@echo "knobs (current value):"
-	@echo "  SCALE=$(SCALE)   tiny (CI smoke test) | small (default, < 10 min on 2 cores) | full (50 + 50 specimens)"
+	@echo "  SCALE=$(SCALE)   tiny (CI smoke test) | small (default, about 2 min on 2 cores) | full (50 + 50 specimens, about 2-2.5 h on 2 cores)"
 	@echo "  SPECIMENS=$(SPECIMENS) per density   N=$(N) disks   INERTIAL=$(INERTIAL)   KAPPA=$(KAPPA)   DT_FRACTION=$(DT_FRACTION)"
 	@echo "  SLOW_INERTIAL=$(SLOW_INERTIAL) over the last SLOW_STRAIN=$(SLOW_STRAIN) % before each snapshot (rate schedule; empty = none)"
 	@echo "  EMAX=$(EMAX) % forward   EREV=$(EREV) % end of reversal   SEED_BASE=$(SEED_BASE)"
