@@ -32,9 +32,19 @@ GP
   done
 }
 
-# ---- bulk means: q/p, e, fabric anisotropy, coordination vs eps11 (dense/loose, both phases), band = +-1 sd
+# ---- bulk means: q/p, e, fabric anisotropy, coordination vs eps11 (dense/loose, both phases), band = +-1 sd;
+# points: the same measures at the snapshots (snapshot_bulk.csv), the network the micro quantities come from
 if [ -s "$tab/series_mean.csv" ]; then
   split_csv "$tab/series_mean.csv" mean 1 2 4
+  [ ! -s "$tab/snapshot_bulk.csv" ] || split_csv "$tab/snapshot_bulk.csv" snap 1 2 4
+  points() {  # quantity: snapshot means +- sd over specimens (forward circles, reverse triangles)
+    local q=$1 s=""
+    for d in dense loose; do for p in forward reverse; do
+      f=$tmp/snap_${d}_${p}_$q.dat; [ -s "$f" ] || continue
+      col=$([ $d = dense ] && echo "#1f77b4" || echo "#d62728"); pt=$([ $p = forward ] && echo 6 || echo 8)
+      s="$s, '$f' using 3:6:7 with yerrorbars pt $pt ps 0.7 lw 1 lc rgb '$col'"
+    done; done; echo "$s"
+  }
   lines() {  # quantity
     local q=$1 s=""
     for d in dense loose; do for p in forward reverse; do
@@ -42,18 +52,19 @@ if [ -s "$tab/series_mean.csv" ]; then
       col=$([ $d = dense ] && echo "#1f77b4" || echo "#d62728"); dt=$([ $p = forward ] && echo 1 || echo 2)
       s="$s${s:+, }'$f' using 3:(\$6 - \$7):(\$6 + \$7) with filledcurves fs transparent solid 0.15 noborder lc rgb '$col'"
       s="$s, '$f' using 3:6 with lines lw 2 lc rgb '$col' dt $dt"
-    done; done; echo "$s"
+    done; done; echo "$s$(points "$q")"
   }
   # specimens per density: distinct specimen ids of qp_all.csv
   nspec() { [ -s "$tab/qp_all.csv" ] && awk -F, -v d="$1" 'NR > 1 && $1 == d && !($2 in s) { s[$2]; n++ } END { print n + 0 }' "$tab/qp_all.csv" || echo "?"; }
-  # coordination: the isotropic start (2M/N ~ 4) would squash the rest, so the range is that of the bins
-  # beyond eps11 = 0.5 % (mean +- sd, widened by a tenth); the first points are then named in a label
-  crange=$(awk -F, 'NR > 1 && $4 == "coordination" { if ($3 > 0.5) { lo = (lo == "" || $6 - $7 < lo) ? $6 - $7 : lo; hi = (hi == "" || $6 + $7 > hi) ? $6 + $7 : hi }
+  # coordination: the isotropic start (2M/N ~ 4) would squash the rest, so the range is that of the bins and
+  # snapshots beyond eps11 = 0.5 % (mean +- sd, widened by a tenth); the first points are then named in a label
+  crange=$(awk -F, 'FNR > 1 && $4 == "coordination" { if ($3 > 0.5) { lo = (lo == "" || $6 - $7 < lo) ? $6 - $7 : lo; hi = (hi == "" || $6 + $7 > hi) ? $6 + $7 : hi }
       else if ($6 > top) { top = $6; at = $3 } }
     END { if (lo == "") exit; m = 0.1 * (hi - lo); printf "set yrange [%g:%g]", lo - m, hi + m
-          if (top > hi + m) printf "; set label 1 \"off scale: 2M/N = %.2f at eps11 = %g %%\" at graph 0.98,0.93 right", top, at }' "$tab/series_mean.csv")
+          if (top > hi + m) printf "; set label 1 \"off scale: 2M/N = %.2f at eps11 = %g %%\" at graph 0.98,0.93 right", top, at }' \
+    "$tab/series_mean.csv" $([ ! -s "$tab/snapshot_bulk.csv" ] || echo "$tab/snapshot_bulk.csv"))
   plot bulk_means "
-set multiplot layout 2,2 title 'Mean over specimens ($(nspec dense) dense blue, $(nspec loose) loose red; forward solid, reversal dashed); band = mean +- 1 sd of the samples (all specimens) in a strain bin' noenhanced
+set multiplot layout 2,2 title 'Mean over specimens ($(nspec dense) dense blue, $(nspec loose) loose red; forward solid, reversal dashed); band: +- 1 sd of the samples in a strain bin; points: the snapshots, +- 1 sd over specimens' noenhanced
 unset key
 set xlabel 'eps11 (%)'
 set ylabel 'q/p'; plot $(lines q_over_p)
@@ -61,6 +72,25 @@ set ylabel 'void ratio e'; plot $(lines void_ratio)
 set ylabel 'fabric anisotropy F11 - F22'; plot $(lines fabric_anisotropy)
 set ylabel 'coordination 2M/N'; $crange; plot $(lines coordination)
 unset multiplot"
+fi
+
+# ---- the contact network at the snapshots: coordination of the non-rattlers and rattler fraction
+if [ -s "$tab/snapshot_bulk.csv" ]; then
+  net() {  # quantity: lines through the snapshot means, bars +- sd over specimens
+    local q=$1 s=""
+    for d in dense loose; do for p in forward reverse; do
+      f=$tmp/snap_${d}_${p}_$q.dat; [ -s "$f" ] || continue
+      col=$([ $d = dense ] && echo "#1f77b4" || echo "#d62728"); dt=$([ $p = forward ] && echo 1 || echo 2)
+      s="$s${s:+, }'$f' using 3:6:7 with yerrorlines pt 7 ps 0.5 lw 1.5 dt $dt lc rgb '$col'"
+    done; done; echo "$s"
+  }
+  plot network_snapshots "
+set multiplot layout 1,2 title 'The contact network at the snapshots (dense blue, loose red; forward solid, reversal dashed; bars = +- 1 sd over specimens)' noenhanced
+unset key
+set xlabel 'eps11 (%)'
+set ylabel \"coordination of the non-rattlers 2M'/N'\" noenhanced; plot $(net coordination_rattler_free)
+set ylabel \"rattler fraction (N - N')/N\" noenhanced; plot $(net rattler_fraction)
+unset multiplot" 1200,500
 fi
 
 # ---- q/p of every specimen (scatter)

@@ -285,4 +285,19 @@ QuantityFrames read_quantity(const std::string& path, const std::string& quantit
   return m;
 }
 
+QuantityFrames read_bulk_measure(const std::string& path, const std::string& name) {
+  const MicroFile f = open(path);
+  const std::string d = "/micro/bulk/" + name;
+  io::H5Reader r(path);
+  r.require(d);
+  const std::vector<double> v = r.read_double(d);
+  if (v.size() != f.frames())
+    throw DataError(path, d + ": " + std::to_string(v.size()) + " values for " + std::to_string(f.frames()) + " frames");
+  QuantityFrames m;
+  m.strain = f.eps11;
+  m.phase = f.phase;
+  for (double x : v) m.values.push_back({x});
+  return m;
+}
+
 }  // namespace gran::micro_file

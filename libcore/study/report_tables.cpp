@@ -65,6 +65,43 @@ std::string mean_series_csv(const std::vector<SeriesRow>& rows, double bin) {
   return o.str();
 }
 
+const std::vector<std::string>& snapshot_bulk_measures() {
+  static const std::vector<std::string> m = {"q_over_p",     "void_ratio",        "fabric_anisotropy", "coordination",
+                                             "coordination_rattler_free", "rattler_fraction", "sliding_fraction"};
+  return m;
+}
+
+std::string snapshot_bulk_csv(const std::string& density,
+                              const std::vector<std::pair<std::string, std::vector<micro_file::QuantityFrames>>>& measures) {
+  // Specimens' snapshots at the same nominal strain differ by less than a time step's strain (well
+  // under 1e-5 at the study's rates); the closest snapshots of a path are 1e-3 apart. Sorted by
+  // strain, a gap above kGap starts the next snapshot.
+  constexpr double kGap = 5e-5;
+  std::ostringstream o;
+  o.precision(10);
+  for (const auto& [name, files] : measures)
+    for (const int phase : {kForward, kReverse}) {
+      std::vector<std::pair<double, double>> sv;  // (eps11, value) of every specimen's snapshots of the phase
+      for (const auto& f : files)
+        for (std::size_t k = 0; k < f.values.size(); ++k)
+          if (f.phase[k] == phase && !f.values[k].empty() && std::isfinite(f.values[k][0]))
+            sv.emplace_back(f.strain[k], f.values[k][0]);
+      std::sort(sv.begin(), sv.end());
+      if (phase == kReverse) std::reverse(sv.begin(), sv.end());  // rows follow the path
+      for (std::size_t i = 0; i < sv.size();) {
+        std::size_t j = i;
+        double s = 0, s2 = 0, e = 0;
+        for (; j < sv.size() && std::abs(sv[j].first - sv[i].first) <= kGap; ++j)
+          s += sv[j].second, s2 += sv[j].second * sv[j].second, e += sv[j].first;
+        const double n = double(j - i), m = s / n, var = n > 1 ? std::max(0.0, (s2 - n * m * m) / (n - 1)) : 0.0;
+        o << density << "," << phase_name(phase) << "," << 100 * e / n << "," << name << "," << (j - i) << "," << m << ","
+          << std::sqrt(var) << "\n";
+        i = j;
+      }
+    }
+  return o.str();
+}
+
 namespace {
 // a CSV number both pandas and R read as one: empty for a missing value, inf/-inf for infinities
 std::string csv_number(double x) {
@@ -152,6 +189,12 @@ std::string tables_readme(double bin) {
     << 100 * bin << " % strain bins (strain_percent = bin centre, n = samples); quantity q_over_p, void_ratio (e), "
        "fabric_anisotropy (F11 - F22), coordination (2M/N), servo_error (relative error of the held mean stress); sd = standard "
        "deviation over the samples of the bin |\n"
+       "| snapshot_bulk.csv | density, phase, strain_percent, quantity, n, mean, sd | the bulk measures of the snapshots "
+       "(extract-micro), whose contact network the micro quantities come from, mean and sd over the specimens at each "
+       "snapshot (n = specimens, strain_percent = their mean eps11); quantity q_over_p, void_ratio, fabric_anisotropy (F11 - F22 "
+       "over the links), coordination (2M/N, all particles), coordination_rattler_free (2M'/N', non-rattlers), "
+       "rattler_fraction ((N - N')/N), sliding_fraction (sliding links / M'). Under a rate schedule these are at the slow "
+       "rate, the series of series_mean.csv at the base rate between snapshots |\n"
        "| entropy.csv | density, phase, strain_percent, quantity, estimator, measure, value, ci_low, ci_high | entropies "
        "of each micro quantity pooled over the specimens of a density at each snapshot, in nats: measure H (differential or "
        "discrete entropy), H_u (= H - log vol(Omega), relative to the uniform on the box Omega), H_cs (= -KL(p || q^cs), 0 = "

@@ -40,6 +40,17 @@ std::string entropy_csv(const std::string& density, const std::vector<entropy_fi
 std::string density_csv(const std::string& density, const std::string& quantity,
                         const std::vector<micro_file::QuantityFrames>& files, const std::vector<double>& strains, int bins);
 
+// The bulk measures of the snapshots themselves (extract-micro's /micro/bulk: the contact network
+// the study's micro quantities come from; under a rate schedule the bulk series between snapshots
+// is the faster base rate's). `measures` holds, per measure name, one QuantityFrames per specimen
+// (micro_file::read_bulk_measure). Rows density,phase,strain_percent,quantity,n,mean,sd without
+// header, the format of mean_series_csv: per phase and snapshot (specimens' snapshots matched by
+// eps11, within 0.005 %), mean and sd over the specimens' finite values, strain_percent = their mean eps11.
+std::string snapshot_bulk_csv(const std::string& density,
+                              const std::vector<std::pair<std::string, std::vector<micro_file::QuantityFrames>>>& measures);
+// the measures snapshot_bulk_csv tabulates, in order
+const std::vector<std::string>& snapshot_bulk_measures();
+
 // tables/README.md: the units and meaning of every column (the CSVs carry none)
 std::string tables_readme(double bin);
 

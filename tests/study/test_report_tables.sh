@@ -19,7 +19,7 @@ fail() { echo "FAIL: $*"; exit 1; }
 "$B/study-report" -q --dense "$T/t.h5" "$T/t.h5" --loose "$T/t.h5" --dense-micro "$T/m.h5" --loose-micro "$T/m.h5" \
   --density-strains 0 1 --entropy dense="$T/e.json" --stationarity "$T/st.json" --out-dir "$T/out"
 python3 "$here/check_tables.py" "$T/out/tables" qp_all.csv series_mean.csv entropy.csv hcs_reaches_zero.csv \
-  density_particles_stress_pressure.csv density_voids_rotation.csv || fail "tables do not load as numbers"
+  snapshot_bulk.csv density_particles_stress_pressure.csv density_voids_rotation.csv || fail "tables do not load as numbers"
 # the labels and the long format: both densities and phases, named; the entropy rows are the JSON's
 python3 - "$T" <<'PY' || fail "table contents"
 import csv, json, sys
@@ -27,6 +27,16 @@ T = sys.argv[1]
 rows = list(csv.DictReader(open(f"{T}/out/tables/series_mean.csv")))
 assert {r["density"] for r in rows} == {"dense", "loose"} and {r["phase"] for r in rows} == {"forward", "reverse"}, rows[:2]
 assert {r["quantity"] for r in rows} == {"q_over_p", "void_ratio", "fabric_anisotropy", "coordination", "servo_error"}
+# the snapshots' bulk measures: every snapshot of both phases, in the path's order, one specimen each
+sb = list(csv.DictReader(open(f"{T}/out/tables/snapshot_bulk.csv")))
+assert {r["quantity"] for r in sb} == {"q_over_p", "void_ratio", "fabric_anisotropy", "coordination",
+                                       "coordination_rattler_free", "rattler_fraction", "sliding_fraction"}, sb[:2]
+for d in ("dense", "loose"):
+    z = [r for r in sb if r["density"] == d and r["quantity"] == "coordination_rattler_free"]
+    got = [(r["phase"], round(float(r["strain_percent"]), 2)) for r in z]
+    assert got == [("forward", 0), ("forward", 0.5), ("forward", 1), ("reverse", 0.9), ("reverse", 0.75),
+                   ("reverse", 0.6)], got
+    assert all(r["n"] == "1" and float(r["sd"]) == 0 and 2 < float(r["mean"]) < 6 for r in z), z
 ent = list(csv.DictReader(open(f"{T}/out/tables/entropy.csv")))
 res = json.load(open(f"{T}/e.json"))["results"]
 r0 = next(r for r in res if r.get("H") is not None)

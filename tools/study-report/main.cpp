@@ -119,6 +119,20 @@ int main(int argc, char** argv) {
           std::replace(name.begin(), name.end(), '/', '_');
           if (!csv.empty()) tables.emplace_back("density_" + name + ".csv", "density,quantity,strain_percent,x,pdf,bin_width\n" + csv);
         }
+        // the snapshots' own bulk measures (the network the micro quantities come from)
+        {
+          std::string csv;
+          for (auto [d, files] : {std::pair{"dense", &dense_micro}, std::pair{"loose", &loose_micro}}) {
+            if (files->empty()) continue;
+            std::vector<std::pair<std::string, std::vector<gran::micro_file::QuantityFrames>>> m;
+            for (const auto& q : gran::report::snapshot_bulk_measures()) {
+              m.emplace_back(q, std::vector<gran::micro_file::QuantityFrames>{});
+              for (auto& f : *files) m.back().second.push_back(gran::micro_file::read_bulk_measure(f, q));
+            }
+            csv += gran::report::snapshot_bulk_csv(d, m);
+          }
+          if (!csv.empty()) tables.emplace_back("snapshot_bulk.csv", "density,phase,strain_percent,quantity,n,mean,sd\n" + csv);
+        }
         tables.emplace_back("README.md", gran::report::tables_readme(bin / 100));
         for (auto& [name, text] : tables) ctx.check_output(out_dir + "/tables/" + name);
         ctx.check_output(out_dir + "/report.md");
