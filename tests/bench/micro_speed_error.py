@@ -276,38 +276,54 @@ def main():
         draw_schedule(out, ref, a.schedule_svg)
 
 
-def draw(out, ref, svg):
-    """Error against cost: |paired error| / reference sd for four micro statistics and q/p."""
+# the scalars both figures draw, in legend order
+DRAWN = ["rattler fraction", "2M'/N'", "voids", "contacts", "q/p", "e"]
+
+
+def gnuplot_svg(svg, title, rows, body):
+    """Write rows (lists of numbers, optionally a quoted label last) to a temporary data file and
+    run gnuplot: a 900x480 SVG with `title`, then body(dat), the plot commands over that file.
+    Nothing is drawn without gnuplot."""
     import shutil, subprocess, tempfile
     if not shutil.which("gnuplot"):
         return
+    with tempfile.TemporaryDirectory() as d:
+        dat = os.path.join(d, "plot.dat")
+        with open(dat, "w") as fh:
+            for row in rows:
+                fh.write(" ".join(x if isinstance(x, str) else f"{x:.6g}" for x in row) + "\n")
+        script = (f"set terminal svg size 900,480 font 'sans,12'; set output '{svg}'\n"
+                  f"set title '{title}'\nset grid; set key top right\n" + body(dat))
+        subprocess.run(["gnuplot"], input=script.encode(), check=True)
+
+
+def draw(out, ref, svg):
+    """Error against cost: |paired error| / reference sd for four micro statistics and q/p."""
     # settings with a comparison to draw (one specimen per density has no specimen sd)
     recs = [r for r in out["settings"] if r["setting"] != ref and r["scalars"]["2M'/N'"]["noise_sd"]]
     if not recs:
         return
     refcost = [r for r in out["settings"] if r["setting"] == ref][0]["cpu_s_per_specimen"]
     recs.sort(key=lambda r: r["cpu_s_per_specimen"])
-    qs = ["rattler fraction", "2M'/N'", "voids", "contacts", "q/p", "e"]
-    with tempfile.TemporaryDirectory() as d:
-        dat = os.path.join(d, "err.dat")
-        with open(dat, "w") as fh:
-            for r in recs:
-                row = [r["cpu_s_per_specimen"]]
-                for q in qs:
-                    s = r["scalars"][q]
-                    row += [abs(s["error"]) / s["noise_sd"] if s["noise_sd"] else float("nan"), s["ci95"] / s["noise_sd"] if s["noise_sd"] else float("nan")]
-                fh.write(" ".join(f"{x:.6g}" for x in row) + f' "{r["setting"]}"\n')
-        plot = ", ".join(f"'{dat}' u 1:{2 + 2 * i} w lp pt 7 t \"{q}\"" for i, q in enumerate(qs))
-        script = (f"set terminal svg size 900,480 font 'sans,12'; set output '{svg}'\n"
-                  f"set title 'Micro-structure error against cost (reference {ref}, same specimens)'\n"
-                  "set logscale xy; set xlabel 'CPU s per specimen (forward to 30 %)'; set yrange [0.02:50]\n"
-                  f"set arrow from {refcost:.3g}, graph 0 to {refcost:.3g}, graph 1 nohead dt 3 lc rgb 'gray40'\n"
-                  f"set label 2 'reference {ref}' at {refcost:.3g}, 0.03 rotate by 90 offset -1,0\n"
-                  f"set xrange [*:{2 * max([refcost] + [r['cpu_s_per_specimen'] for r in recs]):.3g}]\n"
-                  "set ylabel '|paired error| / specimen-to-specimen sd of the reference'; set grid; set key top right\n"
-                  f"plot {plot}, 1 w l dt 2 lc rgb 'black' t 'specimen noise (the rule: below)', "
-                  f"'{dat}' u 1:(0.03):(strcol({2 + 2 * len(qs)})) w labels rotate by 60 left notitle\n")
-        subprocess.run(["gnuplot"], input=script.encode(), check=True)
+    rows = []
+    for r in recs:
+        row = [r["cpu_s_per_specimen"]]
+        for q in DRAWN:
+            s = r["scalars"][q]
+            row += [abs(s["error"]) / s["noise_sd"] if s["noise_sd"] else float("nan"), s["ci95"] / s["noise_sd"] if s["noise_sd"] else float("nan")]
+        rows.append(row + [f'"{r["setting"]}"'])
+    xmax = 2 * max([refcost] + [r["cpu_s_per_specimen"] for r in recs])
+
+    def body(dat):
+        plot = ", ".join(f"'{dat}' u 1:{2 + 2 * i} w lp pt 7 t \"{q}\"" for i, q in enumerate(DRAWN))
+        return ("set logscale xy; set xlabel 'CPU s per specimen (forward to 30 %)'; set yrange [0.02:50]\n"
+                f"set arrow from {refcost:.3g}, graph 0 to {refcost:.3g}, graph 1 nohead dt 3 lc rgb 'gray40'\n"
+                f"set label 2 'reference {ref}' at {refcost:.3g}, 0.03 rotate by 90 offset -1,0\n"
+                f"set xrange [*:{xmax:.3g}]\n"
+                "set ylabel '|paired error| / specimen-to-specimen sd of the reference'\n"
+                f"plot {plot}, 1 w l dt 2 lc rgb 'black' t 'specimen noise (the rule: below)', "
+                f"'{dat}' u 1:(0.03):(strcol({2 + 2 * len(DRAWN)})) w labels rotate by 60 left notitle\n")
+    gnuplot_svg(svg, f"Micro-structure error against cost (reference {ref}, same specimens)", rows, body)
 
 
 def slow_strain_of(setting):
@@ -321,30 +337,24 @@ def slow_strain_of(setting):
 def draw_schedule(out, ref, svg):
     """|paired error| / reference sd of the schedule settings against their slow strain (log x), and
     the largest KL / its null p95 over the compared distributions."""
-    import shutil, subprocess, tempfile
-    if not shutil.which("gnuplot"):
-        return
     recs = sorted((r for r in out["settings"] if slow_strain_of(r["setting"]) and r["scalars"]["2M'/N'"]["noise_sd"]),
                   key=lambda r: slow_strain_of(r["setting"]))
     if not recs:
         return
-    qs = ["rattler fraction", "2M'/N'", "voids", "contacts", "q/p", "e"]
-    with tempfile.TemporaryDirectory() as d:
-        dat = os.path.join(d, "sched.dat")
-        with open(dat, "w") as fh:
-            for r in recs:
-                row = [slow_strain_of(r["setting"])]
-                row += [abs(r["scalars"][q]["error"]) / r["scalars"][q]["noise_sd"] for q in qs]
-                row.append(max(k["kl_split_mean"] / k["null_p95"] for k in r["kl"].values()) if r["kl"] else float("nan"))
-                fh.write(" ".join(f"{x:.6g}" for x in row) + "\n")
-        plot = ", ".join(f"'{dat}' u 1:{2 + i} w lp pt 7 t \"{q}\"" for i, q in enumerate(qs))
-        plot += f", '{dat}' u 1:{2 + len(qs)} w lp pt 5 dt 4 lc rgb 'black' t 'largest KL / its noise p95'"
-        script = (f"set terminal svg size 900,480 font 'sans,12'; set output '{svg}'\n"
-                  f"set title 'Rate schedule: error at the snapshots against the slow stretch (reference {ref} throughout)'\n"
-                  "set logscale xy; set xlabel 'eps11 loaded slowly before each snapshot (%)'; set yrange [0.01:50]\n"
-                  "set ylabel '|paired error| / specimen sd of the reference'; set grid; set key top right\n"
-                  f"plot {plot}, 1 w l dt 2 lc rgb 'gray30' t 'specimen noise (the rule: below)'\n")
-        subprocess.run(["gnuplot"], input=script.encode(), check=True)
+    rows = []
+    for r in recs:
+        row = [slow_strain_of(r["setting"])]
+        row += [abs(r["scalars"][q]["error"]) / r["scalars"][q]["noise_sd"] for q in DRAWN]
+        row.append(max(k["kl_split_mean"] / k["null_p95"] for k in r["kl"].values()) if r["kl"] else float("nan"))
+        rows.append(row)
+
+    def body(dat):
+        plot = ", ".join(f"'{dat}' u 1:{2 + i} w lp pt 7 t \"{q}\"" for i, q in enumerate(DRAWN))
+        plot += f", '{dat}' u 1:{2 + len(DRAWN)} w lp pt 5 dt 4 lc rgb 'black' t 'largest KL / its noise p95'"
+        return ("set logscale xy; set xlabel 'eps11 loaded slowly before each snapshot (%)'; set yrange [0.01:50]\n"
+                "set ylabel '|paired error| / specimen sd of the reference'\n"
+                f"plot {plot}, 1 w l dt 2 lc rgb 'gray30' t 'specimen noise (the rule: below)'\n")
+    gnuplot_svg(svg, f"Rate schedule: error at the snapshots against the slow stretch (reference {ref} throughout)", rows, body)
 
 
 if __name__ == "__main__":
