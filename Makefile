@@ -264,8 +264,12 @@ $(OUT)/boxes.json: $(SPECIMEN_FILES) $(BIN)/entropy-estimate
 	$(RUN) $(BIN)/entropy-estimate -q --boxes-from $(SPECIMEN_FILES) -o $@
 
 # stationarity, ergodicity, convergence (study.md 6)
-$(OUT)/stationarity.json: $(call TRAJ,dense) $(call TRAJ,loose) $(OUT)/dense/entropy.json $(OUT)/loose/entropy.json $(BIN)/stationarity-test
+# dense vs loose also on the snapshots' own bulk measures (the micro files): under a rate schedule the
+# series' coordination and fabric are the base rate's, the snapshots' the slow rate's
+MICRO = $(foreach k,$(IDS),$(OUT)/$(1)/micro-$(k).h5)
+$(OUT)/stationarity.json: $(call TRAJ,dense) $(call TRAJ,loose) $(call MICRO,dense) $(call MICRO,loose) $(OUT)/dense/entropy.json $(OUT)/loose/entropy.json $(BIN)/stationarity-test
 	$(BIN)/stationarity-test -q --dense $(call TRAJ,dense) --loose $(call TRAJ,loose) \
+	  --dense-micro $(call MICRO,dense) --loose-micro $(call MICRO,loose) \
 	  --entropy dense=$(OUT)/dense/entropy.json loose=$(OUT)/loose/entropy.json \
 	  --intervals $(INTERVALS) --ensemble-strain $(ENSEMBLE_STRAIN) --time-window $(TIME_WINDOW) \
 	  --forward-window $(CS_FORWARD) --reverse-window $(CS_REVERSE) -o $@

@@ -60,6 +60,7 @@ json results_json(const Results& r) {
   if (r.dense) out["dense"] = *r.dense;
   if (r.loose) out["loose"] = *r.loose;
   if (r.convergence) out["convergence"] = *r.convergence;
+  if (r.convergence_snapshots) out["convergence_snapshots"] = *r.convergence_snapshots;
   if (r.entropy_zero) {
     json rows = json::array();
     for (const auto& z : *r.entropy_zero) {
@@ -105,11 +106,12 @@ Document read(const std::string& path) {
   if (j.contains("parameters")) d.parameters = j["parameters"];
   if (j.contains("units") && j["units"].is_string()) d.units = j["units"].get<std::string>();
   const json& r = j["results"];
-  for (const char* k : {"dense", "loose", "convergence"})
+  for (const char* k : {"dense", "loose", "convergence", "convergence_snapshots"})
     if (r.contains(k) && !r[k].is_object()) bad(std::string("results.") + k + ": expected an object");
   if (r.contains("dense")) d.results.dense = r["dense"];
   if (r.contains("loose")) d.results.loose = r["loose"];
   if (r.contains("convergence")) d.results.convergence = r["convergence"];
+  if (r.contains("convergence_snapshots")) d.results.convergence_snapshots = r["convergence_snapshots"];
   if (r.contains("entropy_zero")) {
     if (!r["entropy_zero"].is_array()) bad("results.entropy_zero: expected an array");
     std::vector<ZeroRow> rows;

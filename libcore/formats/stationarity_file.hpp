@@ -1,6 +1,7 @@
 // stationarity-test/2, the JSON of stationarity-test: one writer and one typed reader.
 // Document: {"schema": "stationarity-test/2", "provenance", "parameters", "units", "results":
 // {"dense", "loose": {"stationarity", "ergodicity"}, "convergence": {"forward", "reverse"},
+// "convergence_snapshots": {"forward", "reverse"} (with micro files: the same at the snapshots),
 // "entropy_zero": [rows], "entropy_zero_agreement": [rows], "rejected": [paths]}}.
 // The statistics blocks (dense, loose, convergence, and each agreement's families) are the JSON
 // of libcore/stats (stationarity.hpp), which owns their shape; this file types the envelope, the
@@ -37,7 +38,8 @@ struct AgreementRow {
 
 struct Results {
   std::optional<nlohmann::json> dense, loose;  // stats::stationarity_and_ergodicity
-  std::optional<nlohmann::json> convergence;   // stats::convergence
+  std::optional<nlohmann::json> convergence;   // stats::convergence of the bulk series
+  std::optional<nlohmann::json> convergence_snapshots;  // stats::convergence(..., snapshots = true)
   std::optional<std::vector<ZeroRow>> entropy_zero;        // with --entropy
   std::optional<std::vector<AgreementRow>> agreement;
   std::vector<std::string> rejected;           // JSON paths of the equality tests that rejected

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <numeric>
+#include <optional>
 #include <stdexcept>
 
 #include <boost/math/distributions/students_t.hpp>
@@ -389,28 +390,43 @@ json stationarity_and_ergodicity(const std::vector<SpecimenSeries>& sp, const St
 }
 
 json convergence(const std::vector<SpecimenSeries>& dense, const std::vector<SpecimenSeries>& loose,
-                 const StationarityOptions& o) {
+                 const StationarityOptions& o, bool snapshots) {
   json out;
   struct Q { const char* name; std::vector<double> SpecimenSeries::*field; };
   const Q qs[] = {{"stress_ratio", &SpecimenSeries::stress_ratio},
                   {"void_ratio", &SpecimenSeries::void_ratio},
                   {"fabric_anisotropy", &SpecimenSeries::fabric_anisotropy},
-                  {"coordination", &SpecimenSeries::coordination}};
+                  {"coordination", &SpecimenSeries::coordination},
+                  {"coordination_rattler_free", &SpecimenSeries::coordination_rattler_free}};
+  // each specimen's mean over the window (none: no sample in it)
+  auto window_mean = [&](const SpecimenSeries& s, const std::vector<double>& v, int ph, std::pair<double, double> win) {
+    Sample w;
+    if (snapshots) {
+      const double lo = std::min(win.first, win.second) - kSnapshotStrainTolerance;
+      const double hi = std::max(win.first, win.second) + kSnapshotStrainTolerance;
+      for (std::size_t k = 0; k < v.size() && k < s.strain.size(); ++k)
+        if (s.phase[k] == ph && s.strain[k] >= lo && s.strain[k] <= hi && std::isfinite(v[k])) w.push_back(v[k]);
+    } else {
+      w = window(s, v, ph, win.first, win.second);
+    }
+    return w.empty() ? std::optional<double>() : std::accumulate(w.begin(), w.end(), 0.0) / static_cast<double>(w.size());
+  };
   for (int ph : {1, 2}) {
     auto win = ph == 1 ? o.forward_cs_window : o.reverse_cs_window;
     json p;
     p["window"] = interval_name(win.first, win.second);
+    if (snapshots) p["samples"] = "snapshots";
     bool have = true;
     for (auto& q : qs) {
+      bool any = false;
+      for (const auto* side : {&dense, &loose})
+        for (auto& s : *side) any = any || !(s.*(q.field)).empty();
+      if (!any) continue;
       Sample d, l;
-      for (auto& s : dense) {
-        Sample w = window(s, s.*(q.field), ph, win.first, win.second);
-        if (!w.empty()) d.push_back(std::accumulate(w.begin(), w.end(), 0.0) / static_cast<double>(w.size()));
-      }
-      for (auto& s : loose) {
-        Sample w = window(s, s.*(q.field), ph, win.first, win.second);
-        if (!w.empty()) l.push_back(std::accumulate(w.begin(), w.end(), 0.0) / static_cast<double>(w.size()));
-      }
+      for (auto& s : dense)
+        if (auto m = window_mean(s, s.*(q.field), ph, win)) d.push_back(*m);
+      for (auto& s : loose)
+        if (auto m = window_mean(s, s.*(q.field), ph, win)) l.push_back(*m);
       json j;
       auto side = [&](const Sample& x) {
         if (x.empty()) return json(nullptr);

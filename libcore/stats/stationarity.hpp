@@ -51,6 +51,7 @@ struct SpecimenSeries {
   std::vector<double> void_ratio;
   std::vector<double> fabric_anisotropy;  // F11 - F22
   std::vector<double> coordination;
+  std::vector<double> coordination_rattler_free;  // 2M'/N' (the snapshots' measure; empty in the bulk series)
 };
 
 struct StationarityOptions {
@@ -97,9 +98,15 @@ SizeResult synthetic_size(const SizeModel& m, double alpha, int reps, unsigned l
 // One density's specimens -> {"stationarity": ..., "ergodicity": ...}.
 nlohmann::json stationarity_and_ergodicity(const std::vector<SpecimenSeries>& specimens,
                                            const StationarityOptions& o);
-// Dense vs loose critical-state bulk values, forward and after reversal.
+// Dense vs loose critical-state bulk values, forward and after reversal. `snapshots`: the series
+// are the specimens' snapshots (extract-micro's bulk measures, e.g. at the slow rate of a rate
+// schedule), a few per window: the windows are then closed and widened by kSnapshotStrainTolerance
+// (a snapshot taken at the window's end, e.g. the forward 30 % or the reverse 1 %, is in it)
+// instead of the series' half-open [lo, hi). A quantity no specimen has (2M'/N' in the series) is
+// left out.
+inline constexpr double kSnapshotStrainTolerance = 5e-5;  // snapshots overshoot their strain by < one step
 nlohmann::json convergence(const std::vector<SpecimenSeries>& dense, const std::vector<SpecimenSeries>& loose,
-                           const StationarityOptions& o);
+                           const StationarityOptions& o, bool snapshots = false);
 
 // Strain at which a H^cs curve reaches zero within its CI, snapshots in path order (forward:
 // increasing eps11; reverse: decreasing). Reached at the first snapshot from which every later

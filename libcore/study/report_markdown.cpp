@@ -250,20 +250,35 @@ std::string stationarity_section(const Results& res) {
       << "; fraction of specimens whose time mean equals the ensemble mean: " << fmt(e.value("fraction_time_mean_equal", json()))
       << "; variance ratio ensemble/time: " << fmt(e.value("variance_ratio_ensemble_over_time", json())) << ".\n";
   }
-  if (r.contains("convergence")) {
-    o << "\n### Dense vs loose critical state\n\n| phase | quantity | dense mean [CI] | loose mean [CI] | Welch p | equal |\n|---|---|---|---|---|---|\n";
+  // one table per source: the bulk series (q/p, e, fabric, 2M/N between snapshots) and, with
+  // micro files, the snapshots' own measures (the network the micro quantities come from)
+  auto convergence_table = [&](const json& conv, bool snapshots) {
+    o << "\n| phase | quantity | dense mean [CI] | loose mean [CI] | Welch p | equal |\n|---|---|---|---|---|---|\n";
     for (const char* ph : {"forward", "reverse"}) {
-      const json& c = r["convergence"][ph];
+      const json& c = conv[ph];
       if (c.is_null()) continue;
-      for (const char* q : {"stress_ratio", "void_ratio", "fabric_anisotropy", "coordination"}) {
+      for (const char* q : {"stress_ratio", "void_ratio", "fabric_anisotropy", "coordination", "coordination_rattler_free"}) {
+        if (!c.contains(q)) continue;
         const json& x = c[q];
         auto side = [&](const json& s) { return s.is_null() ? std::string("n/a") : fmt(s["mean"]) + " " + (s.contains("mean_ci") ? fmt(s["mean_ci"]) : ""); };
-        o << "| " << ph << " " << 100 * c["window"][0].get<double>() << "-" << 100 * c["window"][1].get<double>() << " % | " << q << " | "
-          << side(x["dense"]) << " | " << side(x["loose"]) << " | "
+        o << "| " << ph << " " << 100 * c["window"][0].get<double>() << "-" << 100 * c["window"][1].get<double>()
+          << (snapshots ? " % (snapshots) | " : " % | ") << q << " | " << side(x["dense"]) << " | " << side(x["loose"]) << " | "
           << (x.contains("equal_means") ? fmt(x["equal_means"]["p_value"]) : "n/a") << " | "
           << (x.contains("equal_means") ? fmt(x["equal_means"]["equal"]) : "n/a") << " |\n";
       }
     }
+  };
+  if (r.contains("convergence") || r.contains("convergence_snapshots"))
+    o << "\n### Dense vs loose critical state\n";
+  if (r.contains("convergence")) {
+    o << "\nThe bulk series: each specimen's mean over the window, one value per specimen.\n";
+    convergence_table(r["convergence"], false);
+  }
+  if (r.contains("convergence_snapshots")) {
+    o << "\nThe snapshots (extract-micro's bulk measures, the contact network the micro quantities come from; under a "
+         "rate schedule the slow rate's, where the series above is the base rate's): each specimen's mean over its "
+         "snapshots in the window, ends included; coordination_rattler_free = 2M'/N' of the non-rattlers.\n";
+    convergence_table(r["convergence_snapshots"], true);
   }
   return o.str();
 }

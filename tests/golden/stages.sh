@@ -41,6 +41,7 @@ downstream_stage() {
     --reference loose/micro-001.h5:/micro/particles/stress_pressure --box 0:20 --bounded 0 \
     --estimators plugin,binning,kde,spacing,voronoi,knn -o plain.json --csv plain.csv
   "$BIN/stationarity-test" -q --dense dense/traj-001.h5 dense/traj-002.h5 --loose loose/traj-001.h5 loose/traj-002.h5 \
+    --dense-micro dense/micro-001.h5 dense/micro-002.h5 --loose-micro loose/micro-001.h5 loose/micro-002.h5 \
     --entropy dense=dense/entropy.json loose=loose/entropy.json --intervals 4:5 5:6 --ensemble-strain 5 \
     --time-window 4:6 --forward-window 5:6 --reverse-window 4:5 -o stationarity.json
   mkdir -p report

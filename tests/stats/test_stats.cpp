@@ -182,6 +182,49 @@ TEST_CASE("convergence: equal critical states compare equal, shifted ones do not
   CHECK(convergence(d, l, o)["reverse"].is_null());  // no reversal in the data
 }
 
+TEST_CASE("convergence at the snapshots: closed windows, the specimens' snapshot means by hand") {
+  StationarityOptions o;
+  o.bootstrap_reps = 200;
+  o.forward_cs_window = {0.25, 0.30};
+  o.reverse_cs_window = {0.01, 0.05};
+  // snapshots at 22, 25 and 30 % forward (overshooting by a fraction of a step) and 5, 1 % reverse
+  auto snaps = [](double z25, double z30, double z5, double z1) {
+    SpecimenSeries s;
+    s.strain = {0.22, 0.25 + 2e-6, 0.30 + 3e-6, 0.05 - 1e-6, 0.01 - 2e-6};
+    s.phase = {1, 1, 1, 2, 2};
+    s.coordination_rattler_free = {9.0, z25, z30, z5, z1};
+    s.coordination = {9.0, z25 - 1, z30 - 1, z5 - 1, z1 - 1};
+    s.stress_ratio = s.void_ratio = s.fabric_anisotropy = {0, 0, 0, 0, 0};
+    return s;
+  };
+  const std::vector<SpecimenSeries> d = {snaps(3.0, 3.2, 3.1, 3.3), snaps(3.2, 3.4, 3.3, 3.5)};
+  const std::vector<SpecimenSeries> l = {snaps(3.1, 3.3, 3.0, 3.2), snaps(3.3, 3.5, 3.2, 3.4), snaps(3.2, 3.4, 3.1, 3.3)};
+  const auto c = convergence(d, l, o, true);
+  CHECK(c["forward"]["samples"] == "snapshots");
+  // forward: the 25 and 30 % snapshots (30.0003 % is in the closed window; 22 % is not):
+  // dense specimen means 3.1, 3.3 -> 3.2; loose 3.2, 3.4, 3.3 -> 3.3
+  CHECK(c["forward"]["coordination_rattler_free"]["dense"]["mean"].get<double>() == Approx(3.2));
+  CHECK(c["forward"]["coordination_rattler_free"]["loose"]["mean"].get<double>() == Approx(3.3));
+  CHECK(c["forward"]["coordination_rattler_free"]["dense"]["n"] == 2);
+  CHECK(c["forward"]["coordination"]["dense"]["mean"].get<double>() == Approx(2.2));
+  // reverse: 5 % and the final 0.9998 % both in [1, 5] %: dense 3.2, 3.4 -> 3.3; loose 3.1, 3.3, 3.2 -> 3.2
+  CHECK(c["reverse"]["coordination_rattler_free"]["dense"]["mean"].get<double>() == Approx(3.3));
+  CHECK(c["reverse"]["coordination_rattler_free"]["loose"]["mean"].get<double>() == Approx(3.2));
+  // Welch t by hand: means 3.2 / 3.3, variances 0.02 / 0.01, n 2 / 3: t = -0.1 / sqrt(0.01 + 0.01/3)
+  CHECK(c["forward"]["coordination_rattler_free"]["equal_means"]["statistic"].get<double>() ==
+        Approx(-0.1 / std::sqrt(0.01 + 0.01 / 3)));
+  // the series' half-open window misses both end snapshots of the reverse window's 1 % and the 30 %
+  const auto h = convergence(d, l, o, false);
+  CHECK(h["forward"]["coordination_rattler_free"]["dense"]["mean"].get<double>() == Approx(3.1));
+  CHECK(h["reverse"]["coordination_rattler_free"]["dense"]["mean"].get<double>() == Approx(3.2));
+  // a measure no specimen has is left out (the bulk series carry no 2M'/N')
+  std::vector<SpecimenSeries> d2 = d, l2 = l;
+  for (auto* v : {&d2, &l2})
+    for (auto& s : *v) s.coordination_rattler_free.clear();
+  CHECK(!convergence(d2, l2, o, true)["forward"].contains("coordination_rattler_free"));
+  CHECK(convergence(d2, l2, o, true)["forward"].contains("coordination"));
+}
+
 TEST_CASE("size of the equal-means test on synthetic dependent series") {
   // 8 specimens, windows of 100 samples, tau_int = 10: a window mean carries ~10 independent samples
   SizeModel m;

@@ -12,6 +12,7 @@
 #include "cli/runner.hpp"
 #include "cli/validators.hpp"
 #include "formats/entropy_file.hpp"
+#include "formats/micro_file.hpp"
 #include "formats/stationarity_file.hpp"
 #include "stats/stationarity.hpp"
 #include "study/bulk_series.hpp"
@@ -38,7 +39,7 @@ std::pair<double, double> parse_window(const std::string& s, const std::string& 
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::vector<std::string> dense, loose, entropy, intervals{"20:25", "25:30"};
+  std::vector<std::string> dense, loose, dense_micro, loose_micro, entropy, intervals{"20:25", "25:30"};
   std::string out = "-", time_window = "20:30", fwd = "25:30", rev = "1:5";
   gran::stats::StationarityOptions o;
   double ens_pct = 25;
@@ -49,6 +50,10 @@ int main(int argc, char** argv) {
       [&](CLI::App& app) {
         app.add_option("--dense", dense, "biaxial-load trajectories of the dense specimens");
         app.add_option("--loose", loose, "biaxial-load trajectories of the loose specimens");
+        app.add_option("--dense-micro", dense_micro,
+                       "extract-micro files of the dense specimens: dense vs loose also on the snapshots' own bulk measures "
+                       "(convergence_snapshots; the network the micro quantities come from, e.g. under a rate schedule)");
+        app.add_option("--loose-micro", loose_micro, "extract-micro files of the loose specimens (see --dense-micro)");
         app.add_option("--entropy", entropy, "entropy-estimate JSON files ([LABEL=]FILE): strain where H^cs reaches 0 within its CI");
         app.add_option("-o,--output", out, "output JSON ('-' = stdout)")->group(gran::cli::kOutputGroup);
         app.add_option("--intervals", intervals, "forward strain intervals LO:HI (%) compared for stationarity");
@@ -69,8 +74,10 @@ int main(int argc, char** argv) {
       },
       [&](gran::cli::Context& ctx) {
         ctx.add_output(out);
-        if (dense.empty() && loose.empty() && entropy.empty())
-          throw UsageError("give trajectories with --dense and/or --loose (and/or entropy tables with --entropy)");
+        if (dense.empty() && loose.empty() && dense_micro.empty() && loose_micro.empty() && entropy.empty())
+          throw UsageError(
+              "give trajectories with --dense and/or --loose (and/or micro files with --dense-micro/--loose-micro, entropy "
+              "tables with --entropy)");
         o.intervals.clear();
         for (auto& s : intervals) o.intervals.push_back(parse_window(s, "--intervals"));
         o.time_window = parse_window(time_window, "--time-window");
@@ -83,6 +90,28 @@ int main(int argc, char** argv) {
         std::vector<gran::stats::SpecimenSeries> D, L;
         for (auto& f : dense) { ctx.add_input(f); D.push_back(gran::study::specimen_series(f, gran::study::read_bulk_series(f))); }
         for (auto& f : loose) { ctx.add_input(f); L.push_back(gran::study::specimen_series(f, gran::study::read_bulk_series(f))); }
+        // the snapshots' own bulk measures (extract-micro): one "series" of a few samples per specimen
+        auto snapshot_series = [&](const std::string& f) {
+          ctx.add_input(f);
+          gran::stats::SpecimenSeries s;
+          s.name = f;
+          const auto m = [&](const char* q) {
+            const auto fr = gran::micro_file::read_bulk_measure(f, q);
+            if (s.strain.empty()) s.strain = fr.strain, s.phase = fr.phase;
+            std::vector<double> v;
+            for (const auto& x : fr.values) v.push_back(x.at(0));
+            return v;
+          };
+          s.stress_ratio = m("q_over_p");
+          s.void_ratio = m("void_ratio");
+          s.fabric_anisotropy = m("fabric_anisotropy");
+          s.coordination = m("coordination");
+          s.coordination_rattler_free = m("coordination_rattler_free");
+          return s;
+        };
+        std::vector<gran::stats::SpecimenSeries> Dm, Lm;
+        for (auto& f : dense_micro) Dm.push_back(snapshot_series(f));
+        for (auto& f : loose_micro) Lm.push_back(snapshot_series(f));
         // an --entropy argument LABEL=FILE names the density (default: the file)
         std::vector<gran::study::EntropyInput> tables;
         for (auto& arg : entropy) {
@@ -95,6 +124,7 @@ int main(int argc, char** argv) {
           if (!D.empty()) results.dense = gran::stats::stationarity_and_ergodicity(D, o);
           if (!L.empty()) results.loose = gran::stats::stationarity_and_ergodicity(L, o);
           if (!D.empty() || !L.empty()) results.convergence = gran::stats::convergence(D, L, o);
+          if (!Dm.empty() || !Lm.empty()) results.convergence_snapshots = gran::stats::convergence(Dm, Lm, o, true);
         } catch (const std::invalid_argument& e) {
           throw DataError(e.what());
         }
