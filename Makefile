@@ -339,7 +339,8 @@ crosscheck: $(XC_OUT)/crosscheck.json
 # OUT/finite-size/N<n>/ up to stationarity.json (the report is not drawn), with every recipe timed
 # (study_timed_run.sh, for the cost per particle-step); then tests/bench/finite_size.py compares the
 # sizes: critical-state q/p and e, rattler fraction, 2M'/N', KL of critical-state distributions
-# against the smallest N, the strain at which H^cs reaches 0, ns per particle-step.
+# against the smallest N, the strain at which H^cs reaches 0, ns per particle-step. At SCALE=full
+# the sizes run the study's rate schedule (SLOW_INERTIAL, SLOW_STRAIN, DT_FRACTION of the preset).
 FS_SIZES      ?= 676:16 2704:4 10816:2
 FS_ESTIMATORS ?= knn
 FS_INERTIAL   ?= $(INERTIAL)
@@ -347,7 +348,7 @@ FS_OUT        := $(OUT)/finite-size
 .PHONY: finite-size
 finite-size: build
 	@for s in $(FS_SIZES); do n=$${s%%:*}; k=$${s##*:}; d=$(FS_OUT)/N$$n; mkdir -p $$d; \
-	  echo "finite-size: N = $$n, $$k + $$k specimens, I = $(FS_INERTIAL), estimators $(FS_ESTIMATORS) -> $$d/"; \
+	  echo "finite-size: N = $$n, $$k + $$k specimens, I = $(FS_INERTIAL)$(if $(SLOW_INERTIAL), with $(SLOW_INERTIAL) over the last $(SLOW_STRAIN) % before each snapshot), estimators $(FS_ESTIMATORS) -> $$d/"; \
 	  STUDY_TIMES=$$(cd $$d && pwd)/times.txt $(MAKE) --no-print-directory -o build -o deps OUT=$$d N=$$n SPECIMENS=$$k \
 	    INERTIAL=$(FS_INERTIAL) ESTIMATORS=$(FS_ESTIMATORS) RUN="bash tests/bench/study_timed_run.sh" $$d/stationarity.json || exit 1; \
 	done
