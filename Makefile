@@ -63,7 +63,7 @@ else ifeq ($(SCALE),full)
   SLOW_INERTIAL ?= 3e-5
   SLOW_STRAIN ?= 0.3
   DT_FRACTION ?= 0.14
-  # a cluster-scale run (about an hour of loading and 2 hours of entropy on 2 cores, projected; README
+  # a cluster-scale run (measured: 7,200 core-s of per-specimen stages, about 12,000 of entropy, ~2.7 h on 2 cores; README
   # "The whole study"): the entropy stage in 26 x 4 recipes per
   # density, which cuts its critical path about 4x for 7 % more CPU (README, cluster section)
   ENTROPY_SNAPSHOT_BLOCKS ?= 4
@@ -138,7 +138,7 @@ help:
 	@echo "  make clean-study  remove OUT=$(OUT)/"
 	@echo
 	@echo "knobs (current value):"
-	@echo "  SCALE=$(SCALE)   tiny (CI smoke test) | small (default, about 2 min on 2 cores) | full (50 + 50 specimens, about 2-2.5 h on 2 cores)"
+	@echo "  SCALE=$(SCALE)   tiny (CI smoke test) | small (default, about 2 min on 2 cores) | full (50 + 50 specimens, about 3 h on 2 cores)"
 	@echo "  SPECIMENS=$(SPECIMENS) per density   N=$(N) disks   INERTIAL=$(INERTIAL)   KAPPA=$(KAPPA)   DT_FRACTION=$(DT_FRACTION)"
 	@echo "  SLOW_INERTIAL=$(SLOW_INERTIAL) over the last SLOW_STRAIN=$(SLOW_STRAIN) % before each snapshot (rate schedule; empty = none)"
 	@echo "  EMAX=$(EMAX) % forward   EREV=$(EREV) % end of reversal   SEED_BASE=$(SEED_BASE)"
