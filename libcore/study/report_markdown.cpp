@@ -299,9 +299,10 @@ std::string loading_section(const Loading& l) {
     o << " between snapshots and I = " << list(snap) << " over the last " << list(l.slow_strain)
       << " % of eps11 before each snapshot and through its movements (the rate schedule: the contact network at a "
          "snapshot is set by the rate of its last few tenths of a per cent of strain; README, \"Speed against error of the "
-         "micro-structure\"; the bulk series between snapshots is the base rate's: its q/p and e are quasi-static from I = "
-      << kBulkQuasiStaticInertialNumber
-      << ", its coordination 2M/N and fabric are not, the contact network of the study is the snapshots')";
+         "micro-structure\"; the bulk series between snapshots is the base rate's. Its e matches the snapshots' to "
+         "0.001, but its coordination 2M/N and fabric do not, and at 50 + 50 specimens its critical-state q/p is 0.02-0.03 "
+         "above the snapshots' (paired over specimens; README, \"The full study, measured\"). The study's contact network "
+         "and critical-state values are the snapshots': see the dense vs loose table at the snapshots)";
   o << ", kappa = kn/p0 = " << list(l.kappa) << ", time step " << list(l.dt_fraction)
     << " x the critical step, damping " << list(l.damping) << "/time (biaxial-load). "
     << "The stiffness number kappa is part of the material: the contact network depends on it (2M'/N' about 0.1 "

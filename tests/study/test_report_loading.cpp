@@ -50,7 +50,8 @@ TEST_CASE("report loading paragraph: preview only above the converged rate", "[s
     const std::string s = loading_section(l);
     CHECK_THAT(s, Contains("inertial number I = 0.001 between snapshots and I = 3e-05 over the last 0.3 % of eps11 "
                            "before each snapshot"));
-    CHECK_THAT(s, Contains("its coordination 2M/N and fabric are not, the contact network of the study is the snapshots'"));
+    CHECK_THAT(s, Contains("its critical-state q/p is 0.02-0.03 above the snapshots'"));
+    CHECK_THAT(s, Contains("The study's contact network and critical-state values are the snapshots'"));
     CHECK_THAT(s, !Contains("Preview"));
     CHECK_THAT(s, !Contains("**Bulk curves.**"));
   }
