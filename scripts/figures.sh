@@ -32,27 +32,32 @@ GP
   done
 }
 
+# gnuplot clauses for each density and phase of one quantity: PREFIX QUANTITY CLAUSE reads
+# $tmp/PREFIX_<density>_<phase>_QUANTITY.dat; in CLAUSE @F is that file, @C the density's colour
+# (dense blue, loose red), @D the phase's dash (forward solid, reverse dashed), @P its point type
+# (forward circle, reverse triangle). Clauses joined by ", "; nothing when no file exists.
+series() {
+  local prefix=$1 q=$2 clause=$3 s="" f x
+  for d in dense loose; do for p in forward reverse; do
+    f=$tmp/${prefix}_${d}_${p}_$q.dat; [ -s "$f" ] || continue
+    x=${clause//@F/$f}; x=${x//@C/$([ $d = dense ] && echo "#1f77b4" || echo "#d62728")}
+    x=${x//@D/$([ $p = forward ] && echo 1 || echo 2)}; x=${x//@P/$([ $p = forward ] && echo 6 || echo 8)}
+    s="$s${s:+, }$x"
+  done; done; echo "$s"
+}
+
+# the snapshots' bulk measures (snapshot_bulk.csv), for the bulk figure's points and the network figure
+[ ! -s "$tab/snapshot_bulk.csv" ] || split_csv "$tab/snapshot_bulk.csv" snap 1 2 4
+
 # ---- bulk means: q/p, e, fabric anisotropy, coordination vs eps11 (dense/loose, both phases), band = +-1 sd;
-# points: the same measures at the snapshots (snapshot_bulk.csv), the network the micro quantities come from
+# points: the same measures at the snapshots, the network the micro quantities come from
 if [ -s "$tab/series_mean.csv" ]; then
   split_csv "$tab/series_mean.csv" mean 1 2 4
-  [ ! -s "$tab/snapshot_bulk.csv" ] || split_csv "$tab/snapshot_bulk.csv" snap 1 2 4
-  points() {  # quantity: snapshot means +- sd over specimens (forward circles, reverse triangles)
-    local q=$1 s=""
-    for d in dense loose; do for p in forward reverse; do
-      f=$tmp/snap_${d}_${p}_$q.dat; [ -s "$f" ] || continue
-      col=$([ $d = dense ] && echo "#1f77b4" || echo "#d62728"); pt=$([ $p = forward ] && echo 6 || echo 8)
-      s="$s, '$f' using 3:6:7 with yerrorbars pt $pt ps 0.7 lw 1 lc rgb '$col'"
-    done; done; echo "$s"
-  }
-  lines() {  # quantity
-    local q=$1 s=""
-    for d in dense loose; do for p in forward reverse; do
-      f=$tmp/mean_${d}_${p}_$q.dat; [ -s "$f" ] || continue
-      col=$([ $d = dense ] && echo "#1f77b4" || echo "#d62728"); dt=$([ $p = forward ] && echo 1 || echo 2)
-      s="$s${s:+, }'$f' using 3:(\$6 - \$7):(\$6 + \$7) with filledcurves fs transparent solid 0.15 noborder lc rgb '$col'"
-      s="$s, '$f' using 3:6 with lines lw 2 lc rgb '$col' dt $dt"
-    done; done; echo "$s$(points "$q")"
+  lines() {  # quantity: band and mean line of the series, then the snapshot points (+- sd over specimens)
+    local s pts
+    s=$(series mean "$1" "'@F' using 3:(\$6 - \$7):(\$6 + \$7) with filledcurves fs transparent solid 0.15 noborder lc rgb '@C', '@F' using 3:6 with lines lw 2 lc rgb '@C' dt @D")
+    pts=$(series snap "$1" "'@F' using 3:6:7 with yerrorbars pt @P ps 0.7 lw 1 lc rgb '@C'")
+    echo "$s${pts:+, $pts}"
   }
   # specimens per density: distinct specimen ids of qp_all.csv
   nspec() { [ -s "$tab/qp_all.csv" ] && awk -F, -v d="$1" 'NR > 1 && $1 == d && !($2 in s) { s[$2]; n++ } END { print n + 0 }' "$tab/qp_all.csv" || echo "?"; }
@@ -76,14 +81,7 @@ fi
 
 # ---- the contact network at the snapshots: coordination of the non-rattlers and rattler fraction
 if [ -s "$tab/snapshot_bulk.csv" ]; then
-  net() {  # quantity: lines through the snapshot means, bars +- sd over specimens
-    local q=$1 s=""
-    for d in dense loose; do for p in forward reverse; do
-      f=$tmp/snap_${d}_${p}_$q.dat; [ -s "$f" ] || continue
-      col=$([ $d = dense ] && echo "#1f77b4" || echo "#d62728"); dt=$([ $p = forward ] && echo 1 || echo 2)
-      s="$s${s:+, }'$f' using 3:6:7 with yerrorlines pt 7 ps 0.5 lw 1.5 dt $dt lc rgb '$col'"
-    done; done; echo "$s"
-  }
+  net() { series snap "$1" "'@F' using 3:6:7 with yerrorlines pt 7 ps 0.5 lw 1.5 dt @D lc rgb '@C'"; }  # means, bars +- sd
   plot network_snapshots "
 set multiplot layout 1,2 title 'The contact network at the snapshots (dense blue, loose red; forward solid, reversal dashed; bars = +- 1 sd over specimens)' noenhanced
 unset key
