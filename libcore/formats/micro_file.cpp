@@ -285,14 +285,13 @@ QuantityFrames read_quantity(const std::string& path, const std::string& quantit
   return m;
 }
 
-QuantityFrames read_bulk_measure(const std::string& path, const std::string& name) {
-  const MicroFile f = open(path);
+QuantityFrames read_bulk_measure(const MicroFile& f, const std::string& name) {
   const std::string d = "/micro/bulk/" + name;
-  io::H5Reader r(path);
+  io::H5Reader r(f.path);
   r.require(d);
   const std::vector<double> v = r.read_double(d);
   if (v.size() != f.frames())
-    throw DataError(path, d + ": " + std::to_string(v.size()) + " values for " + std::to_string(f.frames()) + " frames");
+    throw DataError(f.path, d + ": " + std::to_string(v.size()) + " values for " + std::to_string(f.frames()) + " frames");
   QuantityFrames m;
   m.strain = f.eps11;
   m.phase = f.phase;

@@ -66,7 +66,8 @@ struct QuantityFrames {
 };
 QuantityFrames read_quantity(const std::string& path, const std::string& quantity);
 // One bulk measure per frame, /micro/bulk/<name> (e.g. "coordination_rattler_free"), with each
-// frame's eps11 and phase: values[k] holds the one value of frame k.
-QuantityFrames read_bulk_measure(const std::string& path, const std::string& name);
+// frame's eps11 and phase: values[k] holds the one value of frame k. The file is opened once by
+// the caller, for all the measures it reads.
+QuantityFrames read_bulk_measure(const MicroFile& f, const std::string& name);
 
 }  // namespace gran::micro_file

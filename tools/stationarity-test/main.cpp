@@ -95,9 +95,11 @@ int main(int argc, char** argv) {
           ctx.add_input(f);
           gran::stats::SpecimenSeries s;
           s.name = f;
+          const gran::micro_file::MicroFile file = gran::micro_file::open(f);
+          s.strain = file.eps11;
+          s.phase = file.phase;
           const auto m = [&](const char* q) {
-            const auto fr = gran::micro_file::read_bulk_measure(f, q);
-            if (s.strain.empty()) s.strain = fr.strain, s.phase = fr.phase;
+            const auto fr = gran::micro_file::read_bulk_measure(file, q);
             std::vector<double> v;
             for (const auto& x : fr.values) v.push_back(x.at(0));
             return v;

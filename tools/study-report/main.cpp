@@ -125,9 +125,10 @@ int main(int argc, char** argv) {
           for (auto [d, files] : {std::pair{"dense", &dense_micro}, std::pair{"loose", &loose_micro}}) {
             if (files->empty()) continue;
             std::vector<std::pair<std::string, std::vector<gran::micro_file::QuantityFrames>>> m;
-            for (const auto& q : gran::report::snapshot_bulk_measures()) {
-              m.emplace_back(q, std::vector<gran::micro_file::QuantityFrames>{});
-              for (auto& f : *files) m.back().second.push_back(gran::micro_file::read_bulk_measure(f, q));
+            for (const auto& q : gran::report::snapshot_bulk_measures()) m.emplace_back(q, std::vector<gran::micro_file::QuantityFrames>{});
+            for (auto& path : *files) {  // each file opened once for all its measures
+              const gran::micro_file::MicroFile f = gran::micro_file::open(path);
+              for (auto& [q, frames] : m) frames.push_back(gran::micro_file::read_bulk_measure(f, q));
             }
             csv += gran::report::snapshot_bulk_csv(d, m);
           }
