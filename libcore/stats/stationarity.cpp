@@ -130,36 +130,42 @@ json interval_json(const Windows& w, double a, double b, const StationarityOptio
   return j;
 }
 
+// Balanced splits of n specimens into halves (membership of half A): every h-subset (h = n/2)
+// in lexicographic order if there are at most o.max_splits (for even n those containing
+// specimen 0: the other half is the mirror image of the same split), else o.max_splits random
+// ones (seeded). None below 4 specimens.
+std::vector<std::vector<int>> balanced_splits(std::size_t n, const StationarityOptions& o) {
+  const std::size_t h = n / 2;
+  std::vector<std::vector<int>> splits;
+  if (h < 2) return splits;
+  std::vector<int> pick(n, 0);
+  std::fill(pick.end() - static_cast<std::ptrdiff_t>(h), pick.end(), 1);
+  double count = 1;
+  for (std::size_t i = 0; i < h; ++i) count = count * static_cast<double>(n - i) / static_cast<double>(i + 1);
+  if (count / (n % 2 == 0 ? 2 : 1) <= o.max_splits) {
+    do {
+      if (n % 2 == 1 || pick[0] == 1) splits.push_back(pick);
+    } while (std::next_permutation(pick.begin(), pick.end()));
+  } else {
+    numeric::Rng rng(o.seed ^ 0x5eed5eedULL);
+    std::vector<int> base(n, 0);
+    std::fill(base.begin(), base.begin() + static_cast<std::ptrdiff_t>(h), 1);
+    for (int s = 0; s < o.max_splits; ++s) {
+      auto p = base;
+      for (std::size_t i = n - 1; i > 0; --i) std::swap(p[i], p[rng.below(i + 1)]);  // Fisher-Yates
+      splits.push_back(p);
+    }
+  }
+  return splits;
+}
+
 // Size on the study's own data: every balanced split of the specimens (or max_splits random
 // ones), one Welch test of the two halves' specimen means per split and interval; and each
 // interval cut at its midpoint, paired over specimens.
 json split_data_size(const std::vector<SpecimenSeries>& sp, const StationarityOptions& o) {
   const std::size_t n = sp.size(), h = n / 2;
   json out;
-  // specimen halves
-  std::vector<std::vector<int>> splits;  // membership of half A
-  if (h >= 2) {
-    // all h-subsets, in lexicographic order; for even n keep those containing specimen 0 (the
-    // other half is the mirror image of the same split)
-    std::vector<int> pick(n, 0);
-    std::fill(pick.end() - static_cast<std::ptrdiff_t>(h), pick.end(), 1);
-    double count = 1;
-    for (std::size_t i = 0; i < h; ++i) count = count * static_cast<double>(n - i) / static_cast<double>(i + 1);
-    if (count / (n % 2 == 0 ? 2 : 1) <= o.max_splits) {
-      do {
-        if (n % 2 == 1 || pick[0] == 1) splits.push_back(pick);
-      } while (std::next_permutation(pick.begin(), pick.end()));
-    } else {
-      numeric::Rng rng(o.seed ^ 0x5eed5eedULL);
-      std::vector<int> base(n, 0);
-      std::fill(base.begin(), base.begin() + static_cast<std::ptrdiff_t>(h), 1);
-      for (int s = 0; s < o.max_splits; ++s) {
-        auto p = base;
-        for (std::size_t i = n - 1; i > 0; --i) std::swap(p[i], p[rng.below(i + 1)]);  // Fisher-Yates
-        splits.push_back(p);
-      }
-    }
-  }
+  const std::vector<std::vector<int>> splits = balanced_splits(n, o);
   int tests = 0, rej = 0, rej_old = 0;
   for (auto [a, b] : o.intervals) {
     Windows w = windows_of(sp, a, b);
@@ -411,6 +417,28 @@ json convergence(const std::vector<SpecimenSeries>& dense, const std::vector<Spe
     }
     return w.empty() ? std::optional<double>() : std::accumulate(w.begin(), w.end(), 0.0) / static_cast<double>(w.size());
   };
+  // the size of the dense-vs-loose verdict on the study's own values: each density's specimen
+  // means split into halves (balanced_splits), one Welch test per split, the two densities'
+  // splits together (a null comparison of the same kind and the same sizes / 2)
+  auto halves_size = [&](const Sample& d, const Sample& l) {
+    int tests = 0, rej = 0;
+    std::size_t splits = 0;
+    for (const Sample* x : {&d, &l}) {
+      const auto sp = balanced_splits(x->size(), o);
+      splits += sp.size();
+      for (const auto& s : sp) {
+        Sample a, b;
+        for (std::size_t i = 0; i < x->size(); ++i) (s[i] ? a : b).push_back((*x)[i]);
+        ++tests;
+        rej += !welch_t(a, b, o.alpha).equal;
+      }
+    }
+    json z = fraction_json(rej, tests);
+    z["test"] = "welch_t_over_specimen_means";
+    z["splits"] = splits;
+    if (tests == 0) z["note"] = "needs at least 4 specimens of a density";
+    return z;
+  };
   for (int ph : {1, 2}) {
     auto win = ph == 1 ? o.forward_cs_window : o.reverse_cs_window;
     json p;
@@ -439,6 +467,7 @@ json convergence(const std::vector<SpecimenSeries>& dense, const std::vector<Spe
       j["dense"] = side(d);
       j["loose"] = side(l);
       if (d.size() >= 2 && l.size() >= 2) j["equal_means"] = test_json(welch_t(d, l, o.alpha));
+      j["size_split_data"] = halves_size(d, l);
       if (d.empty() && l.empty()) have = false;
       p[q.name] = j;
     }

@@ -253,7 +253,7 @@ std::string stationarity_section(const Results& res) {
   // one table per source: the bulk series (q/p, e, fabric, 2M/N between snapshots) and, with
   // micro files, the snapshots' own measures (the network the micro quantities come from)
   auto convergence_table = [&](const json& conv, bool snapshots) {
-    o << "\n| phase | quantity | dense mean [CI] | loose mean [CI] | Welch p | equal |\n|---|---|---|---|---|---|\n";
+    o << "\n| phase | quantity | dense mean [CI] | loose mean [CI] | Welch p | equal | size on halves |\n|---|---|---|---|---|---|---|\n";
     for (const char* ph : {"forward", "reverse"}) {
       const json& c = conv[ph];
       if (c.is_null()) continue;
@@ -264,12 +264,16 @@ std::string stationarity_section(const Results& res) {
         o << "| " << ph << " " << 100 * c["window"][0].get<double>() << "-" << 100 * c["window"][1].get<double>()
           << (snapshots ? " % (snapshots) | " : " % | ") << q << " | " << side(x["dense"]) << " | " << side(x["loose"]) << " | "
           << (x.contains("equal_means") ? fmt(x["equal_means"]["p_value"]) : "n/a") << " | "
-          << (x.contains("equal_means") ? fmt(x["equal_means"]["equal"]) : "n/a") << " |\n";
+          << (x.contains("equal_means") ? fmt(x["equal_means"]["equal"]) : "n/a") << " | "
+          << (x.contains("size_split_data") ? fraction(x["size_split_data"]) : "n/a") << " |\n";
       }
     }
   };
   if (r.contains("convergence") || r.contains("convergence_snapshots"))
-    o << "\n### Dense vs loose critical state\n";
+    o << "\n### Dense vs loose critical state\n\nSize on halves: the same Welch test between the two halves of one density's "
+         "specimens (every balanced split, or 500 at random), rejections at 0.05 over both densities' splits: a null "
+         "comparison on the study's own values, to read the p value against (a check, not a binomial estimate: the "
+         "splits share specimens).\n";
   if (r.contains("convergence")) {
     o << "\nThe bulk series: each specimen's mean over the window, one value per specimen.\n";
     convergence_table(r["convergence"], false);

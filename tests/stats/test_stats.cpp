@@ -225,6 +225,40 @@ TEST_CASE("convergence at the snapshots: closed windows, the specimens' snapshot
   CHECK(convergence(d2, l2, o, true)["forward"].contains("coordination"));
 }
 
+TEST_CASE("convergence: the size of the dense-vs-loose test on the study's own specimens split into halves") {
+  StationarityOptions o;
+  o.bootstrap_reps = 50;
+  auto at = [](double v) {  // one specimen whose forward 25-30 % snapshots all have value v
+    SpecimenSeries s;
+    s.strain = {0.25, 0.30};
+    s.phase = {1, 1};
+    s.stress_ratio = s.void_ratio = s.fabric_anisotropy = s.coordination = {v, v};
+    return s;
+  };
+  // dense: 4 specimens, two clusters far apart. Splits with specimen 0 in half A: {0,1} | {2,3}
+  // (means 0.0005 / 10.0005, tiny spread: rejected), {0,2} | {1,3} and {0,3} | {1,2} (means 5 /
+  // 5.0005 or 5.0005 / 5, huge spread: not rejected) -> 1 of 3. Loose: 3 specimens, no split.
+  const std::vector<SpecimenSeries> d = {at(0), at(0.001), at(10), at(10.001)};
+  const std::vector<SpecimenSeries> l = {at(5), at(5.1), at(5.2)};
+  const auto z = convergence(d, l, o, true)["forward"]["stress_ratio"]["size_split_data"];
+  CHECK(z["tests"] == 3);
+  CHECK(z["rejected"] == 1);
+  CHECK(z["splits"] == 3);
+  CHECK(z["test"] == "welch_t_over_specimen_means");
+  // three specimens a side: nothing to split, said so
+  const auto none = convergence(l, l, o, true)["forward"]["stress_ratio"]["size_split_data"];
+  CHECK(none["tests"] == 0);
+  CHECK(none["fraction"].is_null());
+  CHECK(none.contains("note"));
+  // 12 specimens (C(12,6)/2 = 462 splits <= 500: all of them) of values sin(1.7 i): 24 of the 462
+  // Welch tests reject at 0.05 (scipy.stats.ttest_ind(equal_var=False) over the same splits), per side
+  std::vector<SpecimenSeries> e;
+  for (int i = 0; i < 12; ++i) e.push_back(at(std::sin(1.7 * i)));
+  const auto w = convergence(e, e, o, true)["forward"]["stress_ratio"]["size_split_data"];
+  CHECK(w["tests"] == 2 * 462);
+  CHECK(w["rejected"] == 2 * 24);
+}
+
 TEST_CASE("size of the equal-means test on synthetic dependent series") {
   // 8 specimens, windows of 100 samples, tau_int = 10: a window mean carries ~10 independent samples
   SizeModel m;
