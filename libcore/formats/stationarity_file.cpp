@@ -41,6 +41,11 @@ stats::ZeroReach reach_from_json(const json& j, const std::string& where, const 
   z.covering_run = j["covering_snapshots"].get<std::size_t>();
   z.snapshots = j["snapshots"].get<std::size_t>();
   z.skipped = j["snapshots_without_ci"].get<std::size_t>();
+  for (auto [k, v] : {std::pair{"reference_snapshots", &z.reference_snapshots}, {"reference_covered", &z.reference_covered}})
+    if (j.contains(k)) {  // optional: files written before the reference check have none (0, 0: no check)
+      if (!j[k].is_number_unsigned()) bad(where + "." + k + ": expected a count");
+      *v = j[k].get<std::size_t>();
+    }
   return z;
 }
 

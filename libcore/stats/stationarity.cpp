@@ -501,7 +501,8 @@ json zero_reach_json(const ZeroReach& z) {
   return {{"strain", z.reached ? json(z.strain) : json(nullptr)},
           {"bracket", z.reached ? json::array({fin(z.last_excluding), z.strain}) : json(nullptr)},
           {"first_touch", fin(z.first_touch)}, {"covering_snapshots", z.covering_run}, {"snapshots", z.snapshots},
-          {"snapshots_without_ci", z.skipped}};
+          {"snapshots_without_ci", z.skipped}, {"reference_snapshots", z.reference_snapshots},
+          {"reference_covered", z.reference_covered}};
 }
 
 json family_agreement(const std::vector<std::pair<std::string, ZeroReach>>& fam, bool decreasing) {
@@ -510,10 +511,11 @@ json family_agreement(const std::vector<std::pair<std::string, ZeroReach>>& fam,
   double lo = -INFINITY, hi = INFINITY, smin = INFINITY, smax = -INFINITY;
   int reached = 0;
   json not_reached = json::array();
-  json incomplete = json::array();
+  json incomplete = json::array(), biased = json::array();
   std::size_t taking_part = 0;
   for (auto& [name, z] : fam) {
     if (z.skipped > z.snapshots) { incomplete.push_back(name); continue; }  // most of its curve is missing
+    if (z.reference_not_covered()) { biased.push_back(name); continue; }   // cannot reach 0 even where it must
     ++taking_part;
     if (!z.reached) { not_reached.push_back(name); continue; }
     ++reached;
@@ -525,6 +527,7 @@ json family_agreement(const std::vector<std::pair<std::string, ZeroReach>>& fam,
   json j;
   j["families"] = taking_part;
   j["incomplete"] = incomplete;
+  j["reference_not_covered"] = biased;
   j["reached"] = reached;
   j["not_reached"] = not_reached;
   const bool overlap = reached > 0 && lo < hi;

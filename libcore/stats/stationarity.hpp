@@ -121,15 +121,21 @@ struct ZeroReach {
   std::size_t covering_run = 0;  // snapshots in the final covering run
   std::size_t snapshots = 0;
   std::size_t skipped = 0;       // path snapshots without H^cs or its CI (set by the caller; not in `snapshots`)
+  // set by the caller: snapshots inside the q^cs window with a CI, and those whose CI covers 0.
+  // There p is part of q^cs and H^cs = 0 in a stationary state: a family none of whose reference
+  // snapshots covers 0 is biased (or its reference drifts), and its verdict on the curve says nothing.
+  std::size_t reference_snapshots = 0, reference_covered = 0;
+  bool reference_not_covered() const { return reference_snapshots > 0 && reference_covered == 0; }
 };
 ZeroReach reach_zero(const std::vector<double>& strain, const std::vector<double>& lo, const std::vector<double>& hi);
 nlohmann::json zero_reach_json(const ZeroReach& z);
 // Agreement between estimator families on one curve (same quantity, density, phase): they agree
 // when their brackets (last_excluding, strain] have a common point along the path (decreasing:
 // the path runs to smaller eps11), or when none reaches zero. A family missing more snapshots
-// than it has (skipped > snapshots) takes no part: it is listed as "incomplete". {"families"
-// (taking part), "incomplete", "reached", "agree" (null with fewer than 2 taking part),
-// "common_bracket", "strain_range", "not_reached"}.
+// than it has (skipped > snapshots) takes no part: it is listed as "incomplete"; nor does one
+// whose CI covers 0 at none of its reference snapshots ("reference_not_covered"). {"families"
+// (taking part), "incomplete", "reference_not_covered", "reached", "agree" (null with fewer than
+// 2 taking part), "common_bracket", "strain_range", "not_reached"}.
 nlohmann::json family_agreement(const std::vector<std::pair<std::string, ZeroReach>>& families, bool decreasing);
 
 }  // namespace gran::stats

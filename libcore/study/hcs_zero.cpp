@@ -60,6 +60,11 @@ HcsZero hcs_reaches_zero(const std::vector<EntropyInput>& inputs) {
       row.phase = ph;
       row.reach = stats::reach_zero(e, lo, hi);
       row.reach.skipped = c.without_ci;
+      for (std::size_t k = 0; k < e.size() && !c.ref.empty(); ++k)
+        if (e[k] >= c.ref.front() - 1e-9 && e[k] <= c.ref.back() + 1e-9) {
+          ++row.reach.reference_snapshots;
+          row.reach.reference_covered += lo[k] <= 0 && hi[k] >= 0;
+        }
       fam.emplace_back(est, row.reach);
       // reached only inside the q^cs window: H^cs ~ 0 there by construction (p is part of q^cs)
       const auto& z = row.reach;
@@ -75,6 +80,8 @@ HcsZero hcs_reaches_zero(const std::vector<EntropyInput>& inputs) {
           }
         auto zp = stats::reach_zero(e2, lo2, hi2);
         zp.skipped = z.skipped;  // an upper bound: the skipped snapshots are not split by window
+        zp.reference_snapshots = z.reference_snapshots;  // a family biased at its reference is so before it too
+        zp.reference_covered = z.reference_covered;
         row.before = zp;
         fam_pre.emplace_back(est, zp);
       }

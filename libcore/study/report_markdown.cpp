@@ -64,6 +64,7 @@ std::string reach_cell(const Reach& b, const std::string& d, int phase, const Ph
   else if (!std::isfinite(b.z.last_excluding)) c = "<= " + short_pct(ps(d, phase, b.z.strain));
   else c = short_pct(ps(d, phase, b.z.strain));
   if (b.in_reference_window) c += " ref";
+  if (b.z.reference_not_covered()) c += " (biased: 0 of " + std::to_string(b.z.reference_snapshots) + " ref. CIs cover 0)";
   if (b.z.skipped > 0) c += " (" + std::to_string(b.z.skipped) + " w/o CI)";
   return c;
 }
@@ -160,7 +161,9 @@ std::string reaches_zero_section(const Results& r, const PhaseStrain& ps) {
        "eps11 in %; reverse: strain since the reversal, eps11(reversal) - eps11, in % (both count up along the phase's path). "
        "fwd/rev = forward/reverse phase; '<= s' = covered from the first snapshot on; 'not reached' = the last snapshot's CI excludes 0; '-' = estimator not "
        "applied; 'w/o CI' = snapshots skipped for want of H^cs (e.g. KL = inf) or of its CI; 'ref' = reached only inside "
-       "the q^cs window (p is part of q^cs there). Families agree when their brackets (last excluding snapshot, first covering "
+       "the q^cs window (p is part of q^cs there); 'biased' = no CI inside the q^cs window covers 0, where H^cs = 0 in a "
+       "stationary state: the family's estimator is biased at this sample size (or the reference drifts), so its strain is "
+       "no evidence and it takes no part in the agreement. Families agree when their brackets (last excluding snapshot, first covering "
        "one] share a point or none reaches 0; families missing more than half of their snapshots take no part. Brackets and "
        "the snapshot counts are in [tables/hcs_reaches_zero.csv](tables/hcs_reaches_zero.csv).\n\n"
     << agreement_sentence(r, false, ps);
@@ -181,7 +184,7 @@ std::string reaches_zero_section(const Results& r, const PhaseStrain& ps) {
 std::string reaches_zero_csv(const Results& r, const PhaseStrain& ps) {
   std::ostringstream o;
   o << "density,phase,quantity,estimator,path,status,strain_percent,bracket_low_percent,bracket_high_percent,"
-       "in_reference_window,snapshots,snapshots_without_ci\n";
+       "in_reference_window,snapshots,snapshots_without_ci,reference_snapshots,reference_covered\n";
   auto num = [](double v, const std::string& d, int ph, const PhaseStrain& p) {
     if (!std::isfinite(v)) return std::string();
     std::ostringstream x;
@@ -200,7 +203,7 @@ std::string reaches_zero_csv(const Results& r, const PhaseStrain& ps) {
         << (pre ? "before_reference" : "whole") << "," << (!reached ? "not_reached" : from_start ? "covered_from_start" : "reached")
         << "," << (reached ? num(b->z.strain, d, ph, ps) : "") << "," << (reached ? num(b->z.last_excluding, d, ph, ps) : "")
         << "," << (reached ? num(b->z.strain, d, ph, ps) : "") << "," << (b->in_reference_window ? 1 : 0) << ","
-        << b->z.snapshots << "," << b->z.skipped << "\n";
+        << b->z.snapshots << "," << b->z.skipped << "," << b->z.reference_snapshots << "," << b->z.reference_covered << "\n";
     }
   return o.str();
 }

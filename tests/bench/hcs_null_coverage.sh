@@ -13,7 +13,8 @@
 #   STUDY_DIR holds dense/micro-*.h5 and loose/micro-*.h5 (default results/, `make study`; the
 #   8 + 8 study: make BUILD=build OUT=/tmp/s8 SPECIMENS=8), ESTIMATORS default
 #   plugin,binning,kde,spacing,knn; WORK_DIR keeps the JSON (default: a temporary folder; reruns
-#   skip the runs already there). PAIRS="phase:p:q,q ..." replaces the null pairs (other strains).
+#   skip the runs already there). PAIRS="phase:p:q,q ..." replaces the null pairs (other strains);
+#   MODES="specimens" runs the study's specimen resampling only (default "specimens rows").
 # Prints a Markdown table: family x quantity, "specimens k/n | rows k/n" = comparisons whose
 # interval covers 0 (n < 12 where H^cs or its interval is undefined, e.g. binned KL = inf).
 set -euo pipefail
@@ -55,7 +56,7 @@ for d in dense loose; do
     IFS=: read -r ph pe qe <<< "$p"
     k=$(frame_of "${files[0]}" "$ph" "$pe")
     win=$(echo "$qe" | sed 's/\([0-9.]*\)/\1:\1/g')  # 22,25 -> 22:22,25:25
-    for mode in specimens rows; do
+    for mode in ${MODES:-specimens rows}; do
       out="$work/$d-$ph-$pe-$mode.json"
       [ -s "$out" ] && continue
       jobs+=("$tool -q --study ${files[*]} --snapshots $k --estimators $estimators --boxes $work/boxes.json --cs-forward $win --cs-reverse $win --ci-resampling $mode -o $out")

@@ -160,6 +160,8 @@ def cells(key):
         elif b["bracket"][0] is None: c = f"<= {pct(b['strain'])}"
         else: c = f"{pct(b['strain'])} ({pct(b['bracket'][0])}, {pct(b['bracket'][1])}]"
         if b.get("in_reference_window"): c += " ref"
+        if b.get("reference_snapshots") and not b.get("reference_covered"):
+            c += f" (biased: 0 of {b['reference_snapshots']} ref. CIs cover 0)"
         if b.get("snapshots_without_ci"): c += f" ({b['snapshots_without_ci']} w/o CI)"
         cell[(r["density"], r["quantity"], r["phase"], r["estimator"])] = c
     return cell

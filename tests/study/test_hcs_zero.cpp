@@ -76,6 +76,43 @@ TEST_CASE("H^cs reaches zero at the first snapshot of the final covering run", "
   CHECK(z.agreement[0].whole["families"] == 1);
 }
 
+TEST_CASE("a family whose CI covers 0 at none of its reference snapshots is marked biased and left out of the agreement",
+          "[study]") {
+  auto d = curve();
+  // the knn curve covers 0 at 20 % and at 25 % (its two reference snapshots): 2 of 2
+  // a kde curve above 0 everywhere (H^cs CI [0.01, 0.03]): 0 of 2 reference snapshots cover 0
+  for (double e : {0.01, 0.05, 0.10, 0.15, 0.20, 0.25}) {
+    entropy_file::Record r;
+    r.quantity = "contacts/force";
+    r.estimator = "kde";
+    r.phase = 1;
+    r.strain = e;
+    r.H_cs = 0.02;
+    r.H_cs_ci = std::array<double, 2>{0.01, 0.03};
+    d.results.push_back(r);
+  }
+  const auto z = study::hcs_reaches_zero({{"dense", "e.json", d}});
+  REQUIRE(z.rows.size() == 2);
+  const auto& kde = z.rows[0].estimator == "kde" ? z.rows[0] : z.rows[1];
+  const auto& knn = z.rows[0].estimator == "kde" ? z.rows[1] : z.rows[0];
+  CHECK(kde.reach.reference_snapshots == 2);
+  CHECK(kde.reach.reference_covered == 0);
+  CHECK(kde.reach.reference_not_covered());
+  CHECK_FALSE(kde.reach.reached);
+  CHECK(knn.reach.reference_snapshots == 2);
+  CHECK(knn.reach.reference_covered == 2);  // [-0.05, 0.03] and [-0.02, 0.01]
+  CHECK_FALSE(knn.reach.reference_not_covered());
+  REQUIRE(kde.before);
+  CHECK(kde.before->reference_not_covered());  // biased before the window too
+  // without the check, kde (not reached) and knn (15 %) would disagree; with it, kde takes no part
+  REQUIRE(z.agreement.size() == 1);
+  const auto& a = z.agreement[0].whole;
+  CHECK(a["families"] == 1);
+  CHECK(a["reference_not_covered"] == json::array({"kde"}));
+  CHECK(a["agree"].is_null());
+  CHECK(a["not_reached"].empty());
+}
+
 TEST_CASE("a family twice under one label is refused naming both files", "[study]") {
   CHECK_THROWS_WITH(study::hcs_reaches_zero({{"dense", "a.json", curve()}, {"dense", "b.json", curve()}}),
                     Contains("b.json: family knn of contacts/force is also in a.json under the label dense"));
