@@ -52,6 +52,7 @@ struct EstimateSpec {
   bool kde_ci_reselect = false;
   // KDE on open multi-D samples: ks' unconstrained plug-in matrix Hpi instead of H = h^2 S
   bool kde_hpi = false;
+  bool kde_exact = false;  // KDE densities by exact sums only (no grid: checks, benchmarks)
   // Voronoi H^cs: prepare each q^cs once (its cells under its own map) and reuse it for every p
   // given the same q (study mode: one q^cs per quantity, 43 snapshots); see voronoi_reference
   bool voronoi_reuse_reference = false;

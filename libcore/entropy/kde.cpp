@@ -154,7 +154,7 @@ std::vector<double> q_options(const KdeOptions& o) {
 
 // What p's leave-one-out term depends on besides the sample and the box: the evaluation and H.
 std::vector<double> loo_key(const KdeOptions& o, const Eigen::MatrixXd& H) {
-  std::vector<double> k{double(int(o.eval)), double(H.rows())};
+  std::vector<double> k{double(int(o.eval)), double(o.max_cells), double(H.rows())};
   k.insert(k.end(), H.data(), H.data() + H.size());
   return k;
 }
@@ -168,11 +168,15 @@ KdeResult kde_entropy(const Samples& X, const Box& box, const KdeOptions& opt) {
   r.H = bandwidth(X, p, opt, opt.H, opt.h_whitened, r.selector);
   const Frame f = frame(X, p.w.mean, r.H, box);
   r.h = std::exp((f.log_det - p.w.log_det) / double(X.cols()));
-  const double s = sum_log_loo(f.Z, f.ax, 1.0, opt, r.binned, r.fallback_points, r.isolated_points);
+  KdeEvalPath path;
+  const double s = sum_log_loo(f.Z, f.ax, 1.0, opt, path, r.fallback_points, r.isolated_points);
+  r.binned = path.binned;
+  r.tail_points = path.tail;
+  r.grid_cells = path.cells;
   r.value = -s / double(X.rows()) + f.log_det;
   if (opt.loo_cache)
     opt.loo_cache->put(X, box, loo_key(opt, r.H),
-                       std::make_shared<const KdeLooTerm>(KdeLooTerm{s, r.binned, r.fallback_points, r.isolated_points}));
+                       std::make_shared<const KdeLooTerm>(KdeLooTerm{s, path, r.fallback_points, r.isolated_points}));
   return r;
 }
 
@@ -200,12 +204,16 @@ KdeResult kde_kl(const Samples& X, const Samples& Y, const Box& box, const KdeOp
   r.hq = std::exp((fq.log_det - q.w.log_det) / double(X.cols()));
   std::size_t fb = 0;
   double sp;
+  KdeEvalPath path;
   if (const auto hit = opt.loo_cache ? opt.loo_cache->get(X, box, loo_key(opt, r.H)) : nullptr) {
     sp = hit->sum;  // kde_entropy's sum in the same frame (fp is frame(X, p's mean, H) there too)
-    r.binned = hit->binned; fb = hit->fallback; r.isolated_points = hit->isolated;
+    path = hit->path; fb = hit->fallback; r.isolated_points = hit->isolated;
   } else {
-    sp = sum_log_loo(fp.Z, fp.ax, 1.0, opt, r.binned, fb, r.isolated_points);
+    sp = sum_log_loo(fp.Z, fp.ax, 1.0, opt, path, fb, r.isolated_points);
   }
+  r.binned = path.binned;
+  r.tail_points = path.tail;
+  r.grid_cells = path.cells;
   // p rows that are q rows (exact copies)
   const std::vector<Eigen::Index> qself = match_rows(X, Y);
   for (Eigen::Index m : qself) r.coincident += m >= 0;

@@ -34,9 +34,12 @@
 // h^2 - delta^2/3, which removes the O(delta^2/h^2) smearing of binning + interpolation: binned
 // LOO entropies within 1e-4 nats of the exact sums at h/2), multilinear interpolation at
 // the points (Wand 1994, J. Comput. Graph. Stat. 3); periodic axes convolve circularly, bounded
-// ends add the reflected kernel K(x + x_i - 2a) (Schuster 1985).  Falls back to exact sums (same
+// ends add the reflected kernel K(x + x_i - 2a) (Schuster 1985).  When the grid over the whole
+// sample would be too large (heavy tails): binned core + exact tails, the central quantile box of
+// the finest spacing that fits binned, the rows outside it summed exactly, queries outside it by
+// the exact path, where a cost model says that is cheaper (ESTIMATORS.md); else exact sums (same
 // 7h cutoff; images sorted by the first coordinate, a query scans its 7h slab in vectorised
-// passes) when the grid would be too large, and point by point for isolated points.  Heavy-tail guard: where the Gaussian LOO density of a point is below its
+// passes); point by point for isolated points.  Heavy-tail guard: where the Gaussian LOO density of a point is below its
 // 1-NN (Kozachenko-Leonenko) density by more than e^10 (an isolated outlier, e.g. Cauchy tails,
 // where the LOO kernel sum underflows), the 1-NN term ln f = psi(1) - psi(N) - ln c_d - d ln eps
 // is used for that point (counted in isolated_points); never ln 0.
@@ -58,9 +61,15 @@ double dpik(const Eigen::VectorXd& x);
 // replicate r is the entropy's of replicate r + 1, their seeds being seed + 1 + r and seed + (r + 1))
 // may pass a cache: kde_entropy puts the term, kde_kl takes it for the same sample, box and
 // bandwidth (compared exactly, so a hit is what the sum gives; reference_cache.hpp).
+// How the leave-one-out densities were evaluated: binned (on the grid over the whole sample, or
+// tail > 0: on a core grid, the tail rows outside it summed exactly), else exact sums.
+struct KdeEvalPath {
+  bool binned = false;
+  std::size_t tail = 0, cells = 0;  // cells: of the grid
+};
 struct KdeLooTerm {
   double sum = 0;
-  bool binned = false;
+  KdeEvalPath path;
   std::size_t fallback = 0, isolated = 0;
 };
 using KdeLooCache = ReferenceCache<KdeLooTerm>;
@@ -85,6 +94,7 @@ struct KdeOptions {
   // tie check, which is then skipped (refuse_degenerate); the results are the same
   bool rows_distinct = false;
   KdeLooCache* loo_cache = nullptr;  // p's leave-one-out terms (KdeLooTerm); nullptr: none kept
+  std::size_t max_cells = 0;         // > 0: the binned evaluation's cell cap (tests: force core + tails)
 };
 
 struct KdeResult {
@@ -95,6 +105,8 @@ struct KdeResult {
   std::string selector_q;
   Eigen::MatrixXd H;           // bandwidth matrix in data units (Hpi, or h^2 S / h^2 diag(S))
   bool binned = false;
+  std::size_t tail_points = 0;      // binned core + tails: p rows outside the core grid (exact sums)
+  std::size_t grid_cells = 0;       // binned: cells of the (core) grid
   std::size_t n = 0, fallback_points = 0;
   std::size_t isolated_points = 0;  // points whose density came from the 1-NN guard
   std::size_t coincident = 0;       // KL: p rows that are q rows (left out of qhat at themselves)

@@ -34,6 +34,18 @@ inline Samples cauchy(std::size_t n, std::uint64_t seed) {
   for (Eigen::Index i = 0; i < X.rows(); ++i) X(i, 0) = std::tan(M_PI * (r.uniform() - 0.5));
   return X;
 }
+// Multivariate Student t with nu (integer) degrees of freedom: Z / sqrt(W / nu), W ~ chi^2_nu.
+inline Samples student_t(std::size_t n, std::size_t d, int nu, std::uint64_t seed) {
+  Rng r(seed);
+  Samples X{Eigen::Index(n), Eigen::Index(d)};
+  for (Eigen::Index i = 0; i < X.rows(); ++i) {
+    for (Eigen::Index j = 0; j < X.cols(); ++j) X(i, j) = r.normal();
+    double w = 0;
+    for (int k = 0; k < nu; ++k) { const double z = r.normal(); w += z * z; }
+    X.row(i) /= std::sqrt(w / nu);
+  }
+  return X;
+}
 // N(mu, S) via Cholesky.
 inline Samples correlated(std::size_t n, const Eigen::MatrixXd& S, std::uint64_t seed,
                           const Eigen::VectorXd* mu = nullptr) {

@@ -441,3 +441,83 @@ TEST_CASE("KDE leave-one-out cache: kde_kl takes kde_entropy's p term, the same 
     CHECK(cache.hits() == 1);
   }
 }
+
+// Binned core + exact tails (density.cpp, choose_core): heavy-tailed samples whose bounding-box
+// grid exceeds the cell cap (forced here with a small cap) against the exact sums.
+TEST_CASE("KDE binned core + exact tails agrees with the exact path on heavy tails", "[kde][hard]") {
+  KdeOptions c, x;
+  c.eval = KdeOptions::Eval::binned;  // the core whenever one fits (no cost rule)
+  c.max_cells = 100000;
+  x.eval = KdeOptions::Eval::exact;
+  // each case: p, and a second draw pooled with p into q (p's rows left out of qhat at themselves)
+  auto mixture = [](std::uint64_t seed) {
+    Samples X = correlated(3000, equicorrelated(3, 0.4), seed);
+    for (Eigen::Index i = 0; i < 30; ++i) X.row(i) *= 40.0;  // 1 % far outliers
+    return X;
+  };
+  auto constrained = [](std::uint64_t seed) {  // periodic, bounded at 0, t3
+    Samples X = student_t(3000, 3, 3, seed);
+    X.col(0) = uniform(3000, 1, seed + 1, 0, M_PI).col(0);
+    X.col(1) = exponential(3000, seed + 2).col(0);
+    return X;
+  };
+  Box bp = Box::open(3);
+  bp.axes[0] = {0, M_PI, Axis::Kind::periodic};
+  bp.axes[1] = {0, INFINITY, Axis::Kind::bounded};
+  struct Case { const char* name; Samples X, other; Box box; };
+  const std::vector<Case> cases{{"t2", student_t(3000, 3, 2, 92), student_t(3000, 3, 2, 93), Box::open(3)},
+                                {"t3", student_t(3000, 3, 3, 94), student_t(3000, 3, 3, 95), Box::open(3)},
+                                {"mixture", mixture(96), mixture(97), Box::open(3)},
+                                {"periodic+bounded", constrained(98), constrained(101), bp}};
+  for (const Case& k : cases) {
+    INFO(k.name);
+    const auto rc = kde_entropy(k.X, k.box, c), rx = kde_entropy(k.X, k.box, x);
+    REQUIRE(rc.binned);
+    CHECK(rc.tail_points > 0);
+    CHECK(rc.tail_points < std::size_t(k.X.rows()) / 2);  // the core holds most rows
+    CHECK_FALSE(rx.binned);
+    CHECK(rc.h == rx.h);
+    CHECK(std::isfinite(rc.value));
+    CHECK(rc.value == Approx(rx.value).margin(5e-4));
+    Samples Y(2 * k.X.rows(), 3);
+    Y << k.X, k.other;
+    KdeOptions cq = c, xq = x;
+    cq.H = xq.H = rx.H;
+    const auto kc = kde_kl(k.X, Y, k.box, cq), kx = kde_kl(k.X, Y, k.box, xq);
+    CHECK(kc.coincident == std::size_t(k.X.rows()));
+    CHECK(std::isfinite(kc.value));
+    CHECK(kc.value == Approx(kx.value).margin(5e-4));
+  }
+}
+
+TEST_CASE("KDE core + tails: no core grid ends in the exact path or a clear error, never NaN", "[kde][hard]") {
+  const Samples X = student_t(1500, 3, 2, 99);
+  KdeOptions a, f, x;
+  x.eval = KdeOptions::Eval::exact;
+  a.max_cells = f.max_cells = 8;  // not even the central 80 % box fits 8 cells
+  f.eval = KdeOptions::Eval::binned;
+  const auto rx = kde_entropy(X, Box::open(3), x), ra = kde_entropy(X, Box::open(3), a);
+  CHECK_FALSE(ra.binned);
+  CHECK(ra.value == rx.value);  // the same exact sums, the same bytes
+  CHECK_THROWS_WITH(kde_entropy(X, Box::open(3), f), Catch::Contains("binned grid would be too large"));
+  // automatic with the default cap at N = 300: the cost rule keeps the exact path (the grid's
+  // convolutions would cost more than the exact pairs), the same bytes
+  const Samples X3 = student_t(300, 3, 2, 99);
+  const auto rd = kde_entropy(X3, Box::open(3)), rd3 = kde_entropy(X3, Box::open(3), x);
+  CHECK_FALSE(rd.binned);
+  CHECK(rd.value == rd3.value);
+  // all of p in q's tail: p (N = 200) far from a heavy-tailed q (N = 6000); no core box that fits
+  // holds a p row, so even forced the cross term takes the exact path: KL + H (p's leave-one-out
+  // sum cancels) is the exact path's, finite
+  Samples P = normal(200, 3, 100);
+  P.array() += 1e4;
+  const Samples Qf = student_t(6000, 3, 2, 102);
+  KdeOptions fk = f, xk = x;
+  fk.max_cells = 40000;
+  fk.H = xk.H = kde_entropy(P, Box::open(3)).H;
+  fk.Hq = xk.Hq = kde_entropy(Qf, Box::open(3)).H;
+  const double kf = kde_kl(P, Qf, Box::open(3), fk).value + kde_entropy(P, Box::open(3), fk).value;
+  const double kx = kde_kl(P, Qf, Box::open(3), xk).value + kde_entropy(P, Box::open(3), xk).value;
+  CHECK(std::isfinite(kf));
+  CHECK(kf == Approx(kx).margin(1e-9));
+}

@@ -202,6 +202,9 @@ int main(int argc, char** argv) {
         app.add_flag("--kde-hpi", spec.kde_hpi,
                      "KDE: ks' unconstrained plug-in bandwidth matrix Hpi on open multi-D samples (default: the "
                      "sphered plug-in H = h^2 S, better entropies in our checks; ESTIMATORS.md)");
+        app.add_flag("--kde-exact", spec.kde_exact,
+                     "KDE: densities by exact kernel sums only, no grid (default: binned where the grid, or a core "
+                     "grid with exact tails, is cheaper; for checks and benchmarks; ESTIMATORS.md)");
         app.add_flag("--timings", timings,
                      "add each estimate's wall time time_s (JSON key, CSV column before 'flag'); off by default so "
                      "that the same inputs and seed give the same bytes");

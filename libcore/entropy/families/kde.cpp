@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <iomanip>
 #include <sstream>
 
 namespace gran::entropy {
@@ -17,14 +18,19 @@ void estimate(const FamilyInput& in, EstimateRecord& r, FamilyRun& f) {
   const int d = int(X.cols());
   KdeOptions base;
   if (spec.kde_hpi) base.selector = KdeOptions::Selector::hpi;
+  if (spec.kde_exact) base.eval = KdeOptions::Eval::exact;
   // p's leave-one-out sums, shared by the entropy and the KL of this record and of its CI
   // replicates (kde.hpp, KdeLooTerm): the estimate, then the B entropy replicates
   const auto loo = std::make_shared<KdeLooCache>(std::size_t(std::max(spec.bootstrap, 0)) + 1);
   base.loo_cache = loo.get();
   const auto k = kde_entropy(X, box, base);
   std::ostringstream note;
-  note << k.selector << "; h(whitened) " << k.h << (k.binned ? "; binned" : "; exact")
-       << "; isolated " << k.isolated_points;
+  note << k.selector << "; h(whitened) " << k.h;
+  if (!k.binned) note << "; exact";
+  else if (k.tail_points == 0) note << "; binned";
+  else note << "; binned core, " << k.grid_cells << " cells (tails " << std::setprecision(2)
+            << 100.0 * double(k.tail_points) / double(k.n) << std::setprecision(6) << " %, exact)";
+  note << "; isolated " << k.isolated_points;
   if (k.binned && k.fallback_points) note << "; exact sums at " << k.fallback_points << " sparse points";
   r.note = note.str();
   r.variant = "leave-one-out";
@@ -55,15 +61,18 @@ void estimate(const FamilyInput& in, EstimateRecord& r, FamilyRun& f) {
     // subsample size by the AMISE rate h ~ n^(-1/(d+4)) (ESTIMATORS.md, "Confidence intervals")
     const double n0 = double(X.rows()), m0 = Y ? double(Y->rows()) : 1, e = -2.0 / (d + 4);
     const Eigen::MatrixXd Hp = k.H, Hq = kl.Hq;
-    f.h = [box, Hp, n0, e, loo](const Samples& S) {
+    const KdeOptions::Eval eval = base.eval;
+    f.h = [box, Hp, n0, e, loo, eval](const Samples& S) {
       KdeOptions o;
+      o.eval = eval;
       o.rows_distinct = true;
       o.loo_cache = loo.get();
       o.H = Hp * std::pow(double(S.rows()) / n0, e);
       return kde_entropy(S, box, o).value;
     };
-    f.kl = [box, Hp, Hq, n0, m0, e, loo](const Samples& P, const Samples& Q) {
+    f.kl = [box, Hp, Hq, n0, m0, e, loo, eval](const Samples& P, const Samples& Q) {
       KdeOptions o;
+      o.eval = eval;
       o.rows_distinct = true;
       o.loo_cache = loo.get();
       o.H = Hp * std::pow(double(P.rows()) / n0, e);

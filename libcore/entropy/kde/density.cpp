@@ -33,10 +33,21 @@ struct Grid {
   std::size_t cells = 0;
 };
 
-// Build the grid over src and query points; false if it would be too large.
-bool make_grid(const Samples& S, const Samples& Q, const std::vector<ZAxis>& ax, double h, double per_h, Grid& g) {
+// The cell cap of a binned evaluation: ~cells * d * (2K+1) operations, worth it only when the grid
+// is not much larger than the sample (small heavy-tailed joints would otherwise convolve millions
+// of empty cells).  max_cells > 0 replaces it (tests).
+double cell_cap(const Samples& S, const Samples& Q, std::size_t max_cells) {
+  if (max_cells > 0) return double(max_cells);
+  return std::min(double(kMaxCells), std::max(32768.0, 64.0 * double(S.rows() + Q.rows())));
+}
+
+// Build the grid over the range [lo_j, hi_j] of each non-periodic axis (periodic axes: the whole
+// period; bounded ends within 7h of the range: extended to the bound, reflected); false if it
+// would have more than cap cells.
+bool make_grid(const std::vector<double>& lo_in, const std::vector<double>& hi_in, const std::vector<ZAxis>& ax, double h,
+               double per_h, double cap, Grid& g) {
   g = Grid{};
-  g.d = int(S.cols());
+  g.d = int(ax.size());
   double cells = 1;
   for (int j = 0; j < g.d; ++j) {
     const ZAxis& a = ax[std::size_t(j)];
@@ -46,8 +57,7 @@ bool make_grid(const Samples& S, const Samples& Q, const std::vector<ZAxis>& ax,
       g.M.push_back(M); g.origin.push_back(a.lo); g.delta.push_back(a.period() / M);
       g.refl_lo.push_back(false); g.refl_hi.push_back(false); g.periodic.push_back(true);
     } else {
-      double lo = std::min(S.col(j).minCoeff(), Q.col(j).minCoeff());
-      double hi = std::max(S.col(j).maxCoeff(), Q.col(j).maxCoeff());
+      double lo = lo_in[std::size_t(j)], hi = hi_in[std::size_t(j)];
       bool rl = false, rh = false;
       if (a.kind == Axis::Kind::bounded && std::isfinite(a.lo) && lo - a.lo < kCut * h) { lo = a.lo; rl = true; }
       if (a.kind == Axis::Kind::bounded && std::isfinite(a.hi) && a.hi - hi < kCut * h) { hi = a.hi; rh = true; }
@@ -57,9 +67,6 @@ bool make_grid(const Samples& S, const Samples& Q, const std::vector<ZAxis>& ax,
     }
     cells *= g.M.back();
   }
-  // binned evaluation costs ~cells * d * (2K+1): worth it only when the grid is not much larger
-  // than the sample (small heavy-tailed joints would otherwise convolve millions of empty cells)
-  const double cap = std::min(double(kMaxCells), std::max(32768.0, 64.0 * double(S.rows() + Q.rows())));
   if (cells > cap) return false;
   g.cells = std::size_t(cells);
   g.stride.assign(std::size_t(g.d), 1);
@@ -155,29 +162,29 @@ GRAN_KDE_SIMD_CLONES void convolve_axis(const Grid& g, int j, double h, std::vec
     }
 }
 
-// Grid spacing h/8, else h/5, else h/3 (per whitened axis) within the cell cap of make_grid.
-bool choose_grid(const Samples& S, const Samples& Q, const std::vector<ZAxis>& ax, double h, Grid& g) {
+// Grid spacing h/5, else h/3, else h/2 (per whitened axis) over the range [lo, hi] within the cap.
+bool choose_grid(const std::vector<double>& lo, const std::vector<double>& hi, const std::vector<ZAxis>& ax, double h,
+                 double cap, Grid& g) {
   for (double per_h : kEvalPerH)
-    if (make_grid(S, Q, ax, h, per_h, g)) return true;
+    if (make_grid(lo, hi, ax, h, per_h, cap, g)) return true;
   return false;
 }
 
-// f at the query rows from the src rows (normalised by n_src), binned on the grid g (returned
-// for the self terms).  Empty if the grid would be too big.
-std::vector<double> binned_density(const Samples& S, const Samples& Q, const std::vector<ZAxis>& ax, double h, Grid& g) {
-  if (!choose_grid(S, Q, ax, h, g)) return {};
+// Sum of the grid kernel over the binned source rows (all, or those with src_in[i]) at the query
+// rows (all, or those with q_in[i]; the others get 0): linear binning, separable convolution,
+// multilinear interpolation on the grid g.
+std::vector<double> grid_sums(const Samples& S, const Samples& Q, double h, const Grid& g, const std::vector<char>& src_in,
+                              const std::vector<char>& q_in) {
   std::vector<double> data(g.cells, 0.0);
   for (Eigen::Index i = 0; i < S.rows(); ++i)
-    stencil(g, &S(i, 0), S.outerStride(), [&](std::size_t idx, double w) { data[idx] += w; });
+    if (src_in.empty() || src_in[std::size_t(i)])
+      stencil(g, &S(i, 0), S.outerStride(), [&](std::size_t idx, double w) { data[idx] += w; });
   for (int j = 0; j < g.d; ++j) convolve_axis(g, j, h, data);
-  std::vector<double> f(std::size_t(Q.rows()), 0.0);
-  const double inv_n = 1.0 / double(S.rows());
-  for (Eigen::Index i = 0; i < Q.rows(); ++i) {
-    double v = 0;
-    stencil(g, &Q(i, 0), Q.outerStride(), [&](std::size_t idx, double w) { v += w * data[idx]; });
-    f[std::size_t(i)] = v * inv_n;
-  }
-  return f;
+  std::vector<double> v(std::size_t(Q.rows()), 0.0);
+  for (Eigen::Index i = 0; i < Q.rows(); ++i)
+    if (q_in.empty() || q_in[std::size_t(i)])
+      stencil(g, &Q(i, 0), Q.outerStride(), [&](std::size_t idx, double w) { v[std::size_t(i)] += w * data[idx]; });
+  return v;
 }
 
 // Heavy-tail guard: at an isolated point (no neighbour within 4h, Gaussian LOO density below the
@@ -288,28 +295,17 @@ class ExactDensity {
     for (std::size_t r = 0; r < np; ++r) img_pos_[fill[std::size_t(owner_[r])]++] = r;
     lognorm_ = kernel_lognorm(d_, h);
   }
+  // sum_i K_h(q - x_i) over the source rows and their images, leaving out row `self` (-1: none):
+  // the tail part of a binned core estimate
+  double kernel_sum(const double* q, Eigen::Index self) const {
+    double s, near2;
+    slab_sum(q, self, s, near2);
+    return std::exp(lognorm_) * s;
+  }
   // ln fhat(q), leaving out all images of source row `self` (-1: none).
   double log_density(const double* q, Eigen::Index self) const {
-    const double R = kCut * h_, R2 = R * R, inv2h2 = 0.5 / (h_ * h_);
-    const std::vector<double>& x0 = xs_[0];
-    const std::size_t lo = std::size_t(std::lower_bound(x0.begin(), x0.end(), q[0] - R) - x0.begin());
-    const std::size_t hi = std::size_t(std::upper_bound(x0.begin(), x0.end(), q[0] + R) - x0.begin());
-    // pass 1: squared distances of the slab (structure of arrays: vectorises)
-    // (axis 0 stores its square: 0 + t^2 = t^2 exactly, so no zero fill pass)
-    std::vector<double>& d2 = buf_;
-    if (d2.size() < hi - lo) d2.resize(hi - lo);
-    for (int j = 0; j < d_; ++j) add_squared_differences(xs_[std::size_t(j)].data() + lo, q[j], d2.data(), hi - lo, j == 0);
-    if (self >= 0)
-      for (std::size_t t = img_start_[std::size_t(self)]; t < img_start_[std::size_t(self) + 1]; ++t) {
-        const std::size_t r = img_pos_[t];
-        if (r >= lo && r < hi) d2[r - lo] = INFINITY;  // leave-one-out: all images of the point itself
-      }
-    // pass 2: masked kernel weights and their sum
-    const std::size_t m = hi - lo;
-    std::vector<double>& w = wbuf_;
-    w.resize(m);
     double s, near2;
-    kernel_sum_nearest(d2.data(), w.data(), m, R2, inv2h2, s, near2);
+    slab_sum(q, self, s, near2);
     const double nn = double(self >= 0 ? n_ - 1 : n_);
     const double log_fk = s > 0 ? lognorm_ + std::log(s) - std::log(nn) : -INFINITY;
     if (near2 < 16 * h_ * h_) return log_fk;  // a neighbour within 4h: not isolated (the test below)
@@ -338,6 +334,29 @@ class ExactDensity {
   std::size_t images() const { return owner_.size(); }
 
  private:
+  // unnormalised kernel sum s of the 7h slab around q (no self) and the nearest squared distance
+  void slab_sum(const double* q, Eigen::Index self, double& s, double& near2) const {
+    const double R = kCut * h_, R2 = R * R, inv2h2 = 0.5 / (h_ * h_);
+    const std::vector<double>& x0 = xs_[0];
+    const std::size_t lo = std::size_t(std::lower_bound(x0.begin(), x0.end(), q[0] - R) - x0.begin());
+    const std::size_t hi = std::size_t(std::upper_bound(x0.begin(), x0.end(), q[0] + R) - x0.begin());
+    // pass 1: squared distances of the slab (structure of arrays: vectorises)
+    // (axis 0 stores its square: 0 + t^2 = t^2 exactly, so no zero fill pass)
+    std::vector<double>& d2 = buf_;
+    if (d2.size() < hi - lo) d2.resize(hi - lo);
+    for (int j = 0; j < d_; ++j) add_squared_differences(xs_[std::size_t(j)].data() + lo, q[j], d2.data(), hi - lo, j == 0);
+    if (self >= 0)
+      for (std::size_t t = img_start_[std::size_t(self)]; t < img_start_[std::size_t(self) + 1]; ++t) {
+        const std::size_t r = img_pos_[t];
+        if (r >= lo && r < hi) d2[r - lo] = INFINITY;  // leave-one-out: all images of the point itself
+      }
+    // pass 2: masked kernel weights and their sum
+    const std::size_t m = hi - lo;
+    std::vector<double>& w = wbuf_;
+    w.resize(m);
+    kernel_sum_nearest(d2.data(), w.data(), m, R2, inv2h2, s, near2);
+  }
+
   double h_;
   int d_;
   Eigen::Index n_;
@@ -463,25 +482,189 @@ class BinnedSelf {
   std::vector<std::vector<double>> wk_, wrap_;
 };
 
+// ---------------------------------------------------------------- binned evaluation, core + tails
+// The binned part of a density evaluation at the query rows Q from the source rows S.
+struct BinnedEval {
+  std::vector<double> f;           // per query: sum of the kernel over all sources / n_src (empty: no grid)
+  Grid g;
+  std::vector<char> src_in, q_in;  // core + tails: source binned, query on the grid (empty: all)
+  std::size_t tail = 0;            // source rows outside the core, summed exactly
+  bool binned_source(Eigen::Index i) const { return src_in.empty() || src_in[std::size_t(i)]; }
+  bool on_grid(Eigen::Index i) const { return q_in.empty() || q_in[std::size_t(i)]; }
+};
+
+// Rows of X whose non-periodic coordinates all lie in [lo_j, hi_j]; their number in count.
+std::vector<char> inside(const Samples& X, const std::vector<ZAxis>& ax, const std::vector<double>& lo,
+                         const std::vector<double>& hi, std::size_t& count) {
+  std::vector<char> in(std::size_t(X.rows()), 1);
+  count = 0;
+  for (Eigen::Index i = 0; i < X.rows(); ++i) {
+    for (std::size_t j = 0; j < ax.size(); ++j)
+      if (ax[j].kind != Axis::Kind::periodic && !(X(i, Eigen::Index(j)) >= lo[j] && X(i, Eigen::Index(j)) <= hi[j])) {
+        in[std::size_t(i)] = 0;
+        break;
+      }
+    count += std::size_t(in[std::size_t(i)]);
+  }
+  return in;
+}
+
+// Rows of the sorted first coordinates x0 within R of q0 (on a periodic first axis: of its
+// periodic copies too): the slab an exact sum scans, for the cost model.
+double slab_rows(const std::vector<double>& x0, double q0, double R, const ZAxis& a) {
+  auto count = [&](double c) {
+    return double(std::upper_bound(x0.begin(), x0.end(), c + R) - std::lower_bound(x0.begin(), x0.end(), c - R));
+  };
+  if (a.kind != Axis::Kind::periodic) return count(q0);
+  const double L = a.period();
+  if (2 * R >= L) return double(x0.size());
+  const double c = numeric::wrap(q0, a.lo, L);
+  return count(c - L) + count(c) + count(c + L);
+}
+
+// The cost model of choose_core (kNsEvalPair, kNsConvTap): the exact path's pairs (query, slab
+// row) against the core grid's d convolutions (cells x kernel taps) plus the exact pairs it keeps
+// (the tail rows in the slabs of the queries on the grid, all rows at the others).  Exact sums
+// cheaper than kMinExactNs stay exact: the saving is small there, and small samples keep the
+// exact path's values (binning errors average out only over many points).
+bool cheaper(const Samples& S, const Samples& Q, const std::vector<ZAxis>& ax, double h, const Grid& g,
+             const std::vector<char>& src_in, const std::vector<char>& q_in) {
+  const double R = kCut * h;
+  std::vector<double> sx0(S.col(0).begin(), S.col(0).end()), tx0;
+  for (Eigen::Index i = 0; i < S.rows(); ++i)
+    if (!src_in[std::size_t(i)]) tx0.push_back(S(i, 0));
+  std::sort(sx0.begin(), sx0.end());
+  std::sort(tx0.begin(), tx0.end());
+  double exact_pairs = 0, core_pairs = 0, taps = 0;
+  for (Eigen::Index i = 0; i < Q.rows(); ++i) {
+    const double all = slab_rows(sx0, Q(i, 0), R, ax[0]);
+    exact_pairs += all;
+    core_pairs += q_in[std::size_t(i)] ? slab_rows(tx0, Q(i, 0), R, ax[0]) : all;
+  }
+  for (std::size_t j = 0; j < ax.size(); ++j) taps += double(g.cells) * (2 * std::ceil(R / g.delta[j]) + 1);
+  const double exact_ns = kNsEvalPair * exact_pairs;
+  return exact_ns > kMinExactNs && kNsConvTap * taps + kNsEvalPair * core_pairs < exact_ns;
+}
+
+// Core + tails, for samples whose bounding box would exceed the cell cap (heavy tails): the central
+// box between the t/2 and 1 - t/2 quantiles of each non-periodic axis (sources and queries pooled;
+// periodic axes keep their period; bounded ends within 7h of the box are reached and reflected as
+// in make_grid) is binned.  The density at a query inside the box is the binned sum over the
+// sources inside plus the exact sum over the others (the tails, with their images); queries
+// outside take the exact path over all sources.  Accuracy first: the finest of the kEvalPerH
+// spacings at which a box with t <= kCoreMaxTrim fits the cap, with the smallest such t (bisected
+// on the rows trimmed from each end), if the cost model says it is cheaper than the exact path
+// (else the next spacing; forced: no cost test).  An empty core is never taken (the exact path).
+bool choose_core(const Samples& S, const Samples& Q, const std::vector<ZAxis>& ax, double h, double cap, bool forced,
+                 BinnedEval& b) {
+  const std::size_t d = ax.size();
+  const bool same = &S == &Q;
+  std::vector<std::vector<double>> sorted(d);
+  for (std::size_t j = 0; j < d; ++j) {
+    if (ax[j].kind == Axis::Kind::periodic) continue;
+    std::vector<double>& v = sorted[j];
+    v.assign(S.col(Eigen::Index(j)).begin(), S.col(Eigen::Index(j)).end());
+    if (!same) v.insert(v.end(), Q.col(Eigen::Index(j)).begin(), Q.col(Eigen::Index(j)).end());
+    std::sort(v.begin(), v.end());
+  }
+  const std::size_t n = std::size_t(S.rows() + (same ? 0 : Q.rows()));  // pooled rows per axis
+  // box trimming k rows from each end of every non-periodic axis (k = 0: the bounding box)
+  auto box = [&](std::size_t k, std::vector<double>& lo, std::vector<double>& hi) {
+    lo.assign(d, 0.0);
+    hi.assign(d, 0.0);
+    for (std::size_t j = 0; j < d; ++j)
+      if (ax[j].kind != Axis::Kind::periodic) { lo[j] = sorted[j][k]; hi[j] = sorted[j][sorted[j].size() - 1 - k]; }
+  };
+  std::vector<double> lo, hi;
+  for (double per_h : kEvalPerH) {
+    // the cells fall as k grows: bisect for the smallest k whose grid fits (k = 0 does not)
+    std::size_t bad = 0, good = std::size_t(0.5 * kCoreMaxTrim * double(n > 0 ? n - 1 : 0));
+    Grid g;
+    box(good, lo, hi);
+    if (good == 0 || !make_grid(lo, hi, ax, h, per_h, cap, g)) continue;
+    while (good - bad > 1) {
+      const std::size_t mid = bad + (good - bad) / 2;
+      box(mid, lo, hi);
+      (make_grid(lo, hi, ax, h, per_h, cap, g) ? good : bad) = mid;
+    }
+    box(good, lo, hi);
+    make_grid(lo, hi, ax, h, per_h, cap, g);
+    for (std::size_t j = 0; j < d; ++j) {  // a reflected end takes the bound into the core
+      if (g.refl_lo[j]) lo[j] = ax[j].lo;
+      if (g.refl_hi[j]) hi[j] = ax[j].hi;
+    }
+    std::size_t n_src = 0, n_q = 0;
+    std::vector<char> src_in = inside(S, ax, lo, hi, n_src);
+    std::vector<char> q_in = same ? src_in : inside(Q, ax, lo, hi, n_q);
+    if (same) n_q = n_src;
+    if (n_src == 0 || n_q == 0) continue;  // nothing to bin at this spacing
+    if (!forced && !cheaper(S, Q, ax, h, g, src_in, q_in)) continue;  // a coarser spacing may pay
+    b.g = std::move(g);
+    b.src_in = std::move(src_in);
+    b.q_in = std::move(q_in);
+    b.tail = std::size_t(S.rows()) - n_src;
+    return true;
+  }
+  return false;
+}
+
+// f at the query rows from the source rows (normalised by n_src): on the grid over the whole
+// sample if it fits the cell cap, else on the core grid plus the tails' exact sums (choose_core;
+// self(i): the source row left out of the tail sum at query i, -1 none).  Empty f: exact path.
+BinnedEval binned_density(const Samples& S, const Samples& Q, const std::vector<ZAxis>& ax, double h, const KdeOptions& opt,
+                          const std::function<Eigen::Index(Eigen::Index)>& self) {
+  BinnedEval b;
+  const std::size_t d = ax.size();
+  const double cap = cell_cap(S, Q, opt.max_cells);
+  std::vector<double> lo(d), hi(d);
+  for (std::size_t j = 0; j < d; ++j) {
+    lo[j] = std::min(S.col(Eigen::Index(j)).minCoeff(), Q.col(Eigen::Index(j)).minCoeff());
+    hi[j] = std::max(S.col(Eigen::Index(j)).maxCoeff(), Q.col(Eigen::Index(j)).maxCoeff());
+  }
+  const bool full = choose_grid(lo, hi, ax, h, cap, b.g);
+  if (!full && !choose_core(S, Q, ax, h, cap, opt.eval == KdeOptions::Eval::binned, b)) return b;
+  b.f = grid_sums(S, Q, h, b.g, b.src_in, b.q_in);
+  if (b.tail > 0) {
+    Samples T(Eigen::Index(b.tail), S.cols());
+    std::vector<Eigen::Index> tail_of(std::size_t(S.rows()), -1);
+    Eigen::Index t = 0;
+    for (Eigen::Index i = 0; i < S.rows(); ++i)
+      if (!b.src_in[std::size_t(i)]) { T.row(t) = S.row(i); tail_of[std::size_t(i)] = t++; }
+    const ExactDensity tails(T, ax, h);
+    for (Eigen::Index i = 0; i < Q.rows(); ++i) {
+      if (!b.on_grid(i)) continue;
+      const Eigen::VectorXd qi = Q.row(i).transpose();
+      const Eigen::Index me = self(i);
+      b.f[std::size_t(i)] += tails.kernel_sum(qi.data(), me >= 0 ? tail_of[std::size_t(me)] : -1);
+    }
+  }
+  const double inv_n = 1.0 / double(S.rows());
+  for (double& v : b.f) v *= inv_n;
+  return b;
+}
+
+
 }  // namespace
 
 // sum_i ln f_{-i}(z_i) over the sample itself.
-double sum_log_loo(const Samples& Z, const std::vector<ZAxis>& ax, double h, const KdeOptions& opt, bool& binned,
+double sum_log_loo(const Samples& Z, const std::vector<ZAxis>& ax, double h, const KdeOptions& opt, KdeEvalPath& path,
                    std::size_t& fallback, std::size_t& isolated) {
   const Eigen::Index n = Z.rows();
-  std::vector<double> f;
-  Grid g;
-  if (opt.eval != KdeOptions::Eval::exact) f = binned_density(Z, Z, ax, h, g);
-  if (f.empty() && opt.eval == KdeOptions::Eval::binned) throw EntropyError("KDE: binned grid would be too large");
-  binned = !f.empty();
+  BinnedEval b;
+  if (opt.eval != KdeOptions::Eval::exact) b = binned_density(Z, Z, ax, h, opt, [](Eigen::Index i) { return i; });
+  if (b.f.empty() && opt.eval == KdeOptions::Eval::binned) throw EntropyError("KDE: binned grid would be too large");
+  const bool binned = !b.f.empty();
+  path = {binned, b.tail, binned ? b.g.cells : 0};
   std::unique_ptr<BinnedSelf> self;
-  if (binned) self = std::make_unique<BinnedSelf>(g, h);
+  if (binned) self = std::make_unique<BinnedSelf>(b.g, h);
   double s = 0;
-  std::vector<Eigen::Index> sparse;  // exact sums: all points, or those whose own spike dominates the binned value
+  // exact sums: all points, those off the core grid, or those whose own spike dominates the binned value
+  std::vector<Eigen::Index> sparse;
   for (Eigen::Index i = 0; i < n; ++i) {
-    if (binned) {
-      const double nf = double(n) * f[std::size_t(i)];
-      const double loo = nf - (*self)(&Z(i, 0), Z.outerStride());
+    if (binned && b.on_grid(i)) {
+      const double nf = double(n) * b.f[std::size_t(i)];
+      // (a tail row's own term is already left out of its exact tail sum)
+      const double loo = b.binned_source(i) ? nf - (*self)(&Z(i, 0), Z.outerStride()) : nf;
       if (loo > 0.1 * nf && nf > 0) { s += std::log(loo / double(n - 1)); continue; }
     }
     sparse.push_back(i);
@@ -495,26 +678,29 @@ double sum_log_loo(const Samples& Z, const std::vector<ZAxis>& ax, double h, con
 double sum_log_cross(const Samples& ZQ, const Samples& ZP, const std::vector<ZAxis>& ax, double h,
                      const KdeOptions& opt, std::size_t& fallback, std::size_t& isolated,
                      const std::vector<Eigen::Index>& qself) {
-  std::vector<double> f;
-  Grid g;
-  if (opt.eval != KdeOptions::Eval::exact) f = binned_density(ZQ, ZP, ax, h, g);
+  const auto me_of = [&qself](Eigen::Index i) { return qself[std::size_t(i)]; };
+  BinnedEval b;
+  if (opt.eval != KdeOptions::Eval::exact) b = binned_density(ZQ, ZP, ax, h, opt, me_of);
+  const bool binned = !b.f.empty();
   std::unique_ptr<BinnedSelf> self;
-  if (!f.empty()) self = std::make_unique<BinnedSelf>(g, h);
+  if (binned) self = std::make_unique<BinnedSelf>(b.g, h);
   double s = 0;
   const double M = double(ZQ.rows());
   const double floor_f = 1e-3 * phi(0) / std::pow(h, double(ZP.cols())) / M;
-  std::vector<Eigen::Index> sparse;  // exact sums: all points, or those where the binned qhat is too small to trust
+  // exact sums: all points, those off the core grid, or those where the binned qhat is too small to trust
+  std::vector<Eigen::Index> sparse;
   for (Eigen::Index i = 0; i < ZP.rows(); ++i) {
     const Eigen::Index me = qself[std::size_t(i)];
-    if (!f.empty()) {
-      double fi = f[std::size_t(i)];
-      if (me >= 0) fi = (M * fi - (*self)(&ZP(i, 0), ZP.outerStride())) / (M - 1);
+    if (binned && b.on_grid(i)) {
+      double fi = b.f[std::size_t(i)];
+      // a binned copy leaves the grid sum here; a tail copy was left out of the exact tail sum
+      if (me >= 0) fi = (M * fi - (b.binned_source(me) ? (*self)(&ZP(i, 0), ZP.outerStride()) : 0.0)) / (M - 1);
       if (fi > floor_f) { s += std::log(fi); continue; }
     }
     sparse.push_back(i);
   }
-  if (!f.empty()) fallback += sparse.size();
-  return s + exact_sum(ZQ, ZP, sparse, ax, h, [&qself](Eigen::Index i) { return qself[std::size_t(i)]; }, isolated);
+  if (binned) fallback += sparse.size();
+  return s + exact_sum(ZQ, ZP, sparse, ax, h, me_of, isolated);
 }
 
 }  // namespace gran::entropy::kde_impl

@@ -36,6 +36,9 @@ inline constexpr bool kSmearCorrect = true;
 // grid spacings tried by the binned evaluation, in bandwidths: h/5, else h/3, else h/2 (with the
 // smear correction the binned LOO entropy is within 1e-4 nats of the exact sum at h/2, d <= 3)
 inline constexpr double kEvalPerH[] = {5, 3, 2};
+// core + tails (density.cpp, choose_core): the largest share t of each non-periodic axis (t/2 each
+// side) trimmed off the core box: at most the central half
+inline constexpr double kCoreMaxTrim = 0.5;
 inline const double kInvSqrt2Pi = 1.0 / std::sqrt(2 * M_PI);
 
 inline double phi(double u) { return kInvSqrt2Pi * std::exp(-0.5 * u * u); }
@@ -43,6 +46,11 @@ inline double phi(double u) { return kInvSqrt2Pi * std::exp(-0.5 * u * u); }
 // Cost model (measured on the study machine, see ESTIMATORS.md): a pair of the vectorised exact
 // sums ~5 ns per functional, the binned path ~8 ns per padded cell and log2(cells) (FFT pair).
 inline constexpr double kNsPair = 5, kNsFftCell = 8;
+// and of the density evaluation (choose_core): an exact (query, slab row) pair, a kernel tap of the
+// grid convolution per cell and axis
+// (measured: contacts/movement, 10 dense specimens, N = 9,217, the study machine under load), and
+// the exact cost (20 ms, ~6e6 pairs, N ~ 3000 at the study's slabs) below which it is kept
+inline constexpr double kNsEvalPair = 3.5, kNsConvTap = 0.3, kMinExactNs = 2e7;
 
 // Axis in whitened coordinates.
 struct ZAxis {
@@ -69,7 +77,7 @@ struct HpiResult {
 };
 HpiResult hpi_unconstrained(const Samples& X, KdeOptions::Functionals mode);
 // density.cpp: sum_i ln f_{-i}(z_i) over the sample; sum_i ln qhat(x_i) of p's rows under q
-double sum_log_loo(const Samples& Z, const std::vector<ZAxis>& ax, double h, const KdeOptions& opt, bool& binned,
+double sum_log_loo(const Samples& Z, const std::vector<ZAxis>& ax, double h, const KdeOptions& opt, KdeEvalPath& path,
                    std::size_t& fallback, std::size_t& isolated);
 double sum_log_cross(const Samples& ZQ, const Samples& ZP, const std::vector<ZAxis>& ax, double h,
                      const KdeOptions& opt, std::size_t& fallback, std::size_t& isolated,
