@@ -521,3 +521,21 @@ TEST_CASE("KDE core + tails: no core grid ends in the exact path or a clear erro
   CHECK(std::isfinite(kf));
   CHECK(kf == Approx(kx).margin(1e-9));
 }
+
+TEST_CASE("KDE record note names the evaluation path: binned core + tails, or exact (--kde-exact)", "[kde]") {
+  // 3-D Student t (2 dof), N = 6000: the grid over its bounding box exceeds the cap and the exact
+  // sums would cost over the cost rule's 20 ms, so the default takes the core
+  const Samples X = student_t(6000, 3, 2, 103);
+  EstimateSpec spec;
+  spec.estimators = {"kde"};
+  const auto core = estimate_all(X, nullptr, Box::open(3), spec);
+  spec.kde_exact = true;
+  const auto exact = estimate_all(X, nullptr, Box::open(3), spec);
+  REQUIRE(core.size() == 1);
+  REQUIRE(exact.size() == 1);
+  INFO(core[0].note);
+  CHECK(core[0].note.find("; binned core, ") != std::string::npos);
+  CHECK(core[0].note.find(" %, exact)") != std::string::npos);
+  CHECK(exact[0].note.find("; exact; isolated") != std::string::npos);
+  CHECK(core[0].H.v == Approx(exact[0].H.v).margin(5e-4));
+}
