@@ -524,9 +524,12 @@ double slab_rows(const std::vector<double>& x0, double q0, double R, const ZAxis
 
 // The cost model of choose_core (kNsEvalPair, kNsConvTap): the exact path's pairs (query, slab
 // row) against the core grid's d convolutions (cells x kernel taps) plus the exact pairs it keeps
-// (the tail rows in the slabs of the queries on the grid, all rows at the others).  Exact sums
-// cheaper than kMinExactNs stay exact: the saving is small there, and small samples keep the
-// exact path's values (binning errors average out only over many points).
+// (the tail rows in the slabs of the queries on the grid, all rows at the others), taken for a
+// predicted saving of kCoreMinGain or more (the model is rough: predicted 2.5x and 2.3x, measured
+// 2.2x and 1.5x on the study's 3-D joints; a 1.08x prediction measured none, and would have changed
+// the estimate for nothing).  Exact sums cheaper than kMinExactNs stay exact: the saving is small
+// there, and small samples keep the exact path's values (binning errors average out only over
+// many points).
 bool cheaper(const Samples& S, const Samples& Q, const std::vector<ZAxis>& ax, double h, const Grid& g,
              const std::vector<char>& src_in, const std::vector<char>& q_in) {
   const double R = kCut * h;
@@ -543,7 +546,7 @@ bool cheaper(const Samples& S, const Samples& Q, const std::vector<ZAxis>& ax, d
   }
   for (std::size_t j = 0; j < ax.size(); ++j) taps += double(g.cells) * (2 * std::ceil(R / g.delta[j]) + 1);
   const double exact_ns = kNsEvalPair * exact_pairs;
-  return exact_ns > kMinExactNs && kNsConvTap * taps + kNsEvalPair * core_pairs < exact_ns;
+  return exact_ns > kMinExactNs && kCoreMinGain * (kNsConvTap * taps + kNsEvalPair * core_pairs) < exact_ns;
 }
 
 // Core + tails, for samples whose bounding box would exceed the cell cap (heavy tails): the central
@@ -554,10 +557,12 @@ bool cheaper(const Samples& S, const Samples& Q, const std::vector<ZAxis>& ax, d
 // outside take the exact path over all sources.  Accuracy first: the finest of the kEvalPerH
 // spacings at which a box with t <= kCoreMaxTrim fits the cap, with the smallest such t (bisected
 // on the rows trimmed from each end), if the cost model says it is cheaper than the exact path
-// (else the next spacing; forced: no cost test).  An empty core is never taken (the exact path).
+// (else the next spacing; forced: no cost test).  An empty core is never taken (the exact path),
+// nor a joint of more than kCoreMaxDim axes unless forced.
 bool choose_core(const Samples& S, const Samples& Q, const std::vector<ZAxis>& ax, double h, double cap, bool forced,
                  BinnedEval& b) {
   const std::size_t d = ax.size();
+  if (!forced && d > kCoreMaxDim) return false;
   const bool same = &S == &Q;
   std::vector<std::vector<double>> sorted(d);
   for (std::size_t j = 0; j < d; ++j) {

@@ -39,6 +39,9 @@ inline constexpr double kEvalPerH[] = {5, 3, 2};
 // core + tails (density.cpp, choose_core): the largest share t of each non-periodic axis (t/2 each
 // side) trimmed off the core box: at most the central half
 inline constexpr double kCoreMaxTrim = 0.5;
+// and at most 3 axes: the cost model is calibrated in 3-D; on the study's 4-D voids/rates the core
+// measured no gain at h/3 (8.0 s against 8.1 s exact) and a loss at h/2 (9.3 s against 8.6 s)
+inline constexpr std::size_t kCoreMaxDim = 3;
 inline const double kInvSqrt2Pi = 1.0 / std::sqrt(2 * M_PI);
 
 inline double phi(double u) { return kInvSqrt2Pi * std::exp(-0.5 * u * u); }
@@ -48,9 +51,10 @@ inline double phi(double u) { return kInvSqrt2Pi * std::exp(-0.5 * u * u); }
 inline constexpr double kNsPair = 5, kNsFftCell = 8;
 // and of the density evaluation (choose_core): an exact (query, slab row) pair, a kernel tap of the
 // grid convolution per cell and axis
-// (measured: contacts/movement, 10 dense specimens, N = 9,217, the study machine under load), and
-// the exact cost (20 ms, ~6e6 pairs, N ~ 3000 at the study's slabs) below which it is kept
-inline constexpr double kNsEvalPair = 3.5, kNsConvTap = 0.3, kMinExactNs = 2e7;
+// (measured: contacts/movement, 10 dense specimens, N = 9,217, the study machine under load); the
+// smallest predicted saving taken, and the exact cost (20 ms, ~6e6 pairs, N ~ 3000 at the study's
+// slabs) below which the exact path is kept
+inline constexpr double kNsEvalPair = 3.5, kNsConvTap = 0.3, kCoreMinGain = 1.5, kMinExactNs = 2e7;
 
 // Axis in whitened coordinates.
 struct ZAxis {
