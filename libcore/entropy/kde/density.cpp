@@ -1,4 +1,5 @@
-// Density evaluation: binned grid with the smear-corrected kernel, exact 7h sums, the 1-NN guard.
+// Density evaluation: binned grid with the smear-corrected kernel (over the whole sample, or a
+// core with exact tails), exact 7h sums, the 1-NN guard.
 #include "entropy/kde/internal.hpp"
 
 #include "entropy/kdtree.hpp"
@@ -227,7 +228,9 @@ GRAN_KDE_SIMD_CLONES void add_squared_differences(const double* x, double q, dou
 // the 1-NN guard.
 class ExactDensity {
  public:
-  ExactDensity(const Samples& S, const std::vector<ZAxis>& ax, double h) : h_(h), d_(int(S.cols())), n_(S.rows()) {
+  // axis: the coordinate the images are sorted by, whose 7h slab a query scans
+  ExactDensity(const Samples& S, const std::vector<ZAxis>& ax, double h, int axis = 0)
+      : h_(h), d_(int(S.cols())), axis_(axis), n_(S.rows()) {
     // images of each row (periodic copies, reflections at bounded ends within reach), row-major in
     // one flat array, in the order of the axis-by-axis product (flat: no allocation per row)
     const std::size_t D = std::size_t(d_);
@@ -276,7 +279,7 @@ class ExactDensity {
     const std::size_t np = src.size();
     // (key, index) pairs: the index breaks ties, so this is the stable order, without indirection
     std::vector<std::pair<double, std::size_t>> key(np);
-    for (std::size_t r = 0; r < np; ++r) key[r] = {pts[r * D], r};
+    for (std::size_t r = 0; r < np; ++r) key[r] = {pts[r * D + std::size_t(axis_)], r};
     std::sort(key.begin(), key.end());
     std::vector<std::size_t> order(np);
     for (std::size_t r = 0; r < np; ++r) order[r] = key[r].second;
@@ -337,9 +340,9 @@ class ExactDensity {
   // unnormalised kernel sum s of the 7h slab around q (no self) and the nearest squared distance
   void slab_sum(const double* q, Eigen::Index self, double& s, double& near2) const {
     const double R = kCut * h_, R2 = R * R, inv2h2 = 0.5 / (h_ * h_);
-    const std::vector<double>& x0 = xs_[0];
-    const std::size_t lo = std::size_t(std::lower_bound(x0.begin(), x0.end(), q[0] - R) - x0.begin());
-    const std::size_t hi = std::size_t(std::upper_bound(x0.begin(), x0.end(), q[0] + R) - x0.begin());
+    const std::vector<double>& x0 = xs_[std::size_t(axis_)];
+    const std::size_t lo = std::size_t(std::lower_bound(x0.begin(), x0.end(), q[axis_] - R) - x0.begin());
+    const std::size_t hi = std::size_t(std::upper_bound(x0.begin(), x0.end(), q[axis_] + R) - x0.begin());
     // pass 1: squared distances of the slab (structure of arrays: vectorises)
     // (axis 0 stores its square: 0 + t^2 = t^2 exactly, so no zero fill pass)
     std::vector<double>& d2 = buf_;
@@ -358,10 +361,10 @@ class ExactDensity {
   }
 
   double h_;
-  int d_;
+  int d_, axis_;
   Eigen::Index n_;
   std::vector<Eigen::Index> owner_;
-  std::vector<std::vector<double>> xs_;           // images by axis, sorted by coordinate 0
+  std::vector<std::vector<double>> xs_;           // images by axis, sorted by coordinate axis_
   std::vector<std::size_t> img_start_, img_pos_;  // CSR: positions of each source row's images
   mutable std::vector<double> buf_, wbuf_;        // squared distances and weights of a query's slab
   mutable std::unique_ptr<detail::KdTree> tree_;  // lazily, for the 1-NN guard
@@ -400,9 +403,11 @@ class DirectDensity {
 // out self(i) of S at query i.  Few queries on open axes scan S directly; otherwise the sorted
 // images of ExactDensity (few: fewer than 2 log2 N, where the sort and the kd-tree cost more than
 // the scans).
+// slab_axis non-empty: query queries[k] scans its slab on axis slab_axis[k] (one sorted set of
+// images per axis used; the queries of each axis summed in turn).
 template <class Self>
 double exact_sum(const Samples& S, const Samples& Q, const std::vector<Eigen::Index>& queries, const std::vector<ZAxis>& ax,
-                 double h, Self&& self, std::size_t& isolated) {
+                 double h, Self&& self, std::size_t& isolated, const std::vector<int>& slab_axis = {}) {
   if (queries.empty()) return 0;
   auto sum = [&](auto& ex) {
     double s = 0;
@@ -418,8 +423,24 @@ double exact_sum(const Samples& S, const Samples& Q, const std::vector<Eigen::In
     DirectDensity ex(S, h);
     return sum(ex);
   }
-  const ExactDensity ex(S, ax, h);
-  return sum(ex);
+  if (slab_axis.empty()) {
+    const ExactDensity ex(S, ax, h);
+    return sum(ex);
+  }
+  double s = 0;
+  for (int j = 0; j < int(S.cols()); ++j) {
+    std::vector<Eigen::Index> mine;
+    for (std::size_t k = 0; k < queries.size(); ++k)
+      if (slab_axis[k] == j) mine.push_back(queries[k]);
+    if (mine.empty()) continue;
+    const ExactDensity ex(S, ax, h, j);
+    for (Eigen::Index i : mine) {
+      const Eigen::VectorXd qi = Q.row(i).transpose();
+      s += ex.log_density(qi.data(), self(i));
+    }
+    isolated += ex.isolated();
+  }
+  return s;
 }
 
 // Self-contribution of a point to the binned density at its own location, computed exactly as
@@ -489,8 +510,25 @@ struct BinnedEval {
   Grid g;
   std::vector<char> src_in, q_in;  // core + tails: source binned, query on the grid (empty: all)
   std::size_t tail = 0;            // source rows outside the core, summed exactly
+  std::vector<double> lo, hi;      // core + tails: the core box (non-periodic axes)
   bool binned_source(Eigen::Index i) const { return src_in.empty() || src_in[std::size_t(i)]; }
   bool on_grid(Eigen::Index i) const { return q_in.empty() || q_in[std::size_t(i)]; }
+  // the exact sums' slab axes of the listed queries: on a core grid, the axis on which each lies
+  // farthest outside the core box (its slab there holds few rows; axis 0 inside the box), else
+  // none (axis 0 for all, as before)
+  std::vector<int> slab_axes(const Samples& Q, const std::vector<Eigen::Index>& queries, const std::vector<ZAxis>& ax) const {
+    if (tail == 0) return {};
+    std::vector<int> out(queries.size(), 0);
+    for (std::size_t k = 0; k < queries.size(); ++k) {
+      double far = 0;
+      for (std::size_t j = 0; j < ax.size(); ++j) {
+        if (ax[j].kind == Axis::Kind::periodic) continue;
+        const double v = Q(queries[k], Eigen::Index(j)), e = std::max(lo[j] - v, v - hi[j]);
+        if (e > far) { far = e; out[k] = int(j); }
+      }
+    }
+    return out;
+  }
 };
 
 // Rows of X whose non-periodic coordinates all lie in [lo_j, hi_j]; their number in count.
@@ -524,10 +562,10 @@ double slab_rows(const std::vector<double>& x0, double q0, double R, const ZAxis
 
 // The cost model of choose_core (kNsEvalPair, kNsConvTap): the exact path's pairs (query, slab
 // row) against the core grid's d convolutions (cells x kernel taps) plus the exact pairs it keeps
-// (the tail rows in the slabs of the queries on the grid, all rows at the others), taken for a
-// predicted saving of kCoreMinGain or more (the model is rough: predicted 2.5x and 2.3x, measured
-// 2.2x and 1.5x on the study's 3-D joints; a 1.08x prediction measured none, and would have changed
-// the estimate for nothing).  Exact sums cheaper than kMinExactNs stay exact: the saving is small
+// (the tail rows in the slabs of the queries on the grid, all rows at the others: counted on axis
+// 0, an upper bound, since those scan the axis they lie farthest out on), taken for a
+// predicted saving of kCoreMinGain or more (the model is rough: on the study's 4-D voids/rates
+// a 1.08x prediction measured none, and would have changed the estimate for nothing).  Exact sums cheaper than kMinExactNs stay exact: the saving is small
 // there, and small samples keep the exact path's values (binning errors average out only over
 // many points).
 bool cheaper(const Samples& S, const Samples& Q, const std::vector<ZAxis>& ax, double h, const Grid& g,
@@ -554,7 +592,8 @@ bool cheaper(const Samples& S, const Samples& Q, const std::vector<ZAxis>& ax, d
 // periodic axes keep their period; bounded ends within 7h of the box are reached and reflected as
 // in make_grid) is binned.  The density at a query inside the box is the binned sum over the
 // sources inside plus the exact sum over the others (the tails, with their images); queries
-// outside take the exact path over all sources.  Accuracy first: the finest of the kEvalPerH
+// outside take the exact path over all sources (their slab on the axis they lie farthest out on,
+// BinnedEval::slab_axes).  Accuracy first: the finest of the kEvalPerH
 // spacings at which a box with t <= kCoreMaxTrim fits the cap, with the smallest such t (bisected
 // on the rows trimmed from each end), if the cost model says it is cheaper than the exact path
 // (else the next spacing; forced: no cost test).  An empty core is never taken (the exact path),
@@ -608,6 +647,8 @@ bool choose_core(const Samples& S, const Samples& Q, const std::vector<ZAxis>& a
     b.src_in = std::move(src_in);
     b.q_in = std::move(q_in);
     b.tail = std::size_t(S.rows()) - n_src;
+    b.lo = lo;
+    b.hi = hi;
     return true;
   }
   return false;
@@ -675,7 +716,7 @@ double sum_log_loo(const Samples& Z, const std::vector<ZAxis>& ax, double h, con
     sparse.push_back(i);
   }
   if (binned) fallback += sparse.size();
-  return s + exact_sum(Z, Z, sparse, ax, h, [](Eigen::Index i) { return i; }, isolated);
+  return s + exact_sum(Z, Z, sparse, ax, h, [](Eigen::Index i) { return i; }, isolated, b.slab_axes(Z, sparse, ax));
 }
 
 // qself[i] >= 0: p row i is q row qself[i] (p pooled into q^cs): that copy is left out of qhat
@@ -705,7 +746,7 @@ double sum_log_cross(const Samples& ZQ, const Samples& ZP, const std::vector<ZAx
     sparse.push_back(i);
   }
   if (binned) fallback += sparse.size();
-  return s + exact_sum(ZQ, ZP, sparse, ax, h, me_of, isolated);
+  return s + exact_sum(ZQ, ZP, sparse, ax, h, me_of, isolated, b.slab_axes(ZP, sparse, ax));
 }
 
 }  // namespace gran::entropy::kde_impl

@@ -4,7 +4,7 @@
 //   functionals.cpp   density-derivative functionals psi_r, binned (functionals.hpp) or exact
 //   plugin.cpp        the sphered two-stage plug-in bandwidth (d >= 1, constrained axes)
 //   hpi.cpp           ks' unconstrained plug-in bandwidth matrix Hpi
-//   density.cpp       density evaluation: binned grid, exact sums, the 1-NN guard
+//   density.cpp       density evaluation: binned grid (or core + exact tails), exact sums, the 1-NN guard
 //   ../kde.cpp        the public API: preparation, bandwidth choice, entropy and KL
 // Not a public header: include kde.hpp.
 #pragma once
