@@ -513,20 +513,23 @@ struct BinnedEval {
   std::vector<double> lo, hi;      // core + tails: the core box (non-periodic axes)
   bool binned_source(Eigen::Index i) const { return src_in.empty() || src_in[std::size_t(i)]; }
   bool on_grid(Eigen::Index i) const { return q_in.empty() || q_in[std::size_t(i)]; }
-  // the exact sums' slab axes of the listed queries: on a core grid, the axis on which each lies
-  // farthest outside the core box (its slab there holds few rows; axis 0 inside the box), else
-  // none (axis 0 for all, as before)
+  // the axis on which row i of X lies farthest outside the core box (0 inside it)
+  int farthest_out(const Samples& X, Eigen::Index i, const std::vector<ZAxis>& ax) const {
+    int out = 0;
+    double far = 0;
+    for (std::size_t j = 0; j < ax.size(); ++j) {
+      if (ax[j].kind == Axis::Kind::periodic) continue;
+      const double v = X(i, Eigen::Index(j)), e = std::max(lo[j] - v, v - hi[j]);
+      if (e > far) { far = e; out = int(j); }
+    }
+    return out;
+  }
+  // the exact sums' slab axes of the listed queries: on a core grid, the axis each lies farthest
+  // out on (its slab there holds few rows), else none (axis 0 for all, as before)
   std::vector<int> slab_axes(const Samples& Q, const std::vector<Eigen::Index>& queries, const std::vector<ZAxis>& ax) const {
     if (tail == 0) return {};
-    std::vector<int> out(queries.size(), 0);
-    for (std::size_t k = 0; k < queries.size(); ++k) {
-      double far = 0;
-      for (std::size_t j = 0; j < ax.size(); ++j) {
-        if (ax[j].kind == Axis::Kind::periodic) continue;
-        const double v = Q(queries[k], Eigen::Index(j)), e = std::max(lo[j] - v, v - hi[j]);
-        if (e > far) { far = e; out[k] = int(j); }
-      }
-    }
+    std::vector<int> out(queries.size());
+    for (std::size_t k = 0; k < queries.size(); ++k) out[k] = farthest_out(Q, queries[k], ax);
     return out;
   }
 };
@@ -670,18 +673,27 @@ BinnedEval binned_density(const Samples& S, const Samples& Q, const std::vector<
   const bool full = choose_grid(lo, hi, ax, h, cap, b.g);
   if (!full && !choose_core(S, Q, ax, h, cap, opt.eval == KdeOptions::Eval::binned, b)) return b;
   b.f = grid_sums(S, Q, h, b.g, b.src_in, b.q_in);
-  if (b.tail > 0) {
-    Samples T(Eigen::Index(b.tail), S.cols());
-    std::vector<Eigen::Index> tail_of(std::size_t(S.rows()), -1);
-    Eigen::Index t = 0;
-    for (Eigen::Index i = 0; i < S.rows(); ++i)
-      if (!b.src_in[std::size_t(i)]) { T.row(t) = S.row(i); tail_of[std::size_t(i)] = t++; }
-    const ExactDensity tails(T, ax, h);
+  // the tail rows by the axis they lie farthest out on, each group sorted by that axis: a query in
+  // the core meets a group only near that face of the box, so its slabs there hold few rows
+  std::vector<std::vector<Eigen::Index>> group(d);
+  std::vector<Eigen::Index> tail_of(b.tail > 0 ? std::size_t(S.rows()) : 0, -1);  // index in its group
+  for (Eigen::Index i = 0; i < S.rows() && b.tail > 0; ++i)
+    if (!b.src_in[std::size_t(i)]) {
+      auto& gj = group[std::size_t(b.farthest_out(S, i, ax))];
+      tail_of[std::size_t(i)] = Eigen::Index(gj.size());
+      gj.push_back(i);
+    }
+  for (std::size_t j = 0; j < d; ++j) {
+    if (group[j].empty()) continue;
+    Samples T(Eigen::Index(group[j].size()), S.cols());
+    for (std::size_t t = 0; t < group[j].size(); ++t) T.row(Eigen::Index(t)) = S.row(group[j][t]);
+    const ExactDensity tails(T, ax, h, int(j));
     for (Eigen::Index i = 0; i < Q.rows(); ++i) {
       if (!b.on_grid(i)) continue;
       const Eigen::VectorXd qi = Q.row(i).transpose();
       const Eigen::Index me = self(i);
-      b.f[std::size_t(i)] += tails.kernel_sum(qi.data(), me >= 0 ? tail_of[std::size_t(me)] : -1);
+      const bool mine = me >= 0 && !b.src_in[std::size_t(me)] && b.farthest_out(S, me, ax) == int(j);
+      b.f[std::size_t(i)] += tails.kernel_sum(qi.data(), mine ? tail_of[std::size_t(me)] : -1);
     }
   }
   const double inv_n = 1.0 / double(S.rows());
