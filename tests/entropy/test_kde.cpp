@@ -442,8 +442,8 @@ TEST_CASE("KDE leave-one-out cache: kde_kl takes kde_entropy's p term, the same 
   }
 }
 
-// Binned core + exact tails (density.cpp, choose_core): heavy-tailed samples whose bounding-box
-// grid exceeds the cell cap (forced here with a small cap) against the exact sums.
+// Binned core + exact tails (density.cpp, choose_core): heavy-tailed samples (3-D, one 4-D) whose
+// bounding-box grid exceeds the cell cap (forced here with a small cap) against the exact sums.
 TEST_CASE("KDE binned core + exact tails agrees with the exact path on heavy tails", "[kde][hard]") {
   KdeOptions c, x;
   c.eval = KdeOptions::Eval::binned;  // the core whenever one fits (no cost rule)
@@ -468,18 +468,19 @@ TEST_CASE("KDE binned core + exact tails agrees with the exact path on heavy tai
   const std::vector<Case> cases{{"t2", student_t(3000, 3, 2, 92), student_t(3000, 3, 2, 93), Box::open(3)},
                                 {"t3", student_t(3000, 3, 3, 94), student_t(3000, 3, 3, 95), Box::open(3)},
                                 {"mixture", mixture(96), mixture(97), Box::open(3)},
-                                {"periodic+bounded", constrained(98), constrained(101), bp}};
+                                {"periodic+bounded", constrained(98), constrained(101), bp},
+                                {"t3 in 4-D", student_t(3000, 4, 3, 104), student_t(3000, 4, 3, 105), Box::open(4)}};
   for (const Case& k : cases) {
     INFO(k.name);
     const auto rc = kde_entropy(k.X, k.box, c), rx = kde_entropy(k.X, k.box, x);
     REQUIRE(rc.binned);
     CHECK(rc.tail_points > 0);
-    CHECK(rc.tail_points < std::size_t(k.X.rows()) / 2);  // the core holds most rows
+    CHECK(rc.tail_points < std::size_t(k.X.rows()) / (k.X.cols() == 3 ? 2 : 1));  // 3-D: the core holds most rows
     CHECK_FALSE(rx.binned);
     CHECK(rc.h == rx.h);
     CHECK(std::isfinite(rc.value));
     CHECK(rc.value == Approx(rx.value).margin(5e-4));
-    Samples Y(2 * k.X.rows(), 3);
+    Samples Y(2 * k.X.rows(), k.X.cols());
     Y << k.X, k.other;
     KdeOptions cq = c, xq = x;
     cq.H = xq.H = rx.H;

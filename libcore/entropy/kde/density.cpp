@@ -504,6 +504,19 @@ class BinnedSelf {
 };
 
 // ---------------------------------------------------------------- binned evaluation, core + tails
+// The axis on which row i of X lies farthest outside the box [lo, hi] (0 inside it).
+int farthest_out(const Samples& X, Eigen::Index i, const std::vector<ZAxis>& ax, const std::vector<double>& lo,
+                 const std::vector<double>& hi) {
+  int out = 0;
+  double far = 0;
+  for (std::size_t j = 0; j < ax.size(); ++j) {
+    if (ax[j].kind == Axis::Kind::periodic) continue;
+    const double v = X(i, Eigen::Index(j)), e = std::max(lo[j] - v, v - hi[j]);
+    if (e > far) { far = e; out = int(j); }
+  }
+  return out;
+}
+
 // The binned part of a density evaluation at the query rows Q from the source rows S.
 struct BinnedEval {
   std::vector<double> f;           // per query: sum of the kernel over all sources / n_src (empty: no grid)
@@ -515,14 +528,7 @@ struct BinnedEval {
   bool on_grid(Eigen::Index i) const { return q_in.empty() || q_in[std::size_t(i)]; }
   // the axis on which row i of X lies farthest outside the core box (0 inside it)
   int farthest_out(const Samples& X, Eigen::Index i, const std::vector<ZAxis>& ax) const {
-    int out = 0;
-    double far = 0;
-    for (std::size_t j = 0; j < ax.size(); ++j) {
-      if (ax[j].kind == Axis::Kind::periodic) continue;
-      const double v = X(i, Eigen::Index(j)), e = std::max(lo[j] - v, v - hi[j]);
-      if (e > far) { far = e; out = int(j); }
-    }
-    return out;
+    return kde_impl::farthest_out(X, i, ax, lo, hi);
   }
   // the exact sums' slab axes of the listed queries: on a core grid, the axis each lies farthest
   // out on (its slab there holds few rows), else none (axis 0 for all, as before)
@@ -563,29 +569,38 @@ double slab_rows(const std::vector<double>& x0, double q0, double R, const ZAxis
   return count(c - L) + count(c) + count(c + L);
 }
 
-// The cost model of choose_core (kNsEvalPair, kNsConvTap): the exact path's pairs (query, slab
-// row) against the core grid's d convolutions (cells x kernel taps) plus the exact pairs it keeps
-// (the tail rows in the slabs of the queries on the grid, all rows at the others: counted on axis
-// 0, an upper bound, since those scan the axis they lie farthest out on), taken for a
-// predicted saving of kCoreMinGain or more (the model is rough: on the study's 4-D voids/rates
-// a 1.08x prediction measured none, and would have changed the estimate for nothing).  Exact sums cheaper than kMinExactNs stay exact: the saving is small
-// there, and small samples keep the exact path's values (binning errors average out only over
-// many points).
+// The cost model of choose_core (kNsEvalPair, kNsConvTap): the exact path's pairs (query, row of
+// its axis-0 slab) against the core grid's d convolutions (cells x kernel taps) plus the exact
+// pairs it keeps, counted as binned_density and the callers scan them: at a query on the grid the
+// tail rows in its slab of each tail group (grouped and sorted by the axis they lie farthest out
+// on), at the others all rows in the slab of the axis they lie farthest out on.  Taken for a
+// predicted saving of kCoreMinGain or more (the model is rough), and only where the exact sums
+// cost more than kMinExactNs: the saving is small there, and small samples keep the exact path's
+// values (binning errors average out only over many points).  sx: the sorted columns of S.
 bool cheaper(const Samples& S, const Samples& Q, const std::vector<ZAxis>& ax, double h, const Grid& g,
-             const std::vector<char>& src_in, const std::vector<char>& q_in) {
+             const std::vector<char>& src_in, const std::vector<char>& q_in, const std::vector<double>& lo,
+             const std::vector<double>& hi, const std::vector<const std::vector<double>*>& sx) {
   const double R = kCut * h;
-  std::vector<double> sx0(S.col(0).begin(), S.col(0).end()), tx0;
+  const std::size_t d = ax.size();
+  std::vector<std::vector<double>> tx(d);  // the tail groups' coordinates on their own axis
   for (Eigen::Index i = 0; i < S.rows(); ++i)
-    if (!src_in[std::size_t(i)]) tx0.push_back(S(i, 0));
-  std::sort(sx0.begin(), sx0.end());
-  std::sort(tx0.begin(), tx0.end());
+    if (!src_in[std::size_t(i)]) {
+      const int a = farthest_out(S, i, ax, lo, hi);
+      tx[std::size_t(a)].push_back(S(i, a));
+    }
+  for (auto& t : tx) std::sort(t.begin(), t.end());
   double exact_pairs = 0, core_pairs = 0, taps = 0;
   for (Eigen::Index i = 0; i < Q.rows(); ++i) {
-    const double all = slab_rows(sx0, Q(i, 0), R, ax[0]);
-    exact_pairs += all;
-    core_pairs += q_in[std::size_t(i)] ? slab_rows(tx0, Q(i, 0), R, ax[0]) : all;
+    exact_pairs += slab_rows(*sx[0], Q(i, 0), R, ax[0]);
+    if (q_in[std::size_t(i)]) {
+      for (std::size_t j = 0; j < d; ++j)
+        if (!tx[j].empty()) core_pairs += slab_rows(tx[j], Q(i, Eigen::Index(j)), R, ax[j]);
+    } else {
+      const int a = farthest_out(Q, i, ax, lo, hi);
+      core_pairs += slab_rows(*sx[std::size_t(a)], Q(i, a), R, ax[std::size_t(a)]);
+    }
   }
-  for (std::size_t j = 0; j < ax.size(); ++j) taps += double(g.cells) * (2 * std::ceil(R / g.delta[j]) + 1);
+  for (std::size_t j = 0; j < d; ++j) taps += double(g.cells) * (2 * std::ceil(R / g.delta[j]) + 1);
   const double exact_ns = kNsEvalPair * exact_pairs;
   return exact_ns > kMinExactNs && kCoreMinGain * (kNsConvTap * taps + kNsEvalPair * core_pairs) < exact_ns;
 }
@@ -615,6 +630,16 @@ bool choose_core(const Samples& S, const Samples& Q, const std::vector<ZAxis>& a
     std::sort(v.begin(), v.end());
   }
   const std::size_t n = std::size_t(S.rows() + (same ? 0 : Q.rows()));  // pooled rows per axis
+  // the sorted columns of S for the cost model (those of the loo sample: the pooled ones above)
+  std::vector<std::vector<double>> own(d);
+  std::vector<const std::vector<double>*> sx(d);
+  if (!forced)
+    for (std::size_t j = 0; j < d; ++j) {
+      if (same && ax[j].kind != Axis::Kind::periodic) { sx[j] = &sorted[j]; continue; }
+      own[j].assign(S.col(Eigen::Index(j)).begin(), S.col(Eigen::Index(j)).end());
+      std::sort(own[j].begin(), own[j].end());
+      sx[j] = &own[j];
+    }
   // box trimming k rows from each end of every non-periodic axis (k = 0: the bounding box)
   auto box = [&](std::size_t k, std::vector<double>& lo, std::vector<double>& hi) {
     lo.assign(d, 0.0);
@@ -645,7 +670,7 @@ bool choose_core(const Samples& S, const Samples& Q, const std::vector<ZAxis>& a
     std::vector<char> q_in = same ? src_in : inside(Q, ax, lo, hi, n_q);
     if (same) n_q = n_src;
     if (n_src == 0 || n_q == 0) continue;  // nothing to bin at this spacing
-    if (!forced && !cheaper(S, Q, ax, h, g, src_in, q_in)) continue;  // a coarser spacing may pay
+    if (!forced && !cheaper(S, Q, ax, h, g, src_in, q_in, lo, hi, sx)) continue;  // a coarser spacing may pay
     b.g = std::move(g);
     b.src_in = std::move(src_in);
     b.q_in = std::move(q_in);

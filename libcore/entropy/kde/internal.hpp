@@ -39,9 +39,8 @@ inline constexpr double kEvalPerH[] = {5, 3, 2};
 // core + tails (density.cpp, choose_core): the largest share t of each non-periodic axis (t/2 each
 // side) trimmed off the core box: at most the central half
 inline constexpr double kCoreMaxTrim = 0.5;
-// and at most 3 axes: the cost model is calibrated in 3-D; on the study's 4-D voids/rates the core
-// measured no gain at h/3 (8.0 s against 8.1 s exact) and a loss at h/2 (9.3 s against 8.6 s)
-inline constexpr std::size_t kCoreMaxDim = 3;
+// and at most 4 axes: the cost model is measured on the study's 3-D and 4-D joints only
+inline constexpr std::size_t kCoreMaxDim = 4;
 inline const double kInvSqrt2Pi = 1.0 / std::sqrt(2 * M_PI);
 
 inline double phi(double u) { return kInvSqrt2Pi * std::exp(-0.5 * u * u); }
