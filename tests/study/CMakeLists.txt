@@ -1,6 +1,7 @@
 # the entropy study driver (libcore/study: q^cs windows, box choice, boxes file) and the H^cs
 # reaches-zero analysis
-add_executable(test_study_driver test_study_driver.cpp test_hcs_zero.cpp test_report_loading.cpp test_report_tables.cpp)
+add_executable(test_study_driver test_study_driver.cpp test_hcs_zero.cpp test_report_loading.cpp test_report_tables.cpp
+                                 test_bulk_series.cpp)
 target_link_libraries(test_study_driver PRIVATE gran::study Catch2::Catch2WithMain)
 gran_warnings(test_study_driver)
 catch_discover_tests(test_study_driver TEST_PREFIX "study.driver.")
