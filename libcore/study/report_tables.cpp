@@ -26,6 +26,7 @@ std::vector<SeriesRow> series_rows(const std::vector<study::BulkSample>& samples
     r.fabric_anisotropy = b.fabric_anisotropy;
     r.coordination = b.coordination;
     r.servo_error = b.servo_error;
+    r.rate_transition = b.rate_transition;
     rows.push_back(r);
   }
   return rows;
@@ -46,6 +47,7 @@ std::string mean_series_csv(const std::vector<SeriesRow>& rows, double bin) {
   // key: density, phase, bin index (reverse phase keyed by decreasing strain so rows follow the path)
   std::map<std::tuple<std::string, int, long>, Acc> acc;
   for (auto& r : rows) {
+    if (r.rate_transition) continue;
     long k = std::lround(r.strain / bin);
     auto& a = acc[{r.density, r.phase, r.phase == kReverse ? -k : k}];
     double v[5] = {r.stress_ratio, r.void_ratio, r.fabric_anisotropy, r.coordination, r.servo_error};
@@ -188,7 +190,8 @@ std::string tables_readme(double bin) {
        "| series_mean.csv | density, phase, strain_percent, quantity, n, mean, sd | means over all samples of all specimens in "
     << 100 * bin << " % strain bins (strain_percent = bin centre, n = samples); quantity q_over_p, void_ratio (e), "
        "fabric_anisotropy (F11 - F22), coordination (2M/N), servo_error (relative error of the held mean stress); sd = standard "
-       "deviation over the samples of the bin |\n"
+       "deviation over the samples of the bin; under a rate schedule the samples within the slow stretch of a snapshot (before "
+       "it and the recovery after) are left out: the means are the base rate's (qp_all.csv keeps every sample) |\n"
        "| snapshot_bulk.csv | density, phase, strain_percent, quantity, n, mean, sd | the bulk measures of the snapshots "
        "(extract-micro), whose contact network the micro quantities come from, mean and sd over the specimens at each "
        "snapshot (n = specimens, strain_percent = their mean eps11); quantity q_over_p, void_ratio, fabric_anisotropy (F11 - F22 "

@@ -14,6 +14,7 @@ struct SeriesRow {  // one bulk sample of one specimen
   std::string density;
   int specimen = 0, phase = 0;
   double strain = 0, stress_ratio = 0, void_ratio = 0, fabric_anisotropy = 0, coordination = 0, servo_error = 0;
+  bool rate_transition = false;  // study::BulkSample::rate_transition: kept in qp_all, left out of the means
 };
 
 const char* phase_name(int phase);  // "forward" (kForward) or "reverse"
@@ -24,7 +25,8 @@ std::vector<SeriesRow> series_rows(const std::vector<study::BulkSample>& samples
 // forward/reverse; strain_percent = 100 eps11.
 // q/p of every specimen against strain: density,specimen,phase,strain_percent,q_over_p
 std::string all_specimens_csv(const std::vector<SeriesRow>& rows);
-// Means over specimens in strain bins of `bin` (fraction) per density and phase, long format:
+// Means over specimens in strain bins of `bin` (fraction) per density and phase, of the base
+// rate's samples (rate_transition rows left out, as the stationarity tests do), long format:
 // density,phase,strain_percent,quantity,n,mean,sd (quantity q_over_p, void_ratio, ...)
 std::string mean_series_csv(const std::vector<SeriesRow>& rows, double bin);
 // H, H^u and H^cs of an entropy-estimate output, long format (rows without a value left out):
