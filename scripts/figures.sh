@@ -69,7 +69,7 @@ if [ -s "$tab/series_mean.csv" ]; then
           if (top > hi + m) printf "; set label 1 \"off scale: 2M/N = %.2f at eps11 = %g %%\" at graph 0.98,0.93 right", top, at }' \
     "$tab/series_mean.csv" $([ ! -s "$tab/snapshot_bulk.csv" ] || echo "$tab/snapshot_bulk.csv"))
   plot bulk_means "
-set multiplot layout 2,2 title 'Mean over specimens ($(nspec dense) dense blue, $(nspec loose) loose red; forward solid, reversal dashed); band: +- 1 sd of the samples in a strain bin; points: the snapshots, +- 1 sd over specimens' noenhanced
+set multiplot layout 2,2 title \"Mean over specimens ($(nspec dense) dense blue, $(nspec loose) loose red; forward solid, reversal dashed); band: +- 1 sd of the samples in a strain bin\\npoints: the snapshots, +- 1 sd over specimens\" noenhanced
 unset key
 set xlabel 'eps11 (%)'
 set ylabel 'q/p'; plot $(lines q_over_p)
