@@ -93,12 +93,14 @@ def biased(q, f):
     m = sum(h for h, _ in v) / len(v); w = sum(x for _, x in v) / len(v)
     return (all(h > 0 for h, _ in v) or all(h < 0 for h, _ in v)) and abs(m) > w / 2
 fmt = lambda c: f"{c[0]}/{c[1]}" if c else "-"
+modes = [m for m in ("specimens", "rows") if any(k[0] == m for k in cov)]  # the resampling modes that ran
 def cell(q, f):
-    s, w = cov.get(("specimens", q, f)), cov.get(("rows", q, f))
-    if not s and not w: return "-"
-    return f"{fmt(s)} \\| {fmt(w)}" + (" *" if biased(q, f) else "")
-print("H^cs null coverage at 95 %: covered/comparisons, specimen resampling | row resampling "
-      f"(resampling units used: {', '.join(sorted(units))}); * = estimator bias (every null H^cs on "
+    got = [cov.get((m, q, f)) for m in modes]
+    if not any(got): return "-"
+    return " \\| ".join(fmt(c) for c in got) + (" *" if biased(q, f) else "")
+print("H^cs null coverage at 95 %: covered/comparisons, " + " | ".join(
+      {"specimens": "specimen resampling", "rows": "row resampling"}[m] for m in modes) +
+      f" (resampling units used: {', '.join(sorted(units))}); * = estimator bias (every null H^cs on "
       "one side of 0, |mean| > half the mean half-width)\n")
 print("| quantity | " + " | ".join(fams) + " |")
 print("|---|" + "---|" * len(fams))
@@ -108,12 +110,12 @@ def total(mode, f, skip_biased=False):
     return [sum(v[i] for (m, q, ff), v in cov.items() if m == mode and ff == f and not (skip_biased and biased(q, ff)))
             for i in (0, 1)]
 frac = lambda c: f"{c[0]}/{c[1]} = {c[0] / max(c[1], 1):.2f}"
-print("| all quantities | " + " | ".join(f"**{frac(total('specimens', f))} \\| {frac(total('rows', f))}**" for f in fams) + " |")
-print("| without * | " + " | ".join(f"{frac(total('specimens', f, True))} \\| {frac(total('rows', f, True))}" for f in fams) + " |")
+print("| all quantities | " + " | ".join("**" + " \\| ".join(frac(total(m, f)) for m in modes) + "**" for f in fams) + " |")
+print("| without * | " + " | ".join(" \\| ".join(frac(total(m, f, True)) for m in modes) for f in fams) + " |")
 def grand(mode, skip):
     return [sum(total(mode, f, skip)[i] for f in fams) for i in (0, 1)]
-print(f"\nall families: specimens {frac(grand('specimens', False))}, rows {frac(grand('rows', False))}")
-print(f"all families without the * cells: specimens {frac(grand('specimens', True))}, rows {frac(grand('rows', True))}")
+print("\nall families: " + ", ".join(f"{m} {frac(grand(m, False))}" for m in modes))
+print("all families without the * cells: " + ", ".join(f"{m} {frac(grand(m, True))}" for m in modes))
 print("\nmean null H^cs [mean half-width of its interval], specimen runs:\n")
 print("| quantity | " + " | ".join(fams) + " |")
 print("|---|" + "---|" * len(fams))
