@@ -409,36 +409,33 @@ template <class Self>
 double exact_sum(const Samples& S, const Samples& Q, const std::vector<Eigen::Index>& queries, const std::vector<ZAxis>& ax,
                  double h, Self&& self, std::size_t& isolated, const std::vector<int>& slab_axis = {}) {
   if (queries.empty()) return 0;
-  auto sum = [&](auto& ex) {
-    double s = 0;
-    for (Eigen::Index i : queries) {
+  // adds ln fhat at the queries qs to s (one running sum, in query order)
+  auto add = [&](auto& ex, const std::vector<Eigen::Index>& qs, double& s) {
+    for (Eigen::Index i : qs) {
       const Eigen::VectorXd qi = Q.row(i).transpose();
       s += ex.log_density(qi.data(), self(i));
     }
     isolated += ex.isolated();
-    return s;
   };
+  double s = 0;
   const bool open = std::all_of(ax.begin(), ax.end(), [](const ZAxis& a) { return a.kind == Axis::Kind::open; });
   if (open && double(queries.size()) < 2 * std::log2(double(std::max<Eigen::Index>(S.rows(), 2)))) {
     DirectDensity ex(S, h);
-    return sum(ex);
+    add(ex, queries, s);
+    return s;
   }
   if (slab_axis.empty()) {
     const ExactDensity ex(S, ax, h);
-    return sum(ex);
+    add(ex, queries, s);
+    return s;
   }
-  double s = 0;
   for (int j = 0; j < int(S.cols()); ++j) {
     std::vector<Eigen::Index> mine;
     for (std::size_t k = 0; k < queries.size(); ++k)
       if (slab_axis[k] == j) mine.push_back(queries[k]);
     if (mine.empty()) continue;
     const ExactDensity ex(S, ax, h, j);
-    for (Eigen::Index i : mine) {
-      const Eigen::VectorXd qi = Q.row(i).transpose();
-      s += ex.log_density(qi.data(), self(i));
-    }
-    isolated += ex.isolated();
+    add(ex, mine, s);
   }
   return s;
 }
@@ -702,10 +699,13 @@ BinnedEval binned_density(const Samples& S, const Samples& Q, const std::vector<
   // the core meets a group only near that face of the box, so its slabs there hold few rows
   std::vector<std::vector<Eigen::Index>> group(d);
   std::vector<Eigen::Index> tail_of(b.tail > 0 ? std::size_t(S.rows()) : 0, -1);  // index in its group
+  std::vector<int> group_of(tail_of.size(), -1);                                 // its group (axis)
   for (Eigen::Index i = 0; i < S.rows() && b.tail > 0; ++i)
     if (!b.src_in[std::size_t(i)]) {
-      auto& gj = group[std::size_t(b.farthest_out(S, i, ax))];
+      const int a = b.farthest_out(S, i, ax);
+      auto& gj = group[std::size_t(a)];
       tail_of[std::size_t(i)] = Eigen::Index(gj.size());
+      group_of[std::size_t(i)] = a;
       gj.push_back(i);
     }
   for (std::size_t j = 0; j < d; ++j) {
@@ -717,7 +717,7 @@ BinnedEval binned_density(const Samples& S, const Samples& Q, const std::vector<
       if (!b.on_grid(i)) continue;
       const Eigen::VectorXd qi = Q.row(i).transpose();
       const Eigen::Index me = self(i);
-      const bool mine = me >= 0 && !b.src_in[std::size_t(me)] && b.farthest_out(S, me, ax) == int(j);
+      const bool mine = me >= 0 && group_of[std::size_t(me)] == int(j);
       b.f[std::size_t(i)] += tails.kernel_sum(qi.data(), mine ? tail_of[std::size_t(me)] : -1);
     }
   }
