@@ -8,16 +8,19 @@
 
 namespace gran::study {
 
+bool has_rate_schedule(const nlohmann::json& b) {
+  return b.contains("slow-inertial-number") && b["slow-inertial-number"].is_number() &&
+         b["slow-inertial-number"].get<double>() > 0;
+}
+
 std::vector<BulkSample> read_bulk_series(const std::string& path) {
   const h5md::Trajectory t = h5md::read_trajectory(path);
   if (t.series.empty()) throw DataError(path, "no bulk series (/observables): not a biaxial-load trajectory?");
   // the rate schedule (biaxial-load --slow-strain, percent) and the snapshots' strains by phase
   const nlohmann::json& bl = t.parameters.value("biaxial-load", nlohmann::json::object());
-  const double slow = bl.contains("slow-inertial-number") && bl["slow-inertial-number"].is_number() &&
-                              bl["slow-inertial-number"].get<double>() > 0 && bl.contains("slow-strain") &&
-                              bl["slow-strain"].is_number()
-                          ? bl["slow-strain"].get<double>() / 100
-                          : 0;
+  const double slow = has_rate_schedule(bl) && bl.contains("slow-strain") && bl["slow-strain"].is_number()
+                         ? bl["slow-strain"].get<double>() / 100
+                         : 0;
   auto in_transition = [&](int phase, double e) {
     if (!(slow > 0)) return false;
     for (const auto& f : t.frames)

@@ -2,6 +2,8 @@
 // sample per recorded /observables row with a contact stress, derived once here for
 // stationarity-test (its per-specimen series) and study-report (its tables).
 #pragma once
+#include <nlohmann/json.hpp>
+
 #include <string>
 #include <vector>
 
@@ -23,6 +25,10 @@ struct BulkSample {
   // 0.62-0.64 over the 0.05 % after the snapshot, 0.59 at the base rate elsewhere)
   bool rate_transition = false;
 };
+
+// Whether a trajectory's biaxial-load parameters (its /parameters/biaxial-load) ran a rate
+// schedule: --slow-inertial-number > 0 (biaxial-load requires --slow-strain with it).
+bool has_rate_schedule(const nlohmann::json& biaxial_load);
 
 // The samples of the trajectory at `path` with p > 0 (a sample without contact stress carries no
 // stress ratio), every phase; DataError when the file has no bulk series.

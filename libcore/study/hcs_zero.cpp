@@ -60,15 +60,17 @@ HcsZero hcs_reaches_zero(const std::vector<EntropyInput>& inputs) {
       row.phase = ph;
       row.reach = stats::reach_zero(e, lo, hi);
       row.reach.skipped = c.without_ci;
-      for (std::size_t k = 0; k < e.size() && !c.ref.empty(); ++k)
-        if (e[k] >= c.ref.front() - 1e-9 && e[k] <= c.ref.back() + 1e-9) {
+      // inside the q^cs window: between its first and last frame's recorded strain
+      auto in_ref = [&c](double x) { return !c.ref.empty() && x >= c.ref.front() - 1e-9 && x <= c.ref.back() + 1e-9; };
+      for (std::size_t k = 0; k < e.size(); ++k)
+        if (in_ref(e[k])) {
           ++row.reach.reference_snapshots;
           row.reach.reference_covered += lo[k] <= 0 && hi[k] >= 0;
         }
       fam.emplace_back(est, row.reach);
       // reached only inside the q^cs window: H^cs ~ 0 there by construction (p is part of q^cs)
       const auto& z = row.reach;
-      row.in_reference_window = z.reached && !c.ref.empty() && z.strain >= c.ref.front() - 1e-9 && z.strain <= c.ref.back() + 1e-9;
+      row.in_reference_window = z.reached && in_ref(z.strain);
       // the same on the snapshots before the q^cs window only (along the path), where H^cs ~ 0
       // is evidence of convergence and not of p being part of q^cs
       if (!c.ref.empty()) {

@@ -60,8 +60,7 @@ int main(int argc, char** argv) {
             };
             put(loading.inertial_number, "inertial-number");
             // under a rate schedule the snapshots are taken at the slow rate
-            const bool schedule = b.contains("slow-inertial-number") && b["slow-inertial-number"].is_number() &&
-                                  b["slow-inertial-number"].get<double>() > 0;
+            const bool schedule = gran::study::has_rate_schedule(b);
             put(loading.snapshot_inertial_number, schedule ? "slow-inertial-number" : "inertial-number");
             if (schedule) put(loading.slow_strain, "slow-strain");
             put(loading.kappa, "kappa");
